@@ -1,0 +1,297 @@
+//! A validated mission description: everything the simulation needs, with
+//! every default already filled in. The `forage-scenario` crate builds this
+//! from TOML; tests and tools can also build it directly.
+
+use crate::fsa::Fsa;
+use crate::geom::{Obstacle, Rect, Vec2};
+
+/// Index of a puck kind in [`Scenario::kinds`].
+pub type KindId = usize;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    pub seed: u64,
+    /// Simulated seconds per step.
+    pub dt: f64,
+    /// The mission expires at this simulated time.
+    pub max_time: f64,
+    pub arena: Arena,
+    pub physics: Physics,
+    pub motion: MotionParams,
+    pub kinds: Vec<KindSpec>,
+    pub homes: Vec<HomeSpec>,
+    pub obstacles: Vec<Obstacle>,
+    pub pucks: Vec<PuckGroup>,
+    pub robots: Team,
+    pub allocation: AllocationSpec,
+    pub events: Vec<Event>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Arena {
+    pub width: f64,
+    pub height: f64,
+    /// Where robots start; they are placed around it without overlap.
+    pub start: Vec2,
+}
+
+impl Arena {
+    pub fn rect(&self) -> Rect {
+        Rect { min: Vec2::ZERO, max: Vec2::new(self.width, self.height) }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Contacts {
+    /// Bodies never interpenetrate (forage's default).
+    Solid,
+    /// Robots pass through each other, obstacles and walls (MissionLab).
+    None,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NearTest {
+    /// NearObject: the robot's edge within `reach` of the puck's edge;
+    /// NearHome: the robot's centre inside the home circle.
+    Gripper,
+    /// MissionLab's IS_AT_GOAL: the robot's centre within `reach` of the
+    /// puck's or home's edge, robot radius ignored.
+    Edge,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Physics {
+    pub contacts: Contacts,
+    pub near_test: NearTest,
+    /// Gripper reach / goal tolerance in metres (0.1).
+    pub reach: f64,
+    /// With `Contacts::None`, robot centres are clamped this far inside the walls.
+    pub wall_clearance: f64,
+    /// Whether obstacles block the line of sight to pucks.
+    pub occlusion: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kinematics {
+    /// Moves in any direction; heading follows velocity.
+    Holonomic,
+    /// Drives forward only and turns at most `max_turn_rate` rad/s.
+    Unicycle { max_turn_rate: f64 },
+}
+
+/// Motor-schema gains and parameters (DESIGN.md section 2a).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionParams {
+    pub kinematics: Kinematics,
+    pub goal_gain: f64,
+    pub avoid_gain: f64,
+    /// Obstacles, walls and robots further than this (surface to surface) are ignored.
+    pub sphere_of_influence: f64,
+    /// Closer than this the avoid vector is at its maximum.
+    pub safety_margin: f64,
+    pub wander_gain: f64,
+    /// Steps a wander direction is held before it is redrawn.
+    pub wander_persistence: u32,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct KindSpec {
+    pub name: String,
+    /// Display colour, `#rrggbb`.
+    pub colour: String,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct HomeSpec {
+    pub name: String,
+    pub position: Vec2,
+    pub radius: f64,
+    /// `None` accepts every kind.
+    pub accepts: Option<Vec<KindId>>,
+}
+
+impl HomeSpec {
+    pub fn accepts(&self, kind: KindId) -> bool {
+        self.accepts.as_ref().is_none_or(|k| k.contains(&kind))
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    Circle,
+    Square,
+    Triangle,
+}
+
+impl Shape {
+    pub fn name(self) -> &'static str {
+        match self {
+            Shape::Circle => "circle",
+            Shape::Square => "square",
+            Shape::Triangle => "triangle",
+        }
+    }
+}
+
+/// Pucks of one kind, shape and size: at fixed positions, or `count` at random.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PuckGroup {
+    pub kind: KindId,
+    pub shape: Shape,
+    /// Compared with a robot's gripper capacity.
+    pub size: f64,
+    pub radius: f64,
+    pub placement: Placement,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Placement {
+    At(Vec<Vec2>),
+    /// Uniformly in the region, clear of obstacles, homes and other pucks.
+    Random { count: usize, region: Rect },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TeamKind {
+    /// Every robot takes every kind.
+    Homogeneous,
+    /// Robot i specialises in kind i mod (number of kinds).
+    Heterogeneous,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Switch {
+    /// A specialist stays idle once its kind is gone.
+    Never,
+    /// A specialist takes other kinds once no free puck of its own kind is left.
+    WhenExhausted,
+}
+
+/// The body and sensors every robot of the team shares.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotBody {
+    pub radius: f64,
+    pub max_speed: f64,
+    pub sensor_range: f64,
+    /// Full field of view in radians (2*pi = all around).
+    pub field_of_view: f64,
+    /// Homes within this range are detected; infinite = always known.
+    pub home_detection_range: f64,
+    /// Largest puck size the gripper can lift.
+    pub capacity: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Team {
+    pub count: usize,
+    pub kind: TeamKind,
+    pub body: RobotBody,
+    pub switch: Switch,
+    /// The controller. A heterogeneous robot runs the same machine; its kind
+    /// restriction lives in allocation (what it may take), so `DetectObject`
+    /// means "a puck this robot may take now" and `switch` can widen it.
+    pub fsa: Fsa,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Claims {
+    /// A global task board: a claimed puck is invisible to every other robot.
+    Global,
+    /// A claim is seen only by robots within this many metres of the claimer.
+    Range(f64),
+    /// No claims: robots may chase the same puck; the first grasp wins.
+    None,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Strategy {
+    /// Algorithms 3.1 / 3.2 with the MaxPriority rules I and II.
+    MaxPriority,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct AllocationSpec {
+    pub strategy: Strategy,
+    pub claims: Claims,
+}
+
+/// Something that happens at simulated time `at`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Event {
+    pub at: f64,
+    pub action: EventAction,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum EventAction {
+    AddPucks(PuckGroup),
+    AddObstacle(Obstacle),
+    /// Robots of the team's body and FSA, placed around `near` without overlap.
+    AddRobots { count: usize, near: Vec2 },
+    /// The robot stops where it is; its claimed or carried puck returns to the pool.
+    FailRobot { robot: usize },
+}
+
+/// Defaults shared by the TOML layer and tests (DESIGN.md section 2a).
+pub mod defaults {
+    use super::*;
+
+    pub const DT: f64 = 0.1;
+    pub const ARENA: (f64, f64) = (31.0, 30.0);
+    pub const START: Vec2 = Vec2::new(2.5, 3.0);
+    pub const EDGE_MARGIN: f64 = 5.0;
+    pub const PUCK_RADIUS: f64 = 0.3;
+    pub const PUCK_SIZE: f64 = 1.0;
+    pub const HOME_RADIUS: f64 = 1.5;
+
+    /// forage's own physics.
+    pub fn physics() -> Physics {
+        Physics {
+            contacts: Contacts::Solid,
+            near_test: NearTest::Gripper,
+            reach: 0.1,
+            wall_clearance: 0.0,
+            occlusion: true,
+        }
+    }
+
+    /// MissionLab 7.0's choices.
+    pub fn physics_missionlab() -> Physics {
+        Physics {
+            contacts: Contacts::None,
+            near_test: NearTest::Edge,
+            reach: 0.1,
+            wall_clearance: 0.5,
+            occlusion: true,
+        }
+    }
+
+    pub fn motion() -> MotionParams {
+        MotionParams {
+            kinematics: Kinematics::Holonomic,
+            goal_gain: 1.0,
+            avoid_gain: 1.0,
+            sphere_of_influence: 2.0,
+            safety_margin: 0.3,
+            wander_gain: 0.8,
+            wander_persistence: 10,
+        }
+    }
+
+    pub fn body() -> RobotBody {
+        RobotBody {
+            radius: 0.7,
+            max_speed: 1.0,
+            sensor_range: 8.0,
+            field_of_view: std::f64::consts::TAU,
+            home_detection_range: f64::INFINITY,
+            capacity: 1.0,
+        }
+    }
+
+    /// MissionLab's AuRA library sees 15 m.
+    pub const MISSIONLAB_SENSOR_RANGE: f64 = 15.0;
+}
