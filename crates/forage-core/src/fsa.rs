@@ -13,7 +13,8 @@ pub enum Behaviour {
     MoveToObject,
     PickUp,
     WanderForHome,
-    /// Go to the home for the carried puck; with nothing carried, to the nearest home.
+    /// Go to the home for the carried puck; with nothing carried, back to the
+    /// home base (the start point), where finished robots park.
     MoveToHome,
     PutIn,
     Stop,
@@ -66,9 +67,10 @@ pub enum Trigger {
     NearObject,
     /// The gripper holds a puck.
     HoldingObject,
-    /// A home for the carried puck (any home when carrying nothing) is within detection range.
+    /// A home for the carried puck is within detection range (carrying
+    /// nothing: the home base, always known).
     DetectHome,
-    /// The robot is at that home.
+    /// The robot is at that home (or at the home base).
     NearHome,
     /// No free puck the robot may take is left anywhere in the mission.
     NoTaskLeft,
@@ -157,7 +159,10 @@ impl Condition {
                 Some(r) => (true, r),
                 None => (false, part),
             };
-            lits.push(Literal { negated, trigger: Trigger::parse(rest)? });
+            lits.push(Literal {
+                negated,
+                trigger: Trigger::parse(rest)?,
+            });
         }
         Ok(Condition(lits))
     }
@@ -211,9 +216,19 @@ pub struct Fsa {
 #[derive(Clone, Debug, PartialEq)]
 pub enum FsaError {
     NoStates,
-    DuplicateState { state: usize, name: String },
-    MissingState { transition: usize, end: &'static str, name: String },
-    Unreachable { state: usize, name: String },
+    DuplicateState {
+        state: usize,
+        name: String,
+    },
+    MissingState {
+        transition: usize,
+        end: &'static str,
+        name: String,
+    },
+    Unreachable {
+        state: usize,
+        name: String,
+    },
     NoStop,
 }
 
@@ -262,21 +277,35 @@ impl Fsa {
         }
         for (i, s) in self.states.iter().enumerate() {
             if self.states[..i].iter().any(|o| o.name == s.name) {
-                errs.push(FsaError::DuplicateState { state: i, name: s.name.clone() });
+                errs.push(FsaError::DuplicateState {
+                    state: i,
+                    name: s.name.clone(),
+                });
             }
         }
         for (i, t) in self.transitions.iter().enumerate() {
             if self.state_index(&t.from).is_none() {
-                errs.push(FsaError::MissingState { transition: i, end: "from", name: t.from.clone() });
+                errs.push(FsaError::MissingState {
+                    transition: i,
+                    end: "from",
+                    name: t.from.clone(),
+                });
             }
             if self.state_index(&t.to).is_none() {
-                errs.push(FsaError::MissingState { transition: i, end: "to", name: t.to.clone() });
+                errs.push(FsaError::MissingState {
+                    transition: i,
+                    end: "to",
+                    name: t.to.clone(),
+                });
             }
         }
         let reach = self.reachable();
         for (i, s) in self.states.iter().enumerate() {
             if !reach[i] && self.state_index(&s.name) == Some(i) {
-                errs.push(FsaError::Unreachable { state: i, name: s.name.clone() });
+                errs.push(FsaError::Unreachable {
+                    state: i,
+                    name: s.name.clone(),
+                });
             }
         }
         let stop_reachable = self
@@ -350,7 +379,11 @@ impl Fsa {
         s.push_str(&format!("digraph \"{}\" {{\n", escape(graph_name)));
         s.push_str("  rankdir=LR;\n  node [shape=box, style=rounded];\n");
         for (i, st) in self.states.iter().enumerate() {
-            let shape = if st.behaviour == Behaviour::Stop { ", peripheries=2" } else { "" };
+            let shape = if st.behaviour == Behaviour::Stop {
+                ", peripheries=2"
+            } else {
+                ""
+            };
             let init = if i == 0 { ", penwidth=2" } else { "" };
             let label = if st.name == st.behaviour.name() {
                 st.name.clone()
@@ -416,14 +449,20 @@ pub fn library() -> Vec<(&'static str, &'static str, Fsa)> {
 
 /// Looks a machine up in the built-in library.
 pub fn builtin(name: &str) -> Option<Fsa> {
-    library().into_iter().find(|(n, _, _)| *n == name).map(|(_, _, f)| f)
+    library()
+        .into_iter()
+        .find(|(n, _, _)| *n == name)
+        .map(|(_, _, f)| f)
 }
 
 /// Tables 4.4 and 4.5 as one machine: which home MoveToHome and NearHome
 /// mean follows from the homes' `accepts`, so one home for all kinds and one
 /// home per kind differ in the world, not in the controller. When no task is
-/// left the robot returns to the nearest home and stops (Figure 4.4's text);
-/// a stopped robot resumes if new tasks appear.
+/// left the robot returns to the home base and stops (Figure 4.4's text: "it
+/// MoveTo Home_Base and stop"); parking at the base rather than in a home
+/// keeps finished robots from blocking deliveries. A robot that cannot reach
+/// the crowded base within 60 s stops where it is. A stopped robot resumes if
+/// new tasks appear.
 fn dissertation_machine(name: &str) -> Fsa {
     use Behaviour::*;
     let states = [
@@ -447,18 +486,26 @@ fn dissertation_machine(name: &str) -> Fsa {
         ("PickUp", "WanderForHome", "HoldingObject & !DetectHome"),
         ("PickUp", "WanderForObject", "!HoldingObject"),
         ("WanderForHome", "MoveToHome", "HoldingObject & DetectHome"),
-        ("MoveToHome", "PutIn", "HoldingObject & DetectHome & NearHome"),
+        (
+            "MoveToHome",
+            "PutIn",
+            "HoldingObject & DetectHome & NearHome",
+        ),
         ("MoveToHome", "WanderForHome", "HoldingObject & !DetectHome"),
         ("PutIn", "WanderForObject", "!HoldingObject"),
         ("ReturnHome", "MoveToObject", "DetectObject"),
         ("ReturnHome", "Stop", "NearHome"),
+        ("ReturnHome", "Stop", "Timer(60)"),
         ("Stop", "WanderForObject", "TaskAvailable"),
     ];
     Fsa {
         name: name.to_string(),
         states: states
             .iter()
-            .map(|(n, b)| State { name: n.to_string(), behaviour: *b })
+            .map(|(n, b)| State {
+                name: n.to_string(),
+                behaviour: *b,
+            })
             .collect(),
         transitions: t
             .iter()
@@ -484,9 +531,15 @@ mod tests {
 
     #[test]
     fn conditions_round_trip() {
-        let c = Condition::parse("HoldingObject & !DetectHome & Timer(2.5) & DetectObject(red)").unwrap();
-        assert_eq!(c.to_string(), "HoldingObject & !DetectHome & Timer(2.5) & DetectObject(red)");
-        assert!(Condition::parse("Holding").unwrap_err().contains("unknown trigger `Holding`"));
+        let c = Condition::parse("HoldingObject & !DetectHome & Timer(2.5) & DetectObject(red)")
+            .unwrap();
+        assert_eq!(
+            c.to_string(),
+            "HoldingObject & !DetectHome & Timer(2.5) & DetectObject(red)"
+        );
+        assert!(Condition::parse("Holding")
+            .unwrap_err()
+            .contains("unknown trigger `Holding`"));
         assert!(Condition::parse("NearHome(3)").is_err());
         assert!(Condition::parse("A &").is_err());
     }
@@ -494,15 +547,23 @@ mod tests {
     #[test]
     fn check_finds_missing_and_unreachable_states() {
         let mut f = builtin("table-4.4").unwrap();
-        f.states.push(State { name: "Lonely".into(), behaviour: Behaviour::Stop });
+        f.states.push(State {
+            name: "Lonely".into(),
+            behaviour: Behaviour::Stop,
+        });
         f.transitions.push(Transition {
             from: "PutIn".into(),
             to: "Nowhere".into(),
             when: Condition::parse("Always").unwrap(),
         });
         let errs = f.check();
-        assert!(errs.contains(&FsaError::Unreachable { state: 9, name: "Lonely".into() }));
-        assert!(errs.iter().any(|e| matches!(e, FsaError::MissingState { name, .. } if name == "Nowhere")));
+        assert!(errs.contains(&FsaError::Unreachable {
+            state: 9,
+            name: "Lonely".into()
+        }));
+        assert!(errs
+            .iter()
+            .any(|e| matches!(e, FsaError::MissingState { name, .. } if name == "Nowhere")));
     }
 
     #[test]

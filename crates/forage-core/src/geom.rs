@@ -146,7 +146,11 @@ impl Obstacle {
             Obstacle::Circle { centre, radius } => {
                 let d = p - centre;
                 let n = d.norm();
-                let normal = if n > 1e-12 { d * (1.0 / n) } else { Vec2::new(1.0, 0.0) };
+                let normal = if n > 1e-12 {
+                    d * (1.0 / n)
+                } else {
+                    Vec2::new(1.0, 0.0)
+                };
                 (n - radius, normal)
             }
             Obstacle::Rect { rect } => {
@@ -198,7 +202,11 @@ impl Obstacle {
 pub fn segment_point_dist(a: Vec2, b: Vec2, p: Vec2) -> f64 {
     let ab = b - a;
     let len2 = ab.norm_sq();
-    let t = if len2 > 0.0 { ((p - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if len2 > 0.0 {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (a + ab * t).dist(p)
 }
 
@@ -250,7 +258,10 @@ mod tests {
     #[test]
     fn rect_surface_outside_and_inside() {
         let o = Obstacle::Rect {
-            rect: Rect { min: Vec2::new(0.0, 0.0), max: Vec2::new(2.0, 1.0) },
+            rect: Rect {
+                min: Vec2::new(0.0, 0.0),
+                max: Vec2::new(2.0, 1.0),
+            },
         };
         let (d, n) = o.surface(Vec2::new(3.0, 0.5));
         assert!((d - 1.0).abs() < 1e-12 && n == Vec2::new(1.0, 0.0));
@@ -260,10 +271,18 @@ mod tests {
 
     #[test]
     fn segments_blocked_by_obstacles() {
-        let c = Obstacle::Circle { centre: Vec2::new(5.0, 0.0), radius: 1.0 };
+        let c = Obstacle::Circle {
+            centre: Vec2::new(5.0, 0.0),
+            radius: 1.0,
+        };
         assert!(c.blocks_segment(Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0)));
         assert!(!c.blocks_segment(Vec2::new(0.0, 2.0), Vec2::new(10.0, 2.0)));
-        let r = Obstacle::Rect { rect: Rect { min: Vec2::new(4.0, -1.0), max: Vec2::new(6.0, 1.0) } };
+        let r = Obstacle::Rect {
+            rect: Rect {
+                min: Vec2::new(4.0, -1.0),
+                max: Vec2::new(6.0, 1.0),
+            },
+        };
         assert!(r.blocks_segment(Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0)));
         assert!(!r.blocks_segment(Vec2::new(0.0, 0.0), Vec2::new(3.0, 0.0)));
         assert!(!r.blocks_segment(Vec2::new(0.0, 2.0), Vec2::new(10.0, 2.0)));

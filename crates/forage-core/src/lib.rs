@@ -1,10 +1,25 @@
 //! forage-core: the simulation of multi-robot multi-foraging.
 //!
 //! Data flows one way: a validated [`scenario::Scenario`] builds a
-//! [`world::World`]; [`sim::Simulation::step`] runs sense -> decide -> act ->
-//! resolve contacts -> record; [`metrics`] turns the run into a report.
-//! This crate does no I/O.
+//! [`world::World`]; [`sim::Simulation::step`] runs events -> sense ->
+//! decide -> apply -> move and resolve contacts -> record; [`metrics`] turns
+//! the run into a [`metrics::Report`]. This crate does no I/O.
 
+pub mod allocation;
+pub mod contacts;
+pub mod events;
 pub mod fsa;
 pub mod geom;
+pub mod grid;
+pub mod metrics;
+pub mod motion;
+pub mod rng;
 pub mod scenario;
+pub mod sensing;
+pub mod sim;
+pub mod world;
+
+pub use metrics::Report;
+pub use scenario::Scenario;
+pub use sim::Simulation;
+pub use world::BuildError;

@@ -39,7 +39,10 @@ pub struct Arena {
 
 impl Arena {
     pub fn rect(&self) -> Rect {
-        Rect { min: Vec2::ZERO, max: Vec2::new(self.width, self.height) }
+        Rect {
+            min: Vec2::ZERO,
+            max: Vec2::new(self.width, self.height),
+        }
     }
 }
 
@@ -71,6 +74,9 @@ pub struct Physics {
     pub wall_clearance: f64,
     /// Whether obstacles block the line of sight to pucks.
     pub occlusion: bool,
+    /// A robot with nothing to carry that goes home returns to the home base
+    /// (the start point) and counts as there within this many metres.
+    pub base_radius: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -151,7 +157,10 @@ pub struct PuckGroup {
 pub enum Placement {
     At(Vec<Vec2>),
     /// Uniformly in the region, clear of obstacles, homes and other pucks.
-    Random { count: usize, region: Rect },
+    Random {
+        count: usize,
+        region: Rect,
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -230,9 +239,14 @@ pub enum EventAction {
     AddPucks(PuckGroup),
     AddObstacle(Obstacle),
     /// Robots of the team's body and FSA, placed around `near` without overlap.
-    AddRobots { count: usize, near: Vec2 },
+    AddRobots {
+        count: usize,
+        near: Vec2,
+    },
     /// The robot stops where it is; its claimed or carried puck returns to the pool.
-    FailRobot { robot: usize },
+    FailRobot {
+        robot: usize,
+    },
 }
 
 /// Defaults shared by the TOML layer and tests (DESIGN.md section 2a).
@@ -255,6 +269,7 @@ pub mod defaults {
             reach: 0.1,
             wall_clearance: 0.0,
             occlusion: true,
+            base_radius: 3.0,
         }
     }
 
@@ -266,6 +281,7 @@ pub mod defaults {
             reach: 0.1,
             wall_clearance: 0.5,
             occlusion: true,
+            base_radius: 3.0,
         }
     }
 

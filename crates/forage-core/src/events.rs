@@ -1,0 +1,182 @@
+//! Timed events: things a user drops into a running mission (MissionLab's
+//! run-time overlays). Random puck positions are drawn when the simulation
+//! is built, so a scenario whose events cannot be placed fails up front.
+
+use crate::geom::{Obstacle, Vec2};
+use crate::rng::SimRng;
+use crate::scenario::{Event, EventAction, Placement, PuckGroup, Scenario};
+use crate::world::{BuildError, PuckState, RobotId, World};
+
+/// An event ready to fire: puck placements already resolved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scheduled {
+    pub at: f64,
+    pub action: Action,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    AddPucks(PuckGroup),
+    AddObstacle(Obstacle),
+    AddRobots { count: usize, near: Vec2 },
+    FailRobot { robot: RobotId },
+}
+
+/// Sorts the events by time (stably, so same-time events keep file order)
+/// and fixes the positions of random pucks against a trial world.
+pub fn schedule(
+    sc: &Scenario,
+    world: &World,
+    rng: &mut SimRng,
+) -> Result<Vec<Scheduled>, BuildError> {
+    let mut order: Vec<(usize, &Event)> = sc.events.iter().enumerate().collect();
+    order.sort_by(|a, b| a.1.at.total_cmp(&b.1.at));
+    let mut trial = world.clone();
+    let mut out = Vec::with_capacity(order.len());
+    for (i, e) in order {
+        let action = match &e.action {
+            EventAction::AddPucks(g) => {
+                let first = trial.pucks.len();
+                trial
+                    .add_pucks(g, e.at, rng)
+                    .map_err(|detail| BuildError::NoRoom {
+                        what: format!("events[{i}].add_pucks"),
+                        detail,
+                    })?;
+                let positions = trial.pucks[first..].iter().map(|p| p.pos).collect();
+                Action::AddPucks(PuckGroup {
+                    placement: Placement::At(positions),
+                    ..g.clone()
+                })
+            }
+            EventAction::AddObstacle(o) => {
+                trial.obstacles.push(*o);
+                Action::AddObstacle(*o)
+            }
+            EventAction::AddRobots { count, near } => Action::AddRobots {
+                count: *count,
+                near: *near,
+            },
+            EventAction::FailRobot { robot } => Action::FailRobot { robot: *robot },
+        };
+        out.push(Scheduled { at: e.at, action });
+    }
+    Ok(out)
+}
+
+/// Applies one event to the world at time `now`. Returns a warning when the
+/// event could not be carried out as written (it is also reported).
+pub fn apply(
+    action: &Action,
+    sc: &Scenario,
+    world: &mut World,
+    now: f64,
+    rng: &mut SimRng,
+) -> Option<String> {
+    match action {
+        Action::AddPucks(g) => world.add_pucks(g, now, rng).err(),
+        Action::AddObstacle(o) => {
+            world.obstacles.push(*o);
+            displace_from_obstacle(world, o, rng)
+        }
+        Action::AddRobots { count, near } => world.add_robots(sc, *count, *near, now, rng).err(),
+        Action::FailRobot { robot } => fail_robot(world, *robot, now),
+    }
+}
+
+/// A new obstacle pushes the robots and the lying pucks it covers to the
+/// nearest free place, so nothing is trapped inside it.
+fn displace_from_obstacle(world: &mut World, o: &Obstacle, rng: &mut SimRng) -> Option<String> {
+    let mut warnings = Vec::new();
+    for i in 0..world.robots.len() {
+        let (pos, radius) = (world.robots[i].pos, world.robots[i].radius);
+        if o.surface(pos).0 < radius {
+            match world.free_spot_near(pos, radius, rng) {
+                Some(p) => world.robots[i].pos = p,
+                None => warnings.push(format!("robot {i} is trapped by the new obstacle")),
+            }
+        }
+    }
+    for i in 0..world.pucks.len() {
+        let p = &world.pucks[i];
+        if p.state.on_ground() && o.surface(p.pos).0 < p.radius {
+            let (pos, radius) = (p.pos, p.radius);
+            match puck_spot_near(world, pos, radius) {
+                Some(q) => world.pucks[i].pos = q,
+                None => warnings.push(format!("puck {i} is trapped by the new obstacle")),
+            }
+        }
+    }
+    (!warnings.is_empty()).then(|| warnings.join("; "))
+}
+
+/// The nearest spot (on rings of 0.1 m steps) where a puck is clear of walls and obstacles.
+fn puck_spot_near(world: &World, near: Vec2, radius: f64) -> Option<Vec2> {
+    let clear = |p: Vec2| {
+        world.arena.shrink(radius).contains(p)
+            && world.obstacles.iter().all(|o| o.surface(p).0 >= radius)
+    };
+    let mut ring: f64 = 0.0;
+    while ring < world.arena.width().max(world.arena.height()) {
+        let tries = ((ring * 24.0).ceil() as usize).max(1);
+        for k in 0..tries {
+            let p = near + Vec2::from_angle(k as f64 * std::f64::consts::TAU / tries as f64) * ring;
+            if clear(p) {
+                return Some(p);
+            }
+        }
+        ring += 0.1;
+    }
+    None
+}
+
+/// The robot stops for good where it is; its claim is released and the puck
+/// it carried is put down at its gripper (just in front of it, or the
+/// nearest clear spot around it) for another robot to deliver.
+fn fail_robot(world: &mut World, id: RobotId, now: f64) -> Option<String> {
+    let Some(r) = world.robots.get_mut(id) else {
+        return Some(format!("fail_robot: there is no robot {id} at t = {now}"));
+    };
+    if !r.alive {
+        return Some(format!("fail_robot: robot {id} has already failed"));
+    }
+    r.alive = false;
+    r.metrics.failed_at = Some(now);
+    let (pos, heading, radius) = (r.pos, r.heading, r.radius);
+    let target = r.target.take();
+    let carried = r.carrying.take();
+    if let Some(t) = target {
+        if world.pucks[t].state == PuckState::Claimed(id) {
+            world.pucks[t].state = PuckState::Free;
+        }
+    }
+    if let Some(c) = carried {
+        let pr = world.pucks[c].radius;
+        let d = radius + pr + 0.05;
+        let clear = |p: Vec2| {
+            world.arena.shrink(pr).contains(p)
+                && world.obstacles.iter().all(|o| o.surface(p).0 >= pr)
+        };
+        let spot = (0..16)
+            .map(|k| {
+                let turn = if k % 2 == 0 { 1.0 } else { -1.0 }
+                    * ((k + 1) / 2) as f64
+                    * std::f64::consts::PI
+                    / 8.0;
+                pos + Vec2::from_angle(heading + turn) * d
+            })
+            .find(|&p| clear(p))
+            .or_else(|| puck_spot_near(world, pos, pr));
+        let puck = &mut world.pucks[c];
+        puck.state = PuckState::Free;
+        match spot {
+            Some(p) => puck.pos = p,
+            None => {
+                return Some(format!(
+                    "robot {id} failed; no clear spot to put down puck {c}"
+                ))
+            }
+        }
+    }
+    None
+}

@@ -1,0 +1,133 @@
+//! A uniform spatial grid for neighbour queries, rebuilt every step by a
+//! counting sort into cells: O(n) to build, no allocation once warmed up.
+
+use crate::geom::Vec2;
+
+#[derive(Clone, Debug, Default)]
+pub struct Grid {
+    cell: f64,
+    cols: usize,
+    rows: usize,
+    /// `start[c]..start[c + 1]` indexes `entries` for cell `c`.
+    start: Vec<u32>,
+    /// (item index, position) sorted by cell.
+    entries: Vec<(u32, Vec2)>,
+    cell_of: Vec<u32>,
+}
+
+impl Grid {
+    /// A grid covering `width` x `height` with square cells of side `cell`.
+    pub fn new(width: f64, height: f64, cell: f64) -> Grid {
+        let cell = cell.max(1e-3);
+        let cols = ((width / cell).ceil() as usize).clamp(1, 1 << 15);
+        let rows = ((height / cell).ceil() as usize).clamp(1, 1 << 15);
+        Grid {
+            cell,
+            cols,
+            rows,
+            start: vec![0; cols * rows + 1],
+            entries: Vec::new(),
+            cell_of: Vec::new(),
+        }
+    }
+
+    fn col(&self, x: f64) -> usize {
+        ((x / self.cell).floor().max(0.0) as usize).min(self.cols - 1)
+    }
+    fn row(&self, y: f64) -> usize {
+        ((y / self.cell).floor().max(0.0) as usize).min(self.rows - 1)
+    }
+
+    /// Rebuilds the grid from `(index, position)` items. Points outside the
+    /// covered area go to the nearest border cell, so queries stay exact.
+    pub fn rebuild(&mut self, items: impl Iterator<Item = (usize, Vec2)> + Clone) {
+        self.start.iter_mut().for_each(|s| *s = 0);
+        self.cell_of.clear();
+        for (_, p) in items.clone() {
+            let c = self.row(p.y) * self.cols + self.col(p.x);
+            self.cell_of.push(c as u32);
+            self.start[c + 1] += 1;
+        }
+        for c in 0..self.cols * self.rows {
+            self.start[c + 1] += self.start[c];
+        }
+        let n = self.cell_of.len();
+        self.entries.clear();
+        self.entries.resize(n, (0, Vec2::ZERO));
+        // Fill using a moving cursor per cell; `start` is restored afterwards.
+        for (k, (i, p)) in items.enumerate() {
+            let c = self.cell_of[k] as usize;
+            let slot = self.start[c] as usize;
+            self.entries[slot] = (i as u32, p);
+            self.start[c] += 1;
+        }
+        for c in (1..=self.cols * self.rows).rev() {
+            self.start[c] = self.start[c - 1];
+        }
+        self.start[0] = 0;
+    }
+
+    /// Calls `f(index, position)` for every item within `radius` of `centre`
+    /// (positions as stored at the last rebuild), in a fixed order.
+    pub fn for_each_within(&self, centre: Vec2, radius: f64, mut f: impl FnMut(usize, Vec2)) {
+        let r2 = radius * radius;
+        self.for_each_near(centre, radius, |i, p| {
+            if p.dist_sq(centre) <= r2 {
+                f(i, p)
+            }
+        });
+    }
+
+    /// Calls `f` for every item in the cells overlapping the square of
+    /// half-side `radius` around `centre` (a superset of the disc).
+    pub fn for_each_near(&self, centre: Vec2, radius: f64, mut f: impl FnMut(usize, Vec2)) {
+        let (c0, c1) = (self.col(centre.x - radius), self.col(centre.x + radius));
+        let (r0, r1) = (self.row(centre.y - radius), self.row(centre.y + radius));
+        for r in r0..=r1 {
+            let base = r * self.cols;
+            let (a, b) = (
+                self.start[base + c0] as usize,
+                self.start[base + c1 + 1] as usize,
+            );
+            for &(i, p) in &self.entries[a..b] {
+                f(i as usize, p);
+            }
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The grid returns exactly what a brute-force scan returns.
+        #[test]
+        fn query_matches_brute_force(
+            pts in proptest::collection::vec((-2.0f64..35.0, -2.0f64..33.0), 0..200),
+            qs in proptest::collection::vec((0.0f64..31.0, 0.0f64..30.0, 0.0f64..10.0), 1..20),
+            cell in 0.5f64..6.0,
+        ) {
+            let mut g = Grid::new(31.0, 30.0, cell);
+            let items: Vec<(usize, Vec2)> = pts.iter().enumerate().map(|(i, &(x, y))| (i, Vec2::new(x, y))).collect();
+            g.rebuild(items.iter().copied());
+            prop_assert_eq!(g.len(), items.len());
+            for (qx, qy, r) in qs {
+                let c = Vec2::new(qx, qy);
+                let mut got = Vec::new();
+                g.for_each_within(c, r, |i, _| got.push(i));
+                got.sort_unstable();
+                let want: Vec<usize> = items.iter().filter(|(_, p)| p.dist_sq(c) <= r * r).map(|(i, _)| *i).collect();
+                prop_assert_eq!(got, want);
+            }
+        }
+    }
+}

@@ -1,0 +1,128 @@
+//! What a mission measures (DESIGN.md section 5), and the report built from it.
+
+use serde::Serialize;
+
+/// Running figures for one robot, updated by the step loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotMetrics {
+    pub joined_at: f64,
+    /// Time the robot last entered a Stop state; `None` while it works.
+    pub stopped_at: Option<f64>,
+    pub failed_at: Option<f64>,
+    pub delivered: usize,
+    pub distance: f64,
+    /// Seconds spent in each FSA state, by state index.
+    pub time_in_state: Vec<f64>,
+    /// Seconds spent avoiding or blocked by other robots (Balch's interference).
+    pub interference: f64,
+    /// Times the target puck was grasped by another robot first.
+    pub conflicts: usize,
+    pub claims: usize,
+}
+
+impl RobotMetrics {
+    pub fn new(states: usize, now: f64) -> Self {
+        RobotMetrics {
+            joined_at: now,
+            stopped_at: None,
+            failed_at: None,
+            delivered: 0,
+            distance: 0.0,
+            time_in_state: vec![0.0; states],
+            interference: 0.0,
+            conflicts: 0,
+            claims: 0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Every puck delivered and every working robot stopped.
+    AllDelivered,
+    MaxTime,
+    /// Every robot failed with pucks left.
+    NoRobotLeft,
+    /// Every working robot stopped, pucks are left that none of them may
+    /// take, and no event is pending (e.g. `switch = "never"` after a
+    /// specialist failed).
+    Stalled,
+}
+
+impl EndReason {
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::AllDelivered => "all_delivered",
+            EndReason::MaxTime => "max_time",
+            EndReason::NoRobotLeft => "no_robot_left",
+            EndReason::Stalled => "stalled",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StateTime {
+    pub state: String,
+    pub seconds: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RobotReport {
+    pub id: usize,
+    /// The kind it specialises in, or "any".
+    pub speciality: String,
+    /// Seconds from joining until it (last) entered Stop; if it never did, until it failed or the mission ended.
+    pub foraging_time_s: f64,
+    pub delivered: usize,
+    pub distance_m: f64,
+    pub interference_s: f64,
+    pub conflicts: usize,
+    pub claims: usize,
+    pub failed: bool,
+    pub time_in_state_s: Vec<StateTime>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Delivery {
+    pub time_s: f64,
+    pub robot: usize,
+    pub puck: usize,
+    pub kind: String,
+    pub home: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MissionReport {
+    /// Time of the last delivery when every puck was delivered; otherwise the end time.
+    pub completion_time_s: f64,
+    /// When the simulation stopped.
+    pub end_time_s: f64,
+    /// The dissertation's "Total": the sum of the per-robot foraging times.
+    pub total_foraging_time_s: f64,
+    pub pucks: usize,
+    pub delivered: usize,
+    pub undelivered: usize,
+    pub wrong_home_deliveries: usize,
+    pub conflicts: usize,
+    pub interference_s: f64,
+    pub distance_m: f64,
+    pub robots: usize,
+    pub failed_robots: usize,
+    pub steps: u64,
+    pub end_reason: EndReason,
+}
+
+/// The full result of one mission, as `forage run --json` prints it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    pub scenario: String,
+    pub seed: u64,
+    pub dt: f64,
+    pub mission: MissionReport,
+    pub robots: Vec<RobotReport>,
+    /// The delivery curve: every delivery in time order.
+    pub deliveries: Vec<Delivery>,
+    /// Events that could not be carried out as written.
+    pub warnings: Vec<String>,
+}

@@ -1,0 +1,164 @@
+//! Motor schemas (MissionLab style): each active behaviour contributes a
+//! vector, they are summed with gains and clamped to the robot's max speed;
+//! then the kinematic model turns the wish into a velocity.
+
+use crate::geom::{wrap_angle, Obstacle, Rect, Vec2};
+use crate::grid::Grid;
+use crate::rng::SimRng;
+use crate::scenario::{Kinematics, MotionParams};
+use rand::RngExt;
+
+/// Magnitude of the avoid vector inside the safety margin ("infinite" in
+/// MissionLab): large enough to dominate every other schema.
+const INSIDE_MARGIN: f64 = 1e3;
+
+/// Move-to-goal: unit vector towards `goal` times `gain`, slowed over the
+/// last `slow_within` metres so the robot does not overshoot.
+pub fn move_to(pos: Vec2, goal: Vec2, gain: f64, slow_within: f64) -> Vec2 {
+    let d = goal - pos;
+    let n = d.norm();
+    if n < 1e-9 {
+        return Vec2::ZERO;
+    }
+    let scale = if slow_within > 0.0 {
+        (n / slow_within).min(1.0)
+    } else {
+        1.0
+    };
+    d * (gain * scale / n)
+}
+
+/// Wander: a random direction held for `persistence` steps, from the robot's own stream.
+pub fn wander(vector: &mut Vec2, left: &mut u32, rng: &mut SimRng, p: &MotionParams) -> Vec2 {
+    if *left == 0 {
+        *vector = Vec2::from_angle(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+            * p.wander_gain;
+        *left = p.wander_persistence.max(1);
+    }
+    *left -= 1;
+    *vector
+}
+
+/// The magnitude of one obstacle's repulsion at surface distance `d`.
+fn repulsion(d: f64, p: &MotionParams) -> f64 {
+    if d >= p.sphere_of_influence {
+        0.0
+    } else if d <= p.safety_margin {
+        INSIDE_MARGIN
+    } else {
+        (p.sphere_of_influence - d) / (p.sphere_of_influence - p.safety_margin)
+    }
+}
+
+/// Avoid walls and obstacles. Returns the summed (un-gained) vector.
+pub fn avoid_static(
+    pos: Vec2,
+    radius: f64,
+    arena: &Rect,
+    obstacles: &[Obstacle],
+    p: &MotionParams,
+) -> Vec2 {
+    let mut v = Vec2::ZERO;
+    let walls = [
+        (pos.x - arena.min.x, Vec2::new(1.0, 0.0)),
+        (arena.max.x - pos.x, Vec2::new(-1.0, 0.0)),
+        (pos.y - arena.min.y, Vec2::new(0.0, 1.0)),
+        (arena.max.y - pos.y, Vec2::new(0.0, -1.0)),
+    ];
+    for (dist, inward) in walls {
+        v += inward * repulsion(dist - radius, p);
+    }
+    for o in obstacles {
+        let (d, normal) = o.surface(pos);
+        v += normal * repulsion(d - radius, p);
+    }
+    v
+}
+
+/// Avoid other robots found in `grid` (positions from the step's snapshot).
+/// Returns the vector and whether any robot was within the sphere of influence.
+pub fn avoid_robots(
+    id: usize,
+    pos: Vec2,
+    radius: f64,
+    grid: &Grid,
+    p: &MotionParams,
+) -> (Vec2, bool) {
+    let mut v = Vec2::ZERO;
+    let mut any = false;
+    let reach = 2.0 * radius + p.sphere_of_influence;
+    grid.for_each_within(pos, reach, |j, q| {
+        if j == id {
+            return;
+        }
+        let d = pos.dist(q) - 2.0 * radius;
+        let m = repulsion(d, p);
+        if m > 0.0 {
+            any = true;
+            let mut dir = (pos - q).normalized();
+            if dir == Vec2::ZERO {
+                // Coincident centres (possible without contacts): split by id.
+                dir = Vec2::from_angle(if id < j { 0.0 } else { std::f64::consts::PI });
+            }
+            v += dir * m;
+        }
+    });
+    (v, any)
+}
+
+/// Applies the kinematic model to a desired velocity: returns the new
+/// heading and the velocity actually driven.
+pub fn drive(heading: f64, desired: Vec2, kinematics: Kinematics, dt: f64) -> (f64, Vec2) {
+    let speed = desired.norm();
+    if speed < 1e-9 {
+        return (heading, Vec2::ZERO);
+    }
+    match kinematics {
+        Kinematics::Holonomic => (desired.angle(), desired),
+        Kinematics::Unicycle { max_turn_rate } => {
+            let err = wrap_angle(desired.angle() - heading);
+            let max_turn = max_turn_rate * dt;
+            let turn = err.clamp(-max_turn, max_turn);
+            let h = wrap_angle(heading + turn);
+            let forward = speed * (err - turn).cos().max(0.0);
+            (h, Vec2::from_angle(h) * forward)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::defaults;
+
+    #[test]
+    fn repulsion_is_zero_outside_sphere_and_maximal_inside_margin() {
+        let p = defaults::motion();
+        assert_eq!(repulsion(2.5, &p), 0.0);
+        assert_eq!(repulsion(0.1, &p), INSIDE_MARGIN);
+        assert!((repulsion(1.15, &p) - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn unicycle_turns_at_most_its_rate() {
+        let (h, v) = drive(
+            0.0,
+            Vec2::new(0.0, 1.0),
+            Kinematics::Unicycle { max_turn_rate: 1.0 },
+            0.1,
+        );
+        assert!((h - 0.1).abs() < 1e-12);
+        // Still 1.47 rad off: cos < 0.1, crawl forward.
+        assert!(v.norm() < 0.11 && v.norm() > 0.0);
+        let (h, v) = drive(0.3, Vec2::new(-1.0, 0.0), Kinematics::Holonomic, 0.1);
+        assert!((h - std::f64::consts::PI).abs() < 1e-12 && v == Vec2::new(-1.0, 0.0));
+    }
+
+    #[test]
+    fn move_to_slows_near_goal() {
+        let v = move_to(Vec2::ZERO, Vec2::new(0.05, 0.0), 1.0, 0.1);
+        assert!((v.x - 0.5).abs() < 1e-12);
+        let v = move_to(Vec2::ZERO, Vec2::new(5.0, 0.0), 1.0, 0.1);
+        assert!((v.x - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,205 @@
+//! What one robot perceives this step: the pucks it may take, whether its
+//! target is still valid, the home it should head for, and the truth of
+//! every trigger. Reads an immutable view of the world.
+
+use crate::allocation::Candidate;
+use crate::fsa::Trigger;
+use crate::geom::{wrap_angle, Obstacle, Vec2};
+use crate::grid::Grid;
+use crate::scenario::{Claims, NearTest, Physics, RobotBody, Switch};
+use crate::world::{Home, HomeId, Puck, PuckId, PuckState, Robot};
+
+/// The parts of the world a robot may look at while deciding.
+pub struct View<'a> {
+    pub now: f64,
+    pub start: Vec2,
+    pub kinds: &'a [String],
+    pub homes: &'a [Home],
+    pub obstacles: &'a [Obstacle],
+    pub pucks: &'a [Puck],
+    /// Pucks on the ground, by position.
+    pub puck_grid: &'a Grid,
+    /// Every robot's position at the start of the step, by id.
+    pub positions: &'a [Vec2],
+    pub body: &'a RobotBody,
+    pub physics: &'a Physics,
+    pub claims: Claims,
+    pub switch: Switch,
+    /// Free (unclaimed, on the ground) pucks per kind, mission-wide.
+    pub free_by_kind: &'a [usize],
+}
+
+/// Where a robot heads for when it goes home.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HomeGoal {
+    Home(HomeId),
+    /// Carrying nothing: back to the home base (the start point).
+    Base,
+}
+
+/// A robot's perception for one step.
+pub struct Perception {
+    pub target_valid: bool,
+    /// The target was taken by another robot since last step.
+    pub target_lost: bool,
+    pub near_object: bool,
+    pub goal: Option<HomeGoal>,
+    pub near_home: bool,
+    pub no_task_left: bool,
+    /// The home the robot stands at, for MaxPriority rule II.
+    pub at_home: Option<Vec2>,
+}
+
+impl View<'_> {
+    /// Whether robot `r` may take pucks of `kind` now (specialisation + switch rule).
+    pub fn may_take(&self, r: &Robot, kind: usize) -> bool {
+        match r.speciality {
+            None => true,
+            Some(s) => {
+                kind == s || (self.switch == Switch::WhenExhausted && self.free_by_kind[s] == 0)
+            }
+        }
+    }
+
+    /// Whether a claim on puck `p` hides it from robot `r`.
+    fn hidden_by_claim(&self, r: &Robot, p: &Puck) -> bool {
+        match p.state {
+            PuckState::Claimed(x) if x != r.id => match self.claims {
+                Claims::Global => true,
+                Claims::Range(range) => self.positions[x].dist(r.pos) <= range,
+                Claims::None => false,
+            },
+            _ => false,
+        }
+    }
+
+    /// The pucks robot `r` senses and may take, in puck-id order.
+    pub fn candidates(&self, r: &Robot, out: &mut Vec<Candidate>) {
+        out.clear();
+        let fov = self.body.field_of_view;
+        self.puck_grid
+            .for_each_within(r.pos, self.body.sensor_range, |i, pos| {
+                let p = &self.pucks[i];
+                if !p.state.on_ground()
+                    || p.size > self.body.capacity
+                    || !self.may_take(r, p.kind)
+                    || self.hidden_by_claim(r, p)
+                {
+                    return;
+                }
+                if fov < std::f64::consts::TAU - 1e-9
+                    && wrap_angle((pos - r.pos).angle() - r.heading).abs() > fov / 2.0
+                {
+                    return;
+                }
+                if self.physics.occlusion
+                    && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos))
+                {
+                    return;
+                }
+                out.push(Candidate { puck: i, pos });
+            });
+        out.sort_unstable_by_key(|c| c.puck);
+    }
+
+    pub fn perceive(&self, r: &Robot) -> Perception {
+        let (target_valid, target_lost) = match r.target.map(|t| &self.pucks[t]) {
+            None => (false, false),
+            Some(p) if !p.state.on_ground() => (false, true),
+            Some(p) => (!self.hidden_by_claim(r, p), false),
+        };
+        let near_object =
+            target_valid && r.target.is_some_and(|t| self.near_puck(r, &self.pucks[t]));
+        let goal = match r.carrying {
+            Some(c) => self
+                .nearest_home(self.pucks[c].kind, r.pos, self.body.home_detection_range)
+                .map(HomeGoal::Home),
+            None => Some(HomeGoal::Base),
+        };
+        let near_home = match goal {
+            Some(HomeGoal::Home(h)) => self.near_home(r, &self.homes[h]),
+            Some(HomeGoal::Base) => r.pos.dist(self.start) <= self.physics.base_radius,
+            None => false,
+        };
+        let no_task_left = r.carrying.is_none()
+            && !target_valid
+            && !(0..self.free_by_kind.len())
+                .any(|k| self.free_by_kind[k] > 0 && self.may_take(r, k));
+        let at_home = self
+            .homes
+            .iter()
+            .filter(|h| r.pos.dist(h.pos) <= h.radius + r.radius)
+            .min_by(|a, b| a.pos.dist_sq(r.pos).total_cmp(&b.pos.dist_sq(r.pos)))
+            .map(|h| h.pos);
+        Perception {
+            target_valid,
+            target_lost,
+            near_object,
+            goal,
+            near_home,
+            no_task_left,
+            at_home,
+        }
+    }
+
+    fn nearest_home(&self, kind: usize, from: Vec2, range: f64) -> Option<HomeId> {
+        self.homes
+            .iter()
+            .filter(|h| h.accepts(kind) && h.pos.dist(from) - h.radius <= range)
+            .min_by(|a, b| {
+                a.pos
+                    .dist_sq(from)
+                    .total_cmp(&b.pos.dist_sq(from))
+                    .then(a.id.cmp(&b.id))
+            })
+            .map(|h| h.id)
+    }
+
+    pub fn near_puck(&self, r: &Robot, p: &Puck) -> bool {
+        let d = r.pos.dist(p.pos) - p.radius;
+        match self.physics.near_test {
+            NearTest::Gripper => d - r.radius <= self.physics.reach,
+            NearTest::Edge => d <= self.physics.reach,
+        }
+    }
+
+    pub fn near_home(&self, r: &Robot, h: &Home) -> bool {
+        let d = r.pos.dist(h.pos);
+        match self.physics.near_test {
+            NearTest::Gripper => d <= h.radius,
+            NearTest::Edge => d <= h.radius + self.physics.reach,
+        }
+    }
+
+    /// The truth of one trigger for robot `r`. `detect_any(kind)` answers
+    /// whether a candidate (of that kind) is in view.
+    pub fn trigger(
+        &self,
+        r: &Robot,
+        per: &Perception,
+        t: &Trigger,
+        candidates: &[Candidate],
+    ) -> bool {
+        match t {
+            Trigger::Always => true,
+            Trigger::DetectObject(kind) => {
+                let kind_id = kind
+                    .as_ref()
+                    .map(|k| self.kinds.iter().position(|n| n == k));
+                let matches = |p: PuckId| match kind_id {
+                    None => true,
+                    Some(id) => Some(self.pucks[p].kind) == id,
+                };
+                (per.target_valid && r.target.is_some_and(matches))
+                    || (r.carrying.is_none() && candidates.iter().any(|c| matches(c.puck)))
+            }
+            Trigger::NearObject => per.near_object,
+            Trigger::HoldingObject => r.carrying.is_some(),
+            Trigger::DetectHome => per.goal.is_some(),
+            Trigger::NearHome => per.near_home,
+            Trigger::NoTaskLeft => per.no_task_left,
+            Trigger::TaskAvailable => !per.no_task_left,
+            Trigger::Timer(s) => self.now - r.state_since >= *s - 1e-9,
+        }
+    }
+}

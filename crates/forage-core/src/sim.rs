@@ -1,0 +1,555 @@
+//! The step loop: events -> sense -> decide -> apply claims and grasps ->
+//! move and resolve contacts -> record. Everything that reads other robots
+//! in "decide" reads a snapshot taken at the start of the step; everything
+//! that changes shared state happens in "apply", in robot-id order.
+
+use crate::allocation::{self, Allocator, Candidate, Chooser};
+use crate::contacts;
+use crate::events::{self, Scheduled};
+use crate::fsa::Behaviour;
+use crate::geom::Vec2;
+use crate::grid::Grid;
+use crate::metrics::{Delivery, EndReason, MissionReport, Report, RobotReport, StateTime};
+use crate::motion;
+use crate::rng::{self, SimRng};
+use crate::scenario::{Claims, Contacts, Scenario};
+use crate::sensing::{HomeGoal, View};
+use crate::world::{BuildError, HomeId, PuckId, PuckState, Robot, World};
+
+/// What one robot wants this step, decided from the snapshot.
+#[derive(Clone, Copy, Debug, Default)]
+struct Intent {
+    velocity: Vec2,
+    claim: Option<PuckId>,
+    release: Option<PuckId>,
+    grasp: Option<PuckId>,
+    deliver: Option<HomeId>,
+    near_robot: bool,
+}
+
+/// A running mission.
+pub struct Simulation {
+    scenario: Scenario,
+    world: World,
+    allocator: Box<dyn Allocator>,
+    events: Vec<Scheduled>,
+    next_event: usize,
+    event_rng: SimRng,
+    step: u64,
+    time: f64,
+    ended: Option<EndReason>,
+    deliveries: Vec<Delivery>,
+    warnings: Vec<String>,
+    // Reused per-step buffers.
+    robot_grid: Grid,
+    puck_grid: Grid,
+    positions: Vec<Vec2>,
+    free_by_kind: Vec<usize>,
+    intents: Vec<Intent>,
+    candidates: Vec<Candidate>,
+    neighbours: Vec<Vec2>,
+}
+
+impl Simulation {
+    pub fn new(scenario: Scenario) -> Result<Simulation, BuildError> {
+        let world = World::new(&scenario)?;
+        let mut event_rng = rng::stream(scenario.seed, rng::STREAM_EVENTS);
+        let events = events::schedule(&scenario, &world, &mut event_rng)?;
+        let (w, h) = (scenario.arena.width, scenario.arena.height);
+        let body = &scenario.robots.body;
+        let robot_cell = 2.0 * body.radius + scenario.motion.sphere_of_influence;
+        let puck_cell = (body.sensor_range / 2.0).max(1.0);
+        Ok(Simulation {
+            allocator: allocation::allocator(scenario.allocation.strategy),
+            robot_grid: Grid::new(w, h, robot_cell),
+            puck_grid: Grid::new(w, h, puck_cell),
+            free_by_kind: vec![0; scenario.kinds.len()],
+            world,
+            events,
+            next_event: 0,
+            event_rng,
+            step: 0,
+            time: 0.0,
+            ended: None,
+            deliveries: Vec::new(),
+            warnings: Vec::new(),
+            positions: Vec::new(),
+            intents: Vec::new(),
+            candidates: Vec::new(),
+            neighbours: Vec::new(),
+            scenario,
+        })
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    /// Simulated seconds elapsed.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    pub fn ended(&self) -> Option<EndReason> {
+        self.ended
+    }
+    /// Events that could not be carried out as written.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Runs until the mission ends and returns the report.
+    pub fn run(&mut self) -> Report {
+        while self.ended.is_none() {
+            self.step();
+        }
+        self.report()
+    }
+
+    /// Advances the mission by one step of `dt`. Does nothing once it has ended.
+    pub fn step(&mut self) {
+        if self.ended.is_some() {
+            return;
+        }
+        self.fire_events();
+        self.snapshot();
+        self.decide();
+        self.apply();
+        self.act();
+        self.step += 1;
+        self.time = self.step as f64 * self.scenario.dt;
+        self.ended = self.end_reason();
+    }
+
+    fn fire_events(&mut self) {
+        while let Some(e) = self.events.get(self.next_event) {
+            if e.at > self.time + 1e-9 {
+                break;
+            }
+            if let Some(w) = events::apply(
+                &e.action,
+                &self.scenario,
+                &mut self.world,
+                self.time,
+                &mut self.event_rng,
+            ) {
+                self.warnings.push(format!("t = {:.1} s: {w}", self.time));
+            }
+            self.next_event += 1;
+        }
+    }
+
+    /// Positions, grids and the task-pool summary as of the start of the step.
+    fn snapshot(&mut self) {
+        let w = &self.world;
+        self.positions.clear();
+        self.positions.extend(w.robots.iter().map(|r| r.pos));
+        self.robot_grid
+            .rebuild(w.robots.iter().map(|r| (r.id, r.pos)));
+        self.puck_grid.rebuild(
+            w.pucks
+                .iter()
+                .filter(|p| p.state.on_ground())
+                .map(|p| (p.id, p.pos)),
+        );
+        self.free_by_kind.iter_mut().for_each(|c| *c = 0);
+        for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
+            self.free_by_kind[p.kind] += 1;
+        }
+    }
+
+    /// Sense, fire at most one FSA transition, choose a task, and compute
+    /// the motor-schema velocity, for every working robot.
+    fn decide(&mut self) {
+        let sc = &self.scenario;
+        let World {
+            robots,
+            pucks,
+            homes,
+            obstacles,
+            kinds,
+            arena,
+            start,
+            fsa,
+        } = &mut self.world;
+        let view = View {
+            now: self.time,
+            start: *start,
+            kinds,
+            homes,
+            obstacles,
+            pucks,
+            puck_grid: &self.puck_grid,
+            positions: &self.positions,
+            body: &sc.robots.body,
+            physics: &sc.physics,
+            claims: sc.allocation.claims,
+            switch: sc.robots.switch,
+            free_by_kind: &self.free_by_kind,
+        };
+        let mp = &sc.motion;
+        let max_step = sc.robots.body.max_speed * sc.dt;
+        self.intents.clear();
+        self.intents.resize(robots.len(), Intent::default());
+        for r in robots.iter_mut().filter(|r| r.alive) {
+            let mut per = view.perceive(r);
+            if per.target_lost {
+                r.metrics.conflicts += 1;
+            }
+            if !per.target_valid {
+                r.target = None;
+            }
+            self.candidates.clear();
+            if r.carrying.is_none() && r.target.is_none() {
+                view.candidates(r, &mut self.candidates);
+            }
+            // One transition per step, the first whose condition holds.
+            let state = r.state;
+            if let Some(&(_, next)) = fsa.out[state]
+                .iter()
+                .find(|(cond, _)| cond.holds(|t| view.trigger(r, &per, t, &self.candidates)))
+            {
+                enter(r, next, fsa.behaviours[next], self.time);
+            }
+            let behaviour = fsa.behaviours[r.state];
+            let intent = &mut self.intents[r.id];
+            if r.target.is_some()
+                && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp)
+            {
+                intent.release = r.target.take();
+            }
+            let mut v = Vec2::ZERO;
+            match behaviour {
+                Behaviour::Start | Behaviour::Stop => {}
+                Behaviour::WanderForObject | Behaviour::WanderForHome => {
+                    v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp);
+                }
+                Behaviour::MoveToObject => {
+                    if r.target.is_none() {
+                        let chooser = Chooser {
+                            pos: r.pos,
+                            at_home: per.at_home,
+                        };
+                        if let Some(p) = self.allocator.choose(&chooser, &self.candidates) {
+                            r.target = Some(p);
+                            intent.claim = Some(p);
+                            per.target_valid = true;
+                        }
+                    }
+                    match r.target {
+                        Some(t) => {
+                            let gap =
+                                (view.pucks[t].pos.dist(r.pos) - view.pucks[t].radius - r.radius)
+                                    .max(0.0);
+                            let goal = view.pucks[t].pos;
+                            v = motion::move_to(r.pos, goal, mp.goal_gain, 0.0)
+                                .clamp_len(gap.max(0.5 * sc.physics.reach) / sc.dt);
+                        }
+                        None => {
+                            v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp)
+                        }
+                    }
+                }
+                Behaviour::PickUp => {
+                    if per.near_object {
+                        intent.grasp = r.target;
+                    }
+                }
+                Behaviour::MoveToHome => {
+                    let goal = match per.goal {
+                        Some(HomeGoal::Home(h)) => Some(view.homes[h].pos),
+                        Some(HomeGoal::Base) => Some(view.start),
+                        None => None,
+                    };
+                    v = match goal {
+                        Some(g) => motion::move_to(r.pos, g, mp.goal_gain, max_step),
+                        None => motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
+                    };
+                }
+                Behaviour::PutIn => {
+                    if let (Some(HomeGoal::Home(h)), true, Some(_)) =
+                        (per.goal, per.near_home, r.carrying)
+                    {
+                        intent.deliver = Some(h);
+                    }
+                }
+            }
+            if !matches!(
+                behaviour,
+                Behaviour::Start | Behaviour::Stop | Behaviour::PickUp | Behaviour::PutIn
+            ) {
+                let (avoid_r, near) =
+                    motion::avoid_robots(r.id, r.pos, r.radius, &self.robot_grid, mp);
+                let avoid_s = motion::avoid_static(r.pos, r.radius, arena, obstacles, mp);
+                v += (avoid_r + avoid_s) * mp.avoid_gain;
+                intent.near_robot = near;
+            }
+            intent.velocity = v.clamp_len(sc.robots.body.max_speed);
+        }
+    }
+
+    /// Claims, grasps and deliveries, in robot-id order against the live pool.
+    fn apply(&mut self) {
+        let claims = self.scenario.allocation.claims;
+        let World {
+            robots,
+            pucks,
+            homes,
+            kinds,
+            ..
+        } = &mut self.world;
+        for (i, intent) in self.intents.iter().enumerate() {
+            let r = &mut robots[i];
+            if !r.alive {
+                continue;
+            }
+            if let Some(p) = intent.release {
+                if pucks[p].state == PuckState::Claimed(i) {
+                    pucks[p].state = PuckState::Free;
+                }
+            }
+            if let Some(p) = intent.claim {
+                r.metrics.claims += 1;
+                match (pucks[p].state, claims) {
+                    (PuckState::Free, Claims::Global | Claims::Range(_)) => {
+                        pucks[p].state = PuckState::Claimed(i)
+                    }
+                    // Someone earlier in this step's order claimed it first.
+                    (PuckState::Claimed(_), Claims::Global) => r.target = None,
+                    (PuckState::Claimed(x), Claims::Range(range))
+                        if self.positions[x].dist(r.pos) <= range =>
+                    {
+                        r.target = None
+                    }
+                    // No claims, or a claim it cannot hear about: chase it privately.
+                    _ => {}
+                }
+            }
+            if let Some(p) = intent.grasp {
+                let takeable = match pucks[p].state {
+                    PuckState::Free => true,
+                    PuckState::Claimed(x) => x == i || claims != Claims::Global,
+                    _ => false,
+                };
+                r.target = None;
+                if takeable {
+                    pucks[p].state = PuckState::Carried(i);
+                    r.carrying = Some(p);
+                } else {
+                    // Another robot grasped it first this step.
+                    r.metrics.conflicts += 1;
+                }
+            }
+            if let (Some(h), Some(c)) = (intent.deliver, r.carrying) {
+                pucks[c].state = PuckState::Delivered(h);
+                r.carrying = None;
+                r.metrics.delivered += 1;
+                self.deliveries.push(Delivery {
+                    time_s: self.time + self.scenario.dt,
+                    robot: i,
+                    puck: c,
+                    kind: kinds[pucks[c].kind].clone(),
+                    home: homes[h].name.clone(),
+                });
+            }
+        }
+    }
+
+    /// Moves every robot (one at a time, id order, with solid contacts
+    /// against the others' current positions) and records the step.
+    fn act(&mut self) {
+        let sc = &self.scenario;
+        let dt = sc.dt;
+        let max_step = sc.robots.body.max_speed * dt;
+        let World {
+            robots,
+            pucks,
+            obstacles,
+            arena,
+            ..
+        } = &mut self.world;
+        for i in 0..robots.len() {
+            if !robots[i].alive {
+                continue;
+            }
+            let intent = self.intents[i];
+            let (heading, vel) =
+                motion::drive(robots[i].heading, intent.velocity, sc.motion.kinematics, dt);
+            let from = robots[i].pos;
+            let radius = robots[i].radius;
+            let (to, blocked) = match sc.physics.contacts {
+                Contacts::Solid => {
+                    self.neighbours.clear();
+                    let reach = 2.0 * radius + 2.0 * max_step + 1e-6;
+                    self.robot_grid.for_each_near(from, reach, |j, _| {
+                        if j != i {
+                            self.neighbours.push(robots[j].pos);
+                        }
+                    });
+                    let m = contacts::solid_move(
+                        from,
+                        vel * dt,
+                        radius,
+                        arena,
+                        obstacles,
+                        &self.neighbours,
+                    );
+                    (m.pos, m.blocked_by_robot)
+                }
+                Contacts::None => {
+                    let room = arena.shrink(sc.physics.wall_clearance);
+                    (room.closest_point(from + vel * dt), false)
+                }
+            };
+            let r = &mut robots[i];
+            r.heading = heading;
+            r.pos = to;
+            r.metrics.distance += to.dist(from);
+            r.metrics.time_in_state[r.state] += dt;
+            if intent.near_robot || blocked {
+                r.metrics.interference += dt;
+            }
+            if let Some(c) = r.carrying {
+                pucks[c].pos = r.pos + Vec2::from_angle(r.heading) * (r.radius + pucks[c].radius);
+            }
+        }
+    }
+
+    fn end_reason(&self) -> Option<EndReason> {
+        let w = &self.world;
+        let pending = self.next_event < self.events.len();
+        let all_delivered = w
+            .pucks
+            .iter()
+            .all(|p| matches!(p.state, PuckState::Delivered(_)));
+        let working: Vec<&Robot> = w.robots.iter().filter(|r| r.alive).collect();
+        let all_stopped = working
+            .iter()
+            .all(|r| w.fsa.behaviours[r.state] == Behaviour::Stop);
+        if !pending && all_delivered && all_stopped {
+            return Some(EndReason::AllDelivered);
+        }
+        if !pending && working.is_empty() {
+            return Some(EndReason::NoRobotLeft);
+        }
+        if !pending && all_stopped && !all_delivered {
+            // Stalled only if no stopped robot would take a free puck.
+            let free: Vec<usize> = (0..w.kinds.len())
+                .map(|k| {
+                    w.pucks
+                        .iter()
+                        .filter(|p| p.kind == k && p.state == PuckState::Free)
+                        .count()
+                })
+                .collect();
+            let anyone_can = working.iter().any(|r| match r.speciality {
+                None => free.iter().any(|&n| n > 0),
+                Some(s) => {
+                    free[s] > 0
+                        || (self.scenario.robots.switch == crate::scenario::Switch::WhenExhausted
+                            && free.iter().any(|&n| n > 0))
+                }
+            });
+            if !anyone_can {
+                return Some(EndReason::Stalled);
+            }
+        }
+        if self.time >= self.scenario.max_time - 1e-9 {
+            return Some(EndReason::MaxTime);
+        }
+        None
+    }
+
+    /// The report as of now (final once the mission has ended).
+    pub fn report(&self) -> Report {
+        let w = &self.world;
+        let end = self.time;
+        let delivered = w
+            .pucks
+            .iter()
+            .filter(|p| matches!(p.state, PuckState::Delivered(_)))
+            .count();
+        let wrong = self
+            .deliveries
+            .iter()
+            .filter(|d| {
+                let p = &w.pucks[d.puck];
+                w.homes
+                    .iter()
+                    .any(|h| h.name == d.home && !h.accepts(p.kind))
+            })
+            .count();
+        let robots: Vec<RobotReport> = w
+            .robots
+            .iter()
+            .map(|r| {
+                let m = &r.metrics;
+                let until = m.failed_at.or(m.stopped_at).unwrap_or(end);
+                RobotReport {
+                    id: r.id,
+                    speciality: r
+                        .speciality
+                        .map_or("any".to_string(), |k| w.kinds[k].clone()),
+                    foraging_time_s: until - m.joined_at,
+                    delivered: m.delivered,
+                    distance_m: m.distance,
+                    interference_s: m.interference,
+                    conflicts: m.conflicts,
+                    claims: m.claims,
+                    failed: m.failed_at.is_some(),
+                    time_in_state_s: w
+                        .fsa
+                        .state_names
+                        .iter()
+                        .zip(&m.time_in_state)
+                        .map(|(s, &t)| StateTime {
+                            state: s.clone(),
+                            seconds: t,
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        let last_delivery = self.deliveries.last().map_or(0.0, |d| d.time_s);
+        let mission = MissionReport {
+            completion_time_s: if delivered == w.pucks.len() {
+                last_delivery
+            } else {
+                end
+            },
+            end_time_s: end,
+            total_foraging_time_s: robots.iter().map(|r| r.foraging_time_s).sum(),
+            pucks: w.pucks.len(),
+            delivered,
+            undelivered: w.pucks.len() - delivered,
+            wrong_home_deliveries: wrong,
+            conflicts: robots.iter().map(|r| r.conflicts).sum(),
+            interference_s: robots.iter().map(|r| r.interference_s).sum(),
+            distance_m: robots.iter().map(|r| r.distance_m).sum(),
+            robots: robots.len(),
+            failed_robots: robots.iter().filter(|r| r.failed).count(),
+            steps: self.step,
+            end_reason: self.ended.unwrap_or(EndReason::MaxTime),
+        };
+        Report {
+            scenario: self.scenario.name.clone(),
+            seed: self.scenario.seed,
+            dt: self.scenario.dt,
+            mission,
+            robots,
+            deliveries: self.deliveries.clone(),
+            warnings: self.warnings.clone(),
+        }
+    }
+}
+
+/// Moves a robot into FSA state `next`, keeping the Stop bookkeeping.
+fn enter(r: &mut Robot, next: usize, behaviour: Behaviour, now: f64) {
+    r.state = next;
+    r.state_since = now;
+    r.metrics.stopped_at = (behaviour == Behaviour::Stop).then_some(now);
+}
