@@ -1,1 +1,285 @@
-//! placeholder until written
+//! Scenario files for forage: TOML in, a validated
+//! [`forage_core::scenario::Scenario`] out, and every problem reported as
+//! `file:line:column: field: message`.
+//!
+//! The format is documented field by field in `docs/scenario-format.md`.
+//! Parsing happens in three layers:
+//!
+//! 1. `toml` + serde into the file structs of [`file`]: TOML syntax errors,
+//!    wrong types and unknown fields stop here (one diagnostic, with the
+//!    span the TOML layer reports);
+//! 2. validation ([`validate`]) fills defaults and checks every rule,
+//!    collecting *all* problems, each with a dotted field path such as
+//!    `pucks[2].positions[1]`;
+//! 3. the paths are located in a `toml_edit` document of the same text to
+//!    give line and column.
+//!
+//! This crate never prints and never panics on user input.
+
+use forage_core::scenario::Scenario;
+use std::fmt;
+use std::path::Path;
+
+pub mod file;
+mod locate;
+pub mod validate;
+
+/// The scenario the CLI runs when none is named.
+pub const DEFAULT_SCENARIO: &str = "e4-homogeneous";
+
+/// One problem in a scenario file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// The file name (or built-in name) the text came from.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column, in characters.
+    pub column: usize,
+    /// Dotted field path, e.g. `robots.radius` or `pucks[2].positions[1]`;
+    /// empty when the problem is with the file as a whole.
+    pub field: String,
+    pub message: String,
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.field.is_empty() {
+            write!(
+                f,
+                "{}:{}:{}: {}",
+                self.file, self.line, self.column, self.message
+            )
+        } else {
+            write!(
+                f,
+                "{}:{}:{}: {}: {}",
+                self.file, self.line, self.column, self.field, self.message
+            )
+        }
+    }
+}
+
+/// Every problem found in one scenario, in file order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostics(pub Vec<Diagnostic>);
+
+impl fmt::Display for Diagnostics {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, d) in self.0.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{d}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Diagnostics {}
+
+impl Diagnostics {
+    fn one(file: &str, field: &str, message: impl Into<String>) -> Diagnostics {
+        Diagnostics(vec![Diagnostic {
+            file: file.to_string(),
+            line: 1,
+            column: 1,
+            field: field.to_string(),
+            message: message.into(),
+        }])
+    }
+}
+
+/// Parses and validates a scenario. `origin` is the file name shown in
+/// diagnostics; its stem is the scenario's name when the file gives none.
+pub fn parse_str(text: &str, origin: &str) -> Result<Scenario, Diagnostics> {
+    let doc = toml_edit::Document::parse(text).ok();
+    let at = |offset: usize| locate::line_col(text, offset);
+    let file: file::ScenarioFile = match toml::from_str(text) {
+        Ok(f) => f,
+        Err(e) => {
+            let (line, column) = e.span().map_or((1, 1), |s| at(s.start));
+            let field = match (&doc, e.span()) {
+                (Some(d), Some(s)) => locate::path_at(d, s.start).unwrap_or_default(),
+                _ => String::new(),
+            };
+            let field = if field.is_empty() && doc.is_none() {
+                "toml".to_string()
+            } else {
+                field
+            };
+            let message = e.message().trim().replace('\n', " ");
+            return Err(Diagnostics(vec![Diagnostic {
+                file: origin.to_string(),
+                line,
+                column,
+                field,
+                message,
+            }]));
+        }
+    };
+    validate::build(file, origin).map_err(|errs| {
+        let mut ds: Vec<Diagnostic> = errs
+            .into_iter()
+            .map(|(field, message)| {
+                let (line, column) = doc
+                    .as_ref()
+                    .and_then(|d| locate::span_of(d, &field))
+                    .map_or((1, 1), |s| at(s.start));
+                Diagnostic {
+                    file: origin.to_string(),
+                    line,
+                    column,
+                    field,
+                    message,
+                }
+            })
+            .collect();
+        ds.sort_by_key(|d| (d.line, d.column));
+        Diagnostics(ds)
+    })
+}
+
+/// Reads and parses a scenario file; an unreadable file is one diagnostic
+/// naming the path.
+pub fn load_file(path: &Path) -> Result<Scenario, Diagnostics> {
+    read_and_parse(path).map(|(s, _)| s)
+}
+
+fn read_and_parse(path: &Path) -> Result<(Scenario, String), Diagnostics> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Diagnostics::one(&origin, "", format!("cannot read the scenario file: {e}"))
+    })?;
+    let s = parse_str(&text, &origin)?;
+    Ok((s, text))
+}
+
+/// A scenario shipped with forage (`scenarios/NAME.toml`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Builtin {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub text: &'static str,
+}
+
+macro_rules! builtin {
+    ($name:literal, $desc:literal) => {
+        Builtin {
+            name: $name,
+            description: $desc,
+            text: include_str!(concat!("../../../scenarios/", $name, ".toml")),
+        }
+    };
+}
+
+static BUILTINS: &[Builtin] = &[
+    builtin!(
+        "e1-homogeneous",
+        "E1 (Table 4.6): 2 homogeneous robots, 12 red + 8 green pucks, one home"
+    ),
+    builtin!(
+        "e1-heterogeneous",
+        "E1 (Table 4.6): 2 specialised robots (red, green), 12 red + 8 green pucks, one home"
+    ),
+    builtin!(
+        "e2-homogeneous",
+        "E2 (Table 4.7): 3 homogeneous robots, 12/8/7 pucks of mixed sizes, one home"
+    ),
+    builtin!(
+        "e2-heterogeneous",
+        "E2 (Table 4.7): 3 specialised robots, 12/8/7 pucks of mixed sizes, one home"
+    ),
+    builtin!(
+        "e3-homogeneous",
+        "E3 (Table 4.8): 3 homogeneous robots, 12/8/7 pucks of mixed sizes, one home per colour"
+    ),
+    builtin!(
+        "e3-heterogeneous",
+        "E3 (Table 4.8): 3 specialised robots, 12/8/7 pucks of mixed sizes, one home per colour"
+    ),
+    builtin!(
+        "e4-homogeneous",
+        "E4 (Table 4.9): 6 homogeneous robots, 24/16/14 pucks, one home per colour"
+    ),
+    builtin!(
+        "e4-heterogeneous",
+        "E4 (Table 4.9): 6 specialised robots (2 per colour), 24/16/14 pucks, one home per colour"
+    ),
+    builtin!(
+        "e5-team-3",
+        "E5 (Table 4.10): 3 homogeneous robots, 54 pucks, one home per colour"
+    ),
+    builtin!(
+        "e5-team-4",
+        "E5 (Table 4.10): 4 homogeneous robots, 54 pucks, one home per colour"
+    ),
+    builtin!(
+        "e5-team-5",
+        "E5 (Table 4.10): 5 homogeneous robots, 54 pucks, one home per colour"
+    ),
+    builtin!(
+        "e5-team-6",
+        "E5 (Table 4.10): 6 homogeneous robots, 54 pucks, one home per colour"
+    ),
+    builtin!(
+        "e5-team-7",
+        "E5 (Table 4.10): 7 homogeneous robots, 54 pucks, one home per colour"
+    ),
+    builtin!(
+        "e5-team-8",
+        "E5 (Table 4.10): 8 homogeneous robots, 54 pucks, one home per colour"
+    ),
+    builtin!(
+        "example-obstacles",
+        "E4's world with circular and rectangular obstacles"
+    ),
+    builtin!(
+        "example-events",
+        "timed events: an obstacle appears, a robot joins, a robot fails, more pucks arrive"
+    ),
+    builtin!(
+        "example-large-team",
+        "40 robots, 200 pucks of 4 colours, a 62 x 60 m arena with 4 homes"
+    ),
+    builtin!(
+        "example-missionlab",
+        "E4 homogeneous under the MissionLab 7.0 compatibility profile"
+    ),
+    builtin!(
+        "example-custom-fsa",
+        "E3's world with a controller written inline in the scenario"
+    ),
+];
+
+/// Every shipped scenario, in a stable order.
+pub fn builtins() -> &'static [Builtin] {
+    BUILTINS
+}
+
+/// A shipped scenario by name.
+pub fn builtin(name: &str) -> Option<&'static Builtin> {
+    BUILTINS.iter().find(|b| b.name == name)
+}
+
+/// Loads `name_or_path`: a file if such a path exists, else a built-in
+/// scenario name. Returns the scenario and its source text.
+pub fn load(name_or_path: &str) -> Result<(Scenario, String), Diagnostics> {
+    let path = Path::new(name_or_path);
+    if path.exists() {
+        return read_and_parse(path);
+    }
+    if let Some(b) = builtin(name_or_path) {
+        let s = parse_str(b.text, &format!("{}.toml", b.name))?;
+        return Ok((s, b.text.to_string()));
+    }
+    let names: Vec<&str> = BUILTINS.iter().map(|b| b.name).collect();
+    Err(Diagnostics::one(
+        name_or_path,
+        "",
+        format!(
+            "no such file, and no built-in scenario of that name; built-ins: {}",
+            names.join(", ")
+        ),
+    ))
+}

@@ -1,0 +1,276 @@
+//! The scenario file as written: every field optional where the format has a
+//! default, so that validation (not deserialisation) reports what is missing
+//! and every problem can be collected in one pass.
+//!
+//! Fields whose TOML type varies (`accepts`, `claims`, `home_detection_range`,
+//! `robots.fsa`) have small hand-written `Deserialize` impls so that a wrong
+//! type is still reported by the TOML layer with its exact span.
+
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::Deserialize;
+use std::fmt;
+
+pub type Point = [f64; 2];
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    pub name: Option<String>,
+    pub description: Option<String>,
+    pub seed: Option<i64>,
+    pub dt: Option<f64>,
+    pub max_time: Option<f64>,
+    pub profile: Option<String>,
+    pub arena: Option<ArenaFile>,
+    pub physics: Option<PhysicsFile>,
+    pub motion: Option<MotionFile>,
+    #[serde(default)]
+    pub kinds: Vec<KindFile>,
+    #[serde(default)]
+    pub homes: Vec<HomeFile>,
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleFile>,
+    #[serde(default)]
+    pub pucks: Vec<PuckFile>,
+    pub robots: Option<RobotsFile>,
+    pub allocation: Option<AllocationFile>,
+    #[serde(default)]
+    pub events: Vec<EventFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArenaFile {
+    pub width: Option<f64>,
+    pub height: Option<f64>,
+    pub start: Option<Point>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsFile {
+    pub contacts: Option<String>,
+    pub near_test: Option<String>,
+    pub reach: Option<f64>,
+    pub wall_clearance: Option<f64>,
+    pub occlusion: Option<bool>,
+    pub base_radius: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionFile {
+    pub kinematics: Option<String>,
+    pub max_turn_rate: Option<f64>,
+    pub goal_gain: Option<f64>,
+    pub avoid_gain: Option<f64>,
+    pub sphere_of_influence: Option<f64>,
+    pub safety_margin: Option<f64>,
+    pub wander_gain: Option<f64>,
+    pub wander_persistence: Option<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KindFile {
+    pub name: Option<String>,
+    #[serde(alias = "color")]
+    pub colour: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HomeFile {
+    pub name: Option<String>,
+    pub position: Option<Point>,
+    pub radius: Option<f64>,
+    pub accepts: Option<Accepts>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleFile {
+    pub circle: Option<CircleFile>,
+    pub rect: Option<RectFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleFile {
+    pub centre: Point,
+    pub radius: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RectFile {
+    pub min: Point,
+    pub max: Point,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PuckFile {
+    pub kind: Option<String>,
+    pub count: Option<i64>,
+    pub positions: Option<Vec<Point>>,
+    pub region: Option<RectFile>,
+    pub edge_margin: Option<f64>,
+    pub shape: Option<String>,
+    pub size: Option<f64>,
+    pub radius: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotsFile {
+    pub count: Option<i64>,
+    pub team: Option<String>,
+    pub radius: Option<f64>,
+    pub max_speed: Option<f64>,
+    pub sensor_range: Option<f64>,
+    pub field_of_view_deg: Option<f64>,
+    pub home_detection_range: Option<StrOrNum>,
+    pub capacity: Option<f64>,
+    pub switch: Option<String>,
+    pub fsa: Option<FsaSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FsaFile {
+    pub name: Option<String>,
+    #[serde(default)]
+    pub states: Vec<StateFile>,
+    #[serde(default)]
+    pub transitions: Vec<TransitionFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateFile {
+    pub name: String,
+    #[serde(alias = "behavior")]
+    pub behaviour: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransitionFile {
+    pub from: String,
+    pub to: String,
+    pub when: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AllocationFile {
+    pub strategy: Option<String>,
+    pub claims: Option<StrOrNum>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EventFile {
+    pub at: Option<f64>,
+    pub add_pucks: Option<PuckFile>,
+    pub add_obstacle: Option<ObstacleFile>,
+    pub add_robots: Option<AddRobotsFile>,
+    pub fail_robot: Option<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AddRobotsFile {
+    pub count: Option<i64>,
+    pub near: Option<Point>,
+}
+
+/// A string keyword or a number (`claims`, `home_detection_range`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum StrOrNum {
+    Str(String),
+    Num(f64),
+}
+
+impl<'de> Deserialize<'de> for StrOrNum {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = StrOrNum;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a keyword string or a number")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<StrOrNum, E> {
+                Ok(StrOrNum::Str(v.to_string()))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<StrOrNum, E> {
+                Ok(StrOrNum::Num(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<StrOrNum, E> {
+                Ok(StrOrNum::Num(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<StrOrNum, E> {
+                Ok(StrOrNum::Num(v as f64))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `accepts = "all"`, `accepts = "red"` or `accepts = ["red", "green"]`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Accepts {
+    One(String),
+    List(Vec<String>),
+}
+
+impl<'de> Deserialize<'de> for Accepts {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Accepts;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("\"all\", a kind name, or a list of kind names")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Accepts, E> {
+                Ok(Accepts::One(v.to_string()))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Accepts, A::Error> {
+                let mut v = Vec::new();
+                while let Some(s) = seq.next_element::<String>()? {
+                    v.push(s);
+                }
+                Ok(Accepts::List(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `fsa = "table-4.5"` or an inline machine under `[robots.fsa]`.
+#[derive(Debug)]
+pub enum FsaSpec {
+    Name(String),
+    Inline(FsaFile),
+}
+
+impl<'de> Deserialize<'de> for FsaSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = FsaSpec;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a built-in FSA name or a table with `states` and `transitions`")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<FsaSpec, E> {
+                Ok(FsaSpec::Name(v.to_string()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<FsaSpec, A::Error> {
+                FsaFile::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(FsaSpec::Inline)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
