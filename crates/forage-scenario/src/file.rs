@@ -10,7 +10,32 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 use std::fmt;
 
-pub type Point = [f64; 2];
+/// An `[x, y]` pair; any other length is a type error at the array.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point(pub [f64; 2]);
+
+impl<'de> Deserialize<'de> for Point {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Point;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("an [x, y] pair of numbers")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Point, A::Error> {
+                let mut v: Vec<f64> = Vec::new();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                match v[..] {
+                    [x, y] => Ok(Point([x, y])),
+                    _ => Err(de::Error::invalid_length(v.len(), &self)),
+                }
+            }
+        }
+        d.deserialize_seq(V)
+    }
+}
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -267,8 +292,7 @@ impl<'de> Deserialize<'de> for FsaSpec {
                 Ok(FsaSpec::Name(v.to_string()))
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<FsaSpec, A::Error> {
-                FsaFile::deserialize(de::value::MapAccessDeserializer::new(map))
-                    .map(FsaSpec::Inline)
+                FsaFile::deserialize(de::value::MapAccessDeserializer::new(map)).map(FsaSpec::Inline)
             }
         }
         d.deserialize_any(V)

@@ -45,11 +45,7 @@ pub struct Diagnostic {
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.field.is_empty() {
-            write!(
-                f,
-                "{}:{}:{}: {}",
-                self.file, self.line, self.column, self.message
-            )
+            write!(f, "{}:{}:{}: {}", self.file, self.line, self.column, self.message)
         } else {
             write!(
                 f,
@@ -108,7 +104,7 @@ pub fn parse_str(text: &str, origin: &str) -> Result<Scenario, Diagnostics> {
             } else {
                 field
             };
-            let message = e.message().trim().replace('\n', " ");
+            let message = plain_types(e.message().trim()).replace('\n', " ");
             return Err(Diagnostics(vec![Diagnostic {
                 file: origin.to_string(),
                 line,
@@ -140,6 +136,21 @@ pub fn parse_str(text: &str, origin: &str) -> Result<Scenario, Diagnostics> {
     })
 }
 
+/// serde names Rust types in its messages; say what to write in TOML instead.
+fn plain_types(msg: &str) -> String {
+    let mut m = msg.to_string();
+    for (rust, toml) in [
+        ("expected i64", "expected an integer"),
+        ("expected u64", "expected an integer"),
+        ("expected f64", "expected a number"),
+        ("expected usize", "expected an integer"),
+        ("expected u32", "expected an integer"),
+    ] {
+        m = m.replace(rust, toml);
+    }
+    m
+}
+
 /// Reads and parses a scenario file; an unreadable file is one diagnostic
 /// naming the path.
 pub fn load_file(path: &Path) -> Result<Scenario, Diagnostics> {
@@ -148,9 +159,8 @@ pub fn load_file(path: &Path) -> Result<Scenario, Diagnostics> {
 
 fn read_and_parse(path: &Path) -> Result<(Scenario, String), Diagnostics> {
     let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        Diagnostics::one(&origin, "", format!("cannot read the scenario file: {e}"))
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Diagnostics::one(&origin, "", format!("cannot read the scenario file: {e}")))?;
     let s = parse_str(&text, &origin)?;
     Ok((s, text))
 }

@@ -22,6 +22,10 @@ pub const PALETTE: [(&str, &str); 10] = [
     ("cyan", "#17becf"),
 ];
 
+/// Upper bound on every count (robots, pucks): far beyond any mission
+/// forage can run, low enough that nothing downstream overflows.
+pub const MAX_COUNT: i64 = 10_000_000;
+
 /// Collected problems: (dotted field path, message).
 #[derive(Default)]
 pub struct Checker {
@@ -29,7 +33,7 @@ pub struct Checker {
 }
 
 fn pt(p: Vec2) -> String {
-    format!("({}, {})", p.x, p.y)
+    format!("({:?}, {:?})", p.x, p.y)
 }
 
 fn list(names: &[&str]) -> String {
@@ -49,7 +53,7 @@ impl Checker {
         if v.is_finite() {
             true
         } else {
-            self.err(path, format!("must be a finite number, got {v}"));
+            self.err(path, format!("must be a finite number, got {v:?}"));
             false
         }
     }
@@ -60,7 +64,7 @@ impl Checker {
             None => default,
             Some(v) if !self.finite(path, v) => default,
             Some(v) if v <= 0.0 => {
-                self.err(path, format!("must be greater than 0, got {v}"));
+                self.err(path, format!("must be greater than 0, got {v:?}"));
                 default
             }
             Some(v) => v,
@@ -73,7 +77,7 @@ impl Checker {
             None => default,
             Some(v) if !self.finite(path, v) => default,
             Some(v) if v < 0.0 => {
-                self.err(path, format!("must be 0 or more, got {v}"));
+                self.err(path, format!("must be 0 or more, got {v:?}"));
                 default
             }
             Some(v) => v,
@@ -85,36 +89,31 @@ impl Checker {
         match v {
             None => default,
             Some(v) if v < min => {
-                self.err(path, format!("must be at least {min}, got {v}"));
+                self.err(path, format!("must be at least {min}, got {v:?}"));
+                default
+            }
+            Some(v) if v > MAX_COUNT => {
+                self.err(path, format!("must be at most {MAX_COUNT}, got {v}"));
                 default
             }
             Some(v) => usize::try_from(v).unwrap_or(default),
         }
     }
 
-    fn point(&mut self, path: &str, p: Point) -> Option<Vec2> {
+    fn point(&mut self, path: &str, Point(p): Point) -> Option<Vec2> {
         if p.iter().all(|c| c.is_finite()) {
             Some(Vec2::new(p[0], p[1]))
         } else {
             self.err(
                 path,
-                format!(
-                    "coordinates must be finite numbers, got [{}, {}]",
-                    p[0], p[1]
-                ),
+                format!("coordinates must be finite numbers, got [{:?}, {:?}]", p[0], p[1]),
             );
             None
         }
     }
 
     /// One of a fixed set of keywords.
-    fn choice<T: Copy>(
-        &mut self,
-        path: &str,
-        v: Option<&str>,
-        default: T,
-        options: &[(&str, T)],
-    ) -> T {
+    fn choice<T: Copy>(&mut self, path: &str, v: Option<&str>, default: T, options: &[(&str, T)]) -> T {
         let Some(v) = v else { return default };
         match options.iter().find(|(n, _)| *n == v) {
             Some((_, t)) => *t,
@@ -152,16 +151,10 @@ impl Ctx {
     }
     /// Whether the circle lies wholly inside the arena.
     fn circle_inside(&self, c: Vec2, r: f64) -> bool {
-        c.x - r >= 0.0
-            && c.y - r >= 0.0
-            && c.x + r <= self.arena.width
-            && c.y + r <= self.arena.height
+        c.x - r >= 0.0 && c.y - r >= 0.0 && c.x + r <= self.arena.width && c.y + r <= self.arena.height
     }
     fn rect_inside(&self, r: &Rect) -> bool {
-        r.min.x >= 0.0
-            && r.min.y >= 0.0
-            && r.max.x <= self.arena.width
-            && r.max.y <= self.arena.height
+        r.min.x >= 0.0 && r.min.y >= 0.0 && r.max.x <= self.arena.width && r.max.y <= self.arena.height
     }
     fn size(&self) -> String {
         format!("{} x {} m arena", self.arena.width, self.arena.height)
@@ -189,10 +182,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
     // --- top level -----------------------------------------------------
     let name = match f.name {
         Some(n) if n.trim().is_empty() => {
-            c.err(
-                "name",
-                "must not be empty; leave it out to use the file name",
-            );
+            c.err("name", "must not be empty; leave it out to use the file name");
             n
         }
         Some(n) => n,
@@ -216,7 +206,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
     if f.dt.is_some() && dt > max_time {
         c.err(
             "dt",
-            format!("must not exceed max_time ({max_time} s), got {dt}"),
+            format!("must not exceed max_time ({max_time} s), got {dt:?}"),
         );
     }
     let missionlab = c.choice(
@@ -238,11 +228,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         .start
         .and_then(|p| c.point("arena.start", p))
         .unwrap_or(defaults::START);
-    let arena = Arena {
-        width,
-        height,
-        start,
-    };
+    let arena = Arena { width, height, start };
 
     // --- physics ---------------------------------------------------------
     let base = if missionlab {
@@ -266,15 +252,15 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
                 &[("gripper", NearTest::Gripper), ("edge", NearTest::Edge)],
             );
             let reach = c.non_negative("physics.reach", p.reach, base.reach);
-            let wall_clearance = c.non_negative(
-                "physics.wall_clearance",
-                p.wall_clearance,
-                base.wall_clearance,
-            );
+            let wall_clearance =
+                c.non_negative("physics.wall_clearance", p.wall_clearance, base.wall_clearance);
             if wall_clearance * 2.0 >= width.min(height) {
                 c.err(
                     "physics.wall_clearance",
-                    format!("must be less than half the arena's smaller side ({} m), got {wall_clearance}", width.min(height) / 2.0),
+                    format!(
+                        "must be less than half the arena's smaller side ({} m), got {wall_clearance:?}",
+                        width.min(height) / 2.0
+                    ),
                 );
             }
             let base_radius = c.positive("physics.base_radius", p.base_radius, base.base_radius);
@@ -285,7 +271,6 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
                 wall_clearance,
                 occlusion: p.occlusion.unwrap_or(base.occlusion),
                 base_radius,
-                ..base
             }
         }
     };
@@ -324,8 +309,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
                 m.sphere_of_influence,
                 md.sphere_of_influence,
             );
-            let safety_margin =
-                c.non_negative("motion.safety_margin", m.safety_margin, md.safety_margin);
+            let safety_margin = c.non_negative("motion.safety_margin", m.safety_margin, md.safety_margin);
             if safety_margin >= sphere_of_influence {
                 let at = if m.safety_margin.is_some() {
                     "motion.safety_margin"
@@ -473,11 +457,11 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         Some(d) if d <= 0.0 || d > 360.0 => {
             c.err(
                 "robots.field_of_view_deg",
-                format!("must be in (0, 360] degrees, got {d}"),
+                format!("must be in (0, 360] degrees, got {d:?}"),
             );
             body_d.field_of_view
         }
-        Some(d) if d == 360.0 => std::f64::consts::TAU,
+        Some(360.0) => std::f64::consts::TAU,
         Some(d) => d.to_radians(),
     };
     let home_detection_range = match &rf.home_detection_range {
@@ -686,7 +670,10 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
             if !kind.name.is_empty() && !homes.iter().any(|h| h.accepts(k)) {
                 c.err(
                     format!("kinds[{k}].name"),
-                    format!("no home accepts kind `{}`; add it to some home's `accepts` or use accepts = \"all\"", kind.name),
+                    format!(
+                        "no home accepts kind `{}`; add it to some home's `accepts` or use accepts = \"all\"",
+                        kind.name
+                    ),
                 );
             }
         }
@@ -751,9 +738,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
                     );
                     Claims::Global
                 }
-                Some(StrOrNum::Num(v)) => {
-                    Claims::Range(c.positive("allocation.claims", Some(v), 1.0))
-                }
+                Some(StrOrNum::Num(v)) => Claims::Range(c.positive("allocation.claims", Some(v), 1.0)),
             };
             AllocationSpec { strategy, claims }
         }
@@ -766,17 +751,14 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         let p = format!("events[{i}]");
         let at = match e.at {
             None => {
-                c.err(
-                    &p,
-                    "missing `at` (seconds from the start, 0 <= at <= max_time)",
-                );
+                c.err(&p, "missing `at` (seconds from the start, 0 <= at <= max_time)");
                 None
             }
             Some(t) if !c.finite(&format!("{p}.at"), t) => None,
             Some(t) if t < 0.0 || t > max_time => {
                 c.err(
                     format!("{p}.at"),
-                    format!("must be between 0 and max_time ({max_time} s), got {t}"),
+                    format!("must be between 0 and max_time ({max_time} s), got {t:?}"),
                 );
                 None
             }
@@ -809,8 +791,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         let e = &f.events[i];
         let p = format!("events[{i}]");
         let action = if let Some(g) = &e.add_pucks {
-            puck_group(c, &format!("{p}.add_pucks"), g, &ctx, &obstacle_list)
-                .map(EventAction::AddPucks)
+            puck_group(c, &format!("{p}.add_pucks"), g, &ctx, &obstacle_list).map(EventAction::AddPucks)
         } else if let Some(o) = &e.add_obstacle {
             obstacle(c, &format!("{p}.add_obstacle"), o, &ctx).map(EventAction::AddObstacle)
         } else if let Some(r) = &e.add_robots {
@@ -898,7 +879,7 @@ fn obstacle(c: &mut Checker, p: &str, o: &ObstacleFile, ctx: &Ctx) -> Option<Obs
                 return None;
             }
             if ci.radius <= 0.0 {
-                c.err(rp, format!("must be greater than 0, got {}", ci.radius));
+                c.err(rp, format!("must be greater than 0, got {:?}", ci.radius));
                 return None;
             }
             if !ctx.circle_inside(centre, ci.radius) {
@@ -964,10 +945,7 @@ fn puck_group(
     let mut ok = true;
     let kind = match &g.kind {
         None => {
-            c.err(
-                p,
-                format!("missing `kind`; valid kinds: {}", ctx.kinds_list()),
-            );
+            c.err(p, format!("missing `kind`; valid kinds: {}", ctx.kinds_list()));
             ok = false;
             0
         }
@@ -997,13 +975,16 @@ fn puck_group(
     if size > ctx.capacity {
         c.err(
             format!("{p}.size"),
-            format!("size {size} is above the robots' gripper capacity {}, so no robot can lift it; make it at most {0} or raise robots.capacity", ctx.capacity),
+            format!("size {size:?} is above the robots' gripper capacity {:?}, so no robot can lift it; make it at most {0:?} or raise robots.capacity", ctx.capacity),
         );
     }
     let radius = c.positive(&format!("{p}.radius"), g.radius, defaults::PUCK_RADIUS);
     let placement = match (g.count, &g.positions) {
         (Some(_), Some(_)) | (None, None) => {
-            c.err(p, "a puck group needs exactly one of `count` (random placement) or `positions` (fixed)");
+            c.err(
+                p,
+                "a puck group needs exactly one of `count` (random placement) or `positions` (fixed)",
+            );
             None
         }
         (None, Some(ps)) => {
@@ -1074,11 +1055,7 @@ fn puck_group(
                     rg
                 }
                 None => {
-                    let m = c.non_negative(
-                        &format!("{p}.edge_margin"),
-                        g.edge_margin,
-                        defaults::EDGE_MARGIN,
-                    );
+                    let m = c.non_negative(&format!("{p}.edge_margin"), g.edge_margin, defaults::EDGE_MARGIN);
                     let rg = ctx.arena.rect().shrink(m);
                     if rg.width() <= 0.0 || rg.height() <= 0.0 {
                         let at = if g.edge_margin.is_some() {
@@ -1100,6 +1077,21 @@ fn puck_group(
                     }
                 }
             };
+            if let Some(rg) = region {
+                // Random placement keeps pucks apart; refuse groups that could never fit.
+                let need = count as f64 * (2.0 * radius) * (2.0 * radius);
+                let area = rg.width() * rg.height();
+                if need > area {
+                    c.err(
+                        format!("{p}.count"),
+                        format!(
+                            "{count} pucks of radius {radius:?} cannot fit in a {:?} x {:?} m region; use fewer pucks or a larger region",
+                            rg.width(),
+                            rg.height()
+                        ),
+                    );
+                }
+            }
             region.map(|region| Placement::Random { count, region })
         }
     };
@@ -1116,11 +1108,7 @@ fn puck_group(
 }
 
 fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize) -> Fsa {
-    let default_name = if n_homes == 1 {
-        "table-4.4"
-    } else {
-        "table-4.5"
-    };
+    let default_name = if n_homes == 1 { "table-4.4" } else { "table-4.5" };
     let fallback = || {
         fsa::builtin(default_name).unwrap_or(Fsa {
             name: String::new(),
@@ -1154,11 +1142,7 @@ fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize) 
             None => {
                 c.err(
                     format!("robots.fsa.states[{i}].behaviour"),
-                    format!(
-                        "unknown behaviour `{}`; valid: {}",
-                        s.behaviour,
-                        list(&names)
-                    ),
+                    format!("unknown behaviour `{}`; valid: {}", s.behaviour, list(&names)),
                 );
                 Behaviour::WanderForObject
             }
@@ -1200,22 +1184,16 @@ fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize) 
             FsaError::NoStates | FsaError::NoStop => "robots.fsa.states".to_string(),
             FsaError::DuplicateState { state, .. } => format!("robots.fsa.states[{state}].name"),
             FsaError::Unreachable { state, .. } => format!("robots.fsa.states[{state}]"),
-            FsaError::MissingState {
-                transition, end, ..
-            } => format!("robots.fsa.transitions[{transition}].{end}"),
+            FsaError::MissingState { transition, end, .. } => {
+                format!("robots.fsa.transitions[{transition}].{end}")
+            }
         };
         c.err(path, e.to_string());
     }
     f
 }
 
-fn check_kinds(
-    c: &mut Checker,
-    path: &str,
-    when: &Condition,
-    ctx: &Ctx,
-    builtin_transition: Option<usize>,
-) {
+fn check_kinds(c: &mut Checker, path: &str, when: &Condition, ctx: &Ctx, builtin_transition: Option<usize>) {
     for l in &when.0 {
         if let Trigger::DetectObject(Some(k)) = &l.trigger {
             if ctx.kind(k).is_none() {

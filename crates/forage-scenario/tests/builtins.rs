@@ -17,12 +17,8 @@ fn puck_count(s: &forage_core::scenario::Scenario) -> usize {
 fn every_builtin_parses() {
     assert!(builtins().len() >= 19);
     for b in builtins() {
-        let s = parse_str(b.text, &format!("{}.toml", b.name))
-            .unwrap_or_else(|e| panic!("{}:\n{e}", b.name));
-        assert_eq!(
-            s.name, b.name,
-            "the file's name field matches its built-in name"
-        );
+        let s = parse_str(b.text, &format!("{}.toml", b.name)).unwrap_or_else(|e| panic!("{}:\n{e}", b.name));
+        assert_eq!(s.name, b.name, "the file's name field matches its built-in name");
         assert_eq!(
             s.description, b.description,
             "{}: description in the file and in builtins() agree",
@@ -85,20 +81,14 @@ fn experiments_match_the_dissertation_tables() {
     );
     assert_eq!((big.arena.width, big.arena.height), (62.0, 60.0));
     let ml = get("example-missionlab");
-    assert_eq!(
-        ml.physics,
-        forage_core::scenario::defaults::physics_missionlab()
-    );
+    assert_eq!(ml.physics, forage_core::scenario::defaults::physics_missionlab());
     assert_eq!(
         ml.robots.body.sensor_range,
         forage_core::scenario::defaults::MISSIONLAB_SENSOR_RANGE
     );
     assert_eq!(get("example-events").events.len(), 4);
     assert!(get("example-obstacles").obstacles.len() >= 4);
-    assert_eq!(
-        get("example-custom-fsa").robots.fsa.name,
-        "search-carry-drop"
-    );
+    assert_eq!(get("example-custom-fsa").robots.fsa.name, "search-carry-drop");
 }
 
 #[test]
@@ -114,18 +104,14 @@ fn unknown_name_lists_builtins() {
 
 #[test]
 fn load_reads_files_and_reports_unreadable_ones() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/e1-homogeneous.toml"
-    );
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/e1-homogeneous.toml");
     let (s, text) = load(path).unwrap();
     assert_eq!(s.name, "e1-homogeneous");
     assert!(text.contains("[robots]"));
     let e = forage_scenario::load_file(std::path::Path::new("/nonexistent/x.toml")).unwrap_err();
     assert_eq!(e.0.len(), 1);
     assert!(
-        e.to_string()
-            .starts_with("/nonexistent/x.toml:1:1: cannot read"),
+        e.to_string().starts_with("/nonexistent/x.toml:1:1: cannot read"),
         "{e}"
     );
 }

@@ -1,0 +1,249 @@
+//! Collecting several problems, defaults, and the mapping into core types.
+
+use forage_core::geom::Vec2;
+use forage_core::scenario::*;
+use forage_scenario::{builtin, parse_str};
+
+const MINIMAL: &str = r#"
+[[kinds]]
+name = "red"
+
+[[homes]]
+position = [2.5, 3.0]
+
+[[pucks]]
+kind = "red"
+count = 3
+
+[robots]
+count = 2
+"#;
+
+#[test]
+fn two_errors_are_both_reported_in_file_order() {
+    let text = r#"
+[[kinds]]
+name = "red"
+
+[[homes]]
+position = [2.5, 3.0]
+accepts = "green"
+
+[[pucks]]
+kind = "red"
+count = 3
+
+[robots]
+count = 2
+radius = -0.7
+
+[allocation]
+claims = "sometimes"
+"#;
+    let e = parse_str(text, "two.toml").unwrap_err();
+    let s = e.to_string();
+    let lines: Vec<&str> = s.lines().collect();
+    assert!(lines.len() >= 3, "{s}");
+    assert!(
+        lines[0].starts_with("two.toml:3:8: kinds[0].name: no home accepts kind `red`"),
+        "{s}"
+    );
+    assert!(
+        lines[1].starts_with("two.toml:7:11: homes[0].accepts: unknown kind `green`"),
+        "{s}"
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("two.toml:15:10: robots.radius: must be greater than 0, got -0.7")),
+        "{s}"
+    );
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("two.toml:18:10: allocation.claims: unknown value `sometimes`")),
+        "{s}"
+    );
+}
+
+#[test]
+fn minimal_file_gets_every_default() {
+    let s = parse_str(MINIMAL, "dir/my-mission.toml").unwrap();
+    assert_eq!(s.name, "my-mission");
+    assert_eq!((s.seed, s.dt, s.max_time), (1, 0.1, 3600.0));
+    assert_eq!(
+        s.arena,
+        Arena {
+            width: 31.0,
+            height: 30.0,
+            start: defaults::START
+        }
+    );
+    assert_eq!(s.physics, defaults::physics());
+    assert_eq!(s.motion, defaults::motion());
+    assert_eq!(s.robots.body, defaults::body());
+    assert_eq!(s.robots.switch, Switch::WhenExhausted);
+    assert_eq!(s.robots.fsa.name, "table-4.4");
+    assert_eq!(s.kinds[0].colour, "#d62728");
+    assert_eq!(s.homes[0].name, "home-0");
+    assert_eq!(s.homes[0].radius, 1.5);
+    assert_eq!(s.homes[0].accepts, None);
+    assert_eq!(
+        s.allocation,
+        AllocationSpec {
+            strategy: Strategy::MaxPriority,
+            claims: Claims::Global
+        }
+    );
+    let g = &s.pucks[0];
+    assert_eq!((g.shape, g.size, g.radius), (Shape::Circle, 1.0, 0.3));
+    assert_eq!(
+        g.placement,
+        Placement::Random {
+            count: 3,
+            region: s.arena.rect().shrink(5.0)
+        }
+    );
+}
+
+#[test]
+fn profile_changes_defaults_but_explicit_fields_win() {
+    let text =
+        format!("profile = \"missionlab\"\n{MINIMAL}sensor_range = 9.0\n[physics]\ncontacts = \"solid\"\n");
+    let s = parse_str(&text, "p.toml").unwrap();
+    assert_eq!(s.robots.body.sensor_range, 9.0);
+    assert_eq!(s.physics.contacts, Contacts::Solid);
+    assert_eq!(s.physics.near_test, NearTest::Edge);
+    assert_eq!(s.physics.wall_clearance, 0.5);
+    let s = parse_str(&format!("profile = \"missionlab\"\n{MINIMAL}"), "p.toml").unwrap();
+    assert_eq!(s.robots.body.sensor_range, defaults::MISSIONLAB_SENSOR_RANGE);
+}
+
+#[test]
+fn keyword_or_number_fields() {
+    let text = format!(
+        "{MINIMAL}home_detection_range = 12\nfield_of_view_deg = 180\n[allocation]\nclaims = 5\n[motion]\nkinematics = \"unicycle\"\nmax_turn_rate = 2\n"
+    );
+    let s = parse_str(&text, "k.toml").unwrap();
+    assert_eq!(s.robots.body.home_detection_range, 12.0);
+    assert!((s.robots.body.field_of_view - std::f64::consts::PI).abs() < 1e-12);
+    assert_eq!(s.allocation.claims, Claims::Range(5.0));
+    assert_eq!(s.motion.kinematics, Kinematics::Unicycle { max_turn_rate: 2.0 });
+    let s = parse_str(
+        &format!("{MINIMAL}home_detection_range = \"unlimited\"\n"),
+        "k.toml",
+    )
+    .unwrap();
+    assert!(s.robots.body.home_detection_range.is_infinite());
+    let e = parse_str(&format!("{MINIMAL}home_detection_range = true\n"), "k.toml").unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("k.toml:14:24: robots.home_detection_range: invalid type: boolean"),
+        "{e}"
+    );
+}
+
+#[test]
+fn fixed_positions_accepts_lists_and_events() {
+    let text = r##"
+[[kinds]]
+name = "red"
+[[kinds]]
+name = "teal"
+colour = "#00AAAA"
+[[homes]]
+name = "h"
+position = [2.5, 3.0]
+accepts = ["red", "teal"]
+[[pucks]]
+kind = "teal"
+positions = [[10.0, 10.0], [12, 12]]
+shape = "square"
+[robots]
+count = 2
+team = "heterogeneous"
+switch = "never"
+[[events]]
+at = 50
+fail_robot = 2
+[[events]]
+at = 10
+add_robots = { count = 1, near = [5.0, 5.0] }
+[[events]]
+at = 20
+add_obstacle = { rect = { min = [20.0, 20.0], max = [22.0, 21.0] } }
+"##;
+    let s = parse_str(text, "f.toml").unwrap();
+    assert_eq!(s.kinds[1].colour, "#00aaaa");
+    assert_eq!(s.homes[0].accepts, Some(vec![0, 1]));
+    assert_eq!(s.pucks[0].kind, 1);
+    assert_eq!(
+        s.pucks[0].placement,
+        Placement::At(vec![Vec2::new(10.0, 10.0), Vec2::new(12.0, 12.0)])
+    );
+    assert_eq!(s.robots.kind, TeamKind::Heterogeneous);
+    assert_eq!(s.robots.switch, Switch::Never);
+    // Events come out in time order; robot 2 exists because one was added at t = 10.
+    let at: Vec<f64> = s.events.iter().map(|e| e.at).collect();
+    assert_eq!(at, vec![10.0, 20.0, 50.0]);
+    assert_eq!(
+        s.events[0].action,
+        EventAction::AddRobots {
+            count: 1,
+            near: Vec2::new(5.0, 5.0)
+        }
+    );
+    assert_eq!(s.events[2].action, EventAction::FailRobot { robot: 2 });
+}
+
+#[test]
+fn missing_tables_are_reported_together() {
+    let e = parse_str("seed = 3\n", "empty.toml").unwrap_err();
+    let s = e.to_string();
+    for frag in [
+        "kinds: at least one",
+        "homes: at least one",
+        "robots: missing [robots]",
+        "pucks: no pucks",
+    ] {
+        assert!(s.contains(frag), "missing `{frag}` in:\n{s}");
+    }
+}
+
+#[test]
+fn builtin_fsa_naming_a_missing_kind_is_an_error() {
+    let text = format!("{MINIMAL}fsa = \"figure-4.4\"\n");
+    let e = parse_str(&text, "g.toml").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("robots.fsa: the built-in machine's transition"),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("`DetectObject(green)` names unknown kind `green`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn mutated_builtins_never_panic_on_common_edits() {
+    // A few hand-picked edits the proptest may not hit.
+    let base = builtin("e1-homogeneous").unwrap().text;
+    for (from, to) in [
+        ("count = 2", "count = -2"),
+        ("count = 2", "count = 9223372036854775807"),
+        ("count = 12", "count = 0"),
+        ("width = 31.0", "width = nan"),
+        ("width = 31.0", "width = 1.0"),
+        ("radius = 1.5", "radius = 1e308"),
+        ("position = [2.5, 3.0]", "position = []"),
+        ("start = [2.5, 3.0]", "start = [-inf, 3.0]"),
+        ("fsa = \"table-4.4\"", "fsa = { states = [], transitions = [] }"),
+        ("fsa = \"table-4.4\"", "fsa = 3"),
+    ] {
+        let t = base.replacen(from, to, 1);
+        assert_ne!(t, base, "edit `{from}` applies");
+        let _ = parse_str(&t, "m.toml");
+    }
+}
