@@ -5,32 +5,18 @@ use forage_core::fsa;
 use forage_core::geom::{Rect, Vec2};
 use forage_core::scenario::*;
 
-pub const COLOURS: [(&str, &str); 3] = [
-    ("red", "#d62728"),
-    ("green", "#2ca02c"),
-    ("blue", "#1f77b4"),
-];
+pub const COLOURS: [(&str, &str); 3] = [("red", "#d62728"), ("green", "#2ca02c"), ("blue", "#1f77b4")];
 
 /// The dissertation's arena with `pucks[k]` random pucks of kind k, `robots`
 /// robots, and one home per kind (or one shared home).
-pub fn mission(
-    robots: usize,
-    pucks: &[usize],
-    per_kind_homes: bool,
-    team: TeamKind,
-    seed: u64,
-) -> Scenario {
+pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamKind, seed: u64) -> Scenario {
     let kinds: Vec<KindSpec> = (0..pucks.len())
         .map(|k| KindSpec {
             name: COLOURS[k].0.into(),
             colour: COLOURS[k].1.into(),
         })
         .collect();
-    let corners = [
-        Vec2::new(2.5, 27.0),
-        Vec2::new(28.5, 27.0),
-        Vec2::new(28.5, 3.0),
-    ];
+    let corners = [Vec2::new(2.5, 27.0), Vec2::new(28.5, 27.0), Vec2::new(28.5, 3.0)];
     let homes = if per_kind_homes {
         (0..pucks.len())
             .map(|k| HomeSpec {
@@ -84,12 +70,7 @@ pub fn mission(
             kind: team,
             body: defaults::body(),
             switch: Switch::WhenExhausted,
-            fsa: fsa::builtin(if per_kind_homes {
-                "table-4.5"
-            } else {
-                "table-4.4"
-            })
-            .unwrap(),
+            fsa: fsa::builtin(if per_kind_homes { "table-4.5" } else { "table-4.4" }).unwrap(),
         },
         allocation: AllocationSpec {
             strategy: Strategy::MaxPriority,
@@ -97,4 +78,255 @@ pub fn mission(
         },
         events: vec![],
     }
+}
+
+// ---------------------------------------------------------------------------
+// More builders.
+
+use forage_core::geom::Obstacle;
+use forage_core::world::{PuckState, World, OVERLAP_TOLERANCE};
+use forage_core::Simulation;
+
+/// Like [`mission`], but in a `width` x `height` arena: homes in the corners
+/// (or one shared home at the bottom middle), robots start at (2.5, 3.0),
+/// random pucks at least 4 m from the walls. Needs width, height >= 12.
+pub fn arena_mission(
+    width: f64,
+    height: f64,
+    robots: usize,
+    pucks: &[usize],
+    per_kind_homes: bool,
+    team: TeamKind,
+    seed: u64,
+) -> Scenario {
+    let mut sc = mission(robots, pucks, per_kind_homes, team, seed);
+    sc.arena.width = width;
+    sc.arena.height = height;
+    let corners = [
+        Vec2::new(2.5, height - 3.0),
+        Vec2::new(width - 2.5, height - 3.0),
+        Vec2::new(width - 2.5, 3.0),
+    ];
+    if per_kind_homes {
+        for (k, h) in sc.homes.iter_mut().enumerate() {
+            h.position = corners[k];
+        }
+    } else {
+        sc.homes[0].position = Vec2::new(width / 2.0, 2.5);
+    }
+    let region = Rect {
+        min: Vec2::new(4.0, 4.0),
+        max: Vec2::new(width - 4.0, height - 4.0),
+    };
+    for g in &mut sc.pucks {
+        if let Placement::Random { region: r, .. } = &mut g.placement {
+            *r = region;
+        }
+    }
+    sc
+}
+
+/// Standard pucks of `kind` at fixed positions.
+pub fn pucks_at(kind: KindId, positions: &[(f64, f64)]) -> PuckGroup {
+    PuckGroup {
+        kind,
+        shape: Shape::Circle,
+        size: 1.0,
+        radius: 0.3,
+        placement: Placement::At(positions.iter().map(|&(x, y)| Vec2::new(x, y)).collect()),
+    }
+}
+
+/// A crowded mission: `robots` robots in a 12 x 12 m arena, one home for
+/// everything, and four pucks in a tight cluster every robot sees at once.
+pub fn crowded(robots: usize, claims: Claims, seed: u64) -> Scenario {
+    let mut sc = mission(robots, &[0], false, TeamKind::Homogeneous, seed);
+    sc.arena.width = 12.0;
+    sc.arena.height = 12.0;
+    sc.homes[0].position = Vec2::new(9.5, 2.5);
+    sc.pucks = vec![pucks_at(0, &[(7.0, 8.0), (7.7, 8.0), (7.0, 8.7), (7.7, 8.7)])];
+    sc.allocation.claims = claims;
+    sc.max_time = 1500.0;
+    sc
+}
+
+/// Steps `sim` until some robot carries a puck; returns (time, robot).
+pub fn first_carry(sim: &mut Simulation, max_steps: usize) -> Option<(f64, usize)> {
+    for _ in 0..max_steps {
+        sim.step();
+        if let Some(r) = sim.world().robots.iter().find(|r| r.carrying.is_some()) {
+            return Some((sim.time(), r.id));
+        }
+        if sim.ended().is_some() {
+            return None;
+        }
+    }
+    None
+}
+
+// ---------------------------------------------------------------------------
+// Invariants, checked after every step.
+
+/// Everything that must hold of a world at any instant, as messages.
+/// `solid`: bodies must not overlap each other, walls or obstacles;
+/// otherwise robot centres must stay inside the arena shrunk by `clearance`.
+pub fn world_errors(w: &World, solid: bool, clearance: f64) -> Vec<String> {
+    let tol = OVERLAP_TOLERANCE;
+    let mut errs = w.consistency_errors();
+    let (free, claimed, carried, delivered) = w.puck_counts();
+    if free + claimed + carried + delivered != w.pucks.len() {
+        errs.push(format!(
+            "puck counts {free}+{claimed}+{carried}+{delivered} != {}",
+            w.pucks.len()
+        ));
+    }
+    let holders = w.robots.iter().filter(|r| r.carrying.is_some()).count();
+    if holders != carried {
+        errs.push(format!("{holders} robots carry, but {carried} pucks are carried"));
+    }
+    for p in &w.pucks {
+        match p.state {
+            PuckState::Claimed(r) | PuckState::Carried(r) if !w.robots[r].alive => {
+                errs.push(format!("puck {} is {:?} by failed robot {r}", p.id, p.state))
+            }
+            _ => {}
+        }
+        if p.state.on_ground() {
+            if !w.arena.shrink(p.radius - tol).contains(p.pos) {
+                errs.push(format!("puck {} at {:?} crosses a wall", p.id, p.pos));
+            }
+            for (k, o) in w.obstacles.iter().enumerate() {
+                if o.surface(p.pos).0 < p.radius - tol {
+                    errs.push(format!("puck {} at {:?} is inside obstacle {k}", p.id, p.pos));
+                }
+            }
+        }
+    }
+    for r in &w.robots {
+        if !r.alive && (r.carrying.is_some() || r.target.is_some()) {
+            errs.push(format!("failed robot {} still holds or targets a puck", r.id));
+        }
+        if !r.pos.x.is_finite() || !r.pos.y.is_finite() {
+            errs.push(format!("robot {} at non-finite {:?}", r.id, r.pos));
+            continue;
+        }
+        if solid {
+            if !w.arena.shrink(r.radius - tol).contains(r.pos) {
+                errs.push(format!("robot {} at {:?} crosses a wall", r.id, r.pos));
+            }
+            for (k, o) in w.obstacles.iter().enumerate() {
+                let d = o.surface(r.pos).0;
+                if d < r.radius - tol {
+                    errs.push(format!(
+                        "robot {} at {:?} is {:.6} m inside obstacle {k}",
+                        r.id,
+                        r.pos,
+                        r.radius - d
+                    ));
+                }
+            }
+            for q in &w.robots[r.id + 1..] {
+                let d = r.pos.dist(q.pos);
+                if d < r.radius + q.radius - tol {
+                    errs.push(format!(
+                        "robots {} and {} overlap by {:.6} m",
+                        r.id,
+                        q.id,
+                        r.radius + q.radius - d
+                    ));
+                }
+            }
+        } else if !w.arena.shrink(clearance - tol).contains(r.pos) {
+            errs.push(format!("robot {} at {:?} left the arena", r.id, r.pos));
+        }
+    }
+    errs
+}
+
+/// Tracks a running simulation and checks, after every step, the world
+/// invariants plus what must hold between steps: delivered pucks stay
+/// delivered (so the count never decreases), pucks on the ground do not
+/// move unless just put down, and the puck total only grows.
+pub struct Checker {
+    solid: bool,
+    clearance: f64,
+    prev: Vec<(PuckState, Vec2)>,
+    obstacles: usize,
+    delivered: usize,
+    pub steps: usize,
+}
+
+impl Checker {
+    pub fn new(sim: &Simulation) -> Checker {
+        let ph = &sim.scenario().physics;
+        Checker {
+            solid: ph.contacts == Contacts::Solid,
+            clearance: ph.wall_clearance,
+            prev: Vec::new(),
+            obstacles: sim.world().obstacles.len(),
+            delivered: 0,
+            steps: 0,
+        }
+    }
+
+    /// Errors in the current state of `sim` (call after each step).
+    pub fn check(&mut self, sim: &Simulation) -> Vec<String> {
+        let w = sim.world();
+        let mut errs = world_errors(w, self.solid, self.clearance);
+        let t = sim.time();
+        if w.pucks.len() < self.prev.len() {
+            errs.push(format!(
+                "puck total fell from {} to {}",
+                self.prev.len(),
+                w.pucks.len()
+            ));
+        }
+        for (p, &(state, pos)) in w.pucks.iter().zip(&self.prev) {
+            if let PuckState::Delivered(_) = state {
+                if p.state != state {
+                    errs.push(format!("delivered puck {} became {:?}", p.id, p.state));
+                }
+            }
+            // A new obstacle may push lying pucks out of its way.
+            let pushed = w.obstacles.len() != self.obstacles;
+            if state.on_ground() && p.state.on_ground() && p.pos != pos && !pushed {
+                errs.push(format!(
+                    "puck {} moved on the ground {:?} -> {:?}",
+                    p.id, pos, p.pos
+                ));
+            }
+        }
+        let delivered = w.puck_counts().3;
+        if delivered < self.delivered {
+            errs.push(format!("delivered count fell {} -> {delivered}", self.delivered));
+        }
+        self.delivered = delivered;
+        self.obstacles = w.obstacles.len();
+        self.prev.clear();
+        self.prev.extend(w.pucks.iter().map(|p| (p.state, p.pos)));
+        self.steps += 1;
+        errs.into_iter().map(|e| format!("t = {t:.1} s: {e}")).collect()
+    }
+}
+
+/// Runs `sim` for at most `max_steps` steps (or to its end), checking every
+/// invariant after the build and after every step; panics on the first failure.
+pub fn run_checked(sim: &mut Simulation, max_steps: usize) -> Checker {
+    let mut c = Checker::new(sim);
+    let errs = c.check(sim);
+    assert!(errs.is_empty(), "after build: {errs:#?}");
+    for _ in 0..max_steps {
+        if sim.ended().is_some() {
+            break;
+        }
+        sim.step();
+        let errs = c.check(sim);
+        assert!(errs.is_empty(), "{errs:#?}");
+    }
+    c
+}
+
+/// Whether obstacle `o` keeps at least `clear` metres from `p`.
+pub fn clear_of(o: &Obstacle, p: Vec2, clear: f64) -> bool {
+    o.surface(p).0 >= clear
 }
