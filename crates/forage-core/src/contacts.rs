@@ -75,11 +75,7 @@ pub fn solid_move(
     // Slide: drop the part of the remaining move that pushes into the blocker.
     let rest = from + step - first;
     let into = rest.dot(normal);
-    let slide = if into < 0.0 {
-        rest - normal * into
-    } else {
-        rest
-    };
+    let slide = if into < 0.0 { rest - normal * into } else { rest };
     let pos = if slide.norm_sq() > 1e-18 {
         first + slide * furthest(&ok, first, slide)
     } else {
@@ -149,14 +145,7 @@ mod tests {
 
     #[test]
     fn walls_and_obstacles_are_solid() {
-        let m = solid_move(
-            Vec2::new(0.8, 5.0),
-            Vec2::new(-0.5, 0.0),
-            0.7,
-            &arena(),
-            &[],
-            &[],
-        );
+        let m = solid_move(Vec2::new(0.8, 5.0), Vec2::new(-0.5, 0.0), 0.7, &arena(), &[], &[]);
         assert!(m.pos.x >= 0.7 - 1e-9 && !m.blocked_by_robot);
         let obs = [Obstacle::Rect {
             rect: Rect {
@@ -164,14 +153,7 @@ mod tests {
                 max: Vec2::new(3.0, 10.0),
             },
         }];
-        let m = solid_move(
-            Vec2::new(1.2, 5.0),
-            Vec2::new(0.3, 0.0),
-            0.7,
-            &arena(),
-            &obs,
-            &[],
-        );
+        let m = solid_move(Vec2::new(1.2, 5.0), Vec2::new(0.3, 0.0), 0.7, &arena(), &obs, &[]);
         assert!(m.pos.x <= 1.3 + 1e-9);
     }
 }

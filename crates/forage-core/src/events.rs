@@ -24,11 +24,7 @@ pub enum Action {
 
 /// Sorts the events by time (stably, so same-time events keep file order)
 /// and fixes the positions of random pucks against a trial world.
-pub fn schedule(
-    sc: &Scenario,
-    world: &World,
-    rng: &mut SimRng,
-) -> Result<Vec<Scheduled>, BuildError> {
+pub fn schedule(sc: &Scenario, world: &World, rng: &mut SimRng) -> Result<Vec<Scheduled>, BuildError> {
     let mut order: Vec<(usize, &Event)> = sc.events.iter().enumerate().collect();
     order.sort_by(|a, b| a.1.at.total_cmp(&b.1.at));
     let mut trial = world.clone();
@@ -113,8 +109,7 @@ fn displace_from_obstacle(world: &mut World, o: &Obstacle, rng: &mut SimRng) -> 
 /// The nearest spot (on rings of 0.1 m steps) where a puck is clear of walls and obstacles.
 fn puck_spot_near(world: &World, near: Vec2, radius: f64) -> Option<Vec2> {
     let clear = |p: Vec2| {
-        world.arena.shrink(radius).contains(p)
-            && world.obstacles.iter().all(|o| o.surface(p).0 >= radius)
+        world.arena.shrink(radius).contains(p) && world.obstacles.iter().all(|o| o.surface(p).0 >= radius)
     };
     let mut ring: f64 = 0.0;
     while ring < world.arena.width().max(world.arena.height()) {
@@ -154,15 +149,12 @@ fn fail_robot(world: &mut World, id: RobotId, now: f64) -> Option<String> {
         let pr = world.pucks[c].radius;
         let d = radius + pr + 0.05;
         let clear = |p: Vec2| {
-            world.arena.shrink(pr).contains(p)
-                && world.obstacles.iter().all(|o| o.surface(p).0 >= pr)
+            world.arena.shrink(pr).contains(p) && world.obstacles.iter().all(|o| o.surface(p).0 >= pr)
         };
         let spot = (0..16)
             .map(|k| {
-                let turn = if k % 2 == 0 { 1.0 } else { -1.0 }
-                    * ((k + 1) / 2) as f64
-                    * std::f64::consts::PI
-                    / 8.0;
+                let turn =
+                    if k % 2 == 0 { 1.0 } else { -1.0 } * ((k + 1) / 2) as f64 * std::f64::consts::PI / 8.0;
                 pos + Vec2::from_angle(heading + turn) * d
             })
             .find(|&p| clear(p))
@@ -171,11 +163,7 @@ fn fail_robot(world: &mut World, id: RobotId, now: f64) -> Option<String> {
         puck.state = PuckState::Free;
         match spot {
             Some(p) => puck.pos = p,
-            None => {
-                return Some(format!(
-                    "robot {id} failed; no clear spot to put down puck {c}"
-                ))
-            }
+            None => return Some(format!("robot {id} failed; no clear spot to put down puck {c}")),
         }
     }
     None

@@ -486,11 +486,7 @@ fn dissertation_machine(name: &str) -> Fsa {
         ("PickUp", "WanderForHome", "HoldingObject & !DetectHome"),
         ("PickUp", "WanderForObject", "!HoldingObject"),
         ("WanderForHome", "MoveToHome", "HoldingObject & DetectHome"),
-        (
-            "MoveToHome",
-            "PutIn",
-            "HoldingObject & DetectHome & NearHome",
-        ),
+        ("MoveToHome", "PutIn", "HoldingObject & DetectHome & NearHome"),
         ("MoveToHome", "WanderForHome", "HoldingObject & !DetectHome"),
         ("PutIn", "WanderForObject", "!HoldingObject"),
         ("ReturnHome", "MoveToObject", "DetectObject"),
@@ -531,8 +527,7 @@ mod tests {
 
     #[test]
     fn conditions_round_trip() {
-        let c = Condition::parse("HoldingObject & !DetectHome & Timer(2.5) & DetectObject(red)")
-            .unwrap();
+        let c = Condition::parse("HoldingObject & !DetectHome & Timer(2.5) & DetectObject(red)").unwrap();
         assert_eq!(
             c.to_string(),
             "HoldingObject & !DetectHome & Timer(2.5) & DetectObject(red)"

@@ -85,10 +85,7 @@ impl Grid {
         let (r0, r1) = (self.row(centre.y - radius), self.row(centre.y + radius));
         for r in r0..=r1 {
             let base = r * self.cols;
-            let (a, b) = (
-                self.start[base + c0] as usize,
-                self.start[base + c1 + 1] as usize,
-            );
+            let (a, b) = (self.start[base + c0] as usize, self.start[base + c1 + 1] as usize);
             for &(i, p) in &self.entries[a..b] {
                 f(i as usize, p);
             }

@@ -18,6 +18,8 @@ pub struct RobotMetrics {
     /// Times the target puck was grasped by another robot first.
     pub conflicts: usize,
     pub claims: usize,
+    /// Targets given up as unreachable.
+    pub abandoned: usize,
 }
 
 impl RobotMetrics {
@@ -32,6 +34,7 @@ impl RobotMetrics {
             interference: 0.0,
             conflicts: 0,
             claims: 0,
+            abandoned: 0,
         }
     }
 }
@@ -79,6 +82,8 @@ pub struct RobotReport {
     pub interference_s: f64,
     pub conflicts: usize,
     pub claims: usize,
+    /// Targets given up as unreachable (their tasks went back to the pool).
+    pub abandoned: usize,
     pub failed: bool,
     pub time_in_state_s: Vec<StateTime>,
 }

@@ -31,8 +31,8 @@ pub fn move_to(pos: Vec2, goal: Vec2, gain: f64, slow_within: f64) -> Vec2 {
 /// Wander: a random direction held for `persistence` steps, from the robot's own stream.
 pub fn wander(vector: &mut Vec2, left: &mut u32, rng: &mut SimRng, p: &MotionParams) -> Vec2 {
     if *left == 0 {
-        *vector = Vec2::from_angle(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
-            * p.wander_gain;
+        *vector =
+            Vec2::from_angle(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)) * p.wander_gain;
         *left = p.wander_persistence.max(1);
     }
     *left -= 1;
@@ -51,13 +51,7 @@ fn repulsion(d: f64, p: &MotionParams) -> f64 {
 }
 
 /// Avoid walls and obstacles. Returns the summed (un-gained) vector.
-pub fn avoid_static(
-    pos: Vec2,
-    radius: f64,
-    arena: &Rect,
-    obstacles: &[Obstacle],
-    p: &MotionParams,
-) -> Vec2 {
+pub fn avoid_static(pos: Vec2, radius: f64, arena: &Rect, obstacles: &[Obstacle], p: &MotionParams) -> Vec2 {
     let mut v = Vec2::ZERO;
     let walls = [
         (pos.x - arena.min.x, Vec2::new(1.0, 0.0)),
@@ -77,13 +71,7 @@ pub fn avoid_static(
 
 /// Avoid other robots found in `grid` (positions from the step's snapshot).
 /// Returns the vector and whether any robot was within the sphere of influence.
-pub fn avoid_robots(
-    id: usize,
-    pos: Vec2,
-    radius: f64,
-    grid: &Grid,
-    p: &MotionParams,
-) -> (Vec2, bool) {
+pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionParams) -> (Vec2, bool) {
     let mut v = Vec2::ZERO;
     let mut any = false;
     let reach = 2.0 * radius + p.sphere_of_influence;
@@ -160,5 +148,92 @@ mod tests {
         assert!((v.x - 0.5).abs() < 1e-12);
         let v = move_to(Vec2::ZERO, Vec2::new(5.0, 0.0), 1.0, 0.1);
         assert!((v.x - 1.0).abs() < 1e-12);
+    }
+}
+
+/// A robot seeking a goal that has not got closer for this long is stuck
+/// (typically in a local minimum of goal + avoid behind an obstacle).
+pub const STUCK_AFTER_S: f64 = 5.0;
+/// A stuck robot wanders this long before seeking the goal again.
+pub const ESCAPE_S: f64 = 8.0;
+/// After this many escapes without reaching a puck, the robot gives it up
+/// (the task returns to the pool) and ignores it for `IGNORE_S`.
+pub const GIVE_UP_AFTER_ESCAPES: u32 = 3;
+pub const IGNORE_S: f64 = 120.0;
+/// Getting this much closer than ever before counts as progress.
+const PROGRESS_M: f64 = 0.2;
+
+/// What a goal-seeking robot should do this step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Seek {
+    Goal,
+    /// Wander to get out of a local minimum.
+    Escape,
+    /// The goal seems unreachable.
+    GiveUp,
+}
+
+/// The goal a robot is seeking, to notice when it changes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GoalKey {
+    Puck(usize),
+    Home(usize),
+    Base,
+}
+
+/// Progress monitor for move-to behaviours.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Progress {
+    goal: Option<GoalKey>,
+    best: f64,
+    since: f64,
+    escape_until: f64,
+    escapes: u32,
+    /// An escape has just begun: the wander direction should be redrawn.
+    fresh: bool,
+}
+
+impl Progress {
+    /// Updates the monitor with the distance to `goal` at time `now`.
+    pub fn update(&mut self, goal: GoalKey, dist: f64, now: f64) -> Seek {
+        if self.goal != Some(goal) {
+            *self = Progress {
+                goal: Some(goal),
+                best: dist,
+                since: now,
+                ..Progress::default()
+            };
+        }
+        if now < self.escape_until {
+            return Seek::Escape;
+        }
+        if dist < self.best - PROGRESS_M {
+            self.best = dist;
+            self.since = now;
+            return Seek::Goal;
+        }
+        if now - self.since < STUCK_AFTER_S {
+            return Seek::Goal;
+        }
+        self.escapes += 1;
+        if self.escapes > GIVE_UP_AFTER_ESCAPES {
+            self.goal = None;
+            return Seek::GiveUp;
+        }
+        self.escape_until = now + ESCAPE_S;
+        self.since = self.escape_until;
+        self.fresh = true;
+        self.best = f64::INFINITY;
+        Seek::Escape
+    }
+
+    /// Whether an escape has just begun (true once per escape).
+    pub fn take_fresh(&mut self) -> bool {
+        std::mem::take(&mut self.fresh)
+    }
+
+    /// Forget the goal (it was reached or dropped).
+    pub fn reset(&mut self) {
+        self.goal = None;
     }
 }

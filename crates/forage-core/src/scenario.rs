@@ -285,6 +285,10 @@ pub mod defaults {
         }
     }
 
+    /// Wander persistence is 100 steps = 10 s: MissionLab's NOISE persistence
+    /// of 10 counts cycles, and one MissionLab cycle moves velocity x 1.0 s.
+    /// At 10 steps (1 s) a wandering robot diffuses so slowly that the last
+    /// pucks of E1 are often not found within an hour.
     pub fn motion() -> MotionParams {
         MotionParams {
             kinematics: Kinematics::Holonomic,
@@ -293,7 +297,7 @@ pub mod defaults {
             sphere_of_influence: 2.0,
             safety_margin: 0.3,
             wander_gain: 0.8,
-            wander_persistence: 10,
+            wander_persistence: 100,
         }
     }
 

@@ -55,9 +55,7 @@ impl View<'_> {
     pub fn may_take(&self, r: &Robot, kind: usize) -> bool {
         match r.speciality {
             None => true,
-            Some(s) => {
-                kind == s || (self.switch == Switch::WhenExhausted && self.free_by_kind[s] == 0)
-            }
+            Some(s) => kind == s || (self.switch == Switch::WhenExhausted && self.free_by_kind[s] == 0),
         }
     }
 
@@ -92,9 +90,7 @@ impl View<'_> {
                 {
                     return;
                 }
-                if self.physics.occlusion
-                    && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos))
-                {
+                if self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)) {
                     return;
                 }
                 out.push(Candidate { puck: i, pos });
@@ -108,8 +104,7 @@ impl View<'_> {
             Some(p) if !p.state.on_ground() => (false, true),
             Some(p) => (!self.hidden_by_claim(r, p), false),
         };
-        let near_object =
-            target_valid && r.target.is_some_and(|t| self.near_puck(r, &self.pucks[t]));
+        let near_object = target_valid && r.target.is_some_and(|t| self.near_puck(r, &self.pucks[t]));
         let goal = match r.carrying {
             Some(c) => self
                 .nearest_home(self.pucks[c].kind, r.pos, self.body.home_detection_range)
@@ -123,8 +118,7 @@ impl View<'_> {
         };
         let no_task_left = r.carrying.is_none()
             && !target_valid
-            && !(0..self.free_by_kind.len())
-                .any(|k| self.free_by_kind[k] > 0 && self.may_take(r, k));
+            && !(0..self.free_by_kind.len()).any(|k| self.free_by_kind[k] > 0 && self.may_take(r, k));
         let at_home = self
             .homes
             .iter()
@@ -173,19 +167,11 @@ impl View<'_> {
 
     /// The truth of one trigger for robot `r`. `detect_any(kind)` answers
     /// whether a candidate (of that kind) is in view.
-    pub fn trigger(
-        &self,
-        r: &Robot,
-        per: &Perception,
-        t: &Trigger,
-        candidates: &[Candidate],
-    ) -> bool {
+    pub fn trigger(&self, r: &Robot, per: &Perception, t: &Trigger, candidates: &[Candidate]) -> bool {
         match t {
             Trigger::Always => true,
             Trigger::DetectObject(kind) => {
-                let kind_id = kind
-                    .as_ref()
-                    .map(|k| self.kinds.iter().position(|n| n == k));
+                let kind_id = kind.as_ref().map(|k| self.kinds.iter().position(|n| n == k));
                 let matches = |p: PuckId| match kind_id {
                     None => true,
                     Some(id) => Some(self.pucks[p].kind) == id,

@@ -10,8 +10,9 @@ use crate::fsa::Behaviour;
 use crate::geom::Vec2;
 use crate::grid::Grid;
 use crate::metrics::{Delivery, EndReason, MissionReport, Report, RobotReport, StateTime};
-use crate::motion;
+use crate::motion::{self, GoalKey, Seek};
 use crate::rng::{self, SimRng};
+use crate::scenario::MotionParams;
 use crate::scenario::{Claims, Contacts, Scenario};
 use crate::sensing::{HomeGoal, View};
 use crate::world::{BuildError, HomeId, PuckId, PuckState, Robot, World};
@@ -148,8 +149,7 @@ impl Simulation {
         let w = &self.world;
         self.positions.clear();
         self.positions.extend(w.robots.iter().map(|r| r.pos));
-        self.robot_grid
-            .rebuild(w.robots.iter().map(|r| (r.id, r.pos)));
+        self.robot_grid.rebuild(w.robots.iter().map(|r| (r.id, r.pos)));
         self.puck_grid.rebuild(
             w.pucks
                 .iter()
@@ -217,9 +217,7 @@ impl Simulation {
             }
             let behaviour = fsa.behaviours[r.state];
             let intent = &mut self.intents[r.id];
-            if r.target.is_some()
-                && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp)
-            {
+            if r.target.is_some() && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp) {
                 intent.release = r.target.take();
             }
             let mut v = Vec2::ZERO;
@@ -242,16 +240,24 @@ impl Simulation {
                     }
                     match r.target {
                         Some(t) => {
-                            let gap =
-                                (view.pucks[t].pos.dist(r.pos) - view.pucks[t].radius - r.radius)
-                                    .max(0.0);
-                            let goal = view.pucks[t].pos;
-                            v = motion::move_to(r.pos, goal, mp.goal_gain, 0.0)
-                                .clamp_len(gap.max(0.5 * sc.physics.reach) / sc.dt);
+                            let puck = &view.pucks[t];
+                            let gap = (puck.pos.dist(r.pos) - puck.radius - r.radius).max(0.0);
+                            match r.progress.update(GoalKey::Puck(t), gap, self.time) {
+                                Seek::Goal => {
+                                    v = motion::move_to(r.pos, puck.pos, mp.goal_gain, 0.0)
+                                        .clamp_len(gap.max(0.5 * sc.physics.reach) / sc.dt)
+                                }
+                                Seek::Escape => v = escape(r, mp),
+                                Seek::GiveUp => {
+                                    r.ignoring = Some((t, self.time + motion::IGNORE_S));
+                                    r.metrics.abandoned += 1;
+                                    intent.release = r.target.take();
+                                    intent.claim = None;
+                                    v = escape(r, mp);
+                                }
+                            }
                         }
-                        None => {
-                            v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp)
-                        }
+                        None => v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
                     }
                 }
                 Behaviour::PickUp => {
@@ -261,19 +267,21 @@ impl Simulation {
                 }
                 Behaviour::MoveToHome => {
                     let goal = match per.goal {
-                        Some(HomeGoal::Home(h)) => Some(view.homes[h].pos),
-                        Some(HomeGoal::Base) => Some(view.start),
+                        Some(HomeGoal::Home(h)) => Some((GoalKey::Home(h), view.homes[h].pos)),
+                        Some(HomeGoal::Base) => Some((GoalKey::Base, view.start)),
                         None => None,
                     };
                     v = match goal {
-                        Some(g) => motion::move_to(r.pos, g, mp.goal_gain, max_step),
+                        Some((key, g)) => match r.progress.update(key, r.pos.dist(g), self.time) {
+                            Seek::Goal => motion::move_to(r.pos, g, mp.goal_gain, max_step),
+                            // A home is never given up: keep trying to get round.
+                            Seek::Escape | Seek::GiveUp => escape(r, mp),
+                        },
                         None => motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
                     };
                 }
                 Behaviour::PutIn => {
-                    if let (Some(HomeGoal::Home(h)), true, Some(_)) =
-                        (per.goal, per.near_home, r.carrying)
-                    {
+                    if let (Some(HomeGoal::Home(h)), true, Some(_)) = (per.goal, per.near_home, r.carrying) {
                         intent.deliver = Some(h);
                     }
                 }
@@ -282,8 +290,7 @@ impl Simulation {
                 behaviour,
                 Behaviour::Start | Behaviour::Stop | Behaviour::PickUp | Behaviour::PutIn
             ) {
-                let (avoid_r, near) =
-                    motion::avoid_robots(r.id, r.pos, r.radius, &self.robot_grid, mp);
+                let (avoid_r, near) = motion::avoid_robots(r.id, r.pos, r.radius, &self.robot_grid, mp);
                 let avoid_s = motion::avoid_static(r.pos, r.radius, arena, obstacles, mp);
                 v += (avoid_r + avoid_s) * mp.avoid_gain;
                 intent.near_robot = near;
@@ -377,8 +384,7 @@ impl Simulation {
                 continue;
             }
             let intent = self.intents[i];
-            let (heading, vel) =
-                motion::drive(robots[i].heading, intent.velocity, sc.motion.kinematics, dt);
+            let (heading, vel) = motion::drive(robots[i].heading, intent.velocity, sc.motion.kinematics, dt);
             let from = robots[i].pos;
             let radius = robots[i].radius;
             let (to, blocked) = match sc.physics.contacts {
@@ -390,14 +396,7 @@ impl Simulation {
                             self.neighbours.push(robots[j].pos);
                         }
                     });
-                    let m = contacts::solid_move(
-                        from,
-                        vel * dt,
-                        radius,
-                        arena,
-                        obstacles,
-                        &self.neighbours,
-                    );
+                    let m = contacts::solid_move(from, vel * dt, radius, arena, obstacles, &self.neighbours);
                     (m.pos, m.blocked_by_robot)
                 }
                 Contacts::None => {
@@ -422,10 +421,7 @@ impl Simulation {
     fn end_reason(&self) -> Option<EndReason> {
         let w = &self.world;
         let pending = self.next_event < self.events.len();
-        let all_delivered = w
-            .pucks
-            .iter()
-            .all(|p| matches!(p.state, PuckState::Delivered(_)));
+        let all_delivered = w.pucks.iter().all(|p| matches!(p.state, PuckState::Delivered(_)));
         let working: Vec<&Robot> = w.robots.iter().filter(|r| r.alive).collect();
         let all_stopped = working
             .iter()
@@ -478,9 +474,7 @@ impl Simulation {
             .iter()
             .filter(|d| {
                 let p = &w.pucks[d.puck];
-                w.homes
-                    .iter()
-                    .any(|h| h.name == d.home && !h.accepts(p.kind))
+                w.homes.iter().any(|h| h.name == d.home && !h.accepts(p.kind))
             })
             .count();
         let robots: Vec<RobotReport> = w
@@ -491,15 +485,14 @@ impl Simulation {
                 let until = m.failed_at.or(m.stopped_at).unwrap_or(end);
                 RobotReport {
                     id: r.id,
-                    speciality: r
-                        .speciality
-                        .map_or("any".to_string(), |k| w.kinds[k].clone()),
+                    speciality: r.speciality.map_or("any".to_string(), |k| w.kinds[k].clone()),
                     foraging_time_s: until - m.joined_at,
                     delivered: m.delivered,
                     distance_m: m.distance,
                     interference_s: m.interference,
                     conflicts: m.conflicts,
                     claims: m.claims,
+                    abandoned: m.abandoned,
                     failed: m.failed_at.is_some(),
                     time_in_state_s: w
                         .fsa
@@ -547,9 +540,19 @@ impl Simulation {
     }
 }
 
+/// Wander with a fresh direction on entering an escape, so a robot stuck
+/// behind an obstacle leaves the local minimum.
+fn escape(r: &mut Robot, mp: &MotionParams) -> Vec2 {
+    if r.progress.take_fresh() {
+        r.wander_left = 0;
+    }
+    motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp)
+}
+
 /// Moves a robot into FSA state `next`, keeping the Stop bookkeeping.
 fn enter(r: &mut Robot, next: usize, behaviour: Behaviour, now: f64) {
     r.state = next;
     r.state_since = now;
+    r.progress.reset();
     r.metrics.stopped_at = (behaviour == Behaviour::Stop).then_some(now);
 }

@@ -76,6 +76,10 @@ pub struct Robot {
     pub carrying: Option<PuckId>,
     pub wander: Vec2,
     pub wander_left: u32,
+    /// Whether its goal-seeking is getting anywhere.
+    pub progress: crate::motion::Progress,
+    /// A puck it gave up on as unreachable, and until when it ignores it.
+    pub ignoring: Option<(PuckId, f64)>,
     pub rng: SimRng,
     pub metrics: RobotMetrics,
 }
@@ -119,14 +123,10 @@ impl World {
     /// Builds the initial world: homes, obstacles, pucks (random ones drawn
     /// from the scenario seed's puck stream) and the team around the start.
     pub fn new(sc: &Scenario) -> Result<World, BuildError> {
-        let fsa = sc.robots.fsa.compile().map_err(|e| {
-            BuildError::Fsa(
-                e.iter()
-                    .map(|e| e.to_string())
-                    .collect::<Vec<_>>()
-                    .join("; "),
-            )
-        })?;
+        let fsa =
+            sc.robots.fsa.compile().map_err(|e| {
+                BuildError::Fsa(e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
+            })?;
         let mut w = World {
             arena: sc.arena.rect(),
             start: sc.arena.start,
@@ -212,10 +212,7 @@ impl World {
     fn puck_spot_free(&self, p: Vec2, radius: f64) -> bool {
         self.arena.shrink(radius).contains(p)
             && self.obstacles.iter().all(|o| o.surface(p).0 >= radius)
-            && self
-                .homes
-                .iter()
-                .all(|h| h.pos.dist(p) >= h.radius + radius)
+            && self.homes.iter().all(|h| h.pos.dist(p) >= h.radius + radius)
             && self
                 .pucks
                 .iter()
@@ -236,12 +233,9 @@ impl World {
         let body = &sc.robots.body;
         for _ in 0..count {
             let id = self.robots.len();
-            let pos = self.free_spot_near(near, body.radius, rng).ok_or_else(|| {
-                format!(
-                    "no free place for robot {id} near ({:.2}, {:.2})",
-                    near.x, near.y
-                )
-            })?;
+            let pos = self
+                .free_spot_near(near, body.radius, rng)
+                .ok_or_else(|| format!("no free place for robot {id} near ({:.2}, {:.2})", near.x, near.y))?;
             let speciality = match sc.robots.kind {
                 TeamKind::Homogeneous => None,
                 TeamKind::Heterogeneous => Some(id % self.kinds.len().max(1)),
@@ -259,6 +253,8 @@ impl World {
                 carrying: None,
                 wander: Vec2::ZERO,
                 wander_left: 0,
+                progress: Default::default(),
+                ignoring: None,
                 rng: rng::robot_stream(sc.seed, id),
                 metrics: RobotMetrics::new(self.fsa.state_names.len(), now),
             });
@@ -335,17 +331,13 @@ impl World {
         let mut errs = Vec::new();
         for p in &self.pucks {
             match p.state {
-                PuckState::Carried(r)
-                    if self.robots.get(r).and_then(|r| r.carrying) != Some(p.id) =>
-                {
+                PuckState::Carried(r) if self.robots.get(r).and_then(|r| r.carrying) != Some(p.id) => {
                     errs.push(format!(
                         "puck {} is carried by robot {r}, which does not hold it",
                         p.id
                     ));
                 }
-                PuckState::Claimed(r)
-                    if self.robots.get(r).and_then(|r| r.target) != Some(p.id) =>
-                {
+                PuckState::Claimed(r) if self.robots.get(r).and_then(|r| r.target) != Some(p.id) => {
                     errs.push(format!(
                         "puck {} is claimed by robot {r}, which does not target it",
                         p.id

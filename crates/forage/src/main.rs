@@ -1,1 +1,65 @@
-fn main() {}
+//! `forage`: run, check and inspect multi-robot foraging missions.
+
+mod cmd;
+mod table;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "forage", version, about = "Simulate dynamic task allocation in multi-robot multi-foraging", long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a mission and print per-robot foraging times and a mission summary
+    Run(cmd::run::Args),
+    /// Check scenario files and report every error found
+    Validate(cmd::validate::Args),
+    /// List the built-in scenarios
+    List,
+    /// Print a built-in scenario as TOML, to copy and edit
+    Show(cmd::show::Args),
+    /// Print the FSA of each robot group as Graphviz DOT
+    Fsa(cmd::fsa::Args),
+}
+
+/// A failure the user should see: the message, and the exit code.
+pub struct Failure {
+    pub message: String,
+    pub code: u8,
+}
+
+impl Failure {
+    /// Bad input (a scenario that does not parse, validate or build): exit 2.
+    pub fn input(message: impl Into<String>) -> Failure {
+        Failure {
+            message: message.into(),
+            code: 2,
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(a) => cmd::run::run(a),
+        Command::Validate(a) => cmd::validate::run(a),
+        Command::List => cmd::list::run(),
+        Command::Show(a) => cmd::show::run(a),
+        Command::Fsa(a) => cmd::fsa::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            let msg = f.message.trim_end();
+            for line in msg.lines() {
+                eprintln!("error: {line}");
+            }
+            ExitCode::from(f.code)
+        }
+    }
+}

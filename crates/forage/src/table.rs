@@ -1,0 +1,77 @@
+//! The human-readable report: a per-robot table like the dissertation's
+//! Table 4.9, then the mission summary.
+
+use forage_core::metrics::{EndReason, Report};
+use forage_core::Scenario;
+use std::fmt::Write;
+
+pub fn report(sc: &Scenario, r: &Report) -> String {
+    let m = &r.mission;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Mission {} (seed {}): {} robots, {} pucks, {} homes\n",
+        r.scenario,
+        r.seed,
+        m.robots,
+        m.pucks,
+        sc.homes.len()
+    );
+    let _ = writeln!(
+        s,
+        "{:>5}  {:<10}  {:>17}  {:>9}  {:>12}  {:>16}  {:>9}",
+        "Robot",
+        "Speciality",
+        "Foraging time (s)",
+        "Delivered",
+        "Distance (m)",
+        "Interference (s)",
+        "Conflicts"
+    );
+    for rb in &r.robots {
+        let failed = if rb.failed { "  (failed)" } else { "" };
+        let _ = writeln!(
+            s,
+            "{:>5}  {:<10}  {:>17.1}  {:>9}  {:>12.1}  {:>16.1}  {:>9}{failed}",
+            rb.id,
+            rb.speciality,
+            rb.foraging_time_s,
+            rb.delivered,
+            rb.distance_m,
+            rb.interference_s,
+            rb.conflicts
+        );
+    }
+    let _ = writeln!(
+        s,
+        "{:>5}  {:<10}  {:>17.1}  {:>9}  {:>12.1}  {:>16.1}  {:>9}\n",
+        "Total", "", m.total_foraging_time_s, m.delivered, m.distance_m, m.interference_s, m.conflicts
+    );
+    let outcome = match m.end_reason {
+        EndReason::AllDelivered => "every puck delivered".to_string(),
+        EndReason::MaxTime => format!("mission expired at max_time = {} s", sc.max_time),
+        EndReason::NoRobotLeft => "no working robot left".to_string(),
+        EndReason::Stalled => "stalled: the pucks left are of kinds no working robot may take".to_string(),
+    };
+    let _ = writeln!(
+        s,
+        "Completion time:      {:.1} s (last delivery)",
+        m.completion_time_s
+    );
+    let _ = writeln!(
+        s,
+        "Total foraging time:  {:.1} s (sum over robots)",
+        m.total_foraging_time_s
+    );
+    let _ = writeln!(
+        s,
+        "Delivered:            {} / {} ({} undelivered, {} to a wrong home)",
+        m.delivered, m.pucks, m.undelivered, m.wrong_home_deliveries
+    );
+    let _ = writeln!(
+        s,
+        "Ended:                {} at t = {:.1} s ({} steps of {} s)",
+        outcome, m.end_time_s, m.steps, r.dt
+    );
+    s
+}
