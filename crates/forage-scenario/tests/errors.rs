@@ -247,3 +247,35 @@ fn mutated_builtins_never_panic_on_common_edits() {
         let _ = parse_str(&t, "m.toml");
     }
 }
+
+#[test]
+fn serde_errors_name_the_field_and_point_at_it() {
+    let text = format!("{MINIMAL}\n[[obstacles]]\ncircle = {{ radius = 1.0 }}\n");
+    let e = parse_str(&text, "o.toml").unwrap_err();
+    assert_eq!(e.0.len(), 1, "{e}");
+    let d = &e.0[0];
+    assert_eq!((d.line, d.field.as_str()), (16, "obstacles[0].circle"), "{e}");
+    assert!(d.message.contains("missing field `centre`"), "{e}");
+
+    let e = parse_str(&format!("speed = 3\n{MINIMAL}"), "t.toml").unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("t.toml:1:1: speed: unknown field `speed`, expected one of `name`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn fsa_as_arrays_of_tables() {
+    let text = format!(
+        "{MINIMAL}\n[[robots.fsa.states]]\nname = \"S\"\nbehaviour = \"Start\"\n[[robots.fsa.states]]\nname = \"Halt\"\nbehavior = \"Stop\"\n\
+         [[robots.fsa.transitions]]\nfrom = \"S\"\nto = \"Halt\"\nwhen = \"Always\"\n[[robots.fsa.transitions]]\nfrom = \"Halt\"\nto = \"Nope\"\nwhen = \"Always\"\n"
+    );
+    let e = parse_str(&text, "a.toml").unwrap_err();
+    assert_eq!(e.0.len(), 1, "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("a.toml:27:6: robots.fsa.transitions[1].to: transition to state `Nope`"),
+        "{e}"
+    );
+}
