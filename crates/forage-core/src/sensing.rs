@@ -27,6 +27,8 @@ pub struct View<'a> {
     pub switch: Switch,
     /// Free (unclaimed, on the ground) pucks per kind, mission-wide.
     pub free_by_kind: &'a [usize],
+    /// (kind, claimant) of every claimed puck.
+    pub claimed: &'a [(usize, usize)],
 }
 
 /// Where a robot heads for when it goes home.
@@ -55,8 +57,22 @@ impl View<'_> {
     pub fn may_take(&self, r: &Robot, kind: usize) -> bool {
         match r.speciality {
             None => true,
-            Some(s) => kind == s || (self.switch == Switch::WhenExhausted && self.free_by_kind[s] == 0),
+            Some(s) => kind == s || (self.switch == Switch::WhenExhausted && !self.open_task(r, s)),
         }
+    }
+
+    /// Whether, as far as robot `r` can know, a puck of `kind` is still
+    /// untaken: a free one, or (with range-limited claims) one claimed by a
+    /// robot too far away for `r` to have heard the claim.
+    pub fn open_task(&self, r: &Robot, kind: usize) -> bool {
+        self.free_by_kind[kind] > 0
+            || match self.claims {
+                Claims::Range(range) => self
+                    .claimed
+                    .iter()
+                    .any(|&(k, x)| k == kind && x != r.id && self.positions[x].dist(r.pos) > range),
+                Claims::Global | Claims::None => false,
+            }
     }
 
     /// Whether a claim on puck `p` hides it from robot `r`.
@@ -118,7 +134,7 @@ impl View<'_> {
         };
         let no_task_left = r.carrying.is_none()
             && !target_valid
-            && !(0..self.free_by_kind.len()).any(|k| self.free_by_kind[k] > 0 && self.may_take(r, k));
+            && !(0..self.free_by_kind.len()).any(|k| self.may_take(r, k) && self.open_task(r, k));
         let at_home = self
             .homes
             .iter()

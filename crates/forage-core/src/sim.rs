@@ -46,6 +46,8 @@ pub struct Simulation {
     puck_grid: Grid,
     positions: Vec<Vec2>,
     free_by_kind: Vec<usize>,
+    /// (kind, claimant) of every claimed puck.
+    claimed: Vec<(usize, usize)>,
     intents: Vec<Intent>,
     candidates: Vec<Candidate>,
     neighbours: Vec<Vec2>,
@@ -65,6 +67,7 @@ impl Simulation {
             robot_grid: Grid::new(w, h, robot_cell),
             puck_grid: Grid::new(w, h, puck_cell),
             free_by_kind: vec![0; scenario.kinds.len()],
+            claimed: Vec::new(),
             world,
             events,
             next_event: 0,
@@ -157,8 +160,13 @@ impl Simulation {
                 .map(|p| (p.id, p.pos)),
         );
         self.free_by_kind.iter_mut().for_each(|c| *c = 0);
-        for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
-            self.free_by_kind[p.kind] += 1;
+        self.claimed.clear();
+        for p in &w.pucks {
+            match p.state {
+                PuckState::Free => self.free_by_kind[p.kind] += 1,
+                PuckState::Claimed(x) => self.claimed.push((p.kind, x)),
+                _ => {}
+            }
         }
     }
 
@@ -190,6 +198,7 @@ impl Simulation {
             claims: sc.allocation.claims,
             switch: sc.robots.switch,
             free_by_kind: &self.free_by_kind,
+            claimed: &self.claimed,
         };
         let mp = &sc.motion;
         let max_step = sc.robots.body.max_speed * sc.dt;
