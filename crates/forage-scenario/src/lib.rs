@@ -5,7 +5,7 @@
 //! The format is documented field by field in `docs/scenario-format.md`.
 //! Parsing happens in three layers:
 //!
-//! 1. `toml` + serde into the file structs of [`file`]: TOML syntax errors,
+//! 1. `toml` + serde into the file structs of [`mod@file`]: TOML syntax errors,
 //!    wrong types and unknown fields stop here (one diagnostic, with the
 //!    span the TOML layer reports);
 //! 2. validation ([`validate`]) fills defaults and checks every rule,
