@@ -111,16 +111,11 @@ fn range_claims_covering_the_arena_play_out_like_a_global_board() {
 }
 
 /// Solid robots are never closer than a body diameter (1.4 m), so a 0.5 m
-/// claim range is heard by nobody and should play out exactly like no
-/// claims. It does not: `NoTaskLeft` / `TaskAvailable` (and the
-/// `WhenExhausted` switch) count only `PuckState::Free` pucks mission-wide,
-/// so a puck claimed by a far-away robot -- a claim this robot cannot hear,
-/// and a puck it may still see and chase -- counts as taken. With seed 3, at
-/// t = 5.7 s robot 4 enters ReturnHome (NoTaskLeft) while pucks 1 and 3 are
-/// `Claimed` by robots 0 and 7, several metres away; with `Claims::None` it
-/// keeps wandering for them.
+/// claim range is heard by nobody and must play out exactly like no claims:
+/// in particular `NoTaskLeft`, `TaskAvailable` and the `WhenExhausted`
+/// switch must count a puck claimed by a robot out of earshot as still open
+/// (they once counted only `PuckState::Free`, and robots parked early).
 #[test]
-#[ignore = "BUG: NoTaskLeft/WhenExhausted treat range-limited claims as globally known (sensing.rs free_by_kind)"]
 fn range_claims_nobody_can_hear_play_out_like_no_claims() {
     for seed in SEEDS {
         assert_eq!(
