@@ -10,7 +10,9 @@
 mod common;
 
 use common::{arena_mission, clear_of, Checker};
+use forage_core::fsa::Behaviour;
 use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::metrics::EndReason;
 use forage_core::scenario::{
     defaults, Claims, Contacts, Event, EventAction, Kinematics, Placement, PuckGroup, Scenario, Shape,
     Switch, TeamKind,
@@ -54,6 +56,8 @@ struct Params {
     fail: Option<(f64, usize)>,
     /// (time, count) of extra pucks of kind 0.
     add_pucks: Option<(f64, usize)>,
+    /// An obstacle dropped into the running mission, anywhere (even on the team).
+    add_obstacle: Option<(f64, ObsSpec)>,
 }
 
 fn obstacle() -> impl Strategy<Value = ObsSpec> {
@@ -92,12 +96,13 @@ fn params() -> impl Strategy<Value = Params> {
             prop::collection::vec(obstacle(), 0..=4),
             prop::option::weighted(0.3, (0.0..200.0f64, 0usize..8)),
             prop::option::weighted(0.3, (0.0..200.0f64, 1usize..=4)),
+            prop::option::weighted(0.3, (0.0..100.0f64, obstacle())),
         ),
     )
         .prop_map(
             |(
                 (seed, width, height, robots, pucks, per_kind_homes, team, switch),
-                (claims, physics, unicycle, obstacles, fail, add_pucks),
+                (claims, physics, unicycle, obstacles, fail, add_pucks, add_obstacle),
             )| Params {
                 seed,
                 width: width.round(),
@@ -113,6 +118,7 @@ fn params() -> impl Strategy<Value = Params> {
                 obstacles,
                 fail,
                 add_pucks,
+                add_obstacle,
             },
         )
 }
@@ -143,24 +149,25 @@ fn build(p: &Params) -> Scenario {
     let (w, h) = (p.width, p.height);
     let start = sc.arena.start;
     let homes: Vec<(Vec2, f64)> = sc.homes.iter().map(|h| (h.position, h.radius)).collect();
+    let to_obstacle = |o: &ObsSpec| match *o {
+        ObsSpec::Circle { x, y, r } => Obstacle::Circle {
+            centre: Vec2::new(x * w, y * h),
+            radius: r,
+        },
+        ObsSpec::Rect { x, y, w: ow, h: oh } => {
+            let min = Vec2::new(x * w, y * h);
+            Obstacle::Rect {
+                rect: Rect {
+                    min,
+                    max: min + Vec2::new(ow, oh),
+                },
+            }
+        }
+    };
     sc.obstacles = p
         .obstacles
         .iter()
-        .map(|o| match *o {
-            ObsSpec::Circle { x, y, r } => Obstacle::Circle {
-                centre: Vec2::new(x * w, y * h),
-                radius: r,
-            },
-            ObsSpec::Rect { x, y, w: ow, h: oh } => {
-                let min = Vec2::new(x * w, y * h);
-                Obstacle::Rect {
-                    rect: Rect {
-                        min,
-                        max: min + Vec2::new(ow, oh),
-                    },
-                }
-            }
-        })
+        .map(to_obstacle)
         // Keep the start point (where the team is placed) and the homes clear.
         .filter(|o| clear_of(o, start, 2.5) && homes.iter().all(|&(c, r)| clear_of(o, c, r + 1.0)))
         .collect();
@@ -170,6 +177,12 @@ fn build(p: &Params) -> Scenario {
             action: EventAction::FailRobot {
                 robot: robot % p.robots,
             },
+        });
+    }
+    if let Some((at, o)) = &p.add_obstacle {
+        sc.events.push(Event {
+            at: *at,
+            action: EventAction::AddObstacle(to_obstacle(o)),
         });
     }
     if let Some((at, count)) = p.add_pucks {
@@ -245,6 +258,20 @@ fn check_run(p: &Params) -> Result<(), TestCaseError> {
     prop_assert_eq!(rep.mission.wrong_home_deliveries, 0);
     if let Some(reason) = sim.ended() {
         prop_assert_eq!(rep.mission.end_reason, reason);
+        let stopped = |r: &forage_core::world::Robot| w.fsa.behaviours[r.state] == Behaviour::Stop;
+        let working: Vec<_> = w.robots.iter().filter(|r| r.alive).collect();
+        match reason {
+            EndReason::AllDelivered => {
+                prop_assert_eq!(rep.mission.undelivered, 0);
+                prop_assert!(working.iter().all(|r| stopped(r)));
+            }
+            EndReason::Stalled => {
+                prop_assert!(rep.mission.undelivered > 0);
+                prop_assert!(!working.is_empty() && working.iter().all(|r| stopped(r)));
+            }
+            EndReason::NoRobotLeft => prop_assert!(working.is_empty()),
+            EndReason::MaxTime => prop_assert!(false, "max_time is far beyond {} steps", MAX_STEPS),
+        }
     }
     Ok(())
 }
