@@ -87,7 +87,7 @@ fn displace_from_obstacle(world: &mut World, o: &Obstacle, rng: &mut SimRng) -> 
     for i in 0..world.robots.len() {
         let (pos, radius) = (world.robots[i].pos, world.robots[i].radius);
         if o.surface(pos).0 < radius {
-            match world.free_spot_near(pos, radius, rng) {
+            match world.free_spot_near(pos, radius, Some(i), rng) {
                 Some(p) => world.robots[i].pos = p,
                 None => warnings.push(format!("robot {i} is trapped by the new obstacle")),
             }

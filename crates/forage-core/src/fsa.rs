@@ -17,6 +17,7 @@ pub enum Behaviour {
     /// home base (the start point), where finished robots park.
     MoveToHome,
     PutIn,
+    /// Done: the robot parks, moving only to make way for others.
     Stop,
 }
 

@@ -94,6 +94,31 @@ pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionPa
     (v, any)
 }
 
+/// Make way, for a robot otherwise standing still: the unit push away from
+/// every working robot within the sphere of influence and every parked one
+/// within the safety margin (surface to surface). `parked[j]` says which
+/// robots are parked.
+pub fn make_way(id: usize, pos: Vec2, radius: f64, grid: &Grid, parked: &[bool], p: &MotionParams) -> Vec2 {
+    let mut v = Vec2::ZERO;
+    grid.for_each_within(pos, 2.0 * radius + p.sphere_of_influence, |j, q| {
+        let gap = pos.dist(q) - 2.0 * radius;
+        let limit = if parked[j] {
+            p.safety_margin
+        } else {
+            p.sphere_of_influence
+        };
+        if j != id && gap <= limit {
+            let dir = (pos - q).normalized();
+            v += if dir == Vec2::ZERO {
+                Vec2::from_angle(if id < j { 0.0 } else { std::f64::consts::PI })
+            } else {
+                dir
+            };
+        }
+    });
+    v.normalized() * p.goal_gain
+}
+
 /// Applies the kinematic model to a desired velocity: returns the new
 /// heading and the velocity actually driven.
 pub fn drive(heading: f64, desired: Vec2, kinematics: Kinematics, dt: f64) -> (f64, Vec2) {

@@ -95,6 +95,7 @@ impl View<'_> {
             .for_each_within(r.pos, self.body.sensor_range, |i, pos| {
                 let p = &self.pucks[i];
                 if !p.state.on_ground()
+                    || r.ignoring.is_some_and(|(q, until)| q == i && self.now < until)
                     || p.size > self.body.capacity
                     || !self.may_take(r, p.kind)
                     || self.hidden_by_claim(r, p)

@@ -45,6 +45,8 @@ pub struct Simulation {
     robot_grid: Grid,
     puck_grid: Grid,
     positions: Vec<Vec2>,
+    /// Which robots are parked (in a Stop state, or failed) at the start of the step.
+    parked: Vec<bool>,
     free_by_kind: Vec<usize>,
     /// (kind, claimant) of every claimed puck.
     claimed: Vec<(usize, usize)>,
@@ -78,6 +80,7 @@ impl Simulation {
             deliveries: Vec::new(),
             warnings: Vec::new(),
             positions: Vec::new(),
+            parked: Vec::new(),
             intents: Vec::new(),
             candidates: Vec::new(),
             neighbours: Vec::new(),
@@ -152,6 +155,12 @@ impl Simulation {
         let w = &self.world;
         self.positions.clear();
         self.positions.extend(w.robots.iter().map(|r| r.pos));
+        self.parked.clear();
+        self.parked.extend(
+            w.robots
+                .iter()
+                .map(|r| !r.alive || w.fsa.behaviours[r.state] == Behaviour::Stop),
+        );
         self.robot_grid.rebuild(w.robots.iter().map(|r| (r.id, r.pos)));
         self.puck_grid.rebuild(
             w.pucks
@@ -231,7 +240,13 @@ impl Simulation {
             }
             let mut v = Vec2::ZERO;
             match behaviour {
-                Behaviour::Start | Behaviour::Stop => {}
+                Behaviour::Start => {}
+                // A parked robot stays put but makes way for a robot that
+                // comes within its safety margin, so a crowd of finished
+                // robots never walls others in.
+                Behaviour::Stop => {
+                    v = motion::make_way(r.id, r.pos, r.radius, &self.robot_grid, &self.parked, mp)
+                }
                 Behaviour::WanderForObject | Behaviour::WanderForHome => {
                     v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp);
                 }

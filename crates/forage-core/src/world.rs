@@ -234,7 +234,7 @@ impl World {
         for _ in 0..count {
             let id = self.robots.len();
             let pos = self
-                .free_spot_near(near, body.radius, rng)
+                .free_spot_near(near, body.radius, None, rng)
                 .ok_or_else(|| format!("no free place for robot {id} near ({:.2}, {:.2})", near.x, near.y))?;
             let speciality = match sc.robots.kind {
                 TeamKind::Homogeneous => None,
@@ -262,27 +262,37 @@ impl World {
         Ok(())
     }
 
-    /// A spot for a body of `radius` near `near` that touches nothing:
-    /// tried on rings 0, 0.5 m, 1 m, ... out, at random angles.
-    pub fn free_spot_near(&self, near: Vec2, radius: f64, rng: &mut SimRng) -> Option<Vec2> {
-        if self.body_fits(near, radius, None) {
+    /// A spot for a body of `radius` near `near` that touches nothing but
+    /// (optionally) robot `except`, the one being moved: tried on rings of
+    /// 0.1 m, 0.2 m, ... out, at random angles, so the nearest free spot wins.
+    pub fn free_spot_near(
+        &self,
+        near: Vec2,
+        radius: f64,
+        except: Option<RobotId>,
+        rng: &mut SimRng,
+    ) -> Option<Vec2> {
+        if self.body_fits(near, radius, except) {
             return Some(near);
         }
         let max_ring = self.arena.width().max(self.arena.height()) * 1.5;
-        let mut ring = 0.5;
-        while ring <= max_ring {
-            let tries = (ring * 12.0).ceil() as usize;
+        let mut k = 1;
+        loop {
+            let ring = 0.1 * k as f64;
+            if ring > max_ring {
+                return None;
+            }
+            let tries = ((ring * 12.0).ceil() as usize).max(6);
             let phase = rng.random_range(0.0..std::f64::consts::TAU);
-            for k in 0..tries {
-                let a = phase + k as f64 * std::f64::consts::TAU / tries as f64;
+            for t in 0..tries {
+                let a = phase + t as f64 * std::f64::consts::TAU / tries as f64;
                 let p = near + Vec2::from_angle(a) * ring;
-                if self.body_fits(p, radius, None) {
+                if self.body_fits(p, radius, except) {
                     return Some(p);
                 }
             }
-            ring += 0.5;
+            k += 1;
         }
-        None
     }
 
     /// Whether a robot body of `radius` at `p` overlaps no wall, obstacle or

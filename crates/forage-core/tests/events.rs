@@ -226,7 +226,6 @@ fn an_obstacle_dropped_mid_mission_pushes_out_what_it_covers() {
 /// moved: every spot within 1.4 m of where it stands overlaps its own old
 /// body, so the 0.5 m and 1.0 m rings are rejected and it jumps >= 1.4 m.
 #[test]
-#[ignore = "BUG: displaced robot collides with its own old position (events.rs displace_from_obstacle -> free_spot_near(.., None))"]
 fn an_obstacle_grazing_a_robot_nudges_it_only_a_little() {
     let mut sc = small(1, &[1], 1);
     let start = sc.arena.start;

@@ -74,7 +74,6 @@ fn an_unreachable_puck_is_given_up_and_the_rest_delivered() {
 /// reads it: `View::candidates` (sensing.rs) does not filter the ignored
 /// puck, so MaxPriority picks it again at once.
 #[test]
-#[ignore = "BUG: Robot::ignoring is set on give-up but never read; the robot re-claims the same puck next step"]
 fn a_given_up_puck_is_left_alone_for_a_while() {
     for seed in 1..4 {
         let mut sim = Simulation::new(boxed(1, seed)).unwrap();

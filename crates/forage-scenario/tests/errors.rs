@@ -237,7 +237,7 @@ fn mutated_builtins_never_panic_on_common_edits() {
         ("width = 31.0", "width = nan"),
         ("width = 31.0", "width = 1.0"),
         ("radius = 1.5", "radius = 1e308"),
-        ("position = [2.5, 3.0]", "position = []"),
+        ("position = [15.5, 2.5]", "position = []"),
         ("start = [2.5, 3.0]", "start = [-inf, 3.0]"),
         ("fsa = \"table-4.4\"", "fsa = { states = [], transitions = [] }"),
         ("fsa = \"table-4.4\"", "fsa = 3"),

@@ -40,8 +40,7 @@ fn default_run_prints_six_robots_delivering_54_pucks() {
     let rows = out
         .lines()
         .filter(|l| {
-            l.trim_start()
-                .split_whitespace()
+            l.split_whitespace()
                 .next()
                 .is_some_and(|w| w.parse::<usize>().is_ok())
         })
