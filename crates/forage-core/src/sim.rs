@@ -13,7 +13,7 @@ use crate::metrics::{Delivery, EndReason, MissionReport, Report, RobotReport, St
 use crate::motion::{self, GoalKey, Seek};
 use crate::rng::{self, SimRng};
 use crate::scenario::MotionParams;
-use crate::scenario::{Claims, Contacts, Scenario};
+use crate::scenario::{Claims, Contacts, EventAction, Placement, Scenario};
 use crate::sensing::{HomeGoal, View};
 use crate::world::{BuildError, HomeId, PuckId, PuckState, Robot, World};
 
@@ -107,6 +107,63 @@ impl Simulation {
     /// Events that could not be carried out as written.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// Applies an event now, outside the scenario's schedule: live mode drops
+    /// pucks, obstacles and robots into a running mission, or fails a robot.
+    /// A mission that had ended with everything delivered (or stalled)
+    /// resumes. Bad requests are refused with a message, never clamped.
+    pub fn inject(&mut self, action: EventAction) -> Result<(), String> {
+        let sc = &self.scenario;
+        let w = &self.world;
+        if let EventAction::AddPucks(g) = &action {
+            if g.kind >= w.kinds.len() {
+                return Err(format!(
+                    "kind {} does not exist; kinds are 0..{}",
+                    g.kind,
+                    w.kinds.len()
+                ));
+            }
+            if !(g.radius > 0.0 && g.size > 0.0) {
+                return Err("puck radius and size must be greater than 0".into());
+            }
+            if g.size > sc.robots.body.capacity {
+                return Err(format!(
+                    "puck size {} exceeds the robots' capacity {}",
+                    g.size, sc.robots.body.capacity
+                ));
+            }
+            if let Placement::At(ps) = &g.placement {
+                if let Some(p) = ps.iter().find(|p| !w.arena.shrink(g.radius).contains(**p)) {
+                    return Err(format!("({:.2}, {:.2}) is outside the arena", p.x, p.y));
+                }
+                if let Some(p) = ps
+                    .iter()
+                    .find(|p| w.obstacles.iter().any(|o| o.surface(**p).0 < g.radius))
+                {
+                    return Err(format!("({:.2}, {:.2}) is inside an obstacle", p.x, p.y));
+                }
+            }
+        }
+        let scheduled = match action {
+            EventAction::AddPucks(g) => events::Action::AddPucks(g),
+            EventAction::AddObstacle(o) => events::Action::AddObstacle(o),
+            EventAction::AddRobots { count, near } => events::Action::AddRobots { count, near },
+            EventAction::FailRobot { robot } => events::Action::FailRobot { robot },
+        };
+        if let Some(w) = events::apply(
+            &scheduled,
+            &self.scenario,
+            &mut self.world,
+            self.time,
+            &mut self.event_rng,
+        ) {
+            return Err(w);
+        }
+        if matches!(self.ended, Some(EndReason::AllDelivered | EndReason::Stalled)) {
+            self.ended = None;
+        }
+        Ok(())
     }
 
     /// Runs until the mission ends and returns the report.
