@@ -22,7 +22,10 @@ use std::path::Path;
 
 pub mod file;
 mod locate;
+pub mod overrides;
 pub mod validate;
+
+pub use overrides::{apply_overrides, parse_with_overrides};
 
 /// The scenario the CLI runs when none is named.
 pub const DEFAULT_SCENARIO: &str = "e4-homogeneous";
