@@ -75,7 +75,7 @@ pub fn apply(
             world.obstacles.push(*o);
             displace_from_obstacle(world, o, rng)
         }
-        Action::AddRobots { count, near } => world.add_robots(sc, *count, *near, now, rng).err(),
+        Action::AddRobots { count, near } => world.add_robots(sc, *count, Some(*near), now, rng).err(),
         Action::FailRobot { robot } => fail_robot(world, *robot, now),
     }
 }

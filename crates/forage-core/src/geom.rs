@@ -186,6 +186,14 @@ impl Obstacle {
         }
     }
 
+    /// The same obstacle moved by `by`.
+    pub fn translated(&self, by: Vec2) -> Obstacle {
+        match *self {
+            Obstacle::Circle { centre, radius } => Obstacle::Circle { centre: centre + by, radius },
+            Obstacle::Rect { rect } => Obstacle::Rect { rect: Rect { min: rect.min + by, max: rect.max + by } },
+        }
+    }
+
     /// The bounding box, for placing the obstacle in a grid or checking the arena.
     pub fn bounds(&self) -> Rect {
         match *self {

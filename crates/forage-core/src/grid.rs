@@ -100,10 +100,115 @@ impl Grid {
     }
 }
 
+impl Grid {
+    /// The nearest item to `centre` accepted by `accept`, searching outwards
+    /// (doubling the radius) up to `max_radius`. Ties go to the lower index.
+    pub fn nearest(
+        &self,
+        centre: Vec2,
+        max_radius: f64,
+        mut accept: impl FnMut(usize) -> bool,
+    ) -> Option<(usize, f64)> {
+        let mut r = self.cell;
+        // Beyond the diagonal every item has been seen.
+        let span = self.cell * ((self.cols * self.cols + self.rows * self.rows) as f64).sqrt() + self.cell;
+        let max_radius = max_radius.min(span);
+        loop {
+            let mut best: Option<(usize, f64)> = None;
+            self.for_each_within(centre, r.min(max_radius), |i, p| {
+                if accept(i) {
+                    let d = p.dist(centre);
+                    if best.is_none_or(|(bi, bd)| d < bd || (d == bd && i < bi)) {
+                        best = Some((i, d));
+                    }
+                }
+            });
+            if best.is_some() || r >= max_radius {
+                return best;
+            }
+            r *= 2.0;
+        }
+    }
+}
+
+/// A grid that grows one item at a time, for building a world (placing
+/// robots and pucks without overlap); the step loop uses [`Grid`].
+#[derive(Clone, Debug)]
+pub struct Buckets {
+    cell: f64,
+    cols: usize,
+    rows: usize,
+    cells: Vec<Vec<(u32, Vec2, f64)>>,
+}
+
+impl Buckets {
+    pub fn new(width: f64, height: f64, cell: f64) -> Buckets {
+        let cell = cell.max(0.1);
+        let cols = ((width / cell).ceil() as usize).clamp(1, 1 << 14);
+        let rows = ((height / cell).ceil() as usize).clamp(1, 1 << 14);
+        Buckets { cell, cols, rows, cells: vec![Vec::new(); cols * rows] }
+    }
+    fn index(&self, p: Vec2) -> (usize, usize) {
+        let c = ((p.x / self.cell).floor().max(0.0) as usize).min(self.cols - 1);
+        let r = ((p.y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
+        (c, r)
+    }
+    /// Adds item `i`, a disc at `p` of `radius`.
+    pub fn insert(&mut self, i: usize, p: Vec2, radius: f64) {
+        let (c, r) = self.index(p);
+        self.cells[r * self.cols + c].push((i as u32, p, radius));
+    }
+    /// Whether any item other than `except` overlaps a disc at `p` of
+    /// `radius` (beyond `tolerance`); `reach` bounds the largest item radius.
+    pub fn overlaps(&self, p: Vec2, radius: f64, reach: f64, except: Option<usize>, tolerance: f64) -> bool {
+        let span = radius + reach;
+        let (c0, r0) = self.index(p - Vec2::new(span, span));
+        let (c1, r1) = self.index(p + Vec2::new(span, span));
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                for &(i, q, rq) in &self.cells[r * self.cols + c] {
+                    if Some(i as usize) != except && q.dist(p) < radius + rq - tolerance {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn nearest_matches_brute_force() {
+        let pts: Vec<(usize, Vec2)> = (0..50)
+            .map(|i| (i, Vec2::new((i * 37 % 31) as f64 + 0.5, (i * 17 % 29) as f64 + 0.25)))
+            .collect();
+        let mut g = Grid::new(31.0, 30.0, 2.0);
+        g.rebuild(pts.iter().copied());
+        for q in [Vec2::new(0.0, 0.0), Vec2::new(15.0, 15.0), Vec2::new(30.0, 1.0)] {
+            let even = |i: usize| i % 2 == 0;
+            let want = pts
+                .iter()
+                .filter(|(i, _)| even(*i))
+                .min_by(|a, b| a.1.dist(q).total_cmp(&b.1.dist(q)).then(a.0.cmp(&b.0)))
+                .map(|(i, p)| (*i, p.dist(q)));
+            assert_eq!(g.nearest(q, 100.0, even), want);
+        }
+        assert_eq!(g.nearest(Vec2::new(15.0, 15.0), 0.1, |_| true), None);
+    }
+
+    #[test]
+    fn buckets_find_overlaps() {
+        let mut b = Buckets::new(10.0, 10.0, 1.4);
+        b.insert(0, Vec2::new(5.0, 5.0), 0.7);
+        assert!(b.overlaps(Vec2::new(6.0, 5.0), 0.7, 0.7, None, 1e-9));
+        assert!(!b.overlaps(Vec2::new(6.0, 5.0), 0.7, 0.7, Some(0), 1e-9));
+        assert!(!b.overlaps(Vec2::new(6.5, 5.0), 0.7, 0.7, None, 1e-9));
+    }
 
     proptest! {
         /// The grid returns exactly what a brute-force scan returns.

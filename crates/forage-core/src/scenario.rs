@@ -27,6 +27,33 @@ pub struct Scenario {
     pub robots: Team,
     pub allocation: AllocationSpec,
     pub events: Vec<Event>,
+    /// Copies of the world laid side by side (the scale generator): the
+    /// arena, homes, obstacles, pucks and start point describe one tile;
+    /// robots are dealt to the tiles' start points round-robin. Events use
+    /// whole-arena coordinates and are not copied.
+    pub tiles: Tiles,
+}
+
+/// How many copies of the one-tile world, across and up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tiles {
+    pub x: usize,
+    pub y: usize,
+}
+
+impl Tiles {
+    pub const ONE: Tiles = Tiles { x: 1, y: 1 };
+
+    pub fn count(self) -> usize {
+        self.x * self.y
+    }
+
+    /// The most nearly square tiling with at least `n` tiles.
+    pub fn at_least(n: usize) -> Tiles {
+        let x = (n.max(1) as f64).sqrt().ceil() as usize;
+        let y = n.max(1).div_ceil(x);
+        Tiles { x, y }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -151,6 +178,20 @@ pub struct PuckGroup {
     pub size: f64,
     pub radius: f64,
     pub placement: Placement,
+}
+
+impl PuckGroup {
+    /// The same group moved by `by` (used to copy a tile).
+    pub fn translated(&self, by: Vec2) -> PuckGroup {
+        let placement = match &self.placement {
+            Placement::At(ps) => Placement::At(ps.iter().map(|&p| p + by).collect()),
+            Placement::Random { count, region } => Placement::Random {
+                count: *count,
+                region: Rect { min: region.min + by, max: region.max + by },
+            },
+        };
+        PuckGroup { placement, ..self.clone() }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -12,9 +12,11 @@ use crate::world::{Home, HomeId, Puck, PuckId, PuckState, Robot};
 /// The parts of the world a robot may look at while deciding.
 pub struct View<'a> {
     pub now: f64,
-    pub start: Vec2,
     pub kinds: &'a [String],
     pub homes: &'a [Home],
+    /// Homes by position (they never move).
+    pub home_grid: &'a Grid,
+    pub max_home_radius: f64,
     pub obstacles: &'a [Obstacle],
     pub pucks: &'a [Puck],
     /// Pucks on the ground, by position.
@@ -130,18 +132,20 @@ impl View<'_> {
         };
         let near_home = match goal {
             Some(HomeGoal::Home(h)) => self.near_home(r, &self.homes[h]),
-            Some(HomeGoal::Base) => r.pos.dist(self.start) <= self.physics.base_radius,
+            Some(HomeGoal::Base) => r.pos.dist(r.base) <= self.physics.base_radius,
             None => false,
         };
         let no_task_left = r.carrying.is_none()
             && !target_valid
             && !(0..self.free_by_kind.len()).any(|k| self.may_take(r, k) && self.open_task(r, k));
-        let at_home = self
-            .homes
-            .iter()
-            .filter(|h| r.pos.dist(h.pos) <= h.radius + r.radius)
-            .min_by(|a, b| a.pos.dist_sq(r.pos).total_cmp(&b.pos.dist_sq(r.pos)))
-            .map(|h| h.pos);
+        let mut at_home: Option<(f64, HomeId)> = None;
+        self.home_grid.for_each_within(r.pos, self.max_home_radius + r.radius, |h, q| {
+            let d = q.dist(r.pos);
+            if d <= self.homes[h].radius + r.radius && at_home.is_none_or(|(bd, bh)| d < bd || (d == bd && h < bh)) {
+                at_home = Some((d, h));
+            }
+        });
+        let at_home = at_home.map(|(_, h)| self.homes[h].pos);
         Perception {
             target_valid,
             target_lost,
@@ -153,17 +157,13 @@ impl View<'_> {
         }
     }
 
+    /// The nearest home accepting `kind` whose edge is within `range`.
     fn nearest_home(&self, kind: usize, from: Vec2, range: f64) -> Option<HomeId> {
-        self.homes
-            .iter()
-            .filter(|h| h.accepts(kind) && h.pos.dist(from) - h.radius <= range)
-            .min_by(|a, b| {
-                a.pos
-                    .dist_sq(from)
-                    .total_cmp(&b.pos.dist_sq(from))
-                    .then(a.id.cmp(&b.id))
-            })
-            .map(|h| h.id)
+        let search = if range.is_finite() { range + self.max_home_radius } else { f64::INFINITY };
+        self.home_grid
+            .nearest(from, search, |h| self.homes[h].accepts(kind))
+            .filter(|&(h, d)| d - self.homes[h].radius <= range)
+            .map(|(h, _)| h)
     }
 
     pub fn near_puck(&self, r: &Robot, p: &Puck) -> bool {

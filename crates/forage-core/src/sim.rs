@@ -4,6 +4,9 @@
 //! that changes shared state happens in "apply", in robot-id order.
 
 use crate::allocation::{self, Allocator, Candidate, Chooser};
+use crate::fsa::CompiledFsa;
+use crate::geom::Rect;
+use rayon::prelude::*;
 use crate::contacts;
 use crate::events::{self, Scheduled};
 use crate::fsa::Behaviour;
@@ -13,7 +16,7 @@ use crate::metrics::{Delivery, EndReason, MissionReport, Report, RobotReport, St
 use crate::motion::{self, GoalKey, Seek};
 use crate::rng::{self, SimRng};
 use crate::scenario::MotionParams;
-use crate::scenario::{Claims, Contacts, EventAction, Placement, Scenario};
+use crate::scenario::{Claims, Contacts, EventAction, Placement, Scenario, Switch};
 use crate::sensing::{HomeGoal, View};
 use crate::world::{BuildError, HomeId, PuckId, PuckState, Robot, World};
 
@@ -41,6 +44,12 @@ pub struct Simulation {
     ended: Option<EndReason>,
     deliveries: Vec<Delivery>,
     warnings: Vec<String>,
+    /// Threads for the decide phase (`None` = this thread only).
+    pool: Option<rayon::ThreadPool>,
+    /// Homes never move: indexed once.
+    home_grid: Grid,
+    max_home_radius: f64,
+    delivered: usize,
     // Reused per-step buffers.
     robot_grid: Grid,
     puck_grid: Grid,
@@ -60,8 +69,10 @@ impl Simulation {
         let world = World::new(&scenario)?;
         let mut event_rng = rng::stream(scenario.seed, rng::STREAM_EVENTS);
         let events = events::schedule(&scenario, &world, &mut event_rng)?;
-        let (w, h) = (scenario.arena.width, scenario.arena.height);
+        let (w, h) = (world.arena.width(), world.arena.height());
         let body = &scenario.robots.body;
+        let mut home_grid = Grid::new(w, h, 8.0);
+        home_grid.rebuild(world.homes.iter().map(|h| (h.id, h.pos)));
         let robot_cell = 2.0 * body.radius + scenario.motion.sphere_of_influence;
         let puck_cell = (body.sensor_range / 2.0).max(1.0);
         Ok(Simulation {
@@ -70,6 +81,10 @@ impl Simulation {
             puck_grid: Grid::new(w, h, puck_cell),
             free_by_kind: vec![0; scenario.kinds.len()],
             claimed: Vec::new(),
+            pool: None,
+            max_home_radius: world.homes.iter().map(|h| h.radius).fold(0.0, f64::max),
+            home_grid,
+            delivered: world.pucks.iter().filter(|p| matches!(p.state, PuckState::Delivered(_))).count(),
             world,
             events,
             next_event: 0,
@@ -86,6 +101,23 @@ impl Simulation {
             neighbours: Vec::new(),
             scenario,
         })
+    }
+
+    /// Decide robots on `threads` threads (1 = this thread only). Results
+    /// are identical for any count; teams under [`PARALLEL_MIN_ROBOTS`]
+    /// always run on one thread.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), String> {
+        self.pool = if threads <= 1 {
+            None
+        } else {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| format!("cannot start {threads} threads: {e}"))?,
+            )
+        };
+        Ok(())
     }
 
     pub fn world(&self) -> &World {
@@ -237,146 +269,58 @@ impl Simulation {
     }
 
     /// Sense, fire at most one FSA transition, choose a task, and compute
-    /// the motor-schema velocity, for every working robot.
+    /// the motor-schema velocity, for every working robot. Each robot reads
+    /// the snapshot and writes only itself and its intent, so robots are
+    /// decided in parallel when the team is large, with identical results.
     fn decide(&mut self) {
         let sc = &self.scenario;
-        let World {
-            robots,
-            pucks,
-            homes,
-            obstacles,
-            kinds,
-            arena,
-            start,
+        let World { robots, pucks, homes, obstacles, kinds, arena, fsa, .. } = &mut self.world;
+        let ctx = Decide {
+            view: View {
+                now: self.time,
+                kinds,
+                homes,
+                home_grid: &self.home_grid,
+                max_home_radius: self.max_home_radius,
+                obstacles,
+                pucks,
+                puck_grid: &self.puck_grid,
+                positions: &self.positions,
+                body: &sc.robots.body,
+                physics: &sc.physics,
+                claims: sc.allocation.claims,
+                switch: sc.robots.switch,
+                free_by_kind: &self.free_by_kind,
+                claimed: &self.claimed,
+            },
             fsa,
-        } = &mut self.world;
-        let view = View {
-            now: self.time,
-            start: *start,
-            kinds,
-            homes,
-            obstacles,
-            pucks,
-            puck_grid: &self.puck_grid,
-            positions: &self.positions,
-            body: &sc.robots.body,
-            physics: &sc.physics,
-            claims: sc.allocation.claims,
-            switch: sc.robots.switch,
-            free_by_kind: &self.free_by_kind,
-            claimed: &self.claimed,
+            allocator: self.allocator.as_ref(),
+            robot_grid: &self.robot_grid,
+            parked: &self.parked,
+            arena,
+            sc,
         };
-        let mp = &sc.motion;
-        let max_step = sc.robots.body.max_speed * sc.dt;
         self.intents.clear();
         self.intents.resize(robots.len(), Intent::default());
-        for r in robots.iter_mut().filter(|r| r.alive) {
-            let mut per = view.perceive(r);
-            if per.target_lost {
-                r.metrics.conflicts += 1;
-            }
-            if !per.target_valid {
-                r.target = None;
-            }
-            self.candidates.clear();
-            if r.carrying.is_none() && r.target.is_none() {
-                view.candidates(r, &mut self.candidates);
-            }
-            // One transition per step, the first whose condition holds.
-            let state = r.state;
-            if let Some(&(_, next)) = fsa.out[state]
-                .iter()
-                .find(|(cond, _)| cond.holds(|t| view.trigger(r, &per, t, &self.candidates)))
-            {
-                enter(r, next, fsa.behaviours[next], self.time);
-            }
-            let behaviour = fsa.behaviours[r.state];
-            let intent = &mut self.intents[r.id];
-            if r.target.is_some() && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp) {
-                intent.release = r.target.take();
-            }
-            let mut v = Vec2::ZERO;
-            match behaviour {
-                Behaviour::Start => {}
-                // A parked robot stays put but makes way for a robot that
-                // comes within its safety margin, so a crowd of finished
-                // robots never walls others in.
-                Behaviour::Stop => {
-                    v = motion::make_way(r.id, r.pos, r.radius, &self.robot_grid, &self.parked, mp)
-                }
-                Behaviour::WanderForObject | Behaviour::WanderForHome => {
-                    v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp);
-                }
-                Behaviour::MoveToObject => {
-                    if r.target.is_none() {
-                        let chooser = Chooser {
-                            pos: r.pos,
-                            at_home: per.at_home,
-                        };
-                        if let Some(p) = self.allocator.choose(&chooser, &self.candidates) {
-                            r.target = Some(p);
-                            intent.claim = Some(p);
-                            per.target_valid = true;
+        match &self.pool {
+            Some(pool) if robots.len() >= PARALLEL_MIN_ROBOTS => pool.install(|| {
+                robots
+                    .par_iter_mut()
+                    .zip(self.intents.par_iter_mut())
+                    .with_min_len(64)
+                    .for_each_init(Vec::new, |scratch, (r, intent)| {
+                        if r.alive {
+                            decide_robot(&ctx, r, intent, scratch)
                         }
-                    }
-                    match r.target {
-                        Some(t) => {
-                            let puck = &view.pucks[t];
-                            let gap = (puck.pos.dist(r.pos) - puck.radius - r.radius).max(0.0);
-                            match r.progress.update(GoalKey::Puck(t), gap, self.time) {
-                                Seek::Goal => {
-                                    v = motion::move_to(r.pos, puck.pos, mp.goal_gain, 0.0)
-                                        .clamp_len(gap.max(0.5 * sc.physics.reach) / sc.dt)
-                                }
-                                Seek::Escape => v = escape(r, mp),
-                                Seek::GiveUp => {
-                                    r.ignoring = Some((t, self.time + motion::IGNORE_S));
-                                    r.metrics.abandoned += 1;
-                                    intent.release = r.target.take();
-                                    intent.claim = None;
-                                    v = escape(r, mp);
-                                }
-                            }
-                        }
-                        None => v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
-                    }
-                }
-                Behaviour::PickUp => {
-                    if per.near_object {
-                        intent.grasp = r.target;
-                    }
-                }
-                Behaviour::MoveToHome => {
-                    let goal = match per.goal {
-                        Some(HomeGoal::Home(h)) => Some((GoalKey::Home(h), view.homes[h].pos)),
-                        Some(HomeGoal::Base) => Some((GoalKey::Base, view.start)),
-                        None => None,
-                    };
-                    v = match goal {
-                        Some((key, g)) => match r.progress.update(key, r.pos.dist(g), self.time) {
-                            Seek::Goal => motion::move_to(r.pos, g, mp.goal_gain, max_step),
-                            // A home is never given up: keep trying to get round.
-                            Seek::Escape | Seek::GiveUp => escape(r, mp),
-                        },
-                        None => motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
-                    };
-                }
-                Behaviour::PutIn => {
-                    if let (Some(HomeGoal::Home(h)), true, Some(_)) = (per.goal, per.near_home, r.carrying) {
-                        intent.deliver = Some(h);
+                    })
+            }),
+            _ => {
+                for (r, intent) in robots.iter_mut().zip(self.intents.iter_mut()) {
+                    if r.alive {
+                        decide_robot(&ctx, r, intent, &mut self.candidates);
                     }
                 }
             }
-            if !matches!(
-                behaviour,
-                Behaviour::Start | Behaviour::Stop | Behaviour::PickUp | Behaviour::PutIn
-            ) {
-                let (avoid_r, near) = motion::avoid_robots(r.id, r.pos, r.radius, &self.robot_grid, mp);
-                let avoid_s = motion::avoid_static(r.pos, r.radius, arena, obstacles, mp);
-                v += (avoid_r + avoid_s) * mp.avoid_gain;
-                intent.near_robot = near;
-            }
-            intent.velocity = v.clamp_len(sc.robots.body.max_speed);
         }
     }
 
@@ -436,6 +380,7 @@ impl Simulation {
                 pucks[c].state = PuckState::Delivered(h);
                 r.carrying = None;
                 r.metrics.delivered += 1;
+                self.delivered += 1;
                 self.deliveries.push(Delivery {
                     time_s: self.time + self.scenario.dt,
                     robot: i,
@@ -502,34 +447,28 @@ impl Simulation {
     fn end_reason(&self) -> Option<EndReason> {
         let w = &self.world;
         let pending = self.next_event < self.events.len();
-        let all_delivered = w.pucks.iter().all(|p| matches!(p.state, PuckState::Delivered(_)));
-        let working: Vec<&Robot> = w.robots.iter().filter(|r| r.alive).collect();
-        let all_stopped = working
-            .iter()
-            .all(|r| w.fsa.behaviours[r.state] == Behaviour::Stop);
+        let all_delivered = self.delivered == w.pucks.len();
+        let (mut working, mut all_stopped) = (false, true);
+        for r in w.robots.iter().filter(|r| r.alive) {
+            working = true;
+            all_stopped &= w.fsa.behaviours[r.state] == Behaviour::Stop;
+        }
         if !pending && all_delivered && all_stopped {
             return Some(EndReason::AllDelivered);
         }
-        if !pending && working.is_empty() {
+        if !pending && !working {
             return Some(EndReason::NoRobotLeft);
         }
         if !pending && all_stopped && !all_delivered {
-            // Stalled only if no stopped robot would take a free puck.
-            let free: Vec<usize> = (0..w.kinds.len())
-                .map(|k| {
-                    w.pucks
-                        .iter()
-                        .filter(|p| p.kind == k && p.state == PuckState::Free)
-                        .count()
-                })
-                .collect();
-            let anyone_can = working.iter().any(|r| match r.speciality {
-                None => free.iter().any(|&n| n > 0),
-                Some(s) => {
-                    free[s] > 0
-                        || (self.scenario.robots.switch == crate::scenario::Switch::WhenExhausted
-                            && free.iter().any(|&n| n > 0))
-                }
+            // Stalled only if no stopped robot would take a free puck (rare: counted afresh).
+            let mut free = vec![0usize; w.kinds.len()];
+            for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
+                free[p.kind] += 1;
+            }
+            let any_free = free.iter().any(|&n| n > 0);
+            let anyone_can = w.robots.iter().filter(|r| r.alive).any(|r| match r.speciality {
+                None => any_free,
+                Some(s) => free[s] > 0 || (self.scenario.robots.switch == Switch::WhenExhausted && any_free),
             });
             if !anyone_can {
                 return Some(EndReason::Stalled);
@@ -619,6 +558,122 @@ impl Simulation {
             warnings: self.warnings.clone(),
         }
     }
+}
+
+/// Robots below this count are decided on one thread: threads would cost more than they save.
+pub const PARALLEL_MIN_ROBOTS: usize = 1024;
+
+/// What deciding one robot may read.
+struct Decide<'a> {
+    view: View<'a>,
+    fsa: &'a CompiledFsa,
+    allocator: &'a dyn Allocator,
+    robot_grid: &'a Grid,
+    parked: &'a [bool],
+    arena: &'a Rect,
+    sc: &'a Scenario,
+}
+
+/// One robot's sense -> FSA -> behaviour step; `candidates` is scratch space.
+fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &mut Vec<Candidate>) {
+    let (view, fsa, sc) = (&ctx.view, ctx.fsa, ctx.sc);
+    let mp = &sc.motion;
+    let now = view.now;
+    let max_step = sc.robots.body.max_speed * sc.dt;
+    let per = view.perceive(r);
+    if per.target_lost {
+        r.metrics.conflicts += 1;
+    }
+    if !per.target_valid {
+        r.target = None;
+    }
+    candidates.clear();
+    if r.carrying.is_none() && r.target.is_none() {
+        view.candidates(r, candidates);
+    }
+    // One transition per step, the first whose condition holds.
+    if let Some(&(_, next)) = fsa.out[r.state]
+        .iter()
+        .find(|(cond, _)| cond.holds(|t| view.trigger(r, &per, t, candidates)))
+    {
+        enter(r, next, fsa.behaviours[next], now);
+    }
+    let behaviour = fsa.behaviours[r.state];
+    if r.target.is_some() && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp) {
+        intent.release = r.target.take();
+    }
+    let mut v = Vec2::ZERO;
+    match behaviour {
+        Behaviour::Start => {}
+        // A parked robot stays put but makes way for others, so a crowd of
+        // finished robots never walls anyone in.
+        Behaviour::Stop => v = motion::make_way(r.id, r.pos, r.radius, ctx.robot_grid, ctx.parked, mp),
+        Behaviour::WanderForObject | Behaviour::WanderForHome => {
+            v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp);
+        }
+        Behaviour::MoveToObject => {
+            if r.target.is_none() {
+                let chooser = Chooser { pos: r.pos, at_home: per.at_home };
+                if let Some(p) = ctx.allocator.choose(&chooser, candidates) {
+                    r.target = Some(p);
+                    intent.claim = Some(p);
+                }
+            }
+            match r.target {
+                Some(t) => {
+                    let puck = &view.pucks[t];
+                    let gap = (puck.pos.dist(r.pos) - puck.radius - r.radius).max(0.0);
+                    match r.progress.update(GoalKey::Puck(t), gap, now) {
+                        Seek::Goal => {
+                            v = motion::move_to(r.pos, puck.pos, mp.goal_gain, 0.0)
+                                .clamp_len(gap.max(0.5 * sc.physics.reach) / sc.dt)
+                        }
+                        Seek::Escape => v = escape(r, mp),
+                        Seek::GiveUp => {
+                            r.ignoring = Some((t, now + motion::IGNORE_S));
+                            r.metrics.abandoned += 1;
+                            intent.release = r.target.take();
+                            intent.claim = None;
+                            v = escape(r, mp);
+                        }
+                    }
+                }
+                None => v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
+            }
+        }
+        Behaviour::PickUp => {
+            if per.near_object {
+                intent.grasp = r.target;
+            }
+        }
+        Behaviour::MoveToHome => {
+            let goal = match per.goal {
+                Some(HomeGoal::Home(h)) => Some((GoalKey::Home(h), view.homes[h].pos)),
+                Some(HomeGoal::Base) => Some((GoalKey::Base, r.base)),
+                None => None,
+            };
+            v = match goal {
+                Some((key, g)) => match r.progress.update(key, r.pos.dist(g), now) {
+                    Seek::Goal => motion::move_to(r.pos, g, mp.goal_gain, max_step),
+                    // A home is never given up: keep trying to get round.
+                    Seek::Escape | Seek::GiveUp => escape(r, mp),
+                },
+                None => motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
+            };
+        }
+        Behaviour::PutIn => {
+            if let (Some(HomeGoal::Home(h)), true, Some(_)) = (per.goal, per.near_home, r.carrying) {
+                intent.deliver = Some(h);
+            }
+        }
+    }
+    if !matches!(behaviour, Behaviour::Start | Behaviour::Stop | Behaviour::PickUp | Behaviour::PutIn) {
+        let (avoid_r, near) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
+        let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
+        v += (avoid_r + avoid_s) * mp.avoid_gain;
+        intent.near_robot = near;
+    }
+    intent.velocity = v.clamp_len(sc.robots.body.max_speed);
 }
 
 /// Wander with a fresh direction on entering an escape, so a robot stuck

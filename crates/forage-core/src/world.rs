@@ -4,6 +4,7 @@
 
 use crate::fsa::CompiledFsa;
 use crate::geom::{Obstacle, Rect, Vec2};
+use crate::grid::{Buckets, Grid};
 use crate::metrics::RobotMetrics;
 use crate::rng::{self, SimRng};
 use crate::scenario::{KindId, Placement, PuckGroup, Scenario, Shape, TeamKind};
@@ -64,6 +65,8 @@ impl Home {
 pub struct Robot {
     pub id: RobotId,
     pub pos: Vec2,
+    /// The home base it parks at when done (its tile's start point).
+    pub base: Vec2,
     pub heading: f64,
     pub radius: f64,
     /// The kind it specialises in; `None` = homogeneous (any kind).
@@ -88,8 +91,10 @@ pub struct Robot {
 #[derive(Clone, Debug)]
 pub struct World {
     pub arena: Rect,
-    /// The home base: robots start and park around it.
+    /// Tile 0's start point (the scenario's `arena.start`).
     pub start: Vec2,
+    /// Every tile's start point: the home bases robots start and park around.
+    pub bases: Vec<Vec2>,
     pub kinds: Vec<String>,
     pub homes: Vec<Home>,
     pub obstacles: Vec<Obstacle>,
@@ -120,122 +125,171 @@ impl std::error::Error for BuildError {}
 pub const OVERLAP_TOLERANCE: f64 = 1e-6;
 
 impl World {
-    /// Builds the initial world: homes, obstacles, pucks (random ones drawn
-    /// from the scenario seed's puck stream) and the team around the start.
+    /// Builds the initial world: homes, obstacles and pucks copied to every
+    /// tile (random pucks drawn from the scenario seed's puck stream), then
+    /// the team dealt round-robin to the tiles' start points.
     pub fn new(sc: &Scenario) -> Result<World, BuildError> {
-        let fsa =
-            sc.robots.fsa.compile().map_err(|e| {
-                BuildError::Fsa(e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
-            })?;
-        let mut w = World {
-            arena: sc.arena.rect(),
-            start: sc.arena.start,
-            kinds: sc.kinds.iter().map(|k| k.name.clone()).collect(),
-            homes: sc
-                .homes
-                .iter()
-                .enumerate()
-                .map(|(id, h)| Home {
-                    id,
-                    name: h.name.clone(),
-                    pos: h.position,
+        let fsa = sc.robots.fsa.compile().map_err(|e| {
+            BuildError::Fsa(e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
+        })?;
+        let tile = Vec2::new(sc.arena.width, sc.arena.height);
+        let offsets: Vec<Vec2> = (0..sc.tiles.y)
+            .flat_map(|ty| (0..sc.tiles.x).map(move |tx| Vec2::new(tx as f64 * tile.x, ty as f64 * tile.y)))
+            .collect();
+        let tiled = offsets.len() > 1;
+        let mut homes = Vec::with_capacity(sc.homes.len() * offsets.len());
+        for (t, &o) in offsets.iter().enumerate() {
+            for h in &sc.homes {
+                homes.push(Home {
+                    id: homes.len(),
+                    name: if tiled { format!("{}@{t}", h.name) } else { h.name.clone() },
+                    pos: h.position + o,
                     radius: h.radius,
                     accepts: h.accepts.clone(),
-                })
-                .collect(),
-            obstacles: sc.obstacles.clone(),
+                });
+            }
+        }
+        let mut w = World {
+            arena: Rect {
+                min: Vec2::ZERO,
+                max: Vec2::new(tile.x * sc.tiles.x as f64, tile.y * sc.tiles.y as f64),
+            },
+            start: sc.arena.start,
+            bases: offsets.iter().map(|&o| sc.arena.start + o).collect(),
+            kinds: sc.kinds.iter().map(|k| k.name.clone()).collect(),
+            homes,
+            obstacles: offsets.iter().flat_map(|&o| sc.obstacles.iter().map(move |ob| ob.translated(o))).collect(),
             pucks: Vec::new(),
             robots: Vec::new(),
             fsa,
         };
         let mut puck_rng = rng::stream(sc.seed, rng::STREAM_PUCKS);
-        for (g, group) in sc.pucks.iter().enumerate() {
-            w.add_pucks(group, 0.0, &mut puck_rng)
-                .map_err(|detail| BuildError::NoRoom {
-                    what: format!("pucks[{g}]"),
-                    detail,
-                })?;
-        }
+        let groups: Vec<(usize, PuckGroup)> = offsets
+            .iter()
+            .flat_map(|&o| sc.pucks.iter().enumerate().map(move |(g, group)| (g, group.translated(o))))
+            .collect();
+        let all: Vec<&PuckGroup> = groups.iter().map(|(_, g)| g).collect();
+        w.add_puck_groups(&all, 0.0, &mut puck_rng).map_err(|(k, detail)| BuildError::NoRoom {
+            what: format!("pucks[{}]", groups[k].0),
+            detail,
+        })?;
         let mut robot_rng = rng::stream(sc.seed, rng::STREAM_ROBOTS);
-        w.add_robots(sc, sc.robots.count, sc.arena.start, 0.0, &mut robot_rng)
-            .map_err(|detail| BuildError::NoRoom {
-                what: "robots".into(),
-                detail,
-            })?;
+        w.add_robots(sc, sc.robots.count, None, 0.0, &mut robot_rng)
+            .map_err(|detail| BuildError::NoRoom { what: "robots".into(), detail })?;
         Ok(w)
     }
 
     /// Adds a group of pucks at time `now`.
     pub fn add_pucks(&mut self, g: &PuckGroup, now: f64, rng: &mut SimRng) -> Result<(), String> {
-        let positions: Vec<Vec2> = match &g.placement {
-            Placement::At(ps) => ps.clone(),
-            Placement::Random { count, region } => {
-                let mut out = Vec::with_capacity(*count);
-                for k in 0..*count {
-                    let p = (0..10_000)
-                        .map(|_| {
-                            Vec2::new(
-                                rng.random_range(region.min.x..=region.max.x),
-                                rng.random_range(region.min.y..=region.max.y),
-                            )
-                        })
-                        .find(|&p| self.puck_spot_free(p, g.radius) && out.iter().all(|q: &Vec2| q.dist(p) >= 2.0 * g.radius))
-                        .ok_or_else(|| {
-                            format!(
-                                "could not place puck {} of {count} in region [{:.2}, {:.2}]-[{:.2}, {:.2}] clear of obstacles, homes and other pucks; enlarge the region or place fewer pucks",
-                                k + 1, region.min.x, region.min.y, region.max.x, region.max.y
-                            )
-                        })?;
-                    out.push(p);
+        self.add_puck_groups(&[g], now, rng).map_err(|(_, e)| e)
+    }
+
+    /// Adds groups of pucks at time `now`; on failure, which group and why.
+    /// Random pucks keep clear of obstacles, homes and every puck on the ground.
+    fn add_puck_groups(&mut self, groups: &[&PuckGroup], now: f64, rng: &mut SimRng) -> Result<(), (usize, String)> {
+        let max_r = groups.iter().map(|g| g.radius).fold(0.0, f64::max);
+        let reach = self.pucks.iter().map(|p| p.radius).fold(max_r, f64::max);
+        let mut taken = Buckets::new(self.arena.width(), self.arena.height(), 4.0 * reach.max(0.1));
+        for p in self.pucks.iter().filter(|p| p.state.on_ground()) {
+            taken.insert(p.id, p.pos, p.radius);
+        }
+        let mut homes = Grid::new(self.arena.width(), self.arena.height(), 8.0);
+        homes.rebuild(self.homes.iter().map(|h| (h.id, h.pos)));
+        let max_home = self.homes.iter().map(|h| h.radius).fold(0.0, f64::max);
+        for (k, g) in groups.iter().enumerate() {
+            let clear = |p: Vec2, taken: &Buckets| {
+                let mut in_home = false;
+                homes.for_each_within(p, max_home + g.radius, |h, q| {
+                    in_home |= q.dist(p) < self.homes[h].radius + g.radius;
+                });
+                self.arena.shrink(g.radius).contains(p)
+                    && !in_home
+                    && self.obstacles.iter().all(|o| o.surface(p).0 >= g.radius)
+                    && !taken.overlaps(p, g.radius, reach, None, 0.0)
+            };
+            let positions: Vec<Vec2> = match &g.placement {
+                Placement::At(ps) => ps.clone(),
+                Placement::Random { count, region } => {
+                    let mut out = Vec::with_capacity(*count);
+                    for n in 0..*count {
+                        let p = (0..10_000)
+                            .map(|_| {
+                                Vec2::new(
+                                    rng.random_range(region.min.x..=region.max.x),
+                                    rng.random_range(region.min.y..=region.max.y),
+                                )
+                            })
+                            .find(|&p| clear(p, &taken))
+                            .ok_or_else(|| {
+                                (k, format!(
+                                    "could not place puck {} of {count} in region [{:.2}, {:.2}]-[{:.2}, {:.2}] clear of obstacles, homes and other pucks; enlarge the region or place fewer pucks",
+                                    n + 1, region.min.x, region.min.y, region.max.x, region.max.y
+                                ))
+                            })?;
+                        taken.insert(self.pucks.len() + out.len(), p, g.radius);
+                        out.push(p);
+                    }
+                    out
                 }
-                out
+            };
+            let explicit = matches!(g.placement, Placement::At(_));
+            for pos in positions {
+                let id = self.pucks.len();
+                if explicit {
+                    taken.insert(id, pos, g.radius);
+                }
+                self.pucks.push(Puck {
+                    id,
+                    kind: g.kind,
+                    shape: g.shape,
+                    size: g.size,
+                    radius: g.radius,
+                    pos,
+                    state: PuckState::Free,
+                    appeared_at: now,
+                });
             }
-        };
-        for pos in positions {
-            let id = self.pucks.len();
-            self.pucks.push(Puck {
-                id,
-                kind: g.kind,
-                shape: g.shape,
-                size: g.size,
-                radius: g.radius,
-                pos,
-                state: PuckState::Free,
-                appeared_at: now,
-            });
         }
         Ok(())
     }
 
-    /// Whether a puck of `radius` can lie at `p`: inside the arena, outside
-    /// obstacles and homes, apart from other pucks on the ground.
-    fn puck_spot_free(&self, p: Vec2, radius: f64) -> bool {
-        self.arena.shrink(radius).contains(p)
-            && self.obstacles.iter().all(|o| o.surface(p).0 >= radius)
-            && self.homes.iter().all(|h| h.pos.dist(p) >= h.radius + radius)
-            && self
-                .pucks
-                .iter()
-                .filter(|q| q.state.on_ground())
-                .all(|q| q.pos.dist(p) >= q.radius + radius)
-    }
-
-    /// Adds `count` robots around `near` on rings of growing radius, each at
-    /// a random free spot on its ring, so no two overlap.
+    /// Adds `count` robots, each at the nearest free spot to its start: `near`
+    /// if given (an event), else its tile's start point, dealt round-robin by
+    /// id. A robot parks at the base nearest where it started.
     pub fn add_robots(
         &mut self,
         sc: &Scenario,
         count: usize,
-        near: Vec2,
+        near: Option<Vec2>,
         now: f64,
         rng: &mut SimRng,
     ) -> Result<(), String> {
         let body = &sc.robots.body;
+        let mut taken = Buckets::new(self.arena.width(), self.arena.height(), 4.0 * body.radius);
+        for r in &self.robots {
+            taken.insert(r.id, r.pos, r.radius);
+        }
         for _ in 0..count {
             let id = self.robots.len();
+            let (from, base) = match near {
+                Some(p) => {
+                    let base = self
+                        .bases
+                        .iter()
+                        .copied()
+                        .min_by(|a, b| a.dist_sq(p).total_cmp(&b.dist_sq(p)))
+                        .unwrap_or(self.start);
+                    (p, base)
+                }
+                None => {
+                    let base = self.bases[id % self.bases.len()];
+                    (base, base)
+                }
+            };
             let pos = self
-                .free_spot_near(near, body.radius, None, rng)
-                .ok_or_else(|| format!("no free place for robot {id} near ({:.2}, {:.2})", near.x, near.y))?;
+                .spot_near(from, body.radius, rng, |p| !taken.overlaps(p, body.radius, body.radius, None, OVERLAP_TOLERANCE))
+                .ok_or_else(|| format!("no free place for robot {id} near ({:.2}, {:.2})", from.x, from.y))?;
+            taken.insert(id, pos, body.radius);
             let speciality = match sc.robots.kind {
                 TeamKind::Homogeneous => None,
                 TeamKind::Heterogeneous => Some(id % self.kinds.len().max(1)),
@@ -243,6 +297,7 @@ impl World {
             self.robots.push(Robot {
                 id,
                 pos,
+                base,
                 heading: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
                 radius: body.radius,
                 speciality,
@@ -263,16 +318,26 @@ impl World {
     }
 
     /// A spot for a body of `radius` near `near` that touches nothing but
-    /// (optionally) robot `except`, the one being moved: tried on rings of
-    /// 0.1 m, 0.2 m, ... out, at random angles, so the nearest free spot wins.
-    pub fn free_spot_near(
-        &self,
-        near: Vec2,
-        radius: f64,
-        except: Option<RobotId>,
-        rng: &mut SimRng,
-    ) -> Option<Vec2> {
-        if self.body_fits(near, radius, except) {
+    /// (optionally) robot `except`, the one being moved.
+    pub fn free_spot_near(&self, near: Vec2, radius: f64, except: Option<RobotId>, rng: &mut SimRng) -> Option<Vec2> {
+        self.spot_near(near, radius, rng, |p| {
+            self.robots
+                .iter()
+                .filter(|r| Some(r.id) != except)
+                .all(|r| r.pos.dist(p) >= r.radius + radius - OVERLAP_TOLERANCE)
+        })
+    }
+
+    /// The nearest spot to `near` where a body of `radius` is inside the
+    /// arena, outside obstacles and accepted by `free`: tried on rings of
+    /// 0.1 m, 0.2 m, ... out, at random angles.
+    fn spot_near(&self, near: Vec2, radius: f64, rng: &mut SimRng, free: impl Fn(Vec2) -> bool) -> Option<Vec2> {
+        let fits = |p: Vec2| {
+            self.arena.shrink(radius - OVERLAP_TOLERANCE).contains(p)
+                && self.obstacles.iter().all(|o| o.surface(p).0 >= radius - OVERLAP_TOLERANCE)
+                && free(p)
+        };
+        if fits(near) {
             return Some(near);
         }
         let max_ring = self.arena.width().max(self.arena.height()) * 1.5;
@@ -285,40 +350,13 @@ impl World {
             let tries = ((ring * 12.0).ceil() as usize).max(6);
             let phase = rng.random_range(0.0..std::f64::consts::TAU);
             for t in 0..tries {
-                let a = phase + t as f64 * std::f64::consts::TAU / tries as f64;
-                let p = near + Vec2::from_angle(a) * ring;
-                if self.body_fits(p, radius, except) {
+                let p = near + Vec2::from_angle(phase + t as f64 * std::f64::consts::TAU / tries as f64) * ring;
+                if fits(p) {
                     return Some(p);
                 }
             }
             k += 1;
         }
-    }
-
-    /// Whether a robot body of `radius` at `p` overlaps no wall, obstacle or
-    /// other robot (`except` is the robot itself). Brute force: for placement
-    /// and checks only, never in the step loop.
-    pub fn body_fits(&self, p: Vec2, radius: f64, except: Option<RobotId>) -> bool {
-        self.arena.shrink(radius - OVERLAP_TOLERANCE).contains(p)
-            && self
-                .obstacles
-                .iter()
-                .all(|o| o.surface(p).0 >= radius - OVERLAP_TOLERANCE)
-            && self
-                .robots
-                .iter()
-                .filter(|r| Some(r.id) != except)
-                .all(|r| r.pos.dist(p) >= r.radius + radius - OVERLAP_TOLERANCE)
-    }
-
-    /// The home a robot carrying a puck of `kind` should go to: the nearest
-    /// accepting home within `range`.
-    pub fn home_for(&self, kind: KindId, from: Vec2, range: f64) -> Option<HomeId> {
-        self.homes
-            .iter()
-            .filter(|h| h.accepts(kind) && h.pos.dist(from) - h.radius <= range)
-            .min_by(|a, b| a.pos.dist_sq(from).total_cmp(&b.pos.dist_sq(from)))
-            .map(|h| h.id)
     }
 
     /// Counts of pucks by state: (free, claimed, carried, delivered).

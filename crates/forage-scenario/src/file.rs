@@ -61,6 +61,19 @@ pub struct ScenarioFile {
     pub allocation: Option<AllocationFile>,
     #[serde(default)]
     pub events: Vec<EventFile>,
+    pub scale: Option<ScaleFile>,
+}
+
+/// `[scale]`: copies of the world side by side, for large teams.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScaleFile {
+    /// `[x, y]` tiles.
+    pub tiles: Option<Vec<i64>>,
+    /// At least this many tiles, as square as possible (instead of `tiles`).
+    pub factor: Option<i64>,
+    /// The whole team; default `robots.count` per tile.
+    pub robots: Option<i64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -433,7 +433,12 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
     if rf.count.is_none() {
         c.err("robots", "missing `count` (number of robots, >= 1)");
     }
-    let robot_count = c.count("robots.count", rf.count, 1, 1);
+    let per_tile = c.count("robots.count", rf.count, 1, 1);
+    let tiles = scale_tiles(c, f.scale.as_ref());
+    let robot_count = match f.scale.as_ref().and_then(|s| s.robots) {
+        Some(n) => c.count("scale.robots", Some(n), per_tile * tiles.count(), 1),
+        None => per_tile.saturating_mul(tiles.count()).min(MAX_COUNT as usize),
+    };
     let team_kind = c.choice(
         "robots.team",
         rf.team.as_deref(),
@@ -863,6 +868,42 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         },
         allocation,
         events,
+        tiles,
+    }
+}
+
+/// `[scale]`: `tiles = [x, y]` or `factor = k` (at most one), each at least 1.
+fn scale_tiles(c: &mut Checker, s: Option<&ScaleFile>) -> Tiles {
+    let Some(s) = s else { return Tiles::ONE };
+    match (&s.tiles, s.factor) {
+        (Some(_), Some(_)) => {
+            c.err(
+                "scale.factor",
+                "give either scale.tiles or scale.factor, not both",
+            );
+            Tiles::ONE
+        }
+        (Some(t), None) => match t[..] {
+            [x, y] if (1..=100_000).contains(&x) && (1..=100_000).contains(&y) && x * y <= 1_000_000 => {
+                Tiles {
+                    x: x as usize,
+                    y: y as usize,
+                }
+            }
+            _ => {
+                c.err(
+                    "scale.tiles",
+                    format!("must be [x, y] with 1 <= x, y and x * y <= 1000000, got {t:?}"),
+                );
+                Tiles::ONE
+            }
+        },
+        (None, Some(k)) if (1..=1_000_000).contains(&k) => Tiles::at_least(k as usize),
+        (None, Some(k)) => {
+            c.err("scale.factor", format!("must be between 1 and 1000000, got {k}"));
+            Tiles::ONE
+        }
+        (None, None) => Tiles::ONE,
     }
 }
 

@@ -77,6 +77,7 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
             claims: Claims::Global,
         },
         events: vec![],
+        tiles: Tiles::ONE,
     }
 }
 
