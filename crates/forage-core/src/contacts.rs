@@ -56,21 +56,30 @@ pub fn solid_move(
     others: &[Vec2],
 ) -> Moved {
     let pen = |q: Vec2| penetration(q, radius, arena, obstacles, others, radius);
-    let allowed = pen(from).0.max(crate::world::OVERLAP_TOLERANCE * 0.5);
-    let ok = |q: Vec2| pen(q).0 <= allowed;
     if step == Vec2::ZERO {
         return Moved {
             pos: from,
             blocked_by_robot: false,
         };
     }
-    if ok(from + step) {
+    // The common case first: the whole move is free (one penetration test).
+    let tolerance = crate::world::OVERLAP_TOLERANCE * 0.5;
+    let end = pen(from + step);
+    if end.0 <= tolerance {
         return Moved {
             pos: from + step,
             blocked_by_robot: false,
         };
     }
-    let (_, normal, by_robot) = pen(from + step);
+    let allowed = pen(from).0.max(tolerance);
+    let ok = |q: Vec2| pen(q).0 <= allowed;
+    if end.0 <= allowed {
+        return Moved {
+            pos: from + step,
+            blocked_by_robot: false,
+        };
+    }
+    let (_, normal, by_robot) = end;
     let first = from + step * furthest(&ok, from, step);
     // Slide: drop the part of the remaining move that pushes into the blocker.
     let rest = from + step - first;

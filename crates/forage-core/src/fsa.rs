@@ -263,6 +263,10 @@ pub struct CompiledFsa {
     pub state_names: Vec<String>,
     /// Outgoing transitions per state, in order: (condition, target state).
     pub out: Vec<Vec<(Condition, usize)>>,
+    /// Whether a robot in this state needs the pucks it can see this step:
+    /// a condition tests DetectObject, or the state (or one it may enter)
+    /// moves to an object and so allocates. Parked robots skip the search.
+    pub looks_for_pucks: Vec<bool>,
 }
 
 impl Fsa {
@@ -351,11 +355,22 @@ impl Fsa {
             };
             out[a].push((t.when.clone(), b));
         }
+        let behaviours: Vec<Behaviour> = self.states.iter().map(|s| s.behaviour).collect();
+        let looks_for_pucks = (0..self.states.len())
+            .map(|i| {
+                behaviours[i] == Behaviour::MoveToObject
+                    || out[i].iter().any(|(c, to)| {
+                        behaviours[*to] == Behaviour::MoveToObject
+                            || c.0.iter().any(|l| matches!(l.trigger, Trigger::DetectObject(_)))
+                    })
+            })
+            .collect();
         Ok(CompiledFsa {
             name: self.name.clone(),
-            behaviours: self.states.iter().map(|s| s.behaviour).collect(),
+            behaviours,
             state_names: self.states.iter().map(|s| s.name.clone()).collect(),
             out,
+            looks_for_pucks,
         })
     }
 

@@ -189,8 +189,16 @@ impl Obstacle {
     /// The same obstacle moved by `by`.
     pub fn translated(&self, by: Vec2) -> Obstacle {
         match *self {
-            Obstacle::Circle { centre, radius } => Obstacle::Circle { centre: centre + by, radius },
-            Obstacle::Rect { rect } => Obstacle::Rect { rect: Rect { min: rect.min + by, max: rect.max + by } },
+            Obstacle::Circle { centre, radius } => Obstacle::Circle {
+                centre: centre + by,
+                radius,
+            },
+            Obstacle::Rect { rect } => Obstacle::Rect {
+                rect: Rect {
+                    min: rect.min + by,
+                    max: rect.max + by,
+                },
+            },
         }
     }
 

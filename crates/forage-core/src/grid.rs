@@ -32,10 +32,11 @@ impl Grid {
     }
 
     fn col(&self, x: f64) -> usize {
-        ((x / self.cell).floor().max(0.0) as usize).min(self.cols - 1)
+        // `as` truncates (= floor for x >= 0) and saturates negatives and NaN to 0.
+        ((x / self.cell) as usize).min(self.cols - 1)
     }
     fn row(&self, y: f64) -> usize {
-        ((y / self.cell).floor().max(0.0) as usize).min(self.rows - 1)
+        ((y / self.cell) as usize).min(self.rows - 1)
     }
 
     /// Rebuilds the grid from `(index, position)` items. Points outside the
@@ -146,11 +147,16 @@ impl Buckets {
         let cell = cell.max(0.1);
         let cols = ((width / cell).ceil() as usize).clamp(1, 1 << 14);
         let rows = ((height / cell).ceil() as usize).clamp(1, 1 << 14);
-        Buckets { cell, cols, rows, cells: vec![Vec::new(); cols * rows] }
+        Buckets {
+            cell,
+            cols,
+            rows,
+            cells: vec![Vec::new(); cols * rows],
+        }
     }
     fn index(&self, p: Vec2) -> (usize, usize) {
-        let c = ((p.x / self.cell).floor().max(0.0) as usize).min(self.cols - 1);
-        let r = ((p.y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
+        let c = ((p.x / self.cell) as usize).min(self.cols - 1);
+        let r = ((p.y / self.cell) as usize).min(self.rows - 1);
         (c, r)
     }
     /// Adds item `i`, a disc at `p` of `radius`.
@@ -185,12 +191,17 @@ mod tests {
     #[test]
     fn nearest_matches_brute_force() {
         let pts: Vec<(usize, Vec2)> = (0..50)
-            .map(|i| (i, Vec2::new((i * 37 % 31) as f64 + 0.5, (i * 17 % 29) as f64 + 0.25)))
+            .map(|i| {
+                (
+                    i,
+                    Vec2::new((i * 37 % 31) as f64 + 0.5, (i * 17 % 29) as f64 + 0.25),
+                )
+            })
             .collect();
         let mut g = Grid::new(31.0, 30.0, 2.0);
         g.rebuild(pts.iter().copied());
         for q in [Vec2::new(0.0, 0.0), Vec2::new(15.0, 15.0), Vec2::new(30.0, 1.0)] {
-            let even = |i: usize| i % 2 == 0;
+            let even = |i: usize| i.is_multiple_of(2);
             let want = pts
                 .iter()
                 .filter(|(i, _)| even(*i))

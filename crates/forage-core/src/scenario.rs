@@ -187,10 +187,16 @@ impl PuckGroup {
             Placement::At(ps) => Placement::At(ps.iter().map(|&p| p + by).collect()),
             Placement::Random { count, region } => Placement::Random {
                 count: *count,
-                region: Rect { min: region.min + by, max: region.max + by },
+                region: Rect {
+                    min: region.min + by,
+                    max: region.max + by,
+                },
             },
         };
-        PuckGroup { placement, ..self.clone() }
+        PuckGroup {
+            placement,
+            ..self.clone()
+        }
     }
 }
 

@@ -50,8 +50,6 @@ pub struct Perception {
     pub goal: Option<HomeGoal>,
     pub near_home: bool,
     pub no_task_left: bool,
-    /// The home the robot stands at, for MaxPriority rule II.
-    pub at_home: Option<Vec2>,
 }
 
 impl View<'_> {
@@ -124,11 +122,13 @@ impl View<'_> {
             Some(p) => (!self.hidden_by_claim(r, p), false),
         };
         let near_object = target_valid && r.target.is_some_and(|t| self.near_puck(r, &self.pucks[t]));
-        let goal = match r.carrying {
-            Some(c) => self
+        // Once a carrying robot has found a home for its puck it keeps it.
+        let goal = match (r.carrying, r.home_goal) {
+            (Some(_), Some(h)) => Some(HomeGoal::Home(h)),
+            (Some(c), None) => self
                 .nearest_home(self.pucks[c].kind, r.pos, self.body.home_detection_range)
                 .map(HomeGoal::Home),
-            None => Some(HomeGoal::Base),
+            (None, _) => Some(HomeGoal::Base),
         };
         let near_home = match goal {
             Some(HomeGoal::Home(h)) => self.near_home(r, &self.homes[h]),
@@ -138,14 +138,6 @@ impl View<'_> {
         let no_task_left = r.carrying.is_none()
             && !target_valid
             && !(0..self.free_by_kind.len()).any(|k| self.may_take(r, k) && self.open_task(r, k));
-        let mut at_home: Option<(f64, HomeId)> = None;
-        self.home_grid.for_each_within(r.pos, self.max_home_radius + r.radius, |h, q| {
-            let d = q.dist(r.pos);
-            if d <= self.homes[h].radius + r.radius && at_home.is_none_or(|(bd, bh)| d < bd || (d == bd && h < bh)) {
-                at_home = Some((d, h));
-            }
-        });
-        let at_home = at_home.map(|(_, h)| self.homes[h].pos);
         Perception {
             target_valid,
             target_lost,
@@ -153,13 +145,32 @@ impl View<'_> {
             goal,
             near_home,
             no_task_left,
-            at_home,
         }
+    }
+
+    /// The home robot `r` stands at (within a robot radius of its edge),
+    /// for MaxPriority rule II.
+    pub fn at_home(&self, r: &Robot) -> Option<Vec2> {
+        let mut at: Option<(f64, HomeId)> = None;
+        self.home_grid
+            .for_each_within(r.pos, self.max_home_radius + r.radius, |h, q| {
+                let d = q.dist(r.pos);
+                if d <= self.homes[h].radius + r.radius
+                    && at.is_none_or(|(bd, bh)| d < bd || (d == bd && h < bh))
+                {
+                    at = Some((d, h));
+                }
+            });
+        at.map(|(_, h)| self.homes[h].pos)
     }
 
     /// The nearest home accepting `kind` whose edge is within `range`.
     fn nearest_home(&self, kind: usize, from: Vec2, range: f64) -> Option<HomeId> {
-        let search = if range.is_finite() { range + self.max_home_radius } else { f64::INFINITY };
+        let search = if range.is_finite() {
+            range + self.max_home_radius
+        } else {
+            f64::INFINITY
+        };
         self.home_grid
             .nearest(from, search, |h| self.homes[h].accepts(kind))
             .filter(|&(h, d)| d - self.homes[h].radius <= range)

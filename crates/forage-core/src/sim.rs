@@ -4,12 +4,11 @@
 //! that changes shared state happens in "apply", in robot-id order.
 
 use crate::allocation::{self, Allocator, Candidate, Chooser};
-use crate::fsa::CompiledFsa;
-use crate::geom::Rect;
-use rayon::prelude::*;
 use crate::contacts;
 use crate::events::{self, Scheduled};
 use crate::fsa::Behaviour;
+use crate::fsa::CompiledFsa;
+use crate::geom::Rect;
 use crate::geom::Vec2;
 use crate::grid::Grid;
 use crate::metrics::{Delivery, EndReason, MissionReport, Report, RobotReport, StateTime};
@@ -19,6 +18,7 @@ use crate::scenario::MotionParams;
 use crate::scenario::{Claims, Contacts, EventAction, Placement, Scenario, Switch};
 use crate::sensing::{HomeGoal, View};
 use crate::world::{BuildError, HomeId, PuckId, PuckState, Robot, World};
+use rayon::prelude::*;
 
 /// What one robot wants this step, decided from the snapshot.
 #[derive(Clone, Copy, Debug, Default)]
@@ -56,7 +56,10 @@ pub struct Simulation {
     positions: Vec<Vec2>,
     /// Which robots are parked (in a Stop state, or failed) at the start of the step.
     parked: Vec<bool>,
+    /// Free pucks per kind, kept up to date by `apply` (recounted after events).
     free_by_kind: Vec<usize>,
+    /// Events changed the pucks: rebuild the puck grid and recount.
+    pucks_dirty: bool,
     /// (kind, claimant) of every claimed puck.
     claimed: Vec<(usize, usize)>,
     intents: Vec<Intent>,
@@ -77,14 +80,27 @@ impl Simulation {
         let puck_cell = (body.sensor_range / 2.0).max(1.0);
         Ok(Simulation {
             allocator: allocation::allocator(scenario.allocation.strategy),
-            robot_grid: Grid::new(w, h, robot_cell),
-            puck_grid: Grid::new(w, h, puck_cell),
+            robot_grid: Grid::new(
+                w,
+                h,
+                robot_cell.max((w * h / world.robots.len().max(1) as f64).sqrt()),
+            ),
+            puck_grid: Grid::new(
+                w,
+                h,
+                puck_cell.max((w * h / world.pucks.len().max(1) as f64).sqrt()),
+            ),
             free_by_kind: vec![0; scenario.kinds.len()],
+            pucks_dirty: true,
             claimed: Vec::new(),
             pool: None,
             max_home_radius: world.homes.iter().map(|h| h.radius).fold(0.0, f64::max),
             home_grid,
-            delivered: world.pucks.iter().filter(|p| matches!(p.state, PuckState::Delivered(_))).count(),
+            delivered: world
+                .pucks
+                .iter()
+                .filter(|p| matches!(p.state, PuckState::Delivered(_)))
+                .count(),
             world,
             events,
             next_event: 0,
@@ -192,6 +208,7 @@ impl Simulation {
         ) {
             return Err(w);
         }
+        self.pucks_dirty = true;
         if matches!(self.ended, Some(EndReason::AllDelivered | EndReason::Stalled)) {
             self.ended = None;
         }
@@ -236,6 +253,7 @@ impl Simulation {
                 self.warnings.push(format!("t = {:.1} s: {w}", self.time));
             }
             self.next_event += 1;
+            self.pucks_dirty = true;
         }
     }
 
@@ -251,20 +269,30 @@ impl Simulation {
                 .map(|r| !r.alive || w.fsa.behaviours[r.state] == Behaviour::Stop),
         );
         self.robot_grid.rebuild(w.robots.iter().map(|r| (r.id, r.pos)));
-        self.puck_grid.rebuild(
-            w.pucks
-                .iter()
-                .filter(|p| p.state.on_ground())
-                .map(|p| (p.id, p.pos)),
-        );
-        self.free_by_kind.iter_mut().for_each(|c| *c = 0);
-        self.claimed.clear();
-        for p in &w.pucks {
-            match p.state {
-                PuckState::Free => self.free_by_kind[p.kind] += 1,
-                PuckState::Claimed(x) => self.claimed.push((p.kind, x)),
-                _ => {}
+        // Pucks on the ground move only through events; grasped and delivered
+        // ones are filtered out at query time, so the grid is rebuilt only
+        // after events and now and then to drop stale entries.
+        if self.pucks_dirty || self.step.is_multiple_of(PUCK_GRID_REFRESH) {
+            self.puck_grid.rebuild(
+                w.pucks
+                    .iter()
+                    .filter(|p| p.state.on_ground())
+                    .map(|p| (p.id, p.pos)),
+            );
+        }
+        if self.pucks_dirty {
+            self.free_by_kind.iter_mut().for_each(|c| *c = 0);
+            for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
+                self.free_by_kind[p.kind] += 1;
             }
+            self.pucks_dirty = false;
+        }
+        self.claimed.clear();
+        if let Claims::Range(_) = self.scenario.allocation.claims {
+            self.claimed.extend(w.pucks.iter().filter_map(|p| match p.state {
+                PuckState::Claimed(x) => Some((p.kind, x)),
+                _ => None,
+            }));
         }
     }
 
@@ -274,7 +302,16 @@ impl Simulation {
     /// decided in parallel when the team is large, with identical results.
     fn decide(&mut self) {
         let sc = &self.scenario;
-        let World { robots, pucks, homes, obstacles, kinds, arena, fsa, .. } = &mut self.world;
+        let World {
+            robots,
+            pucks,
+            homes,
+            obstacles,
+            kinds,
+            arena,
+            fsa,
+            ..
+        } = &mut self.world;
         let ctx = Decide {
             view: View {
                 now: self.time,
@@ -334,6 +371,7 @@ impl Simulation {
             kinds,
             ..
         } = &mut self.world;
+        let free = &mut self.free_by_kind;
         for (i, intent) in self.intents.iter().enumerate() {
             let r = &mut robots[i];
             if !r.alive {
@@ -342,13 +380,15 @@ impl Simulation {
             if let Some(p) = intent.release {
                 if pucks[p].state == PuckState::Claimed(i) {
                     pucks[p].state = PuckState::Free;
+                    free[pucks[p].kind] += 1;
                 }
             }
             if let Some(p) = intent.claim {
                 r.metrics.claims += 1;
                 match (pucks[p].state, claims) {
                     (PuckState::Free, Claims::Global | Claims::Range(_)) => {
-                        pucks[p].state = PuckState::Claimed(i)
+                        pucks[p].state = PuckState::Claimed(i);
+                        free[pucks[p].kind] -= 1;
                     }
                     // Someone earlier in this step's order claimed it first.
                     (PuckState::Claimed(_), Claims::Global) => r.target = None,
@@ -369,6 +409,9 @@ impl Simulation {
                 };
                 r.target = None;
                 if takeable {
+                    if pucks[p].state == PuckState::Free {
+                        free[pucks[p].kind] -= 1;
+                    }
                     pucks[p].state = PuckState::Carried(i);
                     r.carrying = Some(p);
                 } else {
@@ -414,6 +457,7 @@ impl Simulation {
             let from = robots[i].pos;
             let radius = robots[i].radius;
             let (to, blocked) = match sc.physics.contacts {
+                Contacts::Solid if vel == Vec2::ZERO => (from, false),
                 Contacts::Solid => {
                     self.neighbours.clear();
                     let reach = 2.0 * radius + 2.0 * max_step + 1e-6;
@@ -439,7 +483,13 @@ impl Simulation {
                 r.metrics.interference += dt;
             }
             if let Some(c) = r.carrying {
-                pucks[c].pos = r.pos + Vec2::from_angle(r.heading) * (r.radius + pucks[c].radius);
+                // Held at the gripper, in front of the robot.
+                let ahead = if vel == Vec2::ZERO {
+                    Vec2::from_angle(r.heading)
+                } else {
+                    vel.normalized()
+                };
+                pucks[c].pos = r.pos + ahead * (r.radius + pucks[c].radius);
             }
         }
     }
@@ -560,6 +610,9 @@ impl Simulation {
     }
 }
 
+/// Steps between rebuilds of the puck grid when no event forced one.
+const PUCK_GRID_REFRESH: u64 = 64;
+
 /// Robots below this count are decided on one thread: threads would cost more than they save.
 pub const PARALLEL_MIN_ROBOTS: usize = 1024;
 
@@ -587,8 +640,12 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
     if !per.target_valid {
         r.target = None;
     }
+    r.home_goal = match (r.carrying, per.goal) {
+        (Some(_), Some(HomeGoal::Home(h))) => Some(h),
+        _ => None,
+    };
     candidates.clear();
-    if r.carrying.is_none() && r.target.is_none() {
+    if r.carrying.is_none() && r.target.is_none() && fsa.looks_for_pucks[r.state] {
         view.candidates(r, candidates);
     }
     // One transition per step, the first whose condition holds.
@@ -613,7 +670,10 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         }
         Behaviour::MoveToObject => {
             if r.target.is_none() {
-                let chooser = Chooser { pos: r.pos, at_home: per.at_home };
+                let chooser = Chooser {
+                    pos: r.pos,
+                    at_home: view.at_home(r),
+                };
                 if let Some(p) = ctx.allocator.choose(&chooser, candidates) {
                     r.target = Some(p);
                     intent.claim = Some(p);
@@ -667,7 +727,10 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
             }
         }
     }
-    if !matches!(behaviour, Behaviour::Start | Behaviour::Stop | Behaviour::PickUp | Behaviour::PutIn) {
+    if !matches!(
+        behaviour,
+        Behaviour::Start | Behaviour::Stop | Behaviour::PickUp | Behaviour::PutIn
+    ) {
         let (avoid_r, near) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
         let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
         v += (avoid_r + avoid_s) * mp.avoid_gain;

@@ -77,6 +77,8 @@ pub struct Robot {
     pub state_since: f64,
     pub target: Option<PuckId>,
     pub carrying: Option<PuckId>,
+    /// The home it takes the carried puck to, once found.
+    pub home_goal: Option<HomeId>,
     pub wander: Vec2,
     pub wander_left: u32,
     /// Whether its goal-seeking is getting anywhere.
@@ -129,9 +131,10 @@ impl World {
     /// tile (random pucks drawn from the scenario seed's puck stream), then
     /// the team dealt round-robin to the tiles' start points.
     pub fn new(sc: &Scenario) -> Result<World, BuildError> {
-        let fsa = sc.robots.fsa.compile().map_err(|e| {
-            BuildError::Fsa(e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
-        })?;
+        let fsa =
+            sc.robots.fsa.compile().map_err(|e| {
+                BuildError::Fsa(e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
+            })?;
         let tile = Vec2::new(sc.arena.width, sc.arena.height);
         let offsets: Vec<Vec2> = (0..sc.tiles.y)
             .flat_map(|ty| (0..sc.tiles.x).map(move |tx| Vec2::new(tx as f64 * tile.x, ty as f64 * tile.y)))
@@ -142,7 +145,11 @@ impl World {
             for h in &sc.homes {
                 homes.push(Home {
                     id: homes.len(),
-                    name: if tiled { format!("{}@{t}", h.name) } else { h.name.clone() },
+                    name: if tiled {
+                        format!("{}@{t}", h.name)
+                    } else {
+                        h.name.clone()
+                    },
                     pos: h.position + o,
                     radius: h.radius,
                     accepts: h.accepts.clone(),
@@ -158,7 +165,10 @@ impl World {
             bases: offsets.iter().map(|&o| sc.arena.start + o).collect(),
             kinds: sc.kinds.iter().map(|k| k.name.clone()).collect(),
             homes,
-            obstacles: offsets.iter().flat_map(|&o| sc.obstacles.iter().map(move |ob| ob.translated(o))).collect(),
+            obstacles: offsets
+                .iter()
+                .flat_map(|&o| sc.obstacles.iter().map(move |ob| ob.translated(o)))
+                .collect(),
             pucks: Vec::new(),
             robots: Vec::new(),
             fsa,
@@ -166,16 +176,25 @@ impl World {
         let mut puck_rng = rng::stream(sc.seed, rng::STREAM_PUCKS);
         let groups: Vec<(usize, PuckGroup)> = offsets
             .iter()
-            .flat_map(|&o| sc.pucks.iter().enumerate().map(move |(g, group)| (g, group.translated(o))))
+            .flat_map(|&o| {
+                sc.pucks
+                    .iter()
+                    .enumerate()
+                    .map(move |(g, group)| (g, group.translated(o)))
+            })
             .collect();
         let all: Vec<&PuckGroup> = groups.iter().map(|(_, g)| g).collect();
-        w.add_puck_groups(&all, 0.0, &mut puck_rng).map_err(|(k, detail)| BuildError::NoRoom {
-            what: format!("pucks[{}]", groups[k].0),
-            detail,
-        })?;
+        w.add_puck_groups(&all, 0.0, &mut puck_rng)
+            .map_err(|(k, detail)| BuildError::NoRoom {
+                what: format!("pucks[{}]", groups[k].0),
+                detail,
+            })?;
         let mut robot_rng = rng::stream(sc.seed, rng::STREAM_ROBOTS);
         w.add_robots(sc, sc.robots.count, None, 0.0, &mut robot_rng)
-            .map_err(|detail| BuildError::NoRoom { what: "robots".into(), detail })?;
+            .map_err(|detail| BuildError::NoRoom {
+                what: "robots".into(),
+                detail,
+            })?;
         Ok(w)
     }
 
@@ -186,7 +205,12 @@ impl World {
 
     /// Adds groups of pucks at time `now`; on failure, which group and why.
     /// Random pucks keep clear of obstacles, homes and every puck on the ground.
-    fn add_puck_groups(&mut self, groups: &[&PuckGroup], now: f64, rng: &mut SimRng) -> Result<(), (usize, String)> {
+    fn add_puck_groups(
+        &mut self,
+        groups: &[&PuckGroup],
+        now: f64,
+        rng: &mut SimRng,
+    ) -> Result<(), (usize, String)> {
         let max_r = groups.iter().map(|g| g.radius).fold(0.0, f64::max);
         let reach = self.pucks.iter().map(|p| p.radius).fold(max_r, f64::max);
         let mut taken = Buckets::new(self.arena.width(), self.arena.height(), 4.0 * reach.max(0.1));
@@ -287,7 +311,9 @@ impl World {
                 }
             };
             let pos = self
-                .spot_near(from, body.radius, rng, |p| !taken.overlaps(p, body.radius, body.radius, None, OVERLAP_TOLERANCE))
+                .spot_near(from, body.radius, rng, |p| {
+                    !taken.overlaps(p, body.radius, body.radius, None, OVERLAP_TOLERANCE)
+                })
                 .ok_or_else(|| format!("no free place for robot {id} near ({:.2}, {:.2})", from.x, from.y))?;
             taken.insert(id, pos, body.radius);
             let speciality = match sc.robots.kind {
@@ -306,6 +332,7 @@ impl World {
                 state_since: now,
                 target: None,
                 carrying: None,
+                home_goal: None,
                 wander: Vec2::ZERO,
                 wander_left: 0,
                 progress: Default::default(),
@@ -319,7 +346,13 @@ impl World {
 
     /// A spot for a body of `radius` near `near` that touches nothing but
     /// (optionally) robot `except`, the one being moved.
-    pub fn free_spot_near(&self, near: Vec2, radius: f64, except: Option<RobotId>, rng: &mut SimRng) -> Option<Vec2> {
+    pub fn free_spot_near(
+        &self,
+        near: Vec2,
+        radius: f64,
+        except: Option<RobotId>,
+        rng: &mut SimRng,
+    ) -> Option<Vec2> {
         self.spot_near(near, radius, rng, |p| {
             self.robots
                 .iter()
@@ -331,10 +364,19 @@ impl World {
     /// The nearest spot to `near` where a body of `radius` is inside the
     /// arena, outside obstacles and accepted by `free`: tried on rings of
     /// 0.1 m, 0.2 m, ... out, at random angles.
-    fn spot_near(&self, near: Vec2, radius: f64, rng: &mut SimRng, free: impl Fn(Vec2) -> bool) -> Option<Vec2> {
+    fn spot_near(
+        &self,
+        near: Vec2,
+        radius: f64,
+        rng: &mut SimRng,
+        free: impl Fn(Vec2) -> bool,
+    ) -> Option<Vec2> {
         let fits = |p: Vec2| {
             self.arena.shrink(radius - OVERLAP_TOLERANCE).contains(p)
-                && self.obstacles.iter().all(|o| o.surface(p).0 >= radius - OVERLAP_TOLERANCE)
+                && self
+                    .obstacles
+                    .iter()
+                    .all(|o| o.surface(p).0 >= radius - OVERLAP_TOLERANCE)
                 && free(p)
         };
         if fits(near) {
@@ -350,7 +392,8 @@ impl World {
             let tries = ((ring * 12.0).ceil() as usize).max(6);
             let phase = rng.random_range(0.0..std::f64::consts::TAU);
             for t in 0..tries {
-                let p = near + Vec2::from_angle(phase + t as f64 * std::f64::consts::TAU / tries as f64) * ring;
+                let p =
+                    near + Vec2::from_angle(phase + t as f64 * std::f64::consts::TAU / tries as f64) * ring;
                 if fits(p) {
                     return Some(p);
                 }

@@ -25,6 +25,8 @@ enum Command {
     Show(cmd::show::Args),
     /// Print the FSA of each robot group as Graphviz DOT
     Fsa(cmd::fsa::Args),
+    /// Time the step on the scale scenarios: robot-steps/s, ns per robot-step, peak memory
+    Bench(cmd::bench::Args),
 }
 
 /// A failure the user should see: the message, and the exit code.
@@ -51,6 +53,7 @@ fn main() -> ExitCode {
         Command::List => cmd::list::run(),
         Command::Show(a) => cmd::show::run(a),
         Command::Fsa(a) => cmd::fsa::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

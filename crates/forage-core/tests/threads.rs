@@ -1,0 +1,71 @@
+//! The decide phase runs on several threads for large teams; results must
+//! be bit-identical whatever the thread count.
+
+mod common;
+
+use forage_core::scenario::{Claims, TeamKind, Tiles};
+use forage_core::sim::PARALLEL_MIN_ROBOTS;
+use forage_core::{Scenario, Simulation};
+use std::hash::{DefaultHasher, Hash, Hasher};
+
+/// A tiled E4-like world with a team big enough to go parallel.
+fn large(team: TeamKind, claims: Claims, seed: u64) -> Scenario {
+    let mut sc = common::mission(6, &[24, 16, 14], true, team, seed);
+    sc.tiles = Tiles { x: 16, y: 12 };
+    sc.robots.count = PARALLEL_MIN_ROBOTS + 128;
+    sc.allocation.claims = claims;
+    sc
+}
+
+/// Every bit of the state that matters, hashed.
+fn state_hash(sim: &Simulation) -> u64 {
+    let w = sim.world();
+    let mut h = DefaultHasher::new();
+    for r in &w.robots {
+        (
+            r.pos.x.to_bits(),
+            r.pos.y.to_bits(),
+            r.heading.to_bits(),
+            r.state,
+            r.target,
+            r.carrying,
+        )
+            .hash(&mut h);
+    }
+    for p in &w.pucks {
+        (p.pos.x.to_bits(), p.pos.y.to_bits(), format!("{:?}", p.state)).hash(&mut h);
+    }
+    h.finish()
+}
+
+fn run(sc: &Scenario, threads: usize, steps: usize) -> (String, u64) {
+    let mut sim = Simulation::new(sc.clone()).unwrap();
+    sim.set_threads(threads).unwrap();
+    for _ in 0..steps {
+        sim.step();
+    }
+    (serde_json::to_string(&sim.report()).unwrap(), state_hash(&sim))
+}
+
+#[test]
+fn one_and_two_threads_give_identical_missions() {
+    for (team, claims, seed) in [
+        (TeamKind::Homogeneous, Claims::Global, 1),
+        (TeamKind::Heterogeneous, Claims::None, 2),
+        (TeamKind::Homogeneous, Claims::Range(5.0), 3),
+    ] {
+        let sc = large(team, claims, seed);
+        let one = run(&sc, 1, 150);
+        let two = run(&sc, 2, 150);
+        assert!(one.0.contains("\"delivered\""));
+        assert_eq!(one.1, two.1, "{team:?} {claims:?}: final states differ");
+        assert_eq!(one.0, two.0, "{team:?} {claims:?}: reports differ");
+        // And something happened: pucks were taken in those 15 s.
+        let r: serde_json::Value = serde_json::from_str(&one.0).unwrap();
+        assert!(r["robots"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r["claims"].as_u64().unwrap() > 0));
+    }
+}

@@ -1,0 +1,49 @@
+//! forage-lab: experiments on top of forage-core.
+//!
+//! - [`plan`]: sweep files (`[vary]` grid, `[zip]` pairs, `[set]` fixed
+//!   overrides, `seeds`), the stable run keys, derived seeds and shards;
+//! - [`exec`]: running a plan in parallel with resumable, append-only
+//!   results, and merging shard folders;
+//! - [`results`]: `runs.csv`, `robots.csv`, `manifest.json`;
+//! - [`stats`]: mean, sd, t intervals, Welch's test, bootstrap;
+//! - [`thesis`]: the dissertation's chapter 4 (E1-E5) as a plan, and its
+//!   report; [`report`] regenerates reports from a results folder;
+//! - [`plot`]: SVG and PNG charts.
+
+pub mod exec;
+pub mod plan;
+pub mod plot;
+pub mod report;
+pub mod results;
+pub mod stats;
+pub mod thesis;
+
+use std::fmt;
+use std::path::Path;
+
+/// A failure with a message for the user.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LabError(pub String);
+
+impl LabError {
+    pub fn new(m: impl Into<String>) -> LabError {
+        LabError(m.into())
+    }
+    pub fn io(path: &Path, e: std::io::Error) -> LabError {
+        LabError(format!("{}: {e}", path.display()))
+    }
+}
+
+impl fmt::Display for LabError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for LabError {}
+
+impl From<forage_scenario::Diagnostics> for LabError {
+    fn from(d: forage_scenario::Diagnostics) -> LabError {
+        LabError(d.to_string())
+    }
+}

@@ -1,0 +1,386 @@
+//! The results folder: `runs.csv`, `robots.csv` and `manifest.json`, written
+//! so that no reader ever sees half a row or half a file.
+
+use crate::plan::{cell, Kind, Plan, Run};
+use crate::LabError;
+use forage_core::Report;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+pub const RUNS: &str = "runs.csv";
+pub const ROBOTS: &str = "robots.csv";
+pub const MANIFEST: &str = "manifest.json";
+
+/// Metric columns of `runs.csv`, after key, labels, scenario, parameters,
+/// rep and seed.
+pub const RUN_METRICS: &[&str] = &[
+    "completion_time_s",
+    "end_time_s",
+    "total_foraging_time_s",
+    "pucks",
+    "delivered",
+    "undelivered",
+    "end_reason",
+    "wrong_home_deliveries",
+    "conflicts",
+    "interference_s",
+    "distance_m",
+    "robots",
+    "failed_robots",
+    "steps",
+];
+
+pub const ROBOT_COLUMNS: &[&str] = &[
+    "key",
+    "robot",
+    "speciality",
+    "foraging_time_s",
+    "delivered",
+    "distance_m",
+    "interference_s",
+    "conflicts",
+    "claims",
+    "abandoned",
+    "failed",
+    "time_in_state",
+];
+
+/// A resolved scenario, as the manifest lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScenarioEntry {
+    pub scenario: String,
+    pub labels: BTreeMap<String, String>,
+    pub params: BTreeMap<String, String>,
+    pub sha256: String,
+}
+
+/// `manifest.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    pub program: String,
+    pub version: String,
+    pub kind: Kind,
+    pub name: String,
+    pub description: String,
+    /// The sweep file's text, or the thesis options.
+    pub source: String,
+    pub plan_sha256: String,
+    pub label_columns: Vec<String>,
+    pub param_columns: Vec<String>,
+    pub scenarios: Vec<ScenarioEntry>,
+    /// Every key of the whole plan (not only this shard), in output order.
+    pub keys: Vec<String>,
+    /// `K/N` for a shard's folder, null for a whole plan.
+    pub shard: Option<String>,
+    pub runs_total: usize,
+    pub runs_in_shard: usize,
+    pub runs_done: usize,
+    pub complete: bool,
+    /// Wall-clock seconds spent running, summed over resumed sessions (and
+    /// over shards after a merge).
+    pub elapsed_s: f64,
+    pub threads: usize,
+    /// Folders a merge combined.
+    #[serde(default)]
+    pub merged_from: Vec<String>,
+}
+
+impl Manifest {
+    pub fn new(plan: &Plan, shard: Option<String>, runs_in_shard: usize, threads: usize) -> Manifest {
+        Manifest {
+            program: "forage".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            kind: plan.kind,
+            name: plan.name.clone(),
+            description: plan.description.clone(),
+            source: plan.source.clone(),
+            plan_sha256: plan.sha256(),
+            label_columns: plan.label_columns.clone(),
+            param_columns: plan.param_columns.clone(),
+            scenarios: plan
+                .groups
+                .iter()
+                .map(|g| ScenarioEntry {
+                    scenario: g.scenario.clone(),
+                    labels: g.labels.iter().cloned().collect(),
+                    params: g.params.iter().map(|(k, v)| (k.clone(), cell(v))).collect(),
+                    sha256: g.sha256.clone(),
+                })
+                .collect(),
+            keys: plan.runs.iter().map(|r| r.key.clone()).collect(),
+            shard,
+            runs_total: plan.runs.len(),
+            runs_in_shard,
+            runs_done: 0,
+            complete: false,
+            elapsed_s: 0.0,
+            threads,
+            merged_from: Vec::new(),
+        }
+    }
+
+    pub fn read(dir: &Path) -> Result<Manifest, LabError> {
+        let p = dir.join(MANIFEST);
+        let text = std::fs::read_to_string(&p).map_err(|e| LabError::io(&p, e))?;
+        serde_json::from_str(&text)
+            .map_err(|e| LabError::new(format!("{}: not a forage manifest: {e}", p.display())))
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<(), LabError> {
+        let text = serde_json::to_string_pretty(self).map_err(|e| LabError::new(e.to_string()))? + "\n";
+        write_atomic(&dir.join(MANIFEST), text.as_bytes())
+    }
+}
+
+/// Writes a whole file via a temporary file in the same folder and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), LabError> {
+    let tmp = tmp_path(path);
+    let mut f = std::fs::File::create(&tmp).map_err(|e| LabError::io(&tmp, e))?;
+    f.write_all(bytes).map_err(|e| LabError::io(&tmp, e))?;
+    f.sync_all().map_err(|e| LabError::io(&tmp, e))?;
+    drop(f);
+    std::fs::rename(&tmp, path).map_err(|e| LabError::io(path, e))
+}
+
+/// `dir/.name.tmp.ext`: hidden, same folder, same extension (plotters picks
+/// the image format from it).
+pub fn tmp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map_or("out".into(), |n| n.to_string_lossy().into_owned());
+    let (stem, ext) = match name.rsplit_once('.') {
+        Some((s, e)) => (s.to_string(), format!(".{e}")),
+        None => (name.clone(), String::new()),
+    };
+    path.with_file_name(format!(".{stem}.tmp{ext}"))
+}
+
+/// The header of `runs.csv` for a plan.
+pub fn run_header(label_columns: &[String], param_columns: &[String]) -> Vec<String> {
+    let mut h = vec!["key".to_string()];
+    h.extend(label_columns.iter().cloned());
+    h.push("scenario".into());
+    h.extend(param_columns.iter().cloned());
+    h.push("rep".into());
+    h.push("seed".into());
+    h.extend(RUN_METRICS.iter().map(|s| s.to_string()));
+    h
+}
+
+/// One CSV line (with its newline) from fields.
+pub fn csv_line<I, S>(fields: I) -> String
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<str>,
+{
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    let rec: Vec<String> = fields.into_iter().map(|s| s.as_ref().to_string()).collect();
+    w.write_record(&rec).expect("writing to memory");
+    String::from_utf8(w.into_inner().expect("memory")).expect("utf-8 in, utf-8 out")
+}
+
+/// The `runs.csv` row of a finished run.
+pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
+    let g = &plan.groups[run.group];
+    let mut f: Vec<String> = vec![run.key.clone()];
+    for l in &plan.label_columns {
+        f.push(
+            g.labels
+                .iter()
+                .find(|(k, _)| k == l)
+                .map(|(_, v)| v.clone())
+                .unwrap_or_default(),
+        );
+    }
+    f.push(g.scenario.clone());
+    for p in &plan.param_columns {
+        f.push(
+            g.params
+                .iter()
+                .find(|(k, _)| k == p)
+                .map(|(_, v)| cell(v))
+                .unwrap_or_default(),
+        );
+    }
+    let m = &r.mission;
+    f.push(run.rep.to_string());
+    f.push(run.seed.to_string());
+    f.extend([
+        m.completion_time_s.to_string(),
+        m.end_time_s.to_string(),
+        m.total_foraging_time_s.to_string(),
+        m.pucks.to_string(),
+        m.delivered.to_string(),
+        m.undelivered.to_string(),
+        m.end_reason.name().to_string(),
+        m.wrong_home_deliveries.to_string(),
+        m.conflicts.to_string(),
+        m.interference_s.to_string(),
+        m.distance_m.to_string(),
+        m.robots.to_string(),
+        m.failed_robots.to_string(),
+        m.steps.to_string(),
+    ]);
+    csv_line(f)
+}
+
+/// The `robots.csv` rows of a finished run.
+pub fn robot_rows(run: &Run, r: &Report) -> String {
+    let mut s = String::new();
+    for rb in &r.robots {
+        let states: Vec<String> = rb
+            .time_in_state_s
+            .iter()
+            .map(|st| format!("{}={}", st.state, st.seconds))
+            .collect();
+        s.push_str(&csv_line([
+            run.key.clone(),
+            rb.id.to_string(),
+            rb.speciality.clone(),
+            rb.foraging_time_s.to_string(),
+            rb.delivered.to_string(),
+            rb.distance_m.to_string(),
+            rb.interference_s.to_string(),
+            rb.conflicts.to_string(),
+            rb.claims.to_string(),
+            rb.abandoned.to_string(),
+            rb.failed.to_string(),
+            states.join(";"),
+        ]));
+    }
+    s
+}
+
+/// A CSV file read back: the header and whole records. A trailing line
+/// without its newline (a write cut short) is dropped.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Table {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    pub fn col(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+}
+
+/// Reads a CSV file; `Ok(None)` when it does not exist.
+pub fn read_table(path: &Path) -> Result<Option<Table>, LabError> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(LabError::io(path, e)),
+    };
+    let end = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(&bytes[..end]);
+    let mut t = Table::default();
+    for (i, rec) in rd.records().enumerate() {
+        let rec = match rec {
+            Ok(r) => r,
+            // A damaged record (only possible at a cut): keep what came before.
+            Err(_) => break,
+        };
+        let fields: Vec<String> = rec.iter().map(|s| s.to_string()).collect();
+        if i == 0 {
+            t.header = fields;
+        } else if fields.len() == t.header.len() {
+            t.rows.push(fields);
+        }
+    }
+    Ok(Some(t))
+}
+
+/// Appends whole lines to a results file, flushing after each batch.
+pub struct Appender {
+    file: std::fs::File,
+    path: PathBuf,
+}
+
+impl Appender {
+    pub fn open(path: &Path) -> Result<Appender, LabError> {
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .create(true)
+            .open(path)
+            .map_err(|e| LabError::io(path, e))?;
+        Ok(Appender {
+            file,
+            path: path.to_path_buf(),
+        })
+    }
+
+    pub fn append(&mut self, lines: &str) -> Result<(), LabError> {
+        self.file
+            .write_all(lines.as_bytes())
+            .map_err(|e| LabError::io(&self.path, e))?;
+        self.file.flush().map_err(|e| LabError::io(&self.path, e))
+    }
+}
+
+/// The rows of `runs.csv` and `robots.csv` by key.
+#[derive(Clone, Debug, Default)]
+pub struct Rows {
+    pub run_header: Vec<String>,
+    pub runs: HashMap<String, Vec<String>>,
+    pub robots: HashMap<String, Vec<Vec<String>>>,
+}
+
+/// Reads a results folder's CSVs, keeping each key's first complete
+/// `runs.csv` row and only the robot rows of keys that have one (robot rows
+/// are written before their run row, so a run without its run row is
+/// unfinished). Robot rows of one key are deduplicated by robot id.
+pub fn read_rows(dir: &Path) -> Result<Rows, LabError> {
+    let mut out = Rows::default();
+    if let Some(t) = read_table(&dir.join(RUNS))? {
+        out.run_header = t.header.clone();
+        for row in t.rows {
+            out.runs.entry(row[0].clone()).or_insert(row);
+        }
+    }
+    if let Some(t) = read_table(&dir.join(ROBOTS))? {
+        if t.header != ROBOT_COLUMNS {
+            return Err(LabError::new(format!(
+                "{}: unexpected header",
+                dir.join(ROBOTS).display()
+            )));
+        }
+        let mut seen: HashSet<(String, String)> = HashSet::new();
+        for row in t.rows {
+            if out.runs.contains_key(&row[0]) && seen.insert((row[0].clone(), row[1].clone())) {
+                out.robots.entry(row[0].clone()).or_default().push(row);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Writes `runs.csv` and `robots.csv` whole, rows in `order` (keys missing
+/// from `rows` are skipped), each via a temporary file and a rename.
+pub fn write_sorted(dir: &Path, header: &[String], rows: &Rows, order: &[String]) -> Result<(), LabError> {
+    let mut runs = csv_line(header);
+    let mut robots = csv_line(ROBOT_COLUMNS);
+    for k in order {
+        if let Some(r) = rows.runs.get(k) {
+            runs.push_str(&csv_line(r));
+            if let Some(rs) = rows.robots.get(k) {
+                let mut rs = rs.clone();
+                rs.sort_by_key(|r| r[1].parse::<u64>().unwrap_or(u64::MAX));
+                for r in rs {
+                    robots.push_str(&csv_line(&r));
+                }
+            }
+        }
+    }
+    // robots first: a crash between the two renames leaves runs.csv (the
+    // record of what is done) as it was, which resume handles.
+    write_atomic(&dir.join(ROBOTS), robots.as_bytes())?;
+    write_atomic(&dir.join(RUNS), runs.as_bytes())
+}

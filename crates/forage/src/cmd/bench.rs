@@ -1,0 +1,195 @@
+//! `forage bench`: step throughput of the scale scenarios, one child
+//! process per (scenario, threads) so each peak-memory figure is its own.
+
+use crate::Failure;
+use serde::{Deserialize, Serialize};
+use std::process::Command;
+use std::time::Instant;
+
+/// The fixed set, smallest first.
+const CASES: [&str; 5] = [
+    "scale-100",
+    "scale-1000",
+    "scale-10000",
+    "scale-dense-10000",
+    "scale-100000",
+];
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Steps to time per case (after building the world)
+    #[arg(long, default_value_t = 1000)]
+    steps: u64,
+    /// Thread counts to compare, e.g. `1,2`
+    #[arg(long, value_delimiter = ',', default_values_t = [1, 2])]
+    threads: Vec<usize>,
+    /// Scenarios to run instead of the fixed scale set (names or paths)
+    #[arg(long, value_delimiter = ',')]
+    cases: Vec<String>,
+    /// Print the results as JSON instead of a table
+    #[arg(long)]
+    json: bool,
+    /// Run one case in this process and print its JSON line (used by the parent)
+    #[arg(long, hide = true)]
+    one: Option<String>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Row {
+    scenario: String,
+    robots: usize,
+    pucks: usize,
+    threads: usize,
+    steps: u64,
+    build_s: f64,
+    step_s: f64,
+    robot_steps_per_s: f64,
+    steps_per_s: f64,
+    ns_per_robot_step: f64,
+    /// Peak resident memory of the process (VmHWM), KiB.
+    peak_rss_kib: Option<u64>,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    if let Some(case) = &a.one {
+        let threads = a.threads.first().copied().unwrap_or(1);
+        let row = one(case, threads, a.steps)?;
+        println!(
+            "{}",
+            serde_json::to_string(&row).map_err(|e| Failure {
+                message: e.to_string(),
+                code: 1
+            })?
+        );
+        return Ok(());
+    }
+    if a.threads.contains(&0) {
+        return Err(Failure::input("--threads: thread counts must be at least 1"));
+    }
+    let cases: Vec<String> = if a.cases.is_empty() {
+        CASES.iter().map(|s| s.to_string()).collect()
+    } else {
+        a.cases.clone()
+    };
+    let exe = std::env::current_exe().map_err(|e| Failure {
+        message: format!("cannot find myself: {e}"),
+        code: 1,
+    })?;
+    let mut rows = Vec::new();
+    for case in &cases {
+        for &t in &a.threads {
+            eprintln!("bench: {case} on {t} thread(s), {} steps ...", a.steps);
+            let out = Command::new(&exe)
+                .args([
+                    "bench",
+                    "--one",
+                    case,
+                    "--threads",
+                    &t.to_string(),
+                    "--steps",
+                    &a.steps.to_string(),
+                ])
+                .output()
+                .map_err(|e| Failure {
+                    message: format!("cannot run {}: {e}", exe.display()),
+                    code: 1,
+                })?;
+            if !out.status.success() {
+                return Err(Failure {
+                    message: format!(
+                        "bench case {case} failed:\n{}",
+                        String::from_utf8_lossy(&out.stderr)
+                    ),
+                    code: out.status.code().unwrap_or(1).clamp(1, 255) as u8,
+                });
+            }
+            let row: Row = serde_json::from_slice(&out.stdout).map_err(|e| Failure {
+                message: format!("bench case {case}: bad child output: {e}"),
+                code: 1,
+            })?;
+            rows.push(row);
+        }
+    }
+    if a.json {
+        let s = serde_json::to_string_pretty(&rows).map_err(|e| Failure {
+            message: e.to_string(),
+            code: 1,
+        })?;
+        println!("{s}");
+    } else {
+        print!("{}", table(&rows));
+    }
+    Ok(())
+}
+
+fn one(case: &str, threads: usize, steps: u64) -> Result<Row, Failure> {
+    let sc = super::load(case)?;
+    let t0 = Instant::now();
+    let mut sim = super::build(case, sc)?;
+    sim.set_threads(threads)
+        .map_err(|e| Failure { message: e, code: 1 })?;
+    let build_s = t0.elapsed().as_secs_f64();
+    let robots = sim.world().robots.len();
+    let pucks = sim.world().pucks.len();
+    let t1 = Instant::now();
+    let mut done = 0;
+    while done < steps && sim.ended().is_none() {
+        sim.step();
+        done += 1;
+    }
+    let step_s = t1.elapsed().as_secs_f64().max(1e-9);
+    let robot_steps = (robots as u64 * done) as f64;
+    Ok(Row {
+        scenario: case.to_string(),
+        robots,
+        pucks,
+        threads,
+        steps: done,
+        build_s,
+        step_s,
+        robot_steps_per_s: robot_steps / step_s,
+        steps_per_s: done as f64 / step_s,
+        ns_per_robot_step: step_s * 1e9 / robot_steps.max(1.0),
+        peak_rss_kib: peak_rss_kib(),
+    })
+}
+
+/// VmHWM from /proc (Linux); `None` elsewhere.
+fn peak_rss_kib() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+fn table(rows: &[Row]) -> String {
+    let mut s = format!(
+        "{:<18} {:>7} {:>8} {:>7} {:>6} {:>14} {:>9} {:>9} {:>10} {:>9}\n",
+        "scenario",
+        "robots",
+        "pucks",
+        "threads",
+        "steps",
+        "robot-steps/s",
+        "steps/s",
+        "ns/r-step",
+        "peak MiB",
+        "build s"
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "{:<18} {:>7} {:>8} {:>7} {:>6} {:>14.3e} {:>9.1} {:>9.1} {:>10} {:>9.2}\n",
+            r.scenario,
+            r.robots,
+            r.pucks,
+            r.threads,
+            r.steps,
+            r.robot_steps_per_s,
+            r.steps_per_s,
+            r.ns_per_robot_step,
+            r.peak_rss_kib
+                .map_or("n/a".to_string(), |k| format!("{:.1}", k as f64 / 1024.0)),
+            r.build_s
+        ));
+    }
+    s
+}

@@ -1,0 +1,34 @@
+//! `forage merge DIR... --out OUT`: combine shard folders.
+
+use crate::Failure;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Shard folders written by `forage sweep --shard K/N` (or `experiment --shard`)
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Where to write the merged results
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let m = forage_lab::exec::merge(&a.dirs, &a.out).map_err(|e| Failure {
+        message: e.to_string(),
+        code: 1,
+    })?;
+    if m.kind == forage_lab::plan::Kind::Thesis {
+        forage_lab::report::regenerate(&a.out).map_err(|e| Failure {
+            message: e.to_string(),
+            code: 1,
+        })?;
+    }
+    eprintln!(
+        "{}: {} runs from {} folder(s)",
+        a.out.display(),
+        m.runs_done,
+        a.dirs.len()
+    );
+    Ok(())
+}

@@ -1,0 +1,80 @@
+//! `forage sweep SWEEP.toml`: run a parameter sweep (see docs/experiments.md).
+
+use crate::Failure;
+use forage_lab::exec::{self, Options};
+use forage_lab::plan::{self, Shard};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The sweep file
+    sweep: PathBuf,
+    /// Results folder (default: results/NAME, NAME the sweep's name)
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Finish an interrupted sweep: run only the keys not yet in the folder
+    #[arg(long)]
+    resume: bool,
+    /// Run only shard K of N (1 <= K <= N); combine shards with `forage merge`
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// Worker threads (default: one per core)
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar
+    #[arg(long, short)]
+    quiet: bool,
+    /// Print the runs (key and seed) without running them
+    #[arg(long)]
+    dry_run: bool,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let plan = plan::load_sweep(&a.sweep).map_err(|d| Failure::input(d.to_string()))?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()
+        .map_err(Failure::input)?;
+    if a.dry_run {
+        use std::io::Write;
+        let mut out = std::io::stdout().lock();
+        for r in plan
+            .runs
+            .iter()
+            .filter(|r| shard.is_none_or(|s| s.contains(&r.key)))
+        {
+            // A closed pipe (e.g. `| head`) ends the listing quietly.
+            if writeln!(out, "{}\t{}", r.key, r.seed).is_err() {
+                break;
+            }
+        }
+        return Ok(());
+    }
+    let out = a.out.unwrap_or_else(|| PathBuf::from("results").join(&plan.name));
+    let o = exec::execute(
+        &plan,
+        &Options {
+            out: out.clone(),
+            shard,
+            resume: a.resume,
+            progress: !a.quiet,
+            threads: a.threads,
+        },
+    )
+    .map_err(|e| Failure {
+        message: e.to_string(),
+        code: 1,
+    })?;
+    eprintln!(
+        "{}: {} runs in this {} ({} already done, {} run now in {:.1} s)",
+        out.display(),
+        o.in_shard,
+        if shard.is_some() { "shard" } else { "sweep" },
+        o.already_done,
+        o.ran,
+        o.elapsed_s
+    );
+    Ok(())
+}

@@ -1,0 +1,206 @@
+//! `forage sweep` / `merge` / `experiment` / `report` end to end, as a user
+//! runs them: a sweep killed mid-run and resumed, shards merged, and the
+//! thesis report on a shrunken configuration.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn forage() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_forage"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("forage-exp-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(c: &mut Command) -> String {
+    let o = c.output().unwrap();
+    assert!(
+        o.status.success(),
+        "{:?}: {}",
+        c,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn lines(p: &Path) -> usize {
+    std::fs::read_to_string(p).map_or(0, |s| s.lines().count())
+}
+
+const SWEEP: &str = r#"
+name = "resume-test"
+base = "e1-homogeneous"
+seeds = 60
+[set]
+max_time = 400.0
+[vary]
+robots.count = [1, 2]
+"#;
+
+#[test]
+fn a_killed_sweep_resumes_to_exactly_one_row_per_key_and_the_same_numbers() {
+    let d = scratch("resume");
+    let sweep = d.join("s.toml");
+    std::fs::write(&sweep, SWEEP).unwrap();
+    let whole = d.join("whole");
+    ok(forage()
+        .args(["sweep", "-q", "--threads", "2", "--out"])
+        .arg(&whole)
+        .arg(&sweep));
+    assert_eq!(lines(&whole.join("runs.csv")), 121);
+
+    let part = d.join("part");
+    let mut child = forage()
+        .args(["sweep", "-q", "--threads", "1", "--out"])
+        .arg(&part)
+        .arg(&sweep)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Kill it once some runs are in, while it is still running.
+    let start = Instant::now();
+    while lines(&part.join("runs.csv")) < 6 && start.elapsed() < Duration::from_secs(120) {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    let got = lines(&part.join("runs.csv"));
+    assert!(got >= 1, "the sweep wrote nothing before it was killed");
+    assert!(got < 121, "the sweep finished before it could be killed");
+    // Without --resume the folder is refused.
+    let o = forage()
+        .args(["sweep", "-q", "--out"])
+        .arg(&part)
+        .arg(&sweep)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    ok(forage()
+        .args(["sweep", "-q", "--resume", "--out"])
+        .arg(&part)
+        .arg(&sweep));
+    for f in ["runs.csv", "robots.csv"] {
+        assert_eq!(
+            std::fs::read_to_string(whole.join(f)).unwrap(),
+            std::fs::read_to_string(part.join(f)).unwrap(),
+            "{f} differs after kill and resume (killed with {got} lines)"
+        );
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(part.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["complete"], true);
+    assert_eq!(m["runs_done"], 120);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn shards_merge_and_report_regenerates() {
+    let d = scratch("shards");
+    let sweep = d.join("s.toml");
+    std::fs::write(&sweep, SWEEP.replace("seeds = 60", "seeds = 3")).unwrap();
+    let mut dirs = Vec::new();
+    for k in 1..=3 {
+        let out = d.join(format!("shard-{k}"));
+        ok(forage()
+            .args(["sweep", "-q", "--shard", &format!("{k}/3"), "--out"])
+            .arg(&out)
+            .arg(&sweep));
+        dirs.push(out);
+    }
+    let merged = d.join("merged");
+    ok(forage().arg("merge").args(&dirs).arg("--out").arg(&merged));
+    assert_eq!(lines(&merged.join("runs.csv")), 7);
+    let o = forage()
+        .arg("merge")
+        .args(&dirs[..2])
+        .arg("--out")
+        .arg(d.join("m2"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing"));
+    ok(forage().arg("report").arg(&merged));
+    let md = std::fs::read_to_string(merged.join("report.md")).unwrap();
+    assert!(
+        md.contains("| robots.count |") && md.contains("completion.svg"),
+        "{md}"
+    );
+    // A bad sweep file: file:line:column: field.
+    std::fs::write(&sweep, "base = \"e1-homogeneous\"\nsedes = 3\n").unwrap();
+    let o = forage().args(["sweep"]).arg(&sweep).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("s.toml:2:1: sedes: unknown field"));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+fn png_size(p: &Path) -> (u32, u32) {
+    let b = std::fs::read(p).unwrap();
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}", p.display());
+    assert_eq!(&b[12..16], b"IHDR");
+    let w = u32::from_be_bytes(b[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(b[20..24].try_into().unwrap());
+    (w, h)
+}
+
+#[test]
+fn thesis_quick_writes_every_file_and_valid_plots() {
+    let d = scratch("thesis");
+    let out = d.join("t");
+    let stdout = ok(forage()
+        .args(["experiment", "thesis", "--reps", "2", "--quick", "-q", "--out"])
+        .arg(&out));
+    assert!(stdout.contains("E1:") && stdout.contains("E5:"), "{stdout}");
+    for f in ["runs.csv", "robots.csv", "manifest.json", "report.md"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // 4 experiments x 2 teams + 3 E5 sizes, 2 seeds each.
+    assert_eq!(lines(&out.join("runs.csv")), 1 + 22);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for s in [
+        "## Summary",
+        "## E1",
+        "## E4",
+        "## E5",
+        "Welch",
+        "bootstrap",
+        "About the seconds",
+        "129.34",
+        "174.42",
+    ] {
+        assert!(md.contains(s), "report lacks {s}");
+    }
+    for stem in [
+        "e1-bars",
+        "e2-bars",
+        "e3-bars",
+        "e4-bars",
+        "e5-team-size",
+        "e5-interference",
+        "e5-total",
+    ] {
+        assert_eq!(png_size(&out.join(format!("{stem}.png"))), (900, 540), "{stem}");
+        let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains("width=\"900\"") && svg.contains("height=\"540\""),
+            "{stem}"
+        );
+        assert!(svg.trim_end().ends_with("</svg>"), "{stem}");
+        assert!(svg.contains("<text"), "{stem} has no text");
+    }
+    // `report` regenerates the same report from the folder alone.
+    std::fs::remove_file(out.join("report.md")).unwrap();
+    std::fs::remove_file(out.join("e5-team-size.png")).unwrap();
+    ok(forage().arg("report").arg(&out));
+    assert_eq!(std::fs::read_to_string(out.join("report.md")).unwrap(), md);
+    assert!(out.join("e5-team-size.png").is_file());
+    let _ = std::fs::remove_dir_all(&d);
+}
