@@ -25,6 +25,12 @@ enum Command {
     Show(cmd::show::Args),
     /// Print the FSA of each robot group as Graphviz DOT
     Fsa(cmd::fsa::Args),
+    /// Check a replay file (--record) and turn it into an HTML page (--html)
+    View(cmd::view::Args),
+    /// Serve the viewer on 127.0.0.1 and run the mission live, changeable while it runs
+    Serve(cmd::serve::Args),
+    /// Draw the world at a time as SVG or PNG, or an animated GIF
+    Snapshot(cmd::snapshot::Args),
     /// Time the step on the scale scenarios: robot-steps/s, ns per robot-step, peak memory
     Bench(cmd::bench::Args),
 }
@@ -53,6 +59,9 @@ fn main() -> ExitCode {
         Command::List => cmd::list::run(),
         Command::Show(a) => cmd::show::run(a),
         Command::Fsa(a) => cmd::fsa::run(a),
+        Command::View(a) => cmd::view::run(a),
+        Command::Serve(a) => cmd::serve::run(a),
+        Command::Snapshot(a) => cmd::snapshot::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };
     match result {

@@ -4,8 +4,11 @@ pub mod bench;
 pub mod fsa;
 pub mod list;
 pub mod run;
+pub mod serve;
 pub mod show;
+pub mod snapshot;
 pub mod validate;
+pub mod view;
 
 use crate::Failure;
 use forage_core::{Scenario, Simulation};

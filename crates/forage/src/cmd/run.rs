@@ -14,6 +14,19 @@ pub struct Args {
     /// Print the full report as JSON on stdout instead of the table
     #[arg(long)]
     json: bool,
+    /// Threads for the decide phase (default: every core); results are
+    /// identical for any count, and teams under 1024 robots use one
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Write a replay of the run to FILE (docs/replay-format.md)
+    #[arg(long, value_name = "FILE")]
+    record: Option<std::path::PathBuf>,
+    /// Record a frame every K steps (with --record and --html)
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    record_every: u32,
+    /// Write a self-contained HTML replay to FILE (opens in any browser)
+    #[arg(long, value_name = "FILE")]
+    html: Option<std::path::PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
@@ -22,7 +35,30 @@ pub fn run(a: Args) -> Result<(), Failure> {
         sc.seed = s;
     }
     let mut sim = super::build(&a.scenario, sc)?;
-    let report = sim.run();
+    super::set_threads(&mut sim, a.threads)?;
+    let report = if a.record.is_some() || a.html.is_some() {
+        if a.record_every == 0 {
+            return Err(Failure::input("--record-every must be at least 1"));
+        }
+        let opts = forage_view::replay::RecordOptions {
+            every: a.record_every,
+        };
+        let bytes = forage_view::replay::record_run(&mut sim, opts);
+        let written = |m: String| Failure { message: m, code: 1 };
+        if let Some(p) = &a.record {
+            forage_view::write_atomic(p, &bytes).map_err(written)?;
+            eprintln!("wrote replay {} ({} bytes)", p.display(), bytes.len());
+        }
+        if let Some(p) = &a.html {
+            let title = format!("{} (seed {})", sim.scenario().name, sim.scenario().seed);
+            let page = forage_view::html::replay_page(&bytes, &title);
+            forage_view::write_atomic(p, page.as_bytes()).map_err(written)?;
+            eprintln!("wrote HTML replay {} ({} bytes)", p.display(), page.len());
+        }
+        sim.report()
+    } else {
+        sim.run()
+    };
     let text = if a.json {
         let mut s = serde_json::to_string_pretty(&report).map_err(|e| Failure {
             message: format!("cannot encode the report: {e}"),

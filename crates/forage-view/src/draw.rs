@@ -1,0 +1,596 @@
+//! Drawing one frame: a display list of shapes in arena metres, turned into
+//! SVG text or a PNG/GIF raster. The browser page (`assets/viewer.js`)
+//! follows the same rules and colours; keep the two in step (the constants
+//! here are mirrored in its `STYLE` object).
+
+use crate::replay::{FrameState, Header, HEADING_STEPS, QUANTUM};
+use forage_core::geom::Obstacle;
+use forage_core::scenario::Shape;
+use forage_core::world::PuckState;
+
+/// An sRGB colour with alpha in 0..=1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rgba(pub u8, pub u8, pub u8, pub f32);
+
+impl Rgba {
+    pub fn hex(s: &str) -> Rgba {
+        let s = s.trim_start_matches('#');
+        let p = |i: usize| {
+            s.get(i..i + 2)
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+                .unwrap_or(128)
+        };
+        Rgba(p(0), p(2), p(4), 1.0)
+    }
+    pub fn alpha(self, a: f32) -> Rgba {
+        Rgba(self.0, self.1, self.2, a)
+    }
+    fn css(self) -> String {
+        format!("#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
+    }
+}
+
+/// The drawing rules shared with the page.
+pub mod style {
+    pub const BACKGROUND: &str = "#20242b";
+    pub const FLOOR: &str = "#f4f1e8";
+    pub const GRID: &str = "#e2ddcf";
+    pub const WALL: &str = "#2b2f36";
+    pub const OBSTACLE: &str = "#5d6572";
+    pub const OBSTACLE_EDGE: &str = "#394049";
+    /// Robots that take any kind.
+    pub const ROBOT_ANY: &str = "#37474f";
+    pub const ROBOT_FAILED: &str = "#b0b0b0";
+    pub const HOME_ALL: &str = "#6d6d6d";
+    pub const BASE: &str = "#8a8a8a";
+    /// Ring colour of each behaviour, in `Behaviour` order.
+    pub const BEHAVIOURS: [(&str, &str); 8] = [
+        ("Start", "#9e9e9e"),
+        ("WanderForObject", "#1e88e5"),
+        ("MoveToObject", "#8e24aa"),
+        ("PickUp", "#fbc02d"),
+        ("WanderForHome", "#00897b"),
+        ("MoveToHome", "#ef6c00"),
+        ("PutIn", "#43a047"),
+        ("Stop", "#424242"),
+    ];
+    /// Grid spacing, metres.
+    pub const GRID_STEP: f64 = 5.0;
+    /// Trail length, simulated seconds.
+    pub const TRAIL_SECONDS: f64 = 15.0;
+    /// Width of the behaviour ring, as a fraction of the robot radius.
+    pub const RING: f64 = 0.28;
+}
+
+pub fn behaviour_colour(name: &str) -> Rgba {
+    Rgba::hex(
+        style::BEHAVIOURS
+            .iter()
+            .find(|(b, _)| *b == name)
+            .map_or("#9e9e9e", |(_, c)| c),
+    )
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Prim {
+    Rect {
+        x: f64,
+        y: f64,
+        w: f64,
+        h: f64,
+        fill: Option<Rgba>,
+        stroke: Option<(Rgba, f64)>,
+    },
+    Circle {
+        x: f64,
+        y: f64,
+        r: f64,
+        fill: Option<Rgba>,
+        stroke: Option<(Rgba, f64)>,
+        dashed: bool,
+    },
+    Poly {
+        pts: Vec<(f64, f64)>,
+        closed: bool,
+        fill: Option<Rgba>,
+        stroke: Option<(Rgba, f64)>,
+    },
+}
+
+/// The scene: the arena's bounds and the shapes, back to front, in metres
+/// with y up.
+pub struct Scene {
+    pub min: (f64, f64),
+    pub max: (f64, f64),
+    pub prims: Vec<Prim>,
+}
+
+fn puck_outline(shape: Shape, x: f64, y: f64, r: f64) -> Option<Vec<(f64, f64)>> {
+    match shape {
+        Shape::Circle => None,
+        Shape::Square => {
+            let h = r * 0.88;
+            Some(vec![
+                (x - h, y - h),
+                (x + h, y - h),
+                (x + h, y + h),
+                (x - h, y + h),
+            ])
+        }
+        Shape::Triangle => {
+            let k = r * 1.2;
+            Some(
+                (0..3)
+                    .map(|i| {
+                        let a = std::f64::consts::FRAC_PI_2 + i as f64 * std::f64::consts::TAU / 3.0;
+                        (x + k * a.cos(), y + k * a.sin())
+                    })
+                    .collect(),
+            )
+        }
+    }
+}
+
+fn puck_prim(shape: Shape, x: f64, y: f64, r: f64, fill: Rgba) -> Prim {
+    let stroke = Some((Rgba(0, 0, 0, 0.45 * fill.3), r * 0.18));
+    match puck_outline(shape, x, y, r) {
+        None => Prim::Circle {
+            x,
+            y,
+            r,
+            fill: Some(fill),
+            stroke,
+            dashed: false,
+        },
+        Some(pts) => Prim::Poly {
+            pts,
+            closed: true,
+            fill: Some(fill),
+            stroke,
+        },
+    }
+}
+
+/// Builds the scene of one frame. `trails` holds, per robot, its recent
+/// positions in metres (oldest first).
+pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
+    let [x0, y0, x1, y1] = h.arena;
+    let mut p = Vec::new();
+    let m = |v: i64| v as f64 * QUANTUM;
+    let kind_colour = |k: u32| {
+        h.kinds
+            .get(k as usize)
+            .map_or(Rgba::hex("#888888"), |k| Rgba::hex(&k.colour))
+    };
+    p.push(Prim::Rect {
+        x: x0,
+        y: y0,
+        w: x1 - x0,
+        h: y1 - y0,
+        fill: Some(Rgba::hex(style::FLOOR)),
+        stroke: None,
+    });
+    let grid = Rgba::hex(style::GRID);
+    let mut gx = x0 + style::GRID_STEP;
+    while gx < x1 - 1e-9 {
+        p.push(Prim::Poly {
+            pts: vec![(gx, y0), (gx, y1)],
+            closed: false,
+            fill: None,
+            stroke: Some((grid, 0.05)),
+        });
+        gx += style::GRID_STEP;
+    }
+    let mut gy = y0 + style::GRID_STEP;
+    while gy < y1 - 1e-9 {
+        p.push(Prim::Poly {
+            pts: vec![(x0, gy), (x1, gy)],
+            closed: false,
+            fill: None,
+            stroke: Some((grid, 0.05)),
+        });
+        gy += style::GRID_STEP;
+    }
+    // Home base.
+    p.push(Prim::Circle {
+        x: h.start[0],
+        y: h.start[1],
+        r: h.robot_radius * 1.6,
+        fill: None,
+        stroke: Some((Rgba::hex(style::BASE), 0.08)),
+        dashed: true,
+    });
+    // Homes, coloured by the kind they accept (grey for several or all).
+    for home in &h.homes {
+        let c = match &home.accepts {
+            Some(ks) if ks.len() == 1 => kind_colour(ks[0] as u32),
+            _ => Rgba::hex(style::HOME_ALL),
+        };
+        p.push(Prim::Circle {
+            x: home.pos[0],
+            y: home.pos[1],
+            r: home.radius,
+            fill: Some(c.alpha(0.18)),
+            stroke: Some((c, 0.12)),
+            dashed: false,
+        });
+    }
+    // Obstacles.
+    for o in &f.obstacles {
+        let fill = Some(Rgba::hex(style::OBSTACLE));
+        let stroke = Some((Rgba::hex(style::OBSTACLE_EDGE), 0.08));
+        p.push(match *o {
+            Obstacle::Circle { centre, radius } => Prim::Circle {
+                x: centre.x,
+                y: centre.y,
+                r: radius,
+                fill,
+                stroke,
+                dashed: false,
+            },
+            Obstacle::Rect { rect } => Prim::Rect {
+                x: rect.min.x,
+                y: rect.min.y,
+                w: rect.width(),
+                h: rect.height(),
+                fill,
+                stroke,
+            },
+        });
+    }
+    // Trails.
+    for (i, t) in trails.iter().enumerate() {
+        if t.len() < 2 {
+            continue;
+        }
+        let c = robot_colour(h, f.robots.get(i).and_then(|r| r.speciality));
+        p.push(Prim::Poly {
+            pts: t.clone(),
+            closed: false,
+            fill: None,
+            stroke: Some((c.alpha(0.3), 0.09)),
+        });
+    }
+    // Pucks on the ground and delivered ones (faded, in their home).
+    for pk in &f.pucks {
+        let c = kind_colour(pk.kind);
+        let (a, claimed) = match pk.state {
+            PuckState::Free => (1.0, false),
+            PuckState::Claimed(_) => (1.0, true),
+            PuckState::Delivered(_) => (0.35, false),
+            PuckState::Carried(_) => continue,
+        };
+        let (x, y, r) = (m(pk.x), m(pk.y), pk.radius as f64);
+        p.push(puck_prim(pk.shape, x, y, r, c.alpha(a)));
+        if claimed {
+            p.push(Prim::Circle {
+                x,
+                y,
+                r: r + 0.18,
+                fill: None,
+                stroke: Some((Rgba::hex(style::WALL).alpha(0.6), 0.06)),
+                dashed: true,
+            });
+        }
+    }
+    // Robots: body in the speciality colour, ring in the behaviour colour,
+    // heading tick, the carried puck at the gripper.
+    for r in &f.robots {
+        let (x, y) = (m(r.x), m(r.y));
+        let rad = h.robot_radius;
+        let a = r.heading as f64 / HEADING_STEPS * std::f64::consts::TAU;
+        let body = if r.alive {
+            robot_colour(h, r.speciality)
+        } else {
+            Rgba::hex(style::ROBOT_FAILED)
+        };
+        let beh = h.behaviours.get(r.state as usize).map_or("Start", |s| s.as_str());
+        let ring = if r.alive {
+            behaviour_colour(beh)
+        } else {
+            Rgba::hex(style::ROBOT_FAILED)
+        };
+        p.push(Prim::Circle {
+            x,
+            y,
+            r: rad * (1.0 - style::RING / 2.0),
+            fill: Some(body),
+            stroke: Some((ring, rad * style::RING)),
+            dashed: false,
+        });
+        let tip = (x + a.cos() * rad * 0.85, y + a.sin() * rad * 0.85);
+        p.push(Prim::Poly {
+            pts: vec![(x, y), tip],
+            closed: false,
+            fill: None,
+            stroke: Some((Rgba(255, 255, 255, 0.9), rad * 0.16)),
+        });
+        if !r.alive {
+            let k = rad * 0.5;
+            for (dx, dy) in [(k, k), (k, -k)] {
+                p.push(Prim::Poly {
+                    pts: vec![(x - dx, y - dy), (x + dx, y + dy)],
+                    closed: false,
+                    fill: None,
+                    stroke: Some((Rgba(200, 30, 30, 1.0), rad * 0.18)),
+                });
+            }
+        }
+        if let Some(c) = r.carrying {
+            if let Some(pk) = f.pucks.get(c as usize) {
+                p.push(puck_prim(
+                    pk.shape,
+                    m(pk.x),
+                    m(pk.y),
+                    pk.radius as f64,
+                    kind_colour(pk.kind),
+                ));
+            }
+        }
+    }
+    p.push(Prim::Rect {
+        x: x0,
+        y: y0,
+        w: x1 - x0,
+        h: y1 - y0,
+        fill: None,
+        stroke: Some((Rgba::hex(style::WALL), 0.25)),
+    });
+    Scene {
+        min: (x0, y0),
+        max: (x1, y1),
+        prims: p,
+    }
+}
+
+pub fn robot_colour(h: &Header, speciality: Option<u32>) -> Rgba {
+    match speciality.and_then(|k| h.kinds.get(k as usize)) {
+        Some(k) => Rgba::hex(&k.colour),
+        None => Rgba::hex(style::ROBOT_ANY),
+    }
+}
+
+/// Pixels per metre for an image `width` pixels wide (with a margin).
+fn scale_for(s: &Scene, width: u32) -> (f64, f64, u32) {
+    let margin = 8.0;
+    let w = s.max.0 - s.min.0;
+    let h = s.max.1 - s.min.1;
+    let k = (width as f64 - 2.0 * margin) / w;
+    let height = (h * k + 2.0 * margin).round().max(1.0) as u32;
+    (k, margin, height)
+}
+
+/// The scene as an SVG document `width` pixels wide.
+pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
+    let (k, mg, height) = scale_for(s, width);
+    let tx = |x: f64| (x - s.min.0) * k + mg;
+    let ty = |y: f64| (s.max.1 - y) * k + mg;
+    let mut o = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n<title>{}</title>\n<rect width=\"100%\" height=\"100%\" fill=\"{}\"/>\n",
+        xml_escape(title),
+        style::BACKGROUND
+    );
+    let paint = |fill: Option<Rgba>, stroke: Option<(Rgba, f64)>, dashed: bool| {
+        let mut a = String::new();
+        match fill {
+            Some(c) => {
+                a += &format!(" fill=\"{}\"", c.css());
+                if c.3 < 1.0 {
+                    a += &format!(" fill-opacity=\"{:.3}\"", c.3);
+                }
+            }
+            None => a += " fill=\"none\"",
+        }
+        if let Some((c, w)) = stroke {
+            a += &format!(" stroke=\"{}\" stroke-width=\"{:.2}\"", c.css(), w * k);
+            if c.3 < 1.0 {
+                a += &format!(" stroke-opacity=\"{:.3}\"", c.3);
+            }
+            a += " stroke-linecap=\"round\" stroke-linejoin=\"round\"";
+            if dashed {
+                a += &format!(" stroke-dasharray=\"{:.2} {:.2}\"", 0.3 * k, 0.2 * k);
+            }
+        }
+        a
+    };
+    for p in &s.prims {
+        match p {
+            Prim::Rect {
+                x,
+                y,
+                w,
+                h,
+                fill,
+                stroke,
+            } => {
+                o += &format!(
+                    "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\"{}/>\n",
+                    tx(*x),
+                    ty(y + h),
+                    w * k,
+                    h * k,
+                    paint(*fill, *stroke, false)
+                )
+            }
+            Prim::Circle {
+                x,
+                y,
+                r,
+                fill,
+                stroke,
+                dashed,
+            } => {
+                o += &format!(
+                    "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\"{}/>\n",
+                    tx(*x),
+                    ty(*y),
+                    r * k,
+                    paint(*fill, *stroke, *dashed)
+                )
+            }
+            Prim::Poly {
+                pts,
+                closed,
+                fill,
+                stroke,
+            } => {
+                let d: Vec<String> = pts
+                    .iter()
+                    .map(|(x, y)| format!("{:.2},{:.2}", tx(*x), ty(*y)))
+                    .collect();
+                let tag = if *closed { "polygon" } else { "polyline" };
+                o += &format!(
+                    "<{tag} points=\"{}\"{}/>\n",
+                    d.join(" "),
+                    paint(if *closed { *fill } else { None }, *stroke, false)
+                )
+            }
+        }
+    }
+    o += "</svg>\n";
+    o
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// The scene rasterised, `width` pixels wide.
+pub fn to_pixmap(s: &Scene, width: u32) -> Result<tiny_skia::Pixmap, String> {
+    use tiny_skia::{
+        Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform,
+    };
+    let (k, mg, height) = scale_for(s, width);
+    let mut pm =
+        Pixmap::new(width, height).ok_or_else(|| format!("cannot make a {width} x {height} image"))?;
+    let bg = Rgba::hex(style::BACKGROUND);
+    pm.fill(Color::from_rgba8(bg.0, bg.1, bg.2, 255));
+    let tx = |x: f64| ((x - s.min.0) * k + mg) as f32;
+    let ty = |y: f64| ((s.max.1 - y) * k + mg) as f32;
+    let paint_of = |c: Rgba| {
+        let mut p = Paint::default();
+        p.set_color_rgba8(c.0, c.1, c.2, (c.3 * 255.0).round() as u8);
+        p.anti_alias = true;
+        p
+    };
+    let draw = |pm: &mut Pixmap,
+                path: tiny_skia::Path,
+                fill: Option<Rgba>,
+                stroke: Option<(Rgba, f64)>,
+                dashed: bool| {
+        if let Some(c) = fill {
+            pm.fill_path(
+                &path,
+                &paint_of(c),
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
+        }
+        if let Some((c, w)) = stroke {
+            let mut st = Stroke {
+                width: (w * k) as f32,
+                line_cap: LineCap::Round,
+                line_join: LineJoin::Round,
+                ..Stroke::default()
+            };
+            if dashed {
+                st.dash = StrokeDash::new(vec![(0.3 * k) as f32, (0.2 * k) as f32], 0.0);
+                st.line_cap = LineCap::Butt;
+            }
+            pm.stroke_path(&path, &paint_of(c), &st, Transform::identity(), None);
+        }
+    };
+    for p in &s.prims {
+        match p {
+            Prim::Rect {
+                x,
+                y,
+                w,
+                h,
+                fill,
+                stroke,
+            } => {
+                let r = tiny_skia::Rect::from_xywh(tx(*x), ty(y + h), (w * k) as f32, (h * k) as f32);
+                if let Some(r) = r {
+                    draw(&mut pm, PathBuilder::from_rect(r), *fill, *stroke, false);
+                }
+            }
+            Prim::Circle {
+                x,
+                y,
+                r,
+                fill,
+                stroke,
+                dashed,
+            } => {
+                if let Some(path) = PathBuilder::from_circle(tx(*x), ty(*y), (r * k) as f32) {
+                    draw(&mut pm, path, *fill, *stroke, *dashed);
+                }
+            }
+            Prim::Poly {
+                pts,
+                closed,
+                fill,
+                stroke,
+            } => {
+                let mut b = PathBuilder::new();
+                for (i, (x, y)) in pts.iter().enumerate() {
+                    if i == 0 {
+                        b.move_to(tx(*x), ty(*y));
+                    } else {
+                        b.line_to(tx(*x), ty(*y));
+                    }
+                }
+                if *closed {
+                    b.close();
+                }
+                if let Some(path) = b.finish() {
+                    draw(&mut pm, path, if *closed { *fill } else { None }, *stroke, false);
+                }
+            }
+        }
+    }
+    Ok(pm)
+}
+
+/// The scene as PNG bytes.
+pub fn to_png(s: &Scene, width: u32) -> Result<Vec<u8>, String> {
+    to_pixmap(s, width)?
+        .encode_png()
+        .map_err(|e| format!("cannot encode the PNG: {e}"))
+}
+
+/// Un-premultiplied RGBA bytes of a pixmap.
+pub fn rgba(pm: &tiny_skia::Pixmap) -> Vec<u8> {
+    let mut out = Vec::with_capacity(pm.data().len());
+    for p in pm.pixels() {
+        let c = p.demultiply();
+        out.extend_from_slice(&[c.red(), c.green(), c.blue(), c.alpha()]);
+    }
+    out
+}
+
+/// An animated GIF of scenes (all the same size), `delay_cs` hundredths of
+/// a second per frame, looping.
+pub fn to_gif(scenes: &[Scene], width: u32, delay_cs: u16) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    let first = scenes.first().ok_or("no frames to animate")?;
+    let (_, _, height) = scale_for(first, width);
+    let (w16, h16) = (
+        u16::try_from(width).map_err(|_| "the GIF is too wide")?,
+        u16::try_from(height).map_err(|_| "the GIF is too tall")?,
+    );
+    {
+        let mut enc = gif::Encoder::new(&mut out, w16, h16, &[]).map_err(|e| e.to_string())?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(|e| e.to_string())?;
+        for s in scenes {
+            let pm = to_pixmap(s, width)?;
+            let mut px = rgba(&pm);
+            let mut fr = gif::Frame::from_rgba_speed(w16, h16, &mut px, 20);
+            fr.delay = delay_cs;
+            enc.write_frame(&fr).map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,1219 @@
+//! The replay format (documented in `docs/replay-format.md`): a header with
+//! the static world, then one record per recorded frame, then an end record.
+//!
+//! Frames are keyframes (every robot, puck and obstacle in full) or deltas
+//! against the previous frame. Positions are integers in units of
+//! [`QUANTUM`] metres; a delta frame stores, per robot, the residual against
+//! a constant-velocity prediction, so a robot driving straight (or parked)
+//! costs one bit. Everything is little-endian; integers are LEB128 varints,
+//! signed ones zig-zag encoded.
+//!
+//! The [`Recorder`] observes a [`Simulation`] from outside (step, then read
+//! `sim.world()`); the [`Replay`] reader checks the magic, the version and
+//! every record's length, and decodes frames back into [`FrameState`]s.
+
+use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::scenario::Shape;
+use forage_core::world::PuckState;
+use forage_core::Simulation;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// The first bytes of every replay file.
+pub const MAGIC: &[u8; 8] = b"FORAGERP";
+/// The format version this crate writes and reads.
+pub const VERSION: u32 = 1;
+/// Metres per position unit.
+pub const QUANTUM: f64 = 0.01;
+/// Heading units per full turn.
+pub const HEADING_STEPS: f64 = 256.0;
+/// A keyframe every this many frames (the first frame is always one).
+pub const KEYFRAME_EVERY: u32 = 100;
+
+const TAG_KEY: u8 = b'K';
+const TAG_DELTA: u8 = b'D';
+const TAG_END: u8 = b'E';
+
+/// Event codes in a frame's event list.
+pub mod event {
+    /// `puck, robot + 1 (0 = unknown), home`
+    pub const DELIVERED: u8 = 1;
+    /// `robot`
+    pub const FAILED: u8 = 2;
+    /// `first puck, count`
+    pub const PUCKS_ADDED: u8 = 3;
+    /// `obstacle index`
+    pub const OBSTACLE_ADDED: u8 = 4;
+    /// `first robot, count`
+    pub const ROBOTS_ADDED: u8 = 5;
+}
+
+/// The static part of a recording, stored as JSON after the magic and version.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    pub format: String,
+    pub version: u32,
+    pub scenario: String,
+    pub description: String,
+    pub seed: u64,
+    pub dt: f64,
+    /// A frame was recorded every this many steps (plus the last one).
+    pub record_every: u32,
+    pub keyframe_every: u32,
+    /// Metres per position unit.
+    pub quantum: f64,
+    pub heading_steps: u32,
+    pub arena: [f64; 4],
+    pub start: [f64; 2],
+    pub kinds: Vec<KindInfo>,
+    pub homes: Vec<HomeInfo>,
+    /// FSA state names, by state index.
+    pub states: Vec<String>,
+    /// The behaviour of each state (`Start`, `WanderForObject`, ...).
+    pub behaviours: Vec<String>,
+    pub fsa: String,
+    pub robot_radius: f64,
+    pub sensor_range: f64,
+    pub max_time: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KindInfo {
+    pub name: String,
+    pub colour: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HomeInfo {
+    pub name: String,
+    pub pos: [f64; 2],
+    pub radius: f64,
+    /// Kind indices it accepts; `None` accepts all.
+    pub accepts: Option<Vec<usize>>,
+}
+
+/// How the recording ended, stored in the end record as JSON.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EndInfo {
+    pub steps: u64,
+    pub time: f64,
+    /// `all_delivered`, `max_time`, ... or `interrupted` (a live session, a cut-off run).
+    pub end_reason: String,
+    pub delivered: usize,
+    pub pucks: usize,
+    pub robots: usize,
+}
+
+/// One robot in a frame, in file units.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct RobotRec {
+    pub x: i64,
+    pub y: i64,
+    /// 0..256 for 0..2pi.
+    pub heading: u8,
+    pub state: u32,
+    pub alive: bool,
+    pub target: Option<u32>,
+    pub carrying: Option<u32>,
+    pub speciality: Option<u32>,
+}
+
+/// One puck in a frame, in file units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PuckRec {
+    pub kind: u32,
+    pub shape: Shape,
+    pub size: f32,
+    pub radius: f32,
+    pub x: i64,
+    pub y: i64,
+    pub state: PuckState,
+}
+
+/// One event in a frame (see [`event`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Event {
+    Delivered {
+        puck: u32,
+        robot: Option<u32>,
+        home: u32,
+    },
+    Failed {
+        robot: u32,
+    },
+    PucksAdded {
+        first: u32,
+        count: u32,
+    },
+    ObstacleAdded {
+        index: u32,
+    },
+    RobotsAdded {
+        first: u32,
+        count: u32,
+    },
+}
+
+/// Everything a frame shows.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct FrameState {
+    pub step: u64,
+    pub robots: Vec<RobotRec>,
+    pub pucks: Vec<PuckRec>,
+    pub obstacles: Vec<Obstacle>,
+    /// Events since the previous frame.
+    pub events: Vec<Event>,
+}
+
+impl FrameState {
+    /// Delivered pucks.
+    pub fn delivered(&self) -> usize {
+        self.pucks
+            .iter()
+            .filter(|p| matches!(p.state, PuckState::Delivered(_)))
+            .count()
+    }
+}
+
+/// Converts metres to file units.
+pub fn quantise(v: f64) -> i64 {
+    (v / QUANTUM).round() as i64
+}
+
+/// Converts a heading in radians to file units.
+pub fn quantise_heading(h: f64) -> u8 {
+    let t = h.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * HEADING_STEPS;
+    (t.round() as i64).rem_euclid(256) as u8
+}
+
+fn state_of(w: &forage_core::world::World) -> FrameState {
+    FrameState {
+        step: 0,
+        robots: w
+            .robots
+            .iter()
+            .map(|r| RobotRec {
+                x: quantise(r.pos.x),
+                y: quantise(r.pos.y),
+                heading: quantise_heading(r.heading),
+                state: r.state as u32,
+                alive: r.alive,
+                target: r.target.map(|t| t as u32),
+                carrying: r.carrying.map(|t| t as u32),
+                speciality: r.speciality.map(|t| t as u32),
+            })
+            .collect(),
+        pucks: w
+            .pucks
+            .iter()
+            .map(|p| PuckRec {
+                kind: p.kind as u32,
+                shape: p.shape,
+                size: p.size as f32,
+                radius: p.radius as f32,
+                x: quantise(p.pos.x),
+                y: quantise(p.pos.y),
+                state: p.state,
+            })
+            .collect(),
+        obstacles: w.obstacles.clone(),
+        events: Vec::new(),
+    }
+}
+
+// ---------------------------------------------------------------- encoding
+
+fn put_u(out: &mut Vec<u8>, mut v: u64) {
+    loop {
+        let b = (v & 0x7f) as u8;
+        v >>= 7;
+        if v == 0 {
+            out.push(b);
+            return;
+        }
+        out.push(b | 0x80);
+    }
+}
+
+fn put_i(out: &mut Vec<u8>, v: i64) {
+    put_u(out, ((v << 1) ^ (v >> 63)) as u64);
+}
+
+fn put_opt(out: &mut Vec<u8>, v: Option<u32>) {
+    put_u(out, v.map_or(0, |v| v as u64 + 1));
+}
+
+fn shape_code(s: Shape) -> u8 {
+    match s {
+        Shape::Circle => 0,
+        Shape::Square => 1,
+        Shape::Triangle => 2,
+    }
+}
+
+fn put_puck_state(out: &mut Vec<u8>, s: PuckState) {
+    match s {
+        PuckState::Free => out.push(0),
+        PuckState::Claimed(r) => {
+            out.push(1);
+            put_u(out, r as u64)
+        }
+        PuckState::Carried(r) => {
+            out.push(2);
+            put_u(out, r as u64)
+        }
+        PuckState::Delivered(h) => {
+            out.push(3);
+            put_u(out, h as u64)
+        }
+    }
+}
+
+fn put_obstacle(out: &mut Vec<u8>, o: &Obstacle) {
+    match *o {
+        Obstacle::Circle { centre, radius } => {
+            out.push(0);
+            put_i(out, quantise(centre.x));
+            put_i(out, quantise(centre.y));
+            put_i(out, quantise(radius));
+        }
+        Obstacle::Rect { rect } => {
+            out.push(1);
+            put_i(out, quantise(rect.min.x));
+            put_i(out, quantise(rect.min.y));
+            put_i(out, quantise(rect.max.x));
+            put_i(out, quantise(rect.max.y));
+        }
+    }
+}
+
+fn put_robot_full(out: &mut Vec<u8>, r: &RobotRec) {
+    put_i(out, r.x);
+    put_i(out, r.y);
+    out.push(r.heading);
+    put_u(out, r.state as u64);
+    out.push(r.alive as u8);
+    put_opt(out, r.target);
+    put_opt(out, r.carrying);
+    put_opt(out, r.speciality);
+}
+
+fn put_puck_statics(out: &mut Vec<u8>, p: &PuckRec) {
+    put_u(out, p.kind as u64);
+    out.push(shape_code(p.shape));
+    out.extend_from_slice(&p.size.to_le_bytes());
+    out.extend_from_slice(&p.radius.to_le_bytes());
+}
+
+fn put_event(out: &mut Vec<u8>, e: &Event) {
+    match *e {
+        Event::Delivered { puck, robot, home } => {
+            out.push(event::DELIVERED);
+            put_u(out, puck as u64);
+            put_opt(out, robot);
+            put_u(out, home as u64);
+        }
+        Event::Failed { robot } => {
+            out.push(event::FAILED);
+            put_u(out, robot as u64);
+        }
+        Event::PucksAdded { first, count } => {
+            out.push(event::PUCKS_ADDED);
+            put_u(out, first as u64);
+            put_u(out, count as u64);
+        }
+        Event::ObstacleAdded { index } => {
+            out.push(event::OBSTACLE_ADDED);
+            put_u(out, index as u64);
+        }
+        Event::RobotsAdded { first, count } => {
+            out.push(event::ROBOTS_ADDED);
+            put_u(out, first as u64);
+            put_u(out, count as u64);
+        }
+    }
+}
+
+fn wrap_heading(d: i32) -> i64 {
+    (((d % 256) + 384) % 256 - 128) as i64
+}
+
+/// Encodes `cur` as a frame body against `prev` (delta) or alone (keyframe).
+/// `vel` holds each robot's last per-frame motion, for the prediction; it
+/// is updated.
+fn encode_frame(out: &mut Vec<u8>, cur: &FrameState, prev: Option<&FrameState>, vel: &mut Vec<(i64, i64)>) {
+    put_u(out, cur.step);
+    put_u(out, cur.events.len() as u64);
+    for e in &cur.events {
+        put_event(out, e);
+    }
+    // Robots.
+    put_u(out, cur.robots.len() as u64);
+    match prev {
+        None => {
+            vel.clear();
+            for r in &cur.robots {
+                put_robot_full(out, r);
+                vel.push((0, 0));
+            }
+        }
+        Some(p) => {
+            let old = p.robots.len().min(cur.robots.len());
+            let mut bitmap = vec![0u8; old.div_ceil(8)];
+            let mut moves = Vec::new();
+            let mut changes = Vec::new();
+            for i in 0..old {
+                let (a, b) = (&p.robots[i], &cur.robots[i]);
+                let (vx, vy) = vel[i];
+                let (rx, ry) = (b.x - (a.x + vx), b.y - (a.y + vy));
+                let rh = wrap_heading(b.heading as i32 - a.heading as i32);
+                if rx != 0 || ry != 0 || rh != 0 {
+                    bitmap[i / 8] |= 1 << (i % 8);
+                    put_i(&mut moves, rx);
+                    put_i(&mut moves, ry);
+                    put_i(&mut moves, rh);
+                }
+                vel[i] = (b.x - a.x, b.y - a.y);
+                if a.state != b.state {
+                    changes.push((i, 0u8, b.state as u64));
+                }
+                if a.alive != b.alive {
+                    changes.push((i, 1, b.alive as u64));
+                }
+                if a.target != b.target {
+                    changes.push((i, 2, b.target.map_or(0, |v| v as u64 + 1)));
+                }
+                if a.carrying != b.carrying {
+                    changes.push((i, 3, b.carrying.map_or(0, |v| v as u64 + 1)));
+                }
+            }
+            vel.truncate(old);
+            out.extend_from_slice(&bitmap);
+            out.extend_from_slice(&moves);
+            for r in &cur.robots[old..] {
+                put_robot_full(out, r);
+                vel.push((0, 0));
+            }
+            put_u(out, changes.len() as u64);
+            for (i, f, v) in changes {
+                put_u(out, i as u64);
+                out.push(f);
+                put_u(out, v);
+            }
+        }
+    }
+    // Pucks.
+    put_u(out, cur.pucks.len() as u64);
+    let old = prev.map_or(0, |p| p.pucks.len().min(cur.pucks.len()));
+    for p in &cur.pucks[old..] {
+        put_puck_statics(out, p);
+    }
+    match prev {
+        None => {
+            for p in &cur.pucks {
+                put_puck_state(out, p.state);
+                put_i(out, p.x);
+                put_i(out, p.y);
+            }
+        }
+        Some(pf) => {
+            let mut body = Vec::new();
+            let mut n = 0u64;
+            for (i, p) in cur.pucks.iter().enumerate() {
+                let changed = match pf.pucks.get(i) {
+                    None => true,
+                    Some(q) => {
+                        q.state != p.state
+                            || (!matches!(p.state, PuckState::Carried(_)) && (q.x != p.x || q.y != p.y))
+                    }
+                };
+                if changed {
+                    n += 1;
+                    put_u(&mut body, i as u64);
+                    put_puck_state(&mut body, p.state);
+                    put_i(&mut body, p.x);
+                    put_i(&mut body, p.y);
+                }
+            }
+            put_u(out, n);
+            out.extend_from_slice(&body);
+        }
+    }
+    // Obstacles.
+    put_u(out, cur.obstacles.len() as u64);
+    let old = prev.map_or(0, |p| p.obstacles.len().min(cur.obstacles.len()));
+    for o in &cur.obstacles[old..] {
+        put_obstacle(out, o);
+    }
+}
+
+fn push_record(out: &mut Vec<u8>, tag: u8, body: &[u8]) {
+    out.push(tag);
+    put_u(out, body.len() as u64);
+    out.extend_from_slice(body);
+}
+
+/// Options of a recording.
+#[derive(Clone, Copy, Debug)]
+pub struct RecordOptions {
+    /// Record a frame every this many steps (>= 1).
+    pub every: u32,
+}
+
+impl Default for RecordOptions {
+    fn default() -> Self {
+        RecordOptions { every: 1 }
+    }
+}
+
+/// Writes a replay into memory while a simulation runs: call
+/// [`Recorder::observe`] after every step and [`Recorder::finish`] at the end.
+pub struct Recorder {
+    bytes: Vec<u8>,
+    every: u32,
+    frames: u32,
+    last: Option<FrameState>,
+    last_step: Option<u64>,
+    vel: Vec<(i64, i64)>,
+    /// The world as of the last observation, for the events between frames.
+    seen: FrameState,
+    delivered_by: Vec<usize>,
+    pending: Vec<Event>,
+    /// Where the header ends (a restarted live session starts again here).
+    header_len: usize,
+}
+
+impl Recorder {
+    /// Starts a recording of `sim` as it is now and records its first frame.
+    pub fn new(sim: &Simulation, opts: RecordOptions) -> Recorder {
+        let sc = sim.scenario();
+        let w = sim.world();
+        let header = Header {
+            format: "forage-replay".into(),
+            version: VERSION,
+            scenario: sc.name.clone(),
+            description: sc.description.clone(),
+            seed: sc.seed,
+            dt: sc.dt,
+            record_every: opts.every.max(1),
+            keyframe_every: KEYFRAME_EVERY,
+            quantum: QUANTUM,
+            heading_steps: HEADING_STEPS as u32,
+            arena: [w.arena.min.x, w.arena.min.y, w.arena.max.x, w.arena.max.y],
+            start: [w.start.x, w.start.y],
+            kinds: sc
+                .kinds
+                .iter()
+                .map(|k| KindInfo {
+                    name: k.name.clone(),
+                    colour: k.colour.clone(),
+                })
+                .collect(),
+            homes: w
+                .homes
+                .iter()
+                .map(|h| HomeInfo {
+                    name: h.name.clone(),
+                    pos: [h.pos.x, h.pos.y],
+                    radius: h.radius,
+                    accepts: h.accepts.clone(),
+                })
+                .collect(),
+            states: w.fsa.state_names.clone(),
+            behaviours: w.fsa.behaviours.iter().map(|b| format!("{b:?}")).collect(),
+            fsa: w.fsa.name.clone(),
+            robot_radius: sc.robots.body.radius,
+            sensor_range: sc.robots.body.sensor_range,
+            max_time: sc.max_time,
+        };
+        let json = serde_json::to_vec(&header).expect("a header always encodes");
+        let mut bytes = Vec::with_capacity(1 << 16);
+        bytes.extend_from_slice(MAGIC);
+        bytes.extend_from_slice(&VERSION.to_le_bytes());
+        bytes.extend_from_slice(&(json.len() as u32).to_le_bytes());
+        bytes.extend_from_slice(&json);
+        let header_len = bytes.len();
+        let seen = state_of(w);
+        let mut rec = Recorder {
+            bytes,
+            every: opts.every.max(1),
+            frames: 0,
+            last: None,
+            last_step: None,
+            vel: Vec::new(),
+            delivered_by: w.robots.iter().map(|r| r.metrics.delivered).collect(),
+            seen,
+            pending: Vec::new(),
+            header_len,
+        };
+        rec.write_frame(sim);
+        rec
+    }
+
+    /// The bytes of the header (magic, version, header JSON).
+    pub fn header_bytes(&self) -> &[u8] {
+        &self.bytes[..self.header_len]
+    }
+
+    /// Everything written so far (without the end record until `finish`).
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> u32 {
+        self.frames
+    }
+
+    /// Call after every step: collects events, and writes a frame every
+    /// `every` steps. Returns the range of bytes written, if any.
+    pub fn observe(&mut self, sim: &Simulation) -> Option<std::ops::Range<usize>> {
+        self.collect_events(sim);
+        if sim.steps().is_multiple_of(self.every as u64) || sim.ended().is_some() {
+            if self.last_step == Some(sim.steps()) {
+                return None;
+            }
+            return Some(self.write_frame(sim));
+        }
+        None
+    }
+
+    /// Records the current state now, whatever the decimation (e.g. after a
+    /// live change while paused). Returns the bytes written.
+    pub fn force_frame(&mut self, sim: &Simulation) -> std::ops::Range<usize> {
+        self.collect_events(sim);
+        self.write_frame(sim)
+    }
+
+    fn collect_events(&mut self, sim: &Simulation) {
+        let w = sim.world();
+        let cur = state_of(w);
+        let prev = &self.seen;
+        if cur.robots.len() > prev.robots.len() {
+            self.pending.push(Event::RobotsAdded {
+                first: prev.robots.len() as u32,
+                count: (cur.robots.len() - prev.robots.len()) as u32,
+            });
+        }
+        if cur.pucks.len() > prev.pucks.len() {
+            self.pending.push(Event::PucksAdded {
+                first: prev.pucks.len() as u32,
+                count: (cur.pucks.len() - prev.pucks.len()) as u32,
+            });
+        }
+        for i in prev.obstacles.len()..cur.obstacles.len() {
+            self.pending.push(Event::ObstacleAdded { index: i as u32 });
+        }
+        for (i, r) in cur.robots.iter().enumerate() {
+            if !r.alive && prev.robots.get(i).is_some_and(|p| p.alive) {
+                self.pending.push(Event::Failed { robot: i as u32 });
+            }
+        }
+        // Deliveries: match each newly delivered puck with a robot whose
+        // delivered count went up, preferring the one that held it.
+        self.delivered_by.resize(w.robots.len(), 0);
+        let mut credit: Vec<usize> = w
+            .robots
+            .iter()
+            .map(|r| r.metrics.delivered.saturating_sub(self.delivered_by[r.id]))
+            .collect();
+        for (i, p) in cur.pucks.iter().enumerate() {
+            let PuckState::Delivered(h) = p.state else {
+                continue;
+            };
+            let before = prev.pucks.get(i).map(|q| q.state);
+            if matches!(before, Some(PuckState::Delivered(_))) {
+                continue;
+            }
+            let holder = match before {
+                Some(PuckState::Carried(r) | PuckState::Claimed(r))
+                    if credit.get(r).is_some_and(|c| *c > 0) =>
+                {
+                    Some(r)
+                }
+                _ => credit.iter().position(|c| *c > 0),
+            };
+            if let Some(r) = holder {
+                credit[r] -= 1;
+            }
+            self.pending.push(Event::Delivered {
+                puck: i as u32,
+                robot: holder.map(|r| r as u32),
+                home: h as u32,
+            });
+        }
+        for r in &w.robots {
+            self.delivered_by[r.id] = r.metrics.delivered;
+        }
+        self.seen = cur;
+    }
+
+    fn write_frame(&mut self, sim: &Simulation) -> std::ops::Range<usize> {
+        let mut cur = self.seen.clone();
+        cur.step = sim.steps();
+        cur.events = std::mem::take(&mut self.pending);
+        let key = self.frames.is_multiple_of(KEYFRAME_EVERY);
+        let mut body = Vec::new();
+        encode_frame(
+            &mut body,
+            &cur,
+            if key { None } else { self.last.as_ref() },
+            &mut self.vel,
+        );
+        let start = self.bytes.len();
+        push_record(&mut self.bytes, if key { TAG_KEY } else { TAG_DELTA }, &body);
+        self.frames += 1;
+        self.last_step = Some(cur.step);
+        self.last = Some(cur);
+        start..self.bytes.len()
+    }
+
+    /// Writes the last frame (if not yet written) and the end record, and
+    /// returns the whole file. `interrupted` marks a recording stopped
+    /// before the mission ended.
+    pub fn finish(mut self, sim: &Simulation) -> Vec<u8> {
+        self.collect_events(sim);
+        if self.last_step != Some(sim.steps()) || !self.pending.is_empty() {
+            self.write_frame(sim);
+        }
+        let w = sim.world();
+        let end = EndInfo {
+            steps: sim.steps(),
+            time: sim.time(),
+            end_reason: sim
+                .ended()
+                .map_or("interrupted".to_string(), |e| e.name().to_string()),
+            delivered: w
+                .pucks
+                .iter()
+                .filter(|p| matches!(p.state, PuckState::Delivered(_)))
+                .count(),
+            pucks: w.pucks.len(),
+            robots: w.robots.len(),
+        };
+        let json = serde_json::to_vec(&end).expect("an end record always encodes");
+        push_record(&mut self.bytes, TAG_END, &json);
+        self.bytes
+    }
+}
+
+/// Records a whole mission: runs `sim` to its end.
+pub fn record_run(sim: &mut Simulation, opts: RecordOptions) -> Vec<u8> {
+    let mut rec = Recorder::new(sim, opts);
+    while sim.ended().is_none() {
+        sim.step();
+        rec.observe(sim);
+    }
+    rec.finish(sim)
+}
+
+// ---------------------------------------------------------------- decoding
+
+/// A replay that could not be read: the file and what is wrong with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReplayError {
+    pub file: String,
+    pub message: String,
+}
+
+impl fmt::Display for ReplayError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.file, self.message)
+    }
+}
+
+impl std::error::Error for ReplayError {}
+
+struct Cursor<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+/// A decoding failure inside a record, turned into a message with context.
+struct Bad(String);
+
+impl<'a> Cursor<'a> {
+    fn byte(&mut self) -> Result<u8, Bad> {
+        let v = *self
+            .b
+            .get(self.at)
+            .ok_or_else(|| Bad("ends in the middle of a value".into()))?;
+        self.at += 1;
+        Ok(v)
+    }
+    fn u(&mut self) -> Result<u64, Bad> {
+        let mut v = 0u64;
+        for shift in (0..64).step_by(7) {
+            let b = self.byte()?;
+            v |= ((b & 0x7f) as u64) << shift;
+            if b & 0x80 == 0 {
+                return Ok(v);
+            }
+        }
+        Err(Bad("an integer longer than 64 bits".into()))
+    }
+    fn u32(&mut self) -> Result<u32, Bad> {
+        let v = self.u()?;
+        u32::try_from(v).map_err(|_| Bad(format!("a count or index {v} out of range")))
+    }
+    fn count(&mut self, what: &str) -> Result<usize, Bad> {
+        let v = self.u()?;
+        // No count can exceed the bytes left (every item takes at least one).
+        if v as usize > self.b.len().saturating_sub(self.at) * 8 + 8 {
+            return Err(Bad(format!("{what} count {v} is larger than the record")));
+        }
+        Ok(v as usize)
+    }
+    /// A total (robots, pucks, obstacles): bounded by what a scenario may hold.
+    fn total(&mut self, what: &str) -> Result<usize, Bad> {
+        let v = self.u()?;
+        if v > 100_000_000 {
+            return Err(Bad(format!("{what} count {v} is beyond any scenario")));
+        }
+        Ok(v as usize)
+    }
+    fn i(&mut self) -> Result<i64, Bad> {
+        let v = self.u()?;
+        Ok(((v >> 1) as i64) ^ -((v & 1) as i64))
+    }
+    fn opt(&mut self) -> Result<Option<u32>, Bad> {
+        let v = self.u32()?;
+        Ok(v.checked_sub(1))
+    }
+    fn f32(&mut self) -> Result<f32, Bad> {
+        let mut a = [0u8; 4];
+        for x in &mut a {
+            *x = self.byte()?;
+        }
+        Ok(f32::from_le_bytes(a))
+    }
+    fn bytes(&mut self, n: usize) -> Result<&'a [u8], Bad> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len());
+        let end = end.ok_or_else(|| Bad("ends in the middle of a value".into()))?;
+        let s = &self.b[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+}
+
+fn get_puck_state(c: &mut Cursor) -> Result<PuckState, Bad> {
+    Ok(match c.byte()? {
+        0 => PuckState::Free,
+        1 => PuckState::Claimed(c.u()? as usize),
+        2 => PuckState::Carried(c.u()? as usize),
+        3 => PuckState::Delivered(c.u()? as usize),
+        x => return Err(Bad(format!("unknown puck state code {x}"))),
+    })
+}
+
+fn get_obstacle(c: &mut Cursor) -> Result<Obstacle, Bad> {
+    let m = |v: i64| v as f64 * QUANTUM;
+    Ok(match c.byte()? {
+        0 => Obstacle::Circle {
+            centre: Vec2::new(m(c.i()?), m(c.i()?)),
+            radius: m(c.i()?),
+        },
+        1 => Obstacle::Rect {
+            rect: Rect {
+                min: Vec2::new(m(c.i()?), m(c.i()?)),
+                max: Vec2::new(m(c.i()?), m(c.i()?)),
+            },
+        },
+        x => return Err(Bad(format!("unknown obstacle shape code {x}"))),
+    })
+}
+
+fn get_robot_full(c: &mut Cursor) -> Result<RobotRec, Bad> {
+    Ok(RobotRec {
+        x: c.i()?,
+        y: c.i()?,
+        heading: c.byte()?,
+        state: c.u32()?,
+        alive: c.byte()? != 0,
+        target: c.opt()?,
+        carrying: c.opt()?,
+        speciality: c.opt()?,
+    })
+}
+
+fn get_event(c: &mut Cursor) -> Result<Event, Bad> {
+    Ok(match c.byte()? {
+        event::DELIVERED => Event::Delivered {
+            puck: c.u32()?,
+            robot: c.opt()?,
+            home: c.u32()?,
+        },
+        event::FAILED => Event::Failed { robot: c.u32()? },
+        event::PUCKS_ADDED => Event::PucksAdded {
+            first: c.u32()?,
+            count: c.u32()?,
+        },
+        event::OBSTACLE_ADDED => Event::ObstacleAdded { index: c.u32()? },
+        event::ROBOTS_ADDED => Event::RobotsAdded {
+            first: c.u32()?,
+            count: c.u32()?,
+        },
+        x => return Err(Bad(format!("unknown event code {x}"))),
+    })
+}
+
+/// Decodes one frame body into `st` (which holds the previous frame for a delta).
+fn decode_frame(
+    body: &[u8],
+    key: bool,
+    st: &mut FrameState,
+    vel: &mut Vec<(i64, i64)>,
+    header: &Header,
+) -> Result<(), Bad> {
+    let mut c = Cursor { b: body, at: 0 };
+    st.step = c.u()?;
+    let ne = c.count("event")?;
+    st.events.clear();
+    for _ in 0..ne {
+        st.events.push(get_event(&mut c)?);
+    }
+    let nr = c.total("robot")?;
+    if key {
+        st.robots.clear();
+        vel.clear();
+        for _ in 0..nr {
+            st.robots.push(get_robot_full(&mut c)?);
+            vel.push((0, 0));
+        }
+    } else {
+        let old = st.robots.len();
+        if nr < old {
+            return Err(Bad(format!("{nr} robots after {old}: robots are never removed")));
+        }
+        let bitmap = c.bytes(old.div_ceil(8))?.to_vec();
+        for (i, r) in st.robots.iter_mut().enumerate() {
+            let (vx, vy) = vel[i];
+            let (px, py) = (r.x, r.y);
+            r.x += vx;
+            r.y += vy;
+            if bitmap[i / 8] & (1 << (i % 8)) != 0 {
+                r.x += c.i()?;
+                r.y += c.i()?;
+                r.heading = (r.heading as i64 + c.i()?).rem_euclid(256) as u8;
+            }
+            vel[i] = (r.x - px, r.y - py);
+        }
+        for _ in old..nr {
+            st.robots.push(get_robot_full(&mut c)?);
+            vel.push((0, 0));
+        }
+        let nc = c.count("robot change")?;
+        for _ in 0..nc {
+            let i = c.u()? as usize;
+            let f = c.byte()?;
+            let v = c.u()?;
+            let r = st
+                .robots
+                .get_mut(i)
+                .ok_or_else(|| Bad(format!("a change to robot {i}, which does not exist")))?;
+            let opt = |v: u64| (v as u32).checked_sub(1);
+            match f {
+                0 => r.state = v as u32,
+                1 => r.alive = v != 0,
+                2 => r.target = opt(v),
+                3 => r.carrying = opt(v),
+                x => return Err(Bad(format!("unknown robot field code {x}"))),
+            }
+        }
+    }
+    let np = c.total("puck")?;
+    let old = if key { 0 } else { st.pucks.len() };
+    if np < old {
+        return Err(Bad(format!("{np} pucks after {old}: pucks are never removed")));
+    }
+    st.pucks.truncate(old);
+    for _ in old..np {
+        let kind = c.u32()?;
+        let shape = match c.byte()? {
+            0 => Shape::Circle,
+            1 => Shape::Square,
+            2 => Shape::Triangle,
+            x => return Err(Bad(format!("unknown puck shape code {x}"))),
+        };
+        st.pucks.push(PuckRec {
+            kind,
+            shape,
+            size: c.f32()?,
+            radius: c.f32()?,
+            x: 0,
+            y: 0,
+            state: PuckState::Free,
+        });
+    }
+    if key {
+        for p in st.pucks.iter_mut() {
+            p.state = get_puck_state(&mut c)?;
+            p.x = c.i()?;
+            p.y = c.i()?;
+        }
+    } else {
+        let n = c.count("puck change")?;
+        for _ in 0..n {
+            let i = c.u()? as usize;
+            let s = get_puck_state(&mut c)?;
+            let (x, y) = (c.i()?, c.i()?);
+            let p = st
+                .pucks
+                .get_mut(i)
+                .ok_or_else(|| Bad(format!("a change to puck {i}, which does not exist")))?;
+            p.state = s;
+            p.x = x;
+            p.y = y;
+        }
+    }
+    let no = c.total("obstacle")?;
+    let old = if key { 0 } else { st.obstacles.len() };
+    if no < old {
+        return Err(Bad(format!(
+            "{no} obstacles after {old}: obstacles are never removed"
+        )));
+    }
+    st.obstacles.truncate(old);
+    for _ in old..no {
+        st.obstacles.push(get_obstacle(&mut c)?);
+    }
+    if c.at != body.len() {
+        return Err(Bad(format!(
+            "{} bytes left over at the end of the frame",
+            body.len() - c.at
+        )));
+    }
+    // Carried pucks ride in front of their robot.
+    for p in st.pucks.iter_mut() {
+        if let PuckState::Carried(r) = p.state {
+            if let Some(rb) = st.robots.get(r) {
+                let a = rb.heading as f64 / HEADING_STEPS * std::f64::consts::TAU;
+                let d = (header.robot_radius + p.radius as f64) / QUANTUM;
+                p.x = rb.x + (a.cos() * d).round() as i64;
+                p.y = rb.y + (a.sin() * d).round() as i64;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Where one frame's record lies in the file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameIndex {
+    pub offset: usize,
+    pub len: usize,
+    pub key: bool,
+}
+
+/// A replay read from bytes: the header, where every frame is, and the end.
+pub struct Replay {
+    pub file: String,
+    pub header: Header,
+    pub end: EndInfo,
+    pub frames: Vec<FrameIndex>,
+    bytes: Vec<u8>,
+}
+
+impl Replay {
+    /// Reads and checks a replay file.
+    pub fn read(path: &std::path::Path) -> Result<Replay, ReplayError> {
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| ReplayError {
+            file: file.clone(),
+            message: format!("cannot read the replay: {e}"),
+        })?;
+        Replay::from_bytes(bytes, &file)
+    }
+
+    /// Parses a replay; `file` names it in errors. Every frame is decoded
+    /// once, so a damaged file fails here and not half-way through a view.
+    pub fn from_bytes(bytes: Vec<u8>, file: &str) -> Result<Replay, ReplayError> {
+        let err = |message: String| ReplayError {
+            file: file.to_string(),
+            message,
+        };
+        if bytes.len() < 16 || &bytes[..8] != MAGIC {
+            if bytes.len() < 8 && MAGIC.starts_with(&bytes) {
+                return Err(err(format!(
+                    "truncated: {} bytes, shorter than the 16-byte preamble of a forage replay",
+                    bytes.len()
+                )));
+            }
+            if bytes.len() >= 8 && &bytes[..8] == MAGIC {
+                return Err(err(format!(
+                    "truncated: {} bytes, shorter than the 16-byte preamble of a forage replay",
+                    bytes.len()
+                )));
+            }
+            return Err(err(
+                "not a forage replay (it does not start with FORAGERP); write one with `forage run SCENARIO --record FILE`"
+                    .into(),
+            ));
+        }
+        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        if version != VERSION {
+            return Err(err(format!(
+                "replay format version {version}, but this forage reads version {VERSION}; record it again with this forage (`forage run SCENARIO --record FILE`) or use the forage that wrote it"
+            )));
+        }
+        let hlen = u32::from_le_bytes(bytes[12..16].try_into().expect("4 bytes")) as usize;
+        if bytes.len() < 16 + hlen {
+            return Err(err(format!(
+                "truncated: the header needs {hlen} bytes but the file has only {} after the preamble",
+                bytes.len() - 16
+            )));
+        }
+        let header: Header = serde_json::from_slice(&bytes[16..16 + hlen])
+            .map_err(|e| err(format!("the header is damaged: {e}")))?;
+        if header.version != VERSION {
+            return Err(err(format!(
+                "the header says version {}, the preamble {VERSION}; the file is damaged",
+                header.version
+            )));
+        }
+        let mut frames = Vec::new();
+        let mut at = 16 + hlen;
+        let mut end = None;
+        let mut st = FrameState::default();
+        let mut vel = Vec::new();
+        let mut last_time = 0.0;
+        while at < bytes.len() {
+            let tag = bytes[at];
+            let mut c = Cursor {
+                b: &bytes,
+                at: at + 1,
+            };
+            let len = c.u().map_err(|_| {
+                err(format!(
+                    "truncated: the file ends inside the record after frame {} (t = {last_time:.1} s)",
+                    frames.len()
+                ))
+            })? as usize;
+            let body_start = c.at;
+            if body_start.checked_add(len).is_none_or(|e| e > bytes.len()) {
+                return Err(err(format!(
+                    "truncated: frame {} (after t = {last_time:.1} s) needs {len} bytes, only {} are left; the recording was cut short",
+                    frames.len(),
+                    bytes.len() - body_start
+                )));
+            }
+            let body = &bytes[body_start..body_start + len];
+            match tag {
+                TAG_KEY | TAG_DELTA => {
+                    if frames.is_empty() && tag != TAG_KEY {
+                        return Err(err(
+                            "the first frame is not a keyframe; the file is damaged".into()
+                        ));
+                    }
+                    decode_frame(body, tag == TAG_KEY, &mut st, &mut vel, &header).map_err(|Bad(m)| {
+                        err(format!("frame {} (byte {at}) is damaged: {m}", frames.len()))
+                    })?;
+                    last_time = st.step as f64 * header.dt;
+                    frames.push(FrameIndex {
+                        offset: at,
+                        len: body_start + len - at,
+                        key: tag == TAG_KEY,
+                    });
+                }
+                TAG_END => {
+                    let e: EndInfo = serde_json::from_slice(body)
+                        .map_err(|e| err(format!("the end record is damaged: {e}")))?;
+                    end = Some(e);
+                    if body_start + len != bytes.len() {
+                        return Err(err(format!(
+                            "{} bytes after the end record; the file is damaged",
+                            bytes.len() - body_start - len
+                        )));
+                    }
+                }
+                x => {
+                    return Err(err(format!(
+                        "unknown record tag 0x{x:02x} at byte {at}; the file is damaged"
+                    )))
+                }
+            }
+            at = body_start + len;
+        }
+        let Some(end) = end else {
+            return Err(err(format!(
+                "truncated: {} frames (to t = {last_time:.1} s) and no end record; the recording was cut short",
+                frames.len()
+            )));
+        };
+        if frames.is_empty() {
+            return Err(err("no frames".into()));
+        }
+        Ok(Replay {
+            file: file.to_string(),
+            header,
+            end,
+            frames,
+            bytes,
+        })
+    }
+
+    /// The raw file.
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+
+    /// Every frame in order, decoded.
+    pub fn states(&self) -> States<'_> {
+        States {
+            replay: self,
+            next: 0,
+            st: FrameState::default(),
+            vel: Vec::new(),
+        }
+    }
+
+    /// The last frame at or before time `t` (the first frame if `t` is earlier).
+    pub fn state_at(&self, t: f64) -> FrameState {
+        let mut it = self.states();
+        let mut best = it.next_state().expect("a replay has frames").clone();
+        while let Some(s) = it.next_state() {
+            if s.step as f64 * self.header.dt > t + 1e-9 {
+                break;
+            }
+            best = s.clone();
+        }
+        best
+    }
+}
+
+/// Decodes the frames of a [`Replay`] one after another.
+pub struct States<'a> {
+    replay: &'a Replay,
+    next: usize,
+    st: FrameState,
+    vel: Vec<(i64, i64)>,
+}
+
+impl States<'_> {
+    /// The next frame, or `None` after the last.
+    pub fn next_state(&mut self) -> Option<&FrameState> {
+        let f = *self.replay.frames.get(self.next)?;
+        let b = &self.replay.bytes[f.offset..f.offset + f.len];
+        let mut c = Cursor { b, at: 1 };
+        let _ = c.u();
+        let body = &b[c.at..];
+        // Checked when the replay was read.
+        decode_frame(body, f.key, &mut self.st, &mut self.vel, &self.replay.header).ok()?;
+        self.next += 1;
+        Some(&self.st)
+    }
+}
+
+/// The current world as a frame (for snapshots of a running simulation).
+pub fn frame_of(sim: &Simulation) -> FrameState {
+    let mut f = state_of(sim.world());
+    f.step = sim.steps();
+    f
+}
+
+/// The header a recording of `sim` would have.
+pub fn header_of(sim: &Simulation) -> Header {
+    let rec = Recorder::new(sim, RecordOptions::default());
+    let b = rec.header_bytes();
+    serde_json::from_slice(&b[16..]).expect("just written")
+}

@@ -1,0 +1,236 @@
+//! A live session: a running simulation, its recording, and the changes a
+//! user made while it ran, kept as timed events so that the session can be
+//! saved as a scenario file that reproduces it.
+
+use crate::replay::{RecordOptions, Recorder};
+use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::scenario::{defaults, EventAction, Placement, PuckGroup, Scenario, Shape};
+use forage_core::Simulation;
+
+/// A change made while the mission runs.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Edit {
+    AddPuck { kind: usize, x: f64, y: f64 },
+    AddObstacle(Obstacle),
+    FailRobot(usize),
+}
+
+pub struct Session {
+    origin: String,
+    text: String,
+    base: Scenario,
+    sim: Simulation,
+    recorder: Recorder,
+    opts: RecordOptions,
+    /// (time, change), in the order they were made.
+    edits: Vec<(f64, Edit)>,
+}
+
+impl Session {
+    /// Starts `scenario` (read from `text`, named `origin` in messages).
+    pub fn new(
+        scenario: Scenario,
+        text: String,
+        origin: &str,
+        opts: RecordOptions,
+    ) -> Result<Session, String> {
+        let sim = Simulation::new(scenario.clone()).map_err(|e| format!("{origin}: {e}"))?;
+        let recorder = Recorder::new(&sim, opts);
+        Ok(Session {
+            origin: origin.to_string(),
+            text,
+            base: scenario,
+            sim,
+            recorder,
+            opts,
+            edits: Vec::new(),
+        })
+    }
+
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The recording so far (header and frames, no end record).
+    pub fn bytes(&self) -> &[u8] {
+        self.recorder.bytes()
+    }
+
+    pub fn edits(&self) -> &[(f64, Edit)] {
+        &self.edits
+    }
+
+    /// Advances one step; returns the bytes of a frame if one was recorded.
+    pub fn step(&mut self) -> Option<Vec<u8>> {
+        if self.sim.ended().is_some() {
+            return None;
+        }
+        self.sim.step();
+        self.recorder
+            .observe(&self.sim)
+            .map(|r| self.recorder.bytes()[r].to_vec())
+    }
+
+    /// Applies a change now. On success, records a frame showing it and
+    /// returns its bytes.
+    pub fn apply(&mut self, edit: Edit) -> Result<Vec<u8>, String> {
+        let action = self.action_of(&edit)?;
+        self.sim.inject(action)?;
+        self.edits.push((self.sim.time(), edit));
+        let r = self.recorder.force_frame(&self.sim);
+        Ok(self.recorder.bytes()[r].to_vec())
+    }
+
+    /// The same scenario from the start with another seed; changes are dropped.
+    pub fn restart(&mut self, seed: u64) -> Result<(), String> {
+        let mut sc = self.base.clone();
+        sc.seed = seed;
+        let next = Session::new(sc, self.text.clone(), &self.origin, self.opts)?;
+        *self = next;
+        Ok(())
+    }
+
+    fn action_of(&self, edit: &Edit) -> Result<EventAction, String> {
+        let sc = self.sim.scenario();
+        Ok(match *edit {
+            Edit::AddPuck { kind, x, y } => {
+                if kind >= sc.kinds.len() {
+                    return Err(format!(
+                        "there is no kind {kind}; kinds are 0..{}",
+                        sc.kinds.len()
+                    ));
+                }
+                if !(x.is_finite() && y.is_finite()) {
+                    return Err("the puck position is not a number".into());
+                }
+                let (shape, size, radius) = puck_look(sc, kind);
+                EventAction::AddPucks(PuckGroup {
+                    kind,
+                    shape,
+                    size,
+                    radius,
+                    placement: Placement::At(vec![Vec2::new(x, y)]),
+                })
+            }
+            Edit::AddObstacle(o) => {
+                let w = self.sim.world();
+                let ok = match o {
+                    Obstacle::Circle { centre, radius } => {
+                        radius > 0.0 && radius.is_finite() && w.arena.shrink(radius).contains(centre)
+                    }
+                    Obstacle::Rect { rect } => {
+                        rect.min.x < rect.max.x
+                            && rect.min.y < rect.max.y
+                            && w.arena.contains(rect.min)
+                            && w.arena.contains(rect.max)
+                    }
+                };
+                if !ok {
+                    return Err("an obstacle must have a positive size and lie inside the arena".into());
+                }
+                if w.homes.iter().any(|h| o.surface(h.pos).0 < h.radius) {
+                    return Err("an obstacle must not cover a home".into());
+                }
+                EventAction::AddObstacle(o)
+            }
+            Edit::FailRobot(robot) => EventAction::FailRobot { robot },
+        })
+    }
+
+    /// A scenario file that reproduces this session: the original text
+    /// with its seed set and every change appended as an `[[events]]` entry.
+    pub fn scenario_toml(&self) -> Result<String, String> {
+        let mut doc: toml_edit::DocumentMut = self
+            .text
+            .parse()
+            .map_err(|e| format!("{}: cannot edit the scenario: {e}", self.origin))?;
+        doc["seed"] = toml_edit::value(self.sim.scenario().seed as i64);
+        let sc = self.sim.scenario();
+        for (at, edit) in &self.edits {
+            let action = match *edit {
+                Edit::AddPuck { kind, x, y } => {
+                    let (shape, size, radius) = puck_look(sc, kind);
+                    format!(
+                        "add_pucks = {{ kind = \"{}\", shape = \"{}\", size = {}, radius = {}, positions = [[{}, {}]] }}",
+                        sc.kinds[kind].name,
+                        shape.name(),
+                        num(size),
+                        num(radius),
+                        num(x),
+                        num(y)
+                    )
+                }
+                Edit::AddObstacle(Obstacle::Circle { centre, radius }) => format!(
+                    "add_obstacle = {{ circle = {{ centre = [{}, {}], radius = {} }} }}",
+                    num(centre.x),
+                    num(centre.y),
+                    num(radius)
+                ),
+                Edit::AddObstacle(Obstacle::Rect { rect }) => format!(
+                    "add_obstacle = {{ rect = {{ min = [{}, {}], max = [{}, {}] }} }}",
+                    num(rect.min.x),
+                    num(rect.min.y),
+                    num(rect.max.x),
+                    num(rect.max.y)
+                ),
+                Edit::FailRobot(r) => format!("fail_robot = {r}"),
+            };
+            let snippet: toml_edit::DocumentMut = format!("at = {}\n{action}\n", num(*at))
+                .parse()
+                .map_err(|e| format!("cannot write an event: {e}"))?;
+            let table = snippet.as_table().clone();
+            match doc.get_mut("events") {
+                None => {
+                    let mut a = toml_edit::ArrayOfTables::new();
+                    a.push(table);
+                    doc["events"] = toml_edit::Item::ArrayOfTables(a);
+                }
+                Some(toml_edit::Item::ArrayOfTables(a)) => a.push(table),
+                Some(item) => match item.as_array_mut() {
+                    Some(a) => a.push(table.into_inline_table()),
+                    None => return Err(format!("{}: `events` is not a list", self.origin)),
+                },
+            }
+        }
+        let mut out = format!(
+            "# Saved by `forage serve` from {}: the live session's changes are the\n# [[events]] at the end, at the simulated times they were made.\n",
+            self.origin
+        );
+        out += &doc.to_string();
+        Ok(out)
+    }
+}
+
+/// A number as TOML: always with a decimal point, shortest round-trip digits.
+fn num(v: f64) -> String {
+    let s = format!("{v:?}");
+    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+/// The shape, size and radius of an added puck of `kind`: those of the
+/// scenario's first group of that kind, else the defaults.
+pub fn puck_look(sc: &Scenario, kind: usize) -> (Shape, f64, f64) {
+    sc.pucks
+        .iter()
+        .find(|g| g.kind == kind)
+        .map(|g| (g.shape, g.size, g.radius))
+        .unwrap_or((
+            Shape::Circle,
+            defaults::PUCK_SIZE.min(sc.robots.body.capacity),
+            defaults::PUCK_RADIUS,
+        ))
+}
+
+/// A rectangle obstacle from two corners in any order.
+pub fn rect_obstacle(a: Vec2, b: Vec2) -> Obstacle {
+    Obstacle::Rect {
+        rect: Rect {
+            min: Vec2::new(a.x.min(b.x), a.y.min(b.y)),
+            max: Vec2::new(a.x.max(b.x), a.y.max(b.y)),
+        },
+    }
+}

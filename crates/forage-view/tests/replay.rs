@@ -1,0 +1,287 @@
+//! The replay format: what is written reads back as the simulation's states,
+//! and damaged files are refused with a message naming the file and the fault.
+
+use forage_core::world::PuckState;
+use forage_core::Simulation;
+use forage_view::replay::{self, quantise, quantise_heading, RecordOptions, Recorder, Replay};
+
+fn sim(name: &str) -> Simulation {
+    let (sc, _) = forage_scenario::load(name).expect("built-in scenario");
+    Simulation::new(sc).expect("builds")
+}
+
+/// Compares a decoded frame with the live world, within the quantisation.
+fn assert_matches(f: &replay::FrameState, s: &Simulation, ctx: &str) {
+    let w = s.world();
+    assert_eq!(f.step, s.steps(), "{ctx}: step");
+    assert_eq!(f.robots.len(), w.robots.len(), "{ctx}: robots");
+    for (a, r) in f.robots.iter().zip(&w.robots) {
+        assert_eq!(
+            (a.x, a.y),
+            (quantise(r.pos.x), quantise(r.pos.y)),
+            "{ctx}: robot {} position",
+            r.id
+        );
+        assert_eq!(
+            a.heading,
+            quantise_heading(r.heading),
+            "{ctx}: robot {} heading",
+            r.id
+        );
+        assert_eq!(a.state as usize, r.state, "{ctx}: robot {} FSA state", r.id);
+        assert_eq!(a.alive, r.alive, "{ctx}: robot {} alive", r.id);
+        assert_eq!(
+            a.target.map(|t| t as usize),
+            r.target,
+            "{ctx}: robot {} target",
+            r.id
+        );
+        assert_eq!(
+            a.carrying.map(|t| t as usize),
+            r.carrying,
+            "{ctx}: robot {} carrying",
+            r.id
+        );
+        assert_eq!(
+            a.speciality.map(|t| t as usize),
+            r.speciality,
+            "{ctx}: robot {} speciality",
+            r.id
+        );
+    }
+    assert_eq!(f.pucks.len(), w.pucks.len(), "{ctx}: pucks");
+    for (a, p) in f.pucks.iter().zip(&w.pucks) {
+        assert_eq!(a.state, p.state, "{ctx}: puck {} state", p.id);
+        assert_eq!(a.kind as usize, p.kind, "{ctx}: puck {} kind", p.id);
+        assert_eq!(a.shape, p.shape, "{ctx}: puck {} shape", p.id);
+        assert_eq!(a.radius, p.radius as f32, "{ctx}: puck {} radius", p.id);
+        if !matches!(p.state, PuckState::Carried(_)) {
+            assert_eq!(
+                (a.x, a.y),
+                (quantise(p.pos.x), quantise(p.pos.y)),
+                "{ctx}: puck {} position",
+                p.id
+            );
+        }
+    }
+    assert_eq!(f.obstacles.len(), w.obstacles.len(), "{ctx}: obstacles");
+}
+
+/// Records `s` every `every` steps, keeping the world at each recorded step
+/// beside it, and checks every frame read back.
+fn round_trip(mut s: Simulation, every: u32) -> (Replay, usize) {
+    let mut rec = Recorder::new(&s, RecordOptions { every });
+    let mut expected = vec![replay::frame_of(&s)];
+    let mut worlds = vec![(s.steps(), s.world().clone())];
+    while s.ended().is_none() {
+        s.step();
+        if rec.observe(&s).is_some() {
+            worlds.push((s.steps(), s.world().clone()));
+            expected.push(replay::frame_of(&s));
+        }
+    }
+    let bytes = rec.finish(&s);
+    let r = Replay::from_bytes(bytes, "test.frg").expect("reads back");
+    assert_eq!(r.frames.len(), worlds.len());
+    assert_eq!(r.end.steps, s.steps());
+    assert_eq!(r.end.end_reason, s.ended().unwrap().name());
+    let report = s.report();
+    assert_eq!(r.end.delivered, report.mission.delivered);
+    let mut it = r.states();
+    let mut n = 0;
+    let mut delivered_events = 0;
+    while let Some(f) = it.next_state() {
+        let e = &expected[n];
+        assert_eq!(f.step, worlds[n].0);
+        assert_eq!(f.robots, e.robots, "frame {n}: robots");
+        for (a, b) in f.pucks.iter().zip(&e.pucks) {
+            assert_eq!(a.state, b.state, "frame {n}: puck state");
+            if !matches!(a.state, PuckState::Carried(_)) {
+                assert_eq!((a.x, a.y), (b.x, b.y), "frame {n}: puck position");
+            }
+        }
+        assert_eq!(f.obstacles.len(), e.obstacles.len());
+        delivered_events += f
+            .events
+            .iter()
+            .filter(|e| matches!(e, replay::Event::Delivered { .. }))
+            .count();
+        n += 1;
+    }
+    assert_eq!(n, expected.len());
+    assert_eq!(
+        delivered_events, report.mission.delivered,
+        "one delivery event per delivery"
+    );
+    (r, n)
+}
+
+#[test]
+fn default_mission_round_trips_every_step() {
+    let s = sim("e4-homogeneous");
+    let (r, n) = round_trip(s, 1);
+    assert!(n > 1000);
+    assert_eq!(r.end.delivered, 54);
+    assert!(r.frames.iter().filter(|f| f.key).count() >= n / replay::KEYFRAME_EVERY as usize);
+}
+
+#[test]
+fn frames_match_the_simulation_as_it_runs() {
+    // Compare against the live simulation at every recorded step (not just
+    // against the recorder's own view of it), with decimation.
+    let mut s = sim("example-events");
+    let mut rec = Recorder::new(&s, RecordOptions { every: 7 });
+    // Stop part-way (as an interrupted live session would).
+    while s.ended().is_none() && s.steps() < 700 {
+        s.step();
+        rec.observe(&s);
+    }
+    let bytes = rec.finish(&s);
+    let r = Replay::from_bytes(bytes, "events.frg").unwrap();
+    // The last frame is the simulation's state now.
+    let mut it = r.states();
+    let mut last = None;
+    while let Some(f) = it.next_state() {
+        last = Some(f.clone());
+    }
+    assert_matches(&last.unwrap(), &s, "last frame");
+    assert_eq!(r.end.end_reason, "interrupted");
+    // Events of example-events show up: a robot joins, an obstacle appears, a robot fails, pucks arrive.
+    let mut kinds = std::collections::BTreeSet::new();
+    let mut it = r.states();
+    while let Some(f) = it.next_state() {
+        for e in &f.events {
+            kinds.insert(format!("{e:?}").split([' ', '{']).next().unwrap().to_string());
+        }
+    }
+    for k in ["RobotsAdded", "ObstacleAdded", "Failed", "PucksAdded"] {
+        assert!(kinds.contains(k), "missing {k} in {kinds:?}");
+    }
+}
+
+#[test]
+fn every_recorded_frame_equals_the_world_then() {
+    let mut s = sim("e3-heterogeneous");
+    let mut rec = Recorder::new(&s, RecordOptions { every: 3 });
+    let mut worlds = vec![s.world().clone()];
+    let mut steps = vec![0];
+    while s.ended().is_none() && s.steps() < 3000 {
+        s.step();
+        if rec.observe(&s).is_some() {
+            worlds.push(s.world().clone());
+            steps.push(s.steps());
+        }
+    }
+    let bytes = rec.finish(&s);
+    let r = Replay::from_bytes(bytes, "e3.frg").unwrap();
+    let mut it = r.states();
+    let mut i = 0;
+    // Re-run a second simulation to each recorded step and compare with it.
+    let mut again = sim("e3-heterogeneous");
+    while let Some(f) = it.next_state() {
+        while again.steps() < steps[i] {
+            again.step();
+        }
+        assert_matches(f, &again, &format!("frame {i}"));
+        i += 1;
+    }
+    assert_eq!(i, worlds.len());
+}
+
+fn recording() -> Vec<u8> {
+    let mut s = sim("e1-homogeneous");
+    replay::record_run(&mut s, RecordOptions { every: 5 })
+}
+
+fn error_of(bytes: Vec<u8>) -> String {
+    match Replay::from_bytes(bytes, "mission.frg") {
+        Ok(_) => panic!("a damaged replay was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn truncated_files_are_refused_clearly() {
+    let full = recording();
+    assert!(Replay::from_bytes(full.clone(), "ok.frg").is_ok());
+    // Cut anywhere: in the preamble, the header, a frame, the end record.
+    let header_len = 16 + u32::from_le_bytes(full[12..16].try_into().unwrap()) as usize;
+    for cut in [
+        0,
+        5,
+        12,
+        20,
+        header_len - 1,
+        header_len + 3,
+        full.len() / 2,
+        full.len() - 3,
+        full.len() - 1,
+    ] {
+        let e = error_of(full[..cut].to_vec());
+        assert!(e.starts_with("mission.frg: "), "{e}");
+        assert!(
+            e.contains("truncated") || e.contains("not a forage replay"),
+            "cut at {cut}: {e}"
+        );
+    }
+    // Cut exactly after a frame: no end record.
+    let e = error_of(full[..full.len() - 2].to_vec());
+    assert!(e.contains("truncated"), "{e}");
+    let mut s = sim("e1-homogeneous");
+    let rec = Recorder::new(&s, RecordOptions::default());
+    s.step();
+    let e = error_of(rec.bytes().to_vec());
+    assert!(e.contains("no end record") && e.contains("cut short"), "{e}");
+}
+
+#[test]
+fn other_versions_and_other_files_are_refused_clearly() {
+    let mut b = recording();
+    b[8..12].copy_from_slice(&7u32.to_le_bytes());
+    let e = error_of(b);
+    assert!(
+        e.contains("version 7") && e.contains(&format!("reads version {}", replay::VERSION)),
+        "{e}"
+    );
+    let e = error_of(b"name = \"not a replay\"\n".to_vec());
+    assert!(e.contains("not a forage replay"), "{e}");
+    let mut b = recording();
+    let n = b.len();
+    b[n - 10] = b'K';
+    b.insert(n - 5, 0xff);
+    let e = error_of(b);
+    assert!(e.starts_with("mission.frg: "), "{e}");
+}
+
+#[test]
+fn damaged_bytes_never_panic() {
+    let full = recording();
+    // Flip bytes all through the file: every result is Ok or a clear error.
+    for i in (0..full.len()).step_by(97) {
+        for v in [0u8, 0x7f, 0x80, 0xff] {
+            let mut b = full.clone();
+            b[i] = v;
+            if let Err(e) = Replay::from_bytes(b, "x.frg") {
+                assert!(e.to_string().starts_with("x.frg: "));
+            }
+        }
+    }
+}
+
+#[test]
+fn decimation_keeps_files_small() {
+    let mut a = sim("e4-homogeneous");
+    let every1 = replay::record_run(&mut a, RecordOptions { every: 1 });
+    let mut b = sim("e4-homogeneous");
+    let every10 = replay::record_run(&mut b, RecordOptions { every: 10 });
+    let r = Replay::from_bytes(every10.clone(), "x").unwrap();
+    assert_eq!(r.header.record_every, 10);
+    assert!(
+        every10.len() * 3 < every1.len(),
+        "{} vs {}",
+        every10.len(),
+        every1.len()
+    );
+    // Small enough to embed in a page: about 35 bytes per frame for 6 robots.
+    assert!(every1.len() < 400_000, "{}", every1.len());
+}

@@ -1,0 +1,60 @@
+//! `forage serve`: the viewer page on 127.0.0.1 with the mission running
+//! live; add pucks and obstacles, fail robots, restart with another seed,
+//! save the session as a scenario.
+
+use crate::Failure;
+use std::io::Write;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A scenario file, or the name of a built-in (see `forage list`)
+    #[arg(default_value = forage_scenario::DEFAULT_SCENARIO)]
+    scenario: String,
+    /// Port on 127.0.0.1 (0 picks a free one)
+    #[arg(long, default_value_t = 8080)]
+    port: u16,
+    /// Override the scenario's seed
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Simulated seconds per second at the start
+    #[arg(long, default_value_t = 5.0)]
+    speed: f64,
+    /// Start paused
+    #[arg(long)]
+    paused: bool,
+    /// Stream a frame every K steps
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    record_every: u32,
+}
+
+pub fn run(a: Args) -> Result<(), Failure> {
+    let (mut sc, text) = forage_scenario::load(&a.scenario).map_err(|d| Failure::input(d.to_string()))?;
+    if let Some(s) = a.seed {
+        sc.seed = s;
+    }
+    if !(a.speed > 0.0 && a.speed.is_finite()) {
+        return Err(Failure::input("--speed must be a positive number"));
+    }
+    if a.record_every == 0 {
+        return Err(Failure::input("--record-every must be at least 1"));
+    }
+    let session = forage_view::session::Session::new(
+        sc,
+        text,
+        &a.scenario,
+        forage_view::replay::RecordOptions {
+            every: a.record_every,
+        },
+    )
+    .map_err(Failure::input)?;
+    let opts = forage_view::live::ServeOptions {
+        port: a.port,
+        speed: a.speed,
+        paused: a.paused,
+    };
+    forage_view::live::serve(session, opts, |addr| {
+        println!("forage serve: http://{addr}/ (Ctrl-C to stop)");
+        let _ = std::io::stdout().flush();
+    })
+    .map_err(|m| Failure { message: m, code: 1 })
+}
