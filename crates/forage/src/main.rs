@@ -33,6 +33,14 @@ enum Command {
     Snapshot(cmd::snapshot::Args),
     /// Time the step on the scale scenarios: robot-steps/s, ns per robot-step, peak memory
     Bench(cmd::bench::Args),
+    /// Run a parameter sweep (SWEEP.toml): parallel, resumable, shardable
+    Sweep(cmd::sweep::Args),
+    /// Combine the result folders of sweep shards
+    Merge(cmd::merge::Args),
+    /// Run the dissertation's experiments (E1-E5) with statistics and plots
+    Experiment(cmd::experiment::Args),
+    /// Regenerate report.md and the plots of a results folder
+    Report(cmd::report::Args),
 }
 
 /// A failure the user should see: the message, and the exit code.
@@ -63,6 +71,10 @@ fn main() -> ExitCode {
         Command::Serve(a) => cmd::serve::run(a),
         Command::Snapshot(a) => cmd::snapshot::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Sweep(a) => cmd::sweep::run(a),
+        Command::Merge(a) => cmd::merge::run(a),
+        Command::Experiment(a) => cmd::experiment::run(a),
+        Command::Report(a) => cmd::report::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

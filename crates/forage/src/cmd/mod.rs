@@ -1,12 +1,16 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod experiment;
 pub mod fsa;
 pub mod list;
+pub mod merge;
+pub mod report;
 pub mod run;
 pub mod serve;
 pub mod show;
 pub mod snapshot;
+pub mod sweep;
 pub mod validate;
 pub mod view;
 
@@ -24,4 +28,14 @@ pub fn load(name_or_path: &str) -> Result<Scenario, Failure> {
 /// Builds the simulation; a world that cannot be built is bad input too.
 pub fn build(origin: &str, sc: Scenario) -> Result<Simulation, Failure> {
     Simulation::new(sc).map_err(|e| Failure::input(format!("{origin}: {e}")))
+}
+
+/// Applies `--threads` (default: every core).
+pub fn set_threads(sim: &mut Simulation, threads: Option<usize>) -> Result<(), Failure> {
+    let n = match threads {
+        Some(0) => return Err(Failure::input("--threads must be at least 1")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    sim.set_threads(n).map_err(|e| Failure { message: e, code: 1 })
 }
