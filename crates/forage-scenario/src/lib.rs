@@ -263,11 +263,26 @@ static BUILTINS: &[Builtin] = &[
         "example-custom-fsa",
         "E3's world with a controller written inline in the scenario"
     ),
-    builtin!("scale-100", "E4 grown 16x: 100 robots, 864 pucks, 48 homes on 124 x 120 m"),
-    builtin!("scale-1000", "E4 grown 169x: 1000 robots, 9126 pucks, 507 homes on 403 x 390 m"),
-    builtin!("scale-10000", "E4 grown 1681x: 10000 robots, 90774 pucks, 5043 homes on 1271 x 1230 m"),
-    builtin!("scale-100000", "E4 grown 16641x: 100000 robots, 898614 pucks, 49923 homes on 3999 x 3870 m"),
-    builtin!("scale-dense-10000", "E4 grown 420x with 4x the robots: 10000 robots, 22680 pucks on 651 x 600 m"),
+    builtin!(
+        "scale-100",
+        "E4 grown 16x: 100 robots, 864 pucks, 48 homes on 124 x 120 m"
+    ),
+    builtin!(
+        "scale-1000",
+        "E4 grown 169x: 1000 robots, 9126 pucks, 507 homes on 403 x 390 m"
+    ),
+    builtin!(
+        "scale-10000",
+        "E4 grown 1681x: 10000 robots, 90774 pucks, 5043 homes on 1271 x 1230 m"
+    ),
+    builtin!(
+        "scale-100000",
+        "E4 grown 16641x: 100000 robots, 898614 pucks, 49923 homes on 3999 x 3870 m"
+    ),
+    builtin!(
+        "scale-dense-10000",
+        "E4 grown 420x with 4x the robots: 10000 robots, 22680 pucks on 651 x 600 m"
+    ),
 ];
 
 /// Every shipped scenario, in a stable order.

@@ -26,14 +26,22 @@ fn simulation(name: &str, threads: usize) -> Simulation {
 
 fn step(c: &mut Criterion) {
     let mut g = c.benchmark_group("step");
-    g.sample_size(10).measurement_time(Duration::from_secs(5)).warm_up_time(Duration::from_secs(1));
-    for (name, robots) in [("scale-1000", 1_000u64), ("scale-10000", 10_000), ("scale-100000", 100_000)] {
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(5))
+        .warm_up_time(Duration::from_secs(1));
+    for (name, robots) in [
+        ("scale-1000", 1_000u64),
+        ("scale-10000", 10_000),
+        ("scale-100000", 100_000),
+    ] {
         g.throughput(Throughput::Elements(robots));
         for threads in [1, 2] {
             let mut sim = simulation(name, threads);
-            g.bench_with_input(BenchmarkId::new(format!("{threads}-thread"), robots), &robots, |b, _| {
-                b.iter(|| sim.step())
-            });
+            g.bench_with_input(
+                BenchmarkId::new(format!("{threads}-thread"), robots),
+                &robots,
+                |b, _| b.iter(|| sim.step()),
+            );
         }
     }
     g.finish();
