@@ -523,6 +523,7 @@
   const tool = () => (document.querySelector('input[name="tool"]:checked') || { value: "select" }).value;
   canvas.addEventListener("mousedown", (e) => {
     if (!replay.header) return;
+    $("tip").style.display = "none";
     const [wx, wy] = toWorld(e.offsetX, e.offsetY);
     const t = mode === "live" ? tool() : "select";
     if (t === "obstacle") { drag = { a: [wx, wy], b: [wx, wy], moved: false }; return; }

@@ -146,6 +146,7 @@ impl Session {
             .map_err(|e| format!("{}: cannot edit the scenario: {e}", self.origin))?;
         doc["seed"] = toml_edit::value(self.sim.scenario().seed as i64);
         let sc = self.sim.scenario();
+        let mut added = Vec::new();
         for (at, edit) in &self.edits {
             let action = match *edit {
                 Edit::AddPuck { kind, x, y } => {
@@ -178,16 +179,34 @@ impl Session {
             let snippet: toml_edit::DocumentMut = format!("at = {}\n{action}\n", num(*at))
                 .parse()
                 .map_err(|e| format!("cannot write an event: {e}"))?;
-            let table = snippet.as_table().clone();
+            added.push(snippet.as_table().clone());
+        }
+        // The changes go first: an event at the same time as one of the
+        // scenario's fires in file order, and a live change was made before
+        // the scenario's events due at that time fired.
+        if !added.is_empty() {
             match doc.get_mut("events") {
                 None => {
                     let mut a = toml_edit::ArrayOfTables::new();
-                    a.push(table);
+                    for t in added {
+                        a.push(t);
+                    }
                     doc["events"] = toml_edit::Item::ArrayOfTables(a);
                 }
-                Some(toml_edit::Item::ArrayOfTables(a)) => a.push(table),
+                Some(toml_edit::Item::ArrayOfTables(a)) => {
+                    let old: Vec<toml_edit::Table> = a.iter().cloned().collect();
+                    a.clear();
+                    for mut t in added.into_iter().chain(old) {
+                        t.set_position(None);
+                        a.push(t);
+                    }
+                }
                 Some(item) => match item.as_array_mut() {
-                    Some(a) => a.push(table.into_inline_table()),
+                    Some(a) => {
+                        for (i, t) in added.into_iter().enumerate() {
+                            a.insert_formatted(i, toml_edit::Value::InlineTable(t.into_inline_table()));
+                        }
+                    }
                     None => return Err(format!("{}: `events` is not a list", self.origin)),
                 },
             }
