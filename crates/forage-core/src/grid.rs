@@ -143,8 +143,12 @@ pub struct Buckets {
 }
 
 impl Buckets {
-    pub fn new(width: f64, height: f64, cell: f64) -> Buckets {
-        let cell = cell.max(0.1);
+    /// Cells at least `cell` wide, and no more of them than about
+    /// `expected` items (so a huge sparse world stays small).
+    pub fn new(width: f64, height: f64, cell: f64, expected: usize) -> Buckets {
+        let cell = cell
+            .max(0.1)
+            .max((width * height / expected.max(1) as f64).sqrt());
         let cols = ((width / cell).ceil() as usize).clamp(1, 1 << 14);
         let rows = ((height / cell).ceil() as usize).clamp(1, 1 << 14);
         Buckets {
@@ -214,7 +218,7 @@ mod tests {
 
     #[test]
     fn buckets_find_overlaps() {
-        let mut b = Buckets::new(10.0, 10.0, 1.4);
+        let mut b = Buckets::new(10.0, 10.0, 1.4, 100);
         b.insert(0, Vec2::new(5.0, 5.0), 0.7);
         assert!(b.overlaps(Vec2::new(6.0, 5.0), 0.7, 0.7, None, 1e-9));
         assert!(!b.overlaps(Vec2::new(6.0, 5.0), 0.7, 0.7, Some(0), 1e-9));

@@ -181,6 +181,14 @@ pub struct PuckGroup {
 }
 
 impl PuckGroup {
+    /// How many pucks the group places.
+    pub fn count(&self) -> usize {
+        match &self.placement {
+            Placement::At(ps) => ps.len(),
+            Placement::Random { count, .. } => *count,
+        }
+    }
+
     /// The same group moved by `by` (used to copy a tile).
     pub fn translated(&self, by: Vec2) -> PuckGroup {
         let placement = match &self.placement {

@@ -217,20 +217,46 @@ impl Simulation {
 
     /// Runs until the mission ends and returns the report.
     pub fn run(&mut self) -> Report {
-        while self.ended.is_none() {
-            self.step();
-        }
+        self.advance(u64::MAX);
         self.report()
+    }
+
+    /// Steps until the mission ends or `max_steps` steps have run; returns
+    /// how many ran. With threads, the whole loop runs inside the pool, so
+    /// its workers stay awake between steps.
+    pub fn advance(&mut self, max_steps: u64) -> u64 {
+        let pool = self.pool.take();
+        let done = match &pool {
+            Some(p) if self.world.robots.len() >= PARALLEL_MIN_ROBOTS => {
+                p.install(|| self.steps_here(max_steps, true))
+            }
+            _ => self.steps_here(max_steps, false),
+        };
+        self.pool = pool;
+        done
+    }
+
+    fn steps_here(&mut self, max_steps: u64, parallel: bool) -> u64 {
+        let mut done = 0;
+        while done < max_steps && self.ended.is_none() {
+            self.step_here(parallel);
+            done += 1;
+        }
+        done
     }
 
     /// Advances the mission by one step of `dt`. Does nothing once it has ended.
     pub fn step(&mut self) {
+        self.advance(1);
+    }
+
+    fn step_here(&mut self, parallel: bool) {
         if self.ended.is_some() {
             return;
         }
         self.fire_events();
         self.snapshot();
-        self.decide();
+        self.decide(parallel);
         self.apply();
         self.act();
         self.step += 1;
@@ -300,7 +326,7 @@ impl Simulation {
     /// the motor-schema velocity, for every working robot. Each robot reads
     /// the snapshot and writes only itself and its intent, so robots are
     /// decided in parallel when the team is large, with identical results.
-    fn decide(&mut self) {
+    fn decide(&mut self, parallel: bool) {
         let sc = &self.scenario;
         let World {
             robots,
@@ -339,18 +365,17 @@ impl Simulation {
         };
         self.intents.clear();
         self.intents.resize(robots.len(), Intent::default());
-        match &self.pool {
-            Some(pool) if robots.len() >= PARALLEL_MIN_ROBOTS => pool.install(|| {
-                robots
-                    .par_iter_mut()
-                    .zip(self.intents.par_iter_mut())
-                    .with_min_len(64)
-                    .for_each_init(Vec::new, |scratch, (r, intent)| {
-                        if r.alive {
-                            decide_robot(&ctx, r, intent, scratch)
-                        }
-                    })
-            }),
+        match parallel {
+            // Called inside the pool (see `advance`).
+            true => robots
+                .par_iter_mut()
+                .zip(self.intents.par_iter_mut())
+                .with_min_len(256)
+                .for_each_init(Vec::new, |scratch, (r, intent)| {
+                    if r.alive {
+                        decide_robot(&ctx, r, intent, scratch)
+                    }
+                }),
             _ => {
                 for (r, intent) in robots.iter_mut().zip(self.intents.iter_mut()) {
                     if r.alive {
@@ -448,22 +473,25 @@ impl Simulation {
             arena,
             ..
         } = &mut self.world;
-        for i in 0..robots.len() {
-            if !robots[i].alive {
+        for (i, r) in robots.iter_mut().enumerate() {
+            if !r.alive {
                 continue;
             }
             let intent = self.intents[i];
-            let (heading, vel) = motion::drive(robots[i].heading, intent.velocity, sc.motion.kinematics, dt);
-            let from = robots[i].pos;
-            let radius = robots[i].radius;
+            let (heading, vel) = motion::drive(r.heading, intent.velocity, sc.motion.kinematics, dt);
+            let from = r.pos;
+            let radius = r.radius;
             let (to, blocked) = match sc.physics.contacts {
                 Contacts::Solid if vel == Vec2::ZERO => (from, false),
                 Contacts::Solid => {
                     self.neighbours.clear();
                     let reach = 2.0 * radius + 2.0 * max_step + 1e-6;
+                    // `positions` holds every robot's current position (moved
+                    // ones already updated): dense, so neighbours are cheap to read.
+                    let positions = &self.positions;
                     self.robot_grid.for_each_near(from, reach, |j, _| {
                         if j != i {
-                            self.neighbours.push(robots[j].pos);
+                            self.neighbours.push(positions[j]);
                         }
                     });
                     let m = contacts::solid_move(from, vel * dt, radius, arena, obstacles, &self.neighbours);
@@ -474,7 +502,7 @@ impl Simulation {
                     (room.closest_point(from + vel * dt), false)
                 }
             };
-            let r = &mut robots[i];
+            self.positions[i] = to;
             r.heading = heading;
             r.pos = to;
             r.metrics.distance += to.dist(from);

@@ -213,7 +213,13 @@ impl World {
     ) -> Result<(), (usize, String)> {
         let max_r = groups.iter().map(|g| g.radius).fold(0.0, f64::max);
         let reach = self.pucks.iter().map(|p| p.radius).fold(max_r, f64::max);
-        let mut taken = Buckets::new(self.arena.width(), self.arena.height(), 4.0 * reach.max(0.1));
+        let expected = self.pucks.len() + groups.iter().map(|g| g.count()).sum::<usize>();
+        let mut taken = Buckets::new(
+            self.arena.width(),
+            self.arena.height(),
+            4.0 * reach.max(0.1),
+            expected,
+        );
         for p in self.pucks.iter().filter(|p| p.state.on_ground()) {
             taken.insert(p.id, p.pos, p.radius);
         }
@@ -289,11 +295,16 @@ impl World {
         rng: &mut SimRng,
     ) -> Result<(), String> {
         let body = &sc.robots.body;
-        let mut taken = Buckets::new(self.arena.width(), self.arena.height(), 4.0 * body.radius);
+        let mut taken = Buckets::new(
+            self.arena.width(),
+            self.arena.height(),
+            4.0 * body.radius,
+            self.robots.len() + count,
+        );
         for r in &self.robots {
             taken.insert(r.id, r.pos, r.radius);
         }
-        for _ in 0..count {
+        for k in 0..count {
             let id = self.robots.len();
             let (from, base) = match near {
                 Some(p) => {
@@ -305,8 +316,10 @@ impl World {
                         .unwrap_or(self.start);
                     (p, base)
                 }
+                // Dealt in blocks of consecutive ids, so robots that share a
+                // tile sit together in memory.
                 None => {
-                    let base = self.bases[id % self.bases.len()];
+                    let base = self.bases[k * self.bases.len() / count];
                     (base, base)
                 }
             };

@@ -132,11 +132,7 @@ fn one(case: &str, threads: usize, steps: u64) -> Result<Row, Failure> {
     let robots = sim.world().robots.len();
     let pucks = sim.world().pucks.len();
     let t1 = Instant::now();
-    let mut done = 0;
-    while done < steps && sim.ended().is_none() {
-        sim.step();
-        done += 1;
-    }
+    let done = sim.advance(steps);
     let step_s = t1.elapsed().as_secs_f64().max(1e-9);
     let robot_steps = (robots as u64 * done) as f64;
     Ok(Row {
