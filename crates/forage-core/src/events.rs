@@ -27,7 +27,26 @@ pub enum Action {
 pub fn schedule(sc: &Scenario, world: &World, rng: &mut SimRng) -> Result<Vec<Scheduled>, BuildError> {
     let mut order: Vec<(usize, &Event)> = sc.events.iter().enumerate().collect();
     order.sort_by(|a, b| a.1.at.total_cmp(&b.1.at));
-    let mut trial = world.clone();
+    // Puck placement needs the pucks, homes and obstacles, not the robots:
+    // a copy without them, made only if some event adds pucks.
+    let adds_pucks = sc
+        .events
+        .iter()
+        .any(|e| matches!(e.action, EventAction::AddPucks(_)));
+    let mut trial = World {
+        pucks: if adds_pucks {
+            world.pucks.clone()
+        } else {
+            Vec::new()
+        },
+        robots: Vec::new(),
+        homes: world.homes.clone(),
+        obstacles: world.obstacles.clone(),
+        bases: world.bases.clone(),
+        kinds: world.kinds.clone(),
+        fsa: world.fsa.clone(),
+        ..*world
+    };
     let mut out = Vec::with_capacity(order.len());
     for (i, e) in order {
         let action = match &e.action {

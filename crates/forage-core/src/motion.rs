@@ -4,7 +4,7 @@
 
 use crate::geom::{wrap_angle, Obstacle, Rect, Vec2};
 use crate::grid::Grid;
-use crate::rng::SimRng;
+use crate::rng::RobotRng;
 use crate::scenario::{Kinematics, MotionParams};
 use rand::RngExt;
 
@@ -29,7 +29,7 @@ pub fn move_to(pos: Vec2, goal: Vec2, gain: f64, slow_within: f64) -> Vec2 {
 }
 
 /// Wander: a random direction held for `persistence` steps, from the robot's own stream.
-pub fn wander(vector: &mut Vec2, left: &mut u32, rng: &mut SimRng, p: &MotionParams) -> Vec2 {
+pub fn wander(vector: &mut Vec2, left: &mut u32, rng: &mut RobotRng, p: &MotionParams) -> Vec2 {
     if *left == 0 {
         *vector =
             Vec2::from_angle(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)) * p.wander_gain;

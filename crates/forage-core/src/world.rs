@@ -85,7 +85,7 @@ pub struct Robot {
     pub progress: crate::motion::Progress,
     /// A puck it gave up on as unreachable, and until when it ignores it.
     pub ignoring: Option<(PuckId, f64)>,
-    pub rng: SimRng,
+    pub rng: rng::RobotRng,
     pub metrics: RobotMetrics,
 }
 
