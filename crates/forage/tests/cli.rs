@@ -185,3 +185,42 @@ fn fsa_prints_dot_for_each_group() {
         assert!(het.contains(&format!("DetectObject({k})")), "{het}");
     }
 }
+
+#[test]
+fn bench_reports_throughput_per_case_and_thread_count() {
+    let v = json(&[
+        "bench",
+        "--cases",
+        "e1-homogeneous,e4-heterogeneous",
+        "--steps",
+        "50",
+        "--threads",
+        "1,2",
+        "--json",
+    ]);
+    let rows = v.as_array().expect("an array of rows");
+    assert_eq!(rows.len(), 4, "{v}");
+    for (row, (case, robots, threads)) in rows.iter().zip([
+        ("e1-homogeneous", 2, 1),
+        ("e1-homogeneous", 2, 2),
+        ("e4-heterogeneous", 6, 1),
+        ("e4-heterogeneous", 6, 2),
+    ]) {
+        assert_eq!(row["scenario"], case);
+        assert_eq!(row["robots"], robots);
+        assert_eq!(row["threads"], threads);
+        assert_eq!(row["steps"], 50);
+        let rate = row["robot_steps_per_s"].as_f64().unwrap();
+        let ns = row["ns_per_robot_step"].as_f64().unwrap();
+        // The two figures are one measurement: rate x ns = 1e9.
+        assert!(rate > 0.0 && (rate * ns / 1e9 - 1.0).abs() < 1e-6, "{row}");
+        assert!(row["peak_rss_kib"].as_u64().unwrap_or(1) > 0);
+    }
+    let bad = forage(&["bench", "--cases", "nope", "--steps", "1"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        stderr(&bad).contains("no built-in scenario of that name"),
+        "{}",
+        stderr(&bad)
+    );
+}
