@@ -70,17 +70,21 @@ const { launch, deadline, check, waitFor } = require("./common");
     check(/fail_robot = 5/.test(toml), "the saved scenario fails robot 5");
     fs.writeFileSync(path.join(shots, "live-session.toml"), toml);
 
-    // Pause, step, restart with a new seed.
-    await page.click("#play");
+    // Restart with a new seed at normal speed, then pause and step (on a
+    // fresh mission, so it cannot have ended before the step).
+    await page.selectOption("#speed", "1");
+    await page.fill("#seed", "7");
+    await page.click("#restart");
+    await waitFor(page, () => window.forage.header() && window.forage.header().seed === 7 && window.forage.state().total === 54, null, 10000, "restart with seed 7");
+    check(true, "restart with a new seed");
+    if (!(await page.evaluate(() => window.forage.state().paused))) {
+      await page.click("#play");
+    }
     await waitFor(page, () => window.forage.state().paused, null, 5000, "pause");
     const f1 = (await page.evaluate(() => window.forage.state())).frames;
     await page.click("#fwd");
     await waitFor(page, (n) => window.forage.state().frames === n + 1, f1, 5000, "one step");
     check(true, "pause and step work");
-    await page.fill("#seed", "7");
-    await page.click("#restart");
-    await waitFor(page, () => window.forage.header() && window.forage.header().seed === 7 && window.forage.state().total === 54, null, 10000, "restart with seed 7");
-    check(true, "restart with a new seed");
     check(errors.length === 0, "no page errors" + (errors.length ? ": " + errors.join("; ") : ""));
     console.log("PASS");
   } finally {
