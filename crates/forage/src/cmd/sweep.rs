@@ -12,7 +12,17 @@ pub struct Args {
     /// Results folder (default: results/NAME, NAME the sweep's name)
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Finish an interrupted sweep: run only the keys not yet in the folder
+    #[command(flatten)]
+    run: RunArgs,
+    /// Print the runs (key and seed) without running them
+    #[arg(long)]
+    dry_run: bool,
+}
+
+/// How a planned set of runs is executed; shared by `sweep` and `experiment`.
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// Finish an interrupted run: only the keys not yet in the folder
     #[arg(long)]
     resume: bool,
     /// Run only shard K of N (1 <= K <= N); combine shards with `forage merge`
@@ -24,19 +34,36 @@ pub struct Args {
     /// No progress bar
     #[arg(long, short)]
     quiet: bool,
-    /// Print the runs (key and seed) without running them
-    #[arg(long)]
-    dry_run: bool,
+}
+
+impl RunArgs {
+    pub fn shard(&self) -> Result<Option<Shard>, Failure> {
+        self.shard
+            .as_deref()
+            .map(Shard::parse)
+            .transpose()
+            .map_err(Failure::input)
+    }
+
+    /// Executes `plan` into `out`.
+    pub fn execute(&self, plan: &plan::Plan, out: &std::path::Path) -> Result<exec::Outcome, Failure> {
+        let options = Options {
+            out: out.to_path_buf(),
+            shard: self.shard()?,
+            resume: self.resume,
+            progress: !self.quiet,
+            threads: self.threads,
+        };
+        exec::execute(plan, &options).map_err(|e| Failure {
+            message: e.to_string(),
+            code: 1,
+        })
+    }
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
     let plan = plan::load_sweep(&a.sweep).map_err(|d| Failure::input(d.to_string()))?;
-    let shard = a
-        .shard
-        .as_deref()
-        .map(Shard::parse)
-        .transpose()
-        .map_err(Failure::input)?;
+    let shard = a.run.shard()?;
     if a.dry_run {
         use std::io::Write;
         let mut out = std::io::stdout().lock();
@@ -53,20 +80,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         return Ok(());
     }
     let out = a.out.unwrap_or_else(|| PathBuf::from("results").join(&plan.name));
-    let o = exec::execute(
-        &plan,
-        &Options {
-            out: out.clone(),
-            shard,
-            resume: a.resume,
-            progress: !a.quiet,
-            threads: a.threads,
-        },
-    )
-    .map_err(|e| Failure {
-        message: e.to_string(),
-        code: 1,
-    })?;
+    let o = a.run.execute(&plan, &out)?;
     eprintln!(
         "{}: {} runs in this {} ({} already done, {} run now in {:.1} s)",
         out.display(),
