@@ -95,7 +95,7 @@ pub fn apply(
             displace_from_obstacle(world, o, rng)
         }
         Action::AddRobots { count, near } => world.add_robots(sc, *count, Some(*near), now, rng).err(),
-        Action::FailRobot { robot } => fail_robot(world, *robot, now),
+        Action::FailRobot { robot } => fail_robot(world, *robot, now, rng),
     }
 }
 
@@ -116,7 +116,7 @@ fn displace_from_obstacle(world: &mut World, o: &Obstacle, rng: &mut SimRng) -> 
         let p = &world.pucks[i];
         if p.state.on_ground() && o.surface(p.pos).0 < p.radius {
             let (pos, radius) = (p.pos, p.radius);
-            match puck_spot_near(world, pos, radius) {
+            match world.puck_spot_near(pos, radius, rng) {
                 Some(q) => world.pucks[i].pos = q,
                 None => warnings.push(format!("puck {i} is trapped by the new obstacle")),
             }
@@ -125,29 +125,10 @@ fn displace_from_obstacle(world: &mut World, o: &Obstacle, rng: &mut SimRng) -> 
     (!warnings.is_empty()).then(|| warnings.join("; "))
 }
 
-/// The nearest spot (on rings of 0.1 m steps) where a puck is clear of walls and obstacles.
-fn puck_spot_near(world: &World, near: Vec2, radius: f64) -> Option<Vec2> {
-    let clear = |p: Vec2| {
-        world.arena.shrink(radius).contains(p) && world.obstacles.iter().all(|o| o.surface(p).0 >= radius)
-    };
-    let mut ring: f64 = 0.0;
-    while ring < world.arena.width().max(world.arena.height()) {
-        let tries = ((ring * 24.0).ceil() as usize).max(1);
-        for k in 0..tries {
-            let p = near + Vec2::from_angle(k as f64 * std::f64::consts::TAU / tries as f64) * ring;
-            if clear(p) {
-                return Some(p);
-            }
-        }
-        ring += 0.1;
-    }
-    None
-}
-
 /// The robot stops for good where it is; its claim is released and the puck
 /// it carried is put down at its gripper (just in front of it, or the
 /// nearest clear spot around it) for another robot to deliver.
-fn fail_robot(world: &mut World, id: RobotId, now: f64) -> Option<String> {
+fn fail_robot(world: &mut World, id: RobotId, now: f64, rng: &mut SimRng) -> Option<String> {
     let Some(r) = world.robots.get_mut(id) else {
         return Some(format!("fail_robot: there is no robot {id} at t = {now}"));
     };
@@ -167,17 +148,14 @@ fn fail_robot(world: &mut World, id: RobotId, now: f64) -> Option<String> {
     if let Some(c) = carried {
         let pr = world.pucks[c].radius;
         let d = radius + pr + 0.05;
-        let clear = |p: Vec2| {
-            world.arena.shrink(pr).contains(p) && world.obstacles.iter().all(|o| o.surface(p).0 >= pr)
-        };
         let spot = (0..16)
             .map(|k| {
                 let turn =
                     if k % 2 == 0 { 1.0 } else { -1.0 } * ((k + 1) / 2) as f64 * std::f64::consts::PI / 8.0;
                 pos + Vec2::from_angle(heading + turn) * d
             })
-            .find(|&p| clear(p))
-            .or_else(|| puck_spot_near(world, pos, pr));
+            .find(|&p| world.clear_of_walls(p, pr))
+            .or_else(|| world.puck_spot_near(pos, pr, rng));
         let puck = &mut world.pucks[c];
         puck.state = PuckState::Free;
         match spot {

@@ -374,6 +374,22 @@ impl World {
         })
     }
 
+    /// Whether a disc of `radius` at `p` is inside the arena and clear of
+    /// every obstacle.
+    pub fn clear_of_walls(&self, p: Vec2, radius: f64) -> bool {
+        self.arena.shrink(radius - OVERLAP_TOLERANCE).contains(p)
+            && self
+                .obstacles
+                .iter()
+                .all(|o| o.surface(p).0 >= radius - OVERLAP_TOLERANCE)
+    }
+
+    /// The nearest spot to `near` where a puck of `radius` can lie clear of
+    /// walls and obstacles (pucks may touch other pucks and robots).
+    pub fn puck_spot_near(&self, near: Vec2, radius: f64, rng: &mut SimRng) -> Option<Vec2> {
+        self.spot_near(near, radius, rng, |_| true)
+    }
+
     /// The nearest spot to `near` where a body of `radius` is inside the
     /// arena, outside obstacles and accepted by `free`: tried on rings of
     /// 0.1 m, 0.2 m, ... out, at random angles.
@@ -384,14 +400,7 @@ impl World {
         rng: &mut SimRng,
         free: impl Fn(Vec2) -> bool,
     ) -> Option<Vec2> {
-        let fits = |p: Vec2| {
-            self.arena.shrink(radius - OVERLAP_TOLERANCE).contains(p)
-                && self
-                    .obstacles
-                    .iter()
-                    .all(|o| o.surface(p).0 >= radius - OVERLAP_TOLERANCE)
-                && free(p)
-        };
+        let fits = |p: Vec2| self.clear_of_walls(p, radius) && free(p);
         if fits(near) {
             return Some(near);
         }
