@@ -135,6 +135,7 @@ fn fail_robot(world: &mut World, id: RobotId, now: f64, rng: &mut SimRng) -> Opt
     if !r.alive {
         return Some(format!("fail_robot: robot {id} has already failed"));
     }
+    r.close_state(now);
     r.alive = false;
     r.metrics.failed_at = Some(now);
     let (pos, heading, radius) = (r.pos, r.heading, r.radius);

@@ -11,7 +11,10 @@ pub struct RobotMetrics {
     pub failed_at: Option<f64>,
     pub delivered: usize,
     pub distance: f64,
-    /// Seconds spent in each FSA state, by state index.
+    /// Seconds spent in each FSA state, by state index, over the states it
+    /// has left: the current one's time is added when it leaves it (or
+    /// fails), so the step loop never touches this (see
+    /// `Robot::time_in_state`).
     pub time_in_state: Vec<f64>,
     /// Seconds spent avoiding or blocked by other robots (Balch's interference).
     pub interference: f64,

@@ -69,16 +69,34 @@ pub fn avoid_static(pos: Vec2, radius: f64, arena: &Rect, obstacles: &[Obstacle]
     v
 }
 
+/// What a robot found out about the robots around it while avoiding them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Neighbours {
+    /// Whether any robot was within the sphere of influence.
+    pub near: bool,
+    /// The smallest squared centre distance to another robot within
+    /// `searched` (infinite if none), so the contact move need not search again.
+    pub nearest_sq: f64,
+    pub searched: f64,
+}
+
+/// The radius robot avoidance searches: centres closer than this can influence.
+pub fn influence_radius(radius: f64, p: &MotionParams) -> f64 {
+    2.0 * radius + p.sphere_of_influence
+}
+
 /// Avoid other robots found in `grid` (positions from the step's snapshot).
-/// Returns the vector and whether any robot was within the sphere of influence.
-pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionParams) -> (Vec2, bool) {
+/// Returns the vector and what it saw of its neighbours.
+pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionParams) -> (Vec2, Neighbours) {
     let mut v = Vec2::ZERO;
     let mut any = false;
-    let reach = 2.0 * radius + p.sphere_of_influence;
+    let reach = influence_radius(radius, p);
+    let mut nearest_sq = f64::INFINITY;
     grid.for_each_within(pos, reach, |j, q| {
         if j == id {
             return;
         }
+        nearest_sq = nearest_sq.min(q.dist_sq(pos));
         let d = pos.dist(q) - 2.0 * radius;
         let m = repulsion(d, p);
         if m > 0.0 {
@@ -91,16 +109,35 @@ pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionPa
             v += dir * m;
         }
     });
-    (v, any)
+    (
+        v,
+        Neighbours {
+            near: any,
+            nearest_sq,
+            searched: reach,
+        },
+    )
 }
 
 /// Make way, for a robot otherwise standing still: the unit push away from
 /// every working robot within the sphere of influence and every parked one
 /// within the safety margin (surface to surface). `parked[j]` says which
 /// robots are parked.
-pub fn make_way(id: usize, pos: Vec2, radius: f64, grid: &Grid, parked: &[bool], p: &MotionParams) -> Vec2 {
+pub fn make_way(
+    id: usize,
+    pos: Vec2,
+    radius: f64,
+    grid: &Grid,
+    parked: &[bool],
+    p: &MotionParams,
+) -> (Vec2, Neighbours) {
     let mut v = Vec2::ZERO;
-    grid.for_each_within(pos, 2.0 * radius + p.sphere_of_influence, |j, q| {
+    let reach = influence_radius(radius, p);
+    let mut nearest_sq = f64::INFINITY;
+    grid.for_each_within(pos, reach, |j, q| {
+        if j != id {
+            nearest_sq = nearest_sq.min(q.dist_sq(pos));
+        }
         let gap = pos.dist(q) - 2.0 * radius;
         let limit = if parked[j] {
             p.safety_margin
@@ -116,7 +153,14 @@ pub fn make_way(id: usize, pos: Vec2, radius: f64, grid: &Grid, parked: &[bool],
             };
         }
     });
-    v.normalized() * p.goal_gain
+    (
+        v.normalized() * p.goal_gain,
+        Neighbours {
+            near: false,
+            nearest_sq,
+            searched: reach,
+        },
+    )
 }
 
 /// Applies the kinematic model to a desired velocity: returns the new

@@ -17,18 +17,38 @@ use crate::rng::{self, SimRng};
 use crate::scenario::MotionParams;
 use crate::scenario::{Claims, Contacts, EventAction, Placement, Scenario, Switch};
 use crate::sensing::{HomeGoal, View};
-use crate::world::{BuildError, HomeId, PuckId, PuckState, Robot, World};
+use crate::world::{BuildError, PuckState, Robot, World};
 use rayon::prelude::*;
 
-/// What one robot wants this step, decided from the snapshot.
+/// What one robot wants this step, decided from the snapshot. Kept small
+/// (ids as u32): the intents are one dense array read by every phase.
 #[derive(Clone, Copy, Debug, Default)]
 struct Intent {
+    /// The motor schemas' wish; after `act`'s drive, the velocity driven.
     velocity: Vec2,
-    claim: Option<PuckId>,
-    release: Option<PuckId>,
-    grasp: Option<PuckId>,
-    deliver: Option<HomeId>,
+    claim: Option<u32>,
+    release: Option<u32>,
+    grasp: Option<u32>,
+    deliver: Option<u32>,
     near_robot: bool,
+    /// What avoidance saw of the other robots, if it ran.
+    neighbours: Option<motion::Neighbours>,
+    /// Another robot is within contact reach: it moves in `act`'s
+    /// sequential pass instead of the parallel one.
+    contested: bool,
+}
+
+/// A puck or home id as stored in an [`Intent`] (the grid holds ids as
+/// u32 too; scenarios are far below 2^32 items).
+fn id32(id: Option<usize>) -> Option<u32> {
+    id.map(|i| i as u32)
+}
+
+impl Intent {
+    /// Whether `apply` has anything to do for this robot.
+    fn has_task(&self) -> bool {
+        self.claim.is_some() || self.release.is_some() || self.grasp.is_some() || self.deliver.is_some()
+    }
 }
 
 /// A running mission.
@@ -52,10 +72,20 @@ pub struct Simulation {
     delivered: usize,
     // Reused per-step buffers.
     robot_grid: Grid,
+    /// Positions and parked flags being written by this step's moves
+    /// (swapped with `positions` and `parked` at its end).
+    next_positions: Vec<Vec2>,
+    next_parked: Vec<bool>,
     puck_grid: Grid,
     positions: Vec<Vec2>,
     /// Which robots are parked (in a Stop state, or failed) at the start of the step.
     parked: Vec<bool>,
+    /// Events or live changes touched the robots: `positions` and `parked`
+    /// must be read afresh from them (otherwise `act` keeps both current).
+    robots_dirty: bool,
+    /// Robots alive, and alive in a Stop state, as of the last `act`.
+    working: usize,
+    stopped: usize,
     /// Free pucks per kind, kept up to date by `apply` (recounted after events).
     free_by_kind: Vec<usize>,
     /// Events changed the pucks: rebuild the puck grid and recount.
@@ -63,7 +93,8 @@ pub struct Simulation {
     /// (kind, claimant) of every claimed puck.
     claimed: Vec<(usize, usize)>,
     intents: Vec<Intent>,
-    candidates: Vec<Candidate>,
+    /// One per block of robots (see [`block_size`]).
+    blocks: Vec<Block>,
     neighbours: Vec<Vec2>,
 }
 
@@ -112,8 +143,13 @@ impl Simulation {
             warnings: Vec::new(),
             positions: Vec::new(),
             parked: Vec::new(),
+            next_positions: Vec::new(),
+            next_parked: Vec::new(),
+            robots_dirty: true,
+            working: 0,
+            stopped: 0,
             intents: Vec::new(),
-            candidates: Vec::new(),
+            blocks: Vec::new(),
             neighbours: Vec::new(),
             scenario,
         })
@@ -209,6 +245,7 @@ impl Simulation {
             return Err(w);
         }
         self.pucks_dirty = true;
+        self.robots_dirty = true;
         if matches!(self.ended, Some(EndReason::AllDelivered | EndReason::Stalled)) {
             self.ended = None;
         }
@@ -256,9 +293,9 @@ impl Simulation {
         }
         self.fire_events();
         self.snapshot();
-        self.decide(parallel);
+        self.decide_and_move(parallel);
         self.apply();
-        self.act();
+        self.move_contested();
         self.step += 1;
         self.time = self.step as f64 * self.scenario.dt;
         self.ended = self.end_reason();
@@ -280,21 +317,26 @@ impl Simulation {
             }
             self.next_event += 1;
             self.pucks_dirty = true;
+            self.robots_dirty = true;
         }
     }
 
     /// Positions, grids and the task-pool summary as of the start of the step.
     fn snapshot(&mut self) {
         let w = &self.world;
-        self.positions.clear();
-        self.positions.extend(w.robots.iter().map(|r| r.pos));
-        self.parked.clear();
-        self.parked.extend(
-            w.robots
-                .iter()
-                .map(|r| !r.alive || w.fsa.behaviours[r.state] == Behaviour::Stop),
-        );
-        self.robot_grid.rebuild(w.robots.iter().map(|r| (r.id, r.pos)));
+        if self.robots_dirty || self.positions.len() != w.robots.len() {
+            self.positions.clear();
+            self.positions.extend(w.robots.iter().map(|r| r.pos));
+            self.parked.clear();
+            self.parked.extend(
+                w.robots
+                    .iter()
+                    .map(|r| !r.alive || w.fsa.behaviours[r.state] == Behaviour::Stop),
+            );
+            self.robots_dirty = false;
+        }
+        self.robot_grid
+            .rebuild(self.positions.iter().copied().enumerate());
         // Pucks on the ground move only through events; grasped and delivered
         // ones are filtered out at query time, so the grid is rebuilt only
         // after events and now and then to drop stale entries.
@@ -322,11 +364,13 @@ impl Simulation {
         }
     }
 
-    /// Sense, fire at most one FSA transition, choose a task, and compute
-    /// the motor-schema velocity, for every working robot. Each robot reads
-    /// the snapshot and writes only itself and its intent, so robots are
-    /// decided in parallel when the team is large, with identical results.
-    fn decide(&mut self, parallel: bool) {
+    /// For every robot: sense, fire at most one FSA transition, choose a
+    /// task, sum the motor schemas, drive, and (unless another robot is
+    /// within contact reach) move. Each robot reads only the snapshot and
+    /// writes only itself, its intent and its entries of the next
+    /// positions and parked flags, so blocks of robots run in parallel with
+    /// identical results; a robot is touched once per step, on one core.
+    fn decide_and_move(&mut self, parallel: bool) {
         let sc = &self.scenario;
         let World {
             robots,
@@ -338,6 +382,17 @@ impl Simulation {
             fsa,
             ..
         } = &mut self.world;
+        let mover = Act {
+            dt: sc.dt,
+            reach: contact_reach(sc),
+            kinematics: sc.motion.kinematics,
+            contacts: sc.physics.contacts,
+            room: arena.shrink(sc.physics.wall_clearance),
+            arena,
+            obstacles,
+            robot_grid: &self.robot_grid,
+            behaviours: &fsa.behaviours,
+        };
         let ctx = Decide {
             view: View {
                 now: self.time,
@@ -363,27 +418,111 @@ impl Simulation {
             arena,
             sc,
         };
-        self.intents.clear();
-        self.intents.resize(robots.len(), Intent::default());
-        match parallel {
-            // Called inside the pool (see `advance`).
-            true => robots
-                .par_iter_mut()
-                .zip(self.intents.par_iter_mut())
-                .with_min_len(256)
-                .for_each_init(Vec::new, |scratch, (r, intent)| {
-                    if r.alive {
-                        decide_robot(&ctx, r, intent, scratch)
-                    }
-                }),
-            _ => {
-                for (r, intent) in robots.iter_mut().zip(self.intents.iter_mut()) {
-                    if r.alive {
-                        decide_robot(&ctx, r, intent, &mut self.candidates);
+        let n = robots.len();
+        self.intents.resize(n, Intent::default());
+        self.next_positions.resize(n, Vec2::ZERO);
+        self.next_parked.resize(n, true);
+        let size = block_size(n, parallel);
+        self.blocks.resize_with(n.div_ceil(size), Block::default);
+        type Part<'p> = (
+            (
+                (&'p mut [Robot], &'p mut [Intent]),
+                (&'p mut [Vec2], &'p mut [bool]),
+            ),
+            &'p mut Block,
+        );
+        let work = |(((rs, is), (ps, pk)), b): Part| {
+            b.tasks.clear();
+            b.contested.clear();
+            let mut counts = (0, 0);
+            for (((r, intent), pos), parked) in rs
+                .iter_mut()
+                .zip(is.iter_mut())
+                .zip(ps.iter_mut())
+                .zip(pk.iter_mut())
+            {
+                // Reset here, by the thread that owns the robot, so the
+                // intent's cache line stays on that core.
+                *intent = Intent::default();
+                if r.alive {
+                    decide_robot(&ctx, r, intent, &mut b.candidates);
+                    if intent.has_task() {
+                        b.tasks.push(r.id as u32);
                     }
                 }
+                let (w, s) = move_free(&mover, r, intent, pos, parked);
+                counts = (counts.0 + w, counts.1 + s);
+                if intent.contested {
+                    b.contested.push(r.id as u32);
+                }
             }
+            counts
+        };
+        let (working, stopped) = match parallel {
+            // Called inside the pool (see `advance`).
+            true => robots
+                .par_chunks_mut(size)
+                .zip(self.intents.par_chunks_mut(size))
+                .zip(
+                    self.next_positions
+                        .par_chunks_mut(size)
+                        .zip(self.next_parked.par_chunks_mut(size)),
+                )
+                .zip(self.blocks.par_iter_mut())
+                .map(work)
+                .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1)),
+            false => robots
+                .chunks_mut(size)
+                .zip(self.intents.chunks_mut(size))
+                .zip(
+                    self.next_positions
+                        .chunks_mut(size)
+                        .zip(self.next_parked.chunks_mut(size)),
+                )
+                .zip(self.blocks.iter_mut())
+                .map(work)
+                .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1)),
+        };
+        self.working = working;
+        self.stopped = stopped;
+    }
+
+    /// Moves the robots that were within contact reach of another, one at
+    /// a time in id order against the others' current positions. Contact
+    /// reach is symmetric, so none of them can touch a robot that already
+    /// moved in parallel: the result is that of moving every robot in id
+    /// order. Then the next positions become the snapshot's.
+    fn move_contested(&mut self) {
+        let dt = self.scenario.dt;
+        let reach = contact_reach(&self.scenario);
+        let World {
+            robots,
+            obstacles,
+            arena,
+            ..
+        } = &mut self.world;
+        for i in self.blocks.iter().flat_map(|b| &b.contested).map(|&i| i as usize) {
+            let (r, intent) = (&mut robots[i], &self.intents[i]);
+            self.neighbours.clear();
+            let next = &self.next_positions;
+            self.robot_grid.for_each_within(r.pos, reach, |j, _| {
+                if j != i {
+                    self.neighbours.push(next[j]);
+                }
+            });
+            let m = contacts::solid_move(
+                r.pos,
+                intent.velocity * dt,
+                r.radius,
+                arena,
+                obstacles,
+                &self.neighbours,
+            );
+            finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt);
+            self.next_positions[i] = m.pos;
         }
+        std::mem::swap(&mut self.positions, &mut self.next_positions);
+        std::mem::swap(&mut self.parked, &mut self.next_parked);
     }
 
     /// Claims, grasps and deliveries, in robot-id order against the live pool.
@@ -397,18 +536,18 @@ impl Simulation {
             ..
         } = &mut self.world;
         let free = &mut self.free_by_kind;
-        for (i, intent) in self.intents.iter().enumerate() {
+        // Only robots with something to apply, listed per block by `decide`
+        // (blocks in order, so in id order).
+        for i in self.blocks.iter().flat_map(|b| &b.tasks).map(|&i| i as usize) {
+            let intent = &self.intents[i];
             let r = &mut robots[i];
-            if !r.alive {
-                continue;
-            }
-            if let Some(p) = intent.release {
+            if let Some(p) = intent.release.map(|p| p as usize) {
                 if pucks[p].state == PuckState::Claimed(i) {
                     pucks[p].state = PuckState::Free;
                     free[pucks[p].kind] += 1;
                 }
             }
-            if let Some(p) = intent.claim {
+            if let Some(p) = intent.claim.map(|p| p as usize) {
                 r.metrics.claims += 1;
                 match (pucks[p].state, claims) {
                     (PuckState::Free, Claims::Global | Claims::Range(_)) => {
@@ -417,8 +556,9 @@ impl Simulation {
                     }
                     // Someone earlier in this step's order claimed it first.
                     (PuckState::Claimed(_), Claims::Global) => r.target = None,
+                    // Positions as of the start of the step, when it decided.
                     (PuckState::Claimed(x), Claims::Range(range))
-                        if self.positions[x].dist(r.pos) <= range =>
+                        if self.positions[x].dist(self.positions[i]) <= range =>
                     {
                         r.target = None
                     }
@@ -426,7 +566,7 @@ impl Simulation {
                     _ => {}
                 }
             }
-            if let Some(p) = intent.grasp {
+            if let Some(p) = intent.grasp.map(|p| p as usize) {
                 let takeable = match pucks[p].state {
                     PuckState::Free => true,
                     PuckState::Claimed(x) => x == i || claims != Claims::Global,
@@ -444,7 +584,10 @@ impl Simulation {
                     r.metrics.conflicts += 1;
                 }
             }
-            if let (Some(h), Some(c)) = (intent.deliver, r.carrying) {
+            if let (Some(h), Some(c)) = (intent.deliver.map(|h| h as usize), r.carrying) {
+                // Carried pucks' positions are not tracked step by step: it
+                // lies where the gripper put it down.
+                pucks[c].pos = r.gripper_point(pucks[c].radius);
                 pucks[c].state = PuckState::Delivered(h);
                 r.carrying = None;
                 r.metrics.delivered += 1;
@@ -460,77 +603,11 @@ impl Simulation {
         }
     }
 
-    /// Moves every robot (one at a time, id order, with solid contacts
-    /// against the others' current positions) and records the step.
-    fn act(&mut self) {
-        let sc = &self.scenario;
-        let dt = sc.dt;
-        let max_step = sc.robots.body.max_speed * dt;
-        let World {
-            robots,
-            pucks,
-            obstacles,
-            arena,
-            ..
-        } = &mut self.world;
-        for (i, r) in robots.iter_mut().enumerate() {
-            if !r.alive {
-                continue;
-            }
-            let intent = self.intents[i];
-            let (heading, vel) = motion::drive(r.heading, intent.velocity, sc.motion.kinematics, dt);
-            let from = r.pos;
-            let radius = r.radius;
-            let (to, blocked) = match sc.physics.contacts {
-                Contacts::Solid if vel == Vec2::ZERO => (from, false),
-                Contacts::Solid => {
-                    self.neighbours.clear();
-                    let reach = 2.0 * radius + 2.0 * max_step + 1e-6;
-                    // `positions` holds every robot's current position (moved
-                    // ones already updated): dense, so neighbours are cheap to read.
-                    let positions = &self.positions;
-                    self.robot_grid.for_each_near(from, reach, |j, _| {
-                        if j != i {
-                            self.neighbours.push(positions[j]);
-                        }
-                    });
-                    let m = contacts::solid_move(from, vel * dt, radius, arena, obstacles, &self.neighbours);
-                    (m.pos, m.blocked_by_robot)
-                }
-                Contacts::None => {
-                    let room = arena.shrink(sc.physics.wall_clearance);
-                    (room.closest_point(from + vel * dt), false)
-                }
-            };
-            self.positions[i] = to;
-            r.heading = heading;
-            r.pos = to;
-            r.metrics.distance += to.dist(from);
-            r.metrics.time_in_state[r.state] += dt;
-            if intent.near_robot || blocked {
-                r.metrics.interference += dt;
-            }
-            if let Some(c) = r.carrying {
-                // Held at the gripper, in front of the robot.
-                let ahead = if vel == Vec2::ZERO {
-                    Vec2::from_angle(r.heading)
-                } else {
-                    vel.normalized()
-                };
-                pucks[c].pos = r.pos + ahead * (r.radius + pucks[c].radius);
-            }
-        }
-    }
-
     fn end_reason(&self) -> Option<EndReason> {
         let w = &self.world;
         let pending = self.next_event < self.events.len();
         let all_delivered = self.delivered == w.pucks.len();
-        let (mut working, mut all_stopped) = (false, true);
-        for r in w.robots.iter().filter(|r| r.alive) {
-            working = true;
-            all_stopped &= w.fsa.behaviours[r.state] == Behaviour::Stop;
-        }
+        let (working, all_stopped) = (self.working > 0, self.stopped == self.working);
         if !pending && all_delivered && all_stopped {
             return Some(EndReason::AllDelivered);
         }
@@ -596,8 +673,8 @@ impl Simulation {
                         .fsa
                         .state_names
                         .iter()
-                        .zip(&m.time_in_state)
-                        .map(|(s, &t)| StateTime {
+                        .zip(r.time_in_state(end))
+                        .map(|(s, t)| StateTime {
                             state: s.clone(),
                             seconds: t,
                         })
@@ -644,6 +721,124 @@ const PUCK_GRID_REFRESH: u64 = 64;
 /// Robots below this count are decided on one thread: threads would cost more than they save.
 pub const PARALLEL_MIN_ROBOTS: usize = 1024;
 
+/// The robots are split into contiguous blocks of ids, one per thread.
+/// The same split is used by `decide` and `act`, and rayon hands a block
+/// to the same worker both times, so a robot's state stays in one core's
+/// cache for the whole step: on this kind of machine a cache line that
+/// moves between cores costs about as much as the work done on it.
+fn block_size(robots: usize, parallel: bool) -> usize {
+    let blocks = if parallel { rayon::current_num_threads() } else { 1 };
+    robots.div_ceil(blocks).max(1)
+}
+
+/// A block's scratch space and what its robots leave for the sequential
+/// phases, in id order. Aligned to its own cache lines: the threads write
+/// their blocks' vector lengths constantly, and two blocks sharing a line
+/// would bounce it between the cores (false sharing).
+#[derive(Default)]
+#[repr(align(128))]
+struct Block {
+    candidates: Vec<Candidate>,
+    /// Robots with claims, releases, grasps or deliveries for `apply`.
+    tasks: Vec<u32>,
+    /// Robots that must move in `act`'s sequential pass.
+    contested: Vec<u32>,
+}
+
+/// Centre distance within which two robots' moves in one step may touch:
+/// two radii plus both robots' longest step.
+fn contact_reach(sc: &Scenario) -> f64 {
+    2.0 * sc.robots.body.radius + 2.0 * sc.robots.body.max_speed * sc.dt + 1e-6
+}
+
+/// What moving one robot may read.
+struct Act<'a> {
+    dt: f64,
+    /// Centre distance within which two robots' moves this step may touch.
+    reach: f64,
+    kinematics: crate::scenario::Kinematics,
+    contacts: Contacts,
+    /// The arena less the wall clearance (for `Contacts::None`).
+    room: Rect,
+    arena: &'a Rect,
+    obstacles: &'a [crate::geom::Obstacle],
+    robot_grid: &'a Grid,
+    behaviours: &'a [Behaviour],
+}
+
+/// Drives robot `r` and, unless another robot is within contact reach
+/// (then it is marked contested and moved later, in id order), moves it.
+/// Writes its entries of the next `positions` and `parked` arrays and
+/// returns (1 if alive, 1 if alive and stopped) for the end-of-step counts.
+fn move_free(
+    ctx: &Act,
+    r: &mut Robot,
+    intent: &mut Intent,
+    pos: &mut Vec2,
+    parked: &mut bool,
+) -> (usize, usize) {
+    *pos = r.pos;
+    if !r.alive {
+        *parked = true;
+        return (0, 0);
+    }
+    let stopped = ctx.behaviours[r.state] == Behaviour::Stop;
+    *parked = stopped;
+    let (heading, vel) = match ctx.kinematics {
+        // The same wish as last step: the same heading (as atan2 would give).
+        crate::scenario::Kinematics::Holonomic
+            if intent.velocity == r.velocity && vel_nonzero(r.velocity) =>
+        {
+            (r.heading, r.velocity)
+        }
+        k => motion::drive(r.heading, intent.velocity, k, ctx.dt),
+    };
+    r.heading = heading;
+    r.velocity = vel;
+    intent.velocity = vel;
+    let from = r.pos;
+    let to = match ctx.contacts {
+        Contacts::Solid if vel == Vec2::ZERO => from,
+        Contacts::Solid => {
+            // Avoidance has usually searched a wider disc around the same
+            // snapshot position already; the test is the grid's own
+            // (squared distance within reach), so it stays symmetric.
+            let near = match intent.neighbours {
+                Some(n) if n.searched >= ctx.reach => n.nearest_sq <= ctx.reach * ctx.reach,
+                _ => {
+                    let mut near = false;
+                    ctx.robot_grid
+                        .for_each_within(from, ctx.reach, |j, _| near |= j != r.id);
+                    near
+                }
+            };
+            if near {
+                intent.contested = true;
+                return (1, stopped as usize);
+            }
+            contacts::solid_move(from, vel * ctx.dt, r.radius, ctx.arena, ctx.obstacles, &[]).pos
+        }
+        Contacts::None => ctx.room.closest_point(from + vel * ctx.dt),
+    };
+    finish_move(r, to, intent.near_robot, ctx.dt);
+    *pos = to;
+    (1, stopped as usize)
+}
+
+/// Whether holonomic `drive` would move at `v` (it stands still below 1e-9 m/s).
+fn vel_nonzero(v: Vec2) -> bool {
+    v.norm() >= 1e-9
+}
+
+/// Puts robot `r` at `to` and books the move's distance and interference.
+fn finish_move(r: &mut Robot, to: Vec2, interfered: bool, dt: f64) {
+    r.metrics.distance += to.dist(r.pos);
+    r.pos = to;
+    if interfered {
+        r.metrics.interference += dt;
+    }
+}
+
 /// What deciding one robot may read.
 struct Decide<'a> {
     view: View<'a>,
@@ -685,14 +880,18 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
     }
     let behaviour = fsa.behaviours[r.state];
     if r.target.is_some() && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp) {
-        intent.release = r.target.take();
+        intent.release = id32(r.target.take());
     }
     let mut v = Vec2::ZERO;
     match behaviour {
         Behaviour::Start => {}
         // A parked robot stays put but makes way for others, so a crowd of
         // finished robots never walls anyone in.
-        Behaviour::Stop => v = motion::make_way(r.id, r.pos, r.radius, ctx.robot_grid, ctx.parked, mp),
+        Behaviour::Stop => {
+            let (way, seen) = motion::make_way(r.id, r.pos, r.radius, ctx.robot_grid, ctx.parked, mp);
+            v = way;
+            intent.neighbours = Some(seen);
+        }
         Behaviour::WanderForObject | Behaviour::WanderForHome => {
             v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp);
         }
@@ -704,7 +903,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
                 };
                 if let Some(p) = ctx.allocator.choose(&chooser, candidates) {
                     r.target = Some(p);
-                    intent.claim = Some(p);
+                    intent.claim = id32(Some(p));
                 }
             }
             match r.target {
@@ -720,7 +919,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
                         Seek::GiveUp => {
                             r.ignoring = Some((t, now + motion::IGNORE_S));
                             r.metrics.abandoned += 1;
-                            intent.release = r.target.take();
+                            intent.release = id32(r.target.take());
                             intent.claim = None;
                             v = escape(r, mp);
                         }
@@ -731,7 +930,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         }
         Behaviour::PickUp => {
             if per.near_object {
-                intent.grasp = r.target;
+                intent.grasp = id32(r.target);
             }
         }
         Behaviour::MoveToHome => {
@@ -751,7 +950,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         }
         Behaviour::PutIn => {
             if let (Some(HomeGoal::Home(h)), true, Some(_)) = (per.goal, per.near_home, r.carrying) {
-                intent.deliver = Some(h);
+                intent.deliver = id32(Some(h));
             }
         }
     }
@@ -759,10 +958,11 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         behaviour,
         Behaviour::Start | Behaviour::Stop | Behaviour::PickUp | Behaviour::PutIn
     ) {
-        let (avoid_r, near) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
+        let (avoid_r, seen) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
         let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
         v += (avoid_r + avoid_s) * mp.avoid_gain;
-        intent.near_robot = near;
+        intent.near_robot = seen.near;
+        intent.neighbours = Some(seen);
     }
     intent.velocity = v.clamp_len(sc.robots.body.max_speed);
 }
@@ -778,8 +978,8 @@ fn escape(r: &mut Robot, mp: &MotionParams) -> Vec2 {
 
 /// Moves a robot into FSA state `next`, keeping the Stop bookkeeping.
 fn enter(r: &mut Robot, next: usize, behaviour: Behaviour, now: f64) {
+    r.close_state(now);
     r.state = next;
-    r.state_since = now;
     r.progress.reset();
     r.metrics.stopped_at = (behaviour == Behaviour::Stop).then_some(now);
 }

@@ -40,6 +40,8 @@ pub struct Puck {
     pub shape: Shape,
     pub size: f64,
     pub radius: f64,
+    /// Where it lies; while carried, where it was picked up (see
+    /// [`World::puck_position`]).
     pub pos: Vec2,
     pub state: PuckState,
     /// When the puck entered the mission (0 or its event's time).
@@ -68,6 +70,9 @@ pub struct Robot {
     /// The home base it parks at when done (its tile's start point).
     pub base: Vec2,
     pub heading: f64,
+    /// The velocity it drove last step (holonomic robots whose wish has
+    /// not changed keep their heading without another atan2).
+    pub velocity: Vec2,
     pub radius: f64,
     /// The kind it specialises in; `None` = homogeneous (any kind).
     pub speciality: Option<KindId>,
@@ -87,6 +92,30 @@ pub struct Robot {
     pub ignoring: Option<(PuckId, f64)>,
     pub rng: rng::RobotRng,
     pub metrics: RobotMetrics,
+}
+
+impl Robot {
+    /// Credits the time since it entered its current state to that state;
+    /// called when it leaves the state or fails.
+    pub fn close_state(&mut self, now: f64) {
+        self.metrics.time_in_state[self.state] += now - self.state_since;
+        self.state_since = now;
+    }
+
+    /// Seconds spent in each FSA state up to `now`, the current state's
+    /// open stretch included (a failed robot's stopped at its failure).
+    pub fn time_in_state(&self, now: f64) -> Vec<f64> {
+        let mut t = self.metrics.time_in_state.clone();
+        if self.alive {
+            t[self.state] += now - self.state_since;
+        }
+        t
+    }
+
+    /// Where a puck of `puck_radius` held in its gripper is: just in front of it.
+    pub fn gripper_point(&self, puck_radius: f64) -> Vec2 {
+        self.pos + Vec2::from_angle(self.heading) * (self.radius + puck_radius)
+    }
 }
 
 /// Everything that exists in the mission at one instant.
@@ -338,6 +367,7 @@ impl World {
                 pos,
                 base,
                 heading: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                velocity: Vec2::ZERO,
                 radius: body.radius,
                 speciality,
                 alive: true,
@@ -436,6 +466,17 @@ impl World {
             }
         }
         c
+    }
+
+    /// Where puck `id` is now. A carried puck's stored `pos` is not updated
+    /// while it is carried (the step loop would pay a cache miss per carrier
+    /// per step); it rides at its carrier's gripper.
+    pub fn puck_position(&self, id: PuckId) -> Vec2 {
+        let p = &self.pucks[id];
+        match p.state {
+            PuckState::Carried(r) => self.robots[r].gripper_point(p.radius),
+            _ => p.pos,
+        }
     }
 
     /// Every way robots and pucks can disagree, as messages; empty when consistent.

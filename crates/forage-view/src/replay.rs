@@ -206,14 +206,17 @@ fn state_of(w: &forage_core::world::World) -> FrameState {
         pucks: w
             .pucks
             .iter()
-            .map(|p| PuckRec {
-                kind: p.kind as u32,
-                shape: p.shape,
-                size: p.size as f32,
-                radius: p.radius as f32,
-                x: quantise(p.pos.x),
-                y: quantise(p.pos.y),
-                state: p.state,
+            .map(|p| {
+                let pos = w.puck_position(p.id);
+                PuckRec {
+                    kind: p.kind as u32,
+                    shape: p.shape,
+                    size: p.size as f32,
+                    radius: p.radius as f32,
+                    x: quantise(pos.x),
+                    y: quantise(pos.y),
+                    state: p.state,
+                }
             })
             .collect(),
         obstacles: w.obstacles.clone(),
