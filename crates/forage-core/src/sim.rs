@@ -83,6 +83,9 @@ pub struct Simulation {
     /// Events or live changes touched the robots: `positions` and `parked`
     /// must be read afresh from them (otherwise `act` keeps both current).
     robots_dirty: bool,
+    /// Move every robot in the sequential contact pass (the reference
+    /// algorithm the parallel pass must reproduce; for tests).
+    reference_contacts: bool,
     /// Robots alive, and alive in a Stop state, as of the last `act`.
     working: usize,
     stopped: usize,
@@ -146,6 +149,7 @@ impl Simulation {
             next_positions: Vec::new(),
             next_parked: Vec::new(),
             robots_dirty: true,
+            reference_contacts: false,
             working: 0,
             stopped: 0,
             intents: Vec::new(),
@@ -170,6 +174,13 @@ impl Simulation {
             )
         };
         Ok(())
+    }
+
+    /// Moves every robot one at a time in id order (the reference the
+    /// parallel contact pass is tested against); slower, same results.
+    #[doc(hidden)]
+    pub fn set_reference_contacts(&mut self, on: bool) {
+        self.reference_contacts = on;
     }
 
     pub fn world(&self) -> &World {
@@ -392,6 +403,7 @@ impl Simulation {
             obstacles,
             robot_grid: &self.robot_grid,
             behaviours: &fsa.behaviours,
+            all_contested: self.reference_contacts,
         };
         let ctx = Decide {
             view: View {
@@ -764,6 +776,8 @@ struct Act<'a> {
     obstacles: &'a [crate::geom::Obstacle],
     robot_grid: &'a Grid,
     behaviours: &'a [Behaviour],
+    /// Defer every moving robot to the sequential pass (the reference).
+    all_contested: bool,
 }
 
 /// Drives robot `r` and, unless another robot is within contact reach
@@ -812,7 +826,7 @@ fn move_free(
                     near
                 }
             };
-            if near {
+            if near || ctx.all_contested {
                 intent.contested = true;
                 return (1, stopped as usize);
             }

@@ -69,3 +69,37 @@ fn one_and_two_threads_give_identical_missions() {
             .any(|r| r["claims"].as_u64().unwrap() > 0));
     }
 }
+
+/// Robots more than contact reach apart move in parallel, the rest one at a
+/// time in id order. That must give exactly what moving every robot one at
+/// a time in id order gives, in crowds (where most moves are contested)
+/// and in large teams (where most are not), on one thread and on two.
+#[test]
+fn parallel_contact_pass_equals_moving_everyone_in_id_order() {
+    let mut dense = large(TeamKind::Homogeneous, Claims::Global, 4);
+    dense.tiles = Tiles { x: 6, y: 4 };
+    for (name, sc, steps) in [
+        ("crowded room", common::crowded(12, Claims::Global, 5), 600),
+        ("large team", large(TeamKind::Homogeneous, Claims::Global, 6), 150),
+        ("dense large team", dense, 150),
+    ] {
+        let reference = {
+            let mut sim = Simulation::new(sc.clone()).unwrap();
+            sim.set_reference_contacts(true);
+            for _ in 0..steps {
+                sim.step();
+            }
+            (serde_json::to_string(&sim.report()).unwrap(), state_hash(&sim))
+        };
+        for threads in [1, 2] {
+            let got = run(&sc, threads, steps);
+            assert_eq!(got.1, reference.1, "{name}, {threads} thread(s): final states differ");
+            assert_eq!(got.0, reference.0, "{name}, {threads} thread(s): reports differ");
+        }
+        // The crowd really touches: robots were blocked by each other.
+        if name == "crowded room" {
+            let r: serde_json::Value = serde_json::from_str(&reference.0).unwrap();
+            assert!(r["mission"]["interference_s"].as_f64().unwrap() > 0.0);
+        }
+    }
+}
