@@ -138,7 +138,7 @@ fn fail_robot(world: &mut World, id: RobotId, now: f64, rng: &mut SimRng) -> Opt
     r.close_state(now);
     r.alive = false;
     r.metrics.failed_at = Some(now);
-    let (pos, heading, radius) = (r.pos, r.heading, r.radius);
+    let (pos, heading, radius) = (r.pos, r.heading(), r.radius);
     let target = r.target.take();
     let carried = r.carrying.take();
     if let Some(t) = target {

@@ -163,11 +163,14 @@ pub fn make_way(
     )
 }
 
+/// Wishes slower than this (m/s) leave a robot standing.
+pub const STANDSTILL: f64 = 1e-9;
+
 /// Applies the kinematic model to a desired velocity: returns the new
 /// heading and the velocity actually driven.
 pub fn drive(heading: f64, desired: Vec2, kinematics: Kinematics, dt: f64) -> (f64, Vec2) {
     let speed = desired.norm();
-    if speed < 1e-9 {
+    if speed < STANDSTILL {
         return (heading, Vec2::ZERO);
     }
     match kinematics {

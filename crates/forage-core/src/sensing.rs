@@ -103,7 +103,7 @@ impl View<'_> {
                     return;
                 }
                 if fov < std::f64::consts::TAU - 1e-9
-                    && wrap_angle((pos - r.pos).angle() - r.heading).abs() > fov / 2.0
+                    && wrap_angle((pos - r.pos).angle() - r.heading()).abs() > fov / 2.0
                 {
                     return;
                 }

@@ -798,17 +798,26 @@ fn move_free(
     }
     let stopped = ctx.behaviours[r.state] == Behaviour::Stop;
     *parked = stopped;
-    let (heading, vel) = match ctx.kinematics {
-        // The same wish as last step: the same heading (as atan2 would give).
-        crate::scenario::Kinematics::Holonomic
-            if intent.velocity == r.velocity && vel_nonzero(r.velocity) =>
-        {
-            (r.heading, r.velocity)
+    let vel = match ctx.kinematics {
+        // Faces where it drives; the wish is driven as it is.
+        crate::scenario::Kinematics::Holonomic => {
+            let speed = intent.velocity.norm();
+            if speed < motion::STANDSTILL {
+                Vec2::ZERO
+            } else {
+                r.facing = intent.velocity * (1.0 / speed);
+                intent.velocity
+            }
         }
-        k => motion::drive(r.heading, intent.velocity, k, ctx.dt),
+        k => {
+            let before = r.heading();
+            let (heading, vel) = motion::drive(before, intent.velocity, k, ctx.dt);
+            if heading != before {
+                r.facing = Vec2::from_angle(heading);
+            }
+            vel
+        }
     };
-    r.heading = heading;
-    r.velocity = vel;
     intent.velocity = vel;
     let from = r.pos;
     let to = match ctx.contacts {
@@ -837,11 +846,6 @@ fn move_free(
     finish_move(r, to, intent.near_robot, ctx.dt);
     *pos = to;
     (1, stopped as usize)
-}
-
-/// Whether holonomic `drive` would move at `v` (it stands still below 1e-9 m/s).
-fn vel_nonzero(v: Vec2) -> bool {
-    v.norm() >= 1e-9
 }
 
 /// Puts robot `r` at `to` and books the move's distance and interference.

@@ -69,10 +69,10 @@ pub struct Robot {
     pub pos: Vec2,
     /// The home base it parks at when done (its tile's start point).
     pub base: Vec2,
-    pub heading: f64,
-    /// The velocity it drove last step (holonomic robots whose wish has
-    /// not changed keep their heading without another atan2).
-    pub velocity: Vec2,
+    /// The unit vector it faces (see [`Robot::heading`]). Kept as a vector:
+    /// a holonomic robot faces where it drives, and normalising is far
+    /// cheaper than the atan2 an angle would cost every step.
+    pub facing: Vec2,
     pub radius: f64,
     /// The kind it specialises in; `None` = homogeneous (any kind).
     pub speciality: Option<KindId>,
@@ -95,6 +95,11 @@ pub struct Robot {
 }
 
 impl Robot {
+    /// The direction it faces, in radians from +x.
+    pub fn heading(&self) -> f64 {
+        self.facing.angle()
+    }
+
     /// Credits the time since it entered its current state to that state;
     /// called when it leaves the state or fails.
     pub fn close_state(&mut self, now: f64) {
@@ -114,7 +119,7 @@ impl Robot {
 
     /// Where a puck of `puck_radius` held in its gripper is: just in front of it.
     pub fn gripper_point(&self, puck_radius: f64) -> Vec2 {
-        self.pos + Vec2::from_angle(self.heading) * (self.radius + puck_radius)
+        self.pos + self.facing * (self.radius + puck_radius)
     }
 }
 
@@ -366,8 +371,7 @@ impl World {
                 id,
                 pos,
                 base,
-                heading: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
-                velocity: Vec2::ZERO,
+                facing: Vec2::from_angle(rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)),
                 radius: body.radius,
                 speciality,
                 alive: true,

@@ -126,7 +126,7 @@ fn seed_changes_the_world_it_builds() {
     let pos = |s: &Simulation| -> Vec<Vec2> { s.world().pucks.iter().map(|p| p.pos).collect() };
     assert_ne!(pos(&a), pos(&b));
     assert_eq!(pos(&a), pos(&a2));
-    let heads = |s: &Simulation| -> Vec<f64> { s.world().robots.iter().map(|r| r.heading).collect() };
+    let heads = |s: &Simulation| -> Vec<f64> { s.world().robots.iter().map(|r| r.heading()).collect() };
     assert_ne!(heads(&a), heads(&b));
     assert_eq!(heads(&a), heads(&a2));
 }

@@ -25,7 +25,8 @@ fn state_hash(sim: &Simulation) -> u64 {
         (
             r.pos.x.to_bits(),
             r.pos.y.to_bits(),
-            r.heading.to_bits(),
+            r.facing.x.to_bits(),
+            r.facing.y.to_bits(),
             r.state,
             r.target,
             r.carrying,

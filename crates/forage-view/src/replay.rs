@@ -195,7 +195,7 @@ fn state_of(w: &forage_core::world::World) -> FrameState {
             .map(|r| RobotRec {
                 x: quantise(r.pos.x),
                 y: quantise(r.pos.y),
-                heading: quantise_heading(r.heading),
+                heading: quantise_heading(r.heading()),
                 state: r.state as u32,
                 alive: r.alive,
                 target: r.target.map(|t| t as u32),

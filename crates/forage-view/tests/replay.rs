@@ -24,7 +24,7 @@ fn assert_matches(f: &replay::FrameState, s: &Simulation, ctx: &str) {
         );
         assert_eq!(
             a.heading,
-            quantise_heading(r.heading),
+            quantise_heading(r.heading()),
             "{ctx}: robot {} heading",
             r.id
         );
