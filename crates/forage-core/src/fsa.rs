@@ -169,6 +169,7 @@ impl Condition {
     }
 
     /// Evaluates the condition with `eval` giving each trigger's truth.
+    #[inline]
     pub fn holds(&self, mut eval: impl FnMut(&Trigger) -> bool) -> bool {
         self.0.iter().all(|l| eval(&l.trigger) != l.negated)
     }

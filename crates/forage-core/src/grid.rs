@@ -6,6 +6,8 @@ use crate::geom::Vec2;
 #[derive(Clone, Debug, Default)]
 pub struct Grid {
     cell: f64,
+    /// 1 / `cell`: cells are found by a multiplication, not a division.
+    per_cell: f64,
     cols: usize,
     rows: usize,
     /// `start[c]..start[c + 1]` indexes `entries` for cell `c`.
@@ -13,6 +15,8 @@ pub struct Grid {
     /// (item index, position) sorted by cell.
     entries: Vec<(u32, Vec2)>,
     cell_of: Vec<u32>,
+    /// Scratch for `rebuild`: each cell's next free slot.
+    cursor: Vec<u32>,
 }
 
 impl Grid {
@@ -23,49 +27,51 @@ impl Grid {
         let rows = ((height / cell).ceil() as usize).clamp(1, 1 << 15);
         Grid {
             cell,
+            per_cell: 1.0 / cell,
             cols,
             rows,
             start: vec![0; cols * rows + 1],
             entries: Vec::new(),
             cell_of: Vec::new(),
+            cursor: Vec::new(),
         }
     }
 
     fn col(&self, x: f64) -> usize {
         // `as` truncates (= floor for x >= 0) and saturates negatives and NaN to 0.
-        ((x / self.cell) as usize).min(self.cols - 1)
+        ((x * self.per_cell) as usize).min(self.cols - 1)
     }
     fn row(&self, y: f64) -> usize {
-        ((y / self.cell) as usize).min(self.rows - 1)
+        ((y * self.per_cell) as usize).min(self.rows - 1)
     }
 
     /// Rebuilds the grid from `(index, position)` items. Points outside the
     /// covered area go to the nearest border cell, so queries stay exact.
     pub fn rebuild(&mut self, items: impl Iterator<Item = (usize, Vec2)> + Clone) {
-        self.start.iter_mut().for_each(|s| *s = 0);
+        // Count per cell, turn the counts into cell starts (exclusive
+        // prefix sum), then place each item at its cell's moving cursor.
+        self.start.fill(0);
         self.cell_of.clear();
         for (_, p) in items.clone() {
             let c = self.row(p.y) * self.cols + self.col(p.x);
             self.cell_of.push(c as u32);
-            self.start[c + 1] += 1;
-        }
-        for c in 0..self.cols * self.rows {
-            self.start[c + 1] += self.start[c];
-        }
-        let n = self.cell_of.len();
-        self.entries.clear();
-        self.entries.resize(n, (0, Vec2::ZERO));
-        // Fill using a moving cursor per cell; `start` is restored afterwards.
-        for (k, (i, p)) in items.enumerate() {
-            let c = self.cell_of[k] as usize;
-            let slot = self.start[c] as usize;
-            self.entries[slot] = (i as u32, p);
             self.start[c] += 1;
         }
-        for c in (1..=self.cols * self.rows).rev() {
-            self.start[c] = self.start[c - 1];
+        let mut at = 0;
+        for s in self.start.iter_mut() {
+            let count = *s;
+            *s = at;
+            at += count;
         }
-        self.start[0] = 0;
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.start);
+        self.entries.clear();
+        self.entries.resize(self.cell_of.len(), (0, Vec2::ZERO));
+        for ((i, p), &c) in items.zip(&self.cell_of) {
+            let slot = &mut self.cursor[c as usize];
+            self.entries[*slot as usize] = (i as u32, p);
+            *slot += 1;
+        }
     }
 
     /// Calls `f(index, position)` for every item within `radius` of `centre`

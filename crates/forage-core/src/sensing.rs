@@ -195,6 +195,7 @@ impl View<'_> {
 
     /// The truth of one trigger for robot `r`. `detect_any(kind)` answers
     /// whether a candidate (of that kind) is in view.
+    #[inline]
     pub fn trigger(&self, r: &Robot, per: &Perception, t: &Trigger, candidates: &[Candidate]) -> bool {
         match t {
             Trigger::Always => true,

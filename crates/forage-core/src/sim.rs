@@ -114,6 +114,9 @@ impl Simulation {
         let puck_cell = (body.sensor_range / 2.0).max(1.0);
         Ok(Simulation {
             allocator: allocation::allocator(scenario.allocation.strategy),
+            // About one robot per cell (smaller cells cost more to rebuild
+            // than they save in queries, measured with callgrind), and never
+            // smaller than avoidance's reach.
             robot_grid: Grid::new(
                 w,
                 h,

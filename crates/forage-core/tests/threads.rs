@@ -94,7 +94,10 @@ fn parallel_contact_pass_equals_moving_everyone_in_id_order() {
         };
         for threads in [1, 2] {
             let got = run(&sc, threads, steps);
-            assert_eq!(got.1, reference.1, "{name}, {threads} thread(s): final states differ");
+            assert_eq!(
+                got.1, reference.1,
+                "{name}, {threads} thread(s): final states differ"
+            );
             assert_eq!(got.0, reference.0, "{name}, {threads} thread(s): reports differ");
         }
         // The crowd really touches: robots were blocked by each other.
