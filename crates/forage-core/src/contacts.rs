@@ -64,6 +64,20 @@ pub fn solid_move(
     }
     // The common case first: the whole move is free (one penetration test).
     let tolerance = crate::world::OVERLAP_TOLERANCE * 0.5;
+    if obstacles.is_empty() && others.is_empty() {
+        // Only the walls: the same four depths `penetration` would take.
+        let q = from + step;
+        if radius - (q.x - arena.min.x) <= tolerance
+            && radius - (arena.max.x - q.x) <= tolerance
+            && radius - (q.y - arena.min.y) <= tolerance
+            && radius - (arena.max.y - q.y) <= tolerance
+        {
+            return Moved {
+                pos: q,
+                blocked_by_robot: false,
+            };
+        }
+    }
     let end = pen(from + step);
     if end.0 <= tolerance {
         return Moved {

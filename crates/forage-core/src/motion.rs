@@ -53,6 +53,15 @@ fn repulsion(d: f64, p: &MotionParams) -> f64 {
 /// Avoid walls and obstacles. Returns the summed (un-gained) vector.
 pub fn avoid_static(pos: Vec2, radius: f64, arena: &Rect, obstacles: &[Obstacle], p: &MotionParams) -> Vec2 {
     let mut v = Vec2::ZERO;
+    // Far from every wall and no obstacles: every repulsion is zero.
+    if obstacles.is_empty()
+        && pos.x - arena.min.x - radius >= p.sphere_of_influence
+        && arena.max.x - pos.x - radius >= p.sphere_of_influence
+        && pos.y - arena.min.y - radius >= p.sphere_of_influence
+        && arena.max.y - pos.y - radius >= p.sphere_of_influence
+    {
+        return v;
+    }
     let walls = [
         (pos.x - arena.min.x, Vec2::new(1.0, 0.0)),
         (arena.max.x - pos.x, Vec2::new(-1.0, 0.0)),
