@@ -1,7 +1,9 @@
-//! The step loop: events -> sense -> decide -> apply claims and grasps ->
-//! move and resolve contacts -> record. Everything that reads other robots
-//! in "decide" reads a snapshot taken at the start of the step; everything
-//! that changes shared state happens in "apply", in robot-id order.
+//! The step loop: events -> snapshot -> per robot: sense, decide, drive and
+//! move if no other robot is within contact reach -> apply claims, grasps
+//! and deliveries -> move the contested robots -> end check. Everything
+//! that reads other robots reads the snapshot taken at the start of the
+//! step; everything that changes shared state happens in "apply" and the
+//! contested moves, in robot-id order.
 
 use crate::allocation::{self, Allocator, Candidate, Chooser};
 use crate::contacts;
@@ -24,7 +26,7 @@ use rayon::prelude::*;
 /// (ids as u32): the intents are one dense array read by every phase.
 #[derive(Clone, Copy, Debug, Default)]
 struct Intent {
-    /// The motor schemas' wish; after `act`'s drive, the velocity driven.
+    /// The motor schemas' wish; after driving, the velocity driven.
     velocity: Vec2,
     claim: Option<u32>,
     release: Option<u32>,
@@ -33,7 +35,7 @@ struct Intent {
     near_robot: bool,
     /// What avoidance saw of the other robots, if it ran.
     neighbours: Option<motion::Neighbours>,
-    /// Another robot is within contact reach: it moves in `act`'s
+    /// Another robot is within contact reach: it moves in the
     /// sequential pass instead of the parallel one.
     contested: bool,
 }
@@ -81,12 +83,12 @@ pub struct Simulation {
     /// Which robots are parked (in a Stop state, or failed) at the start of the step.
     parked: Vec<bool>,
     /// Events or live changes touched the robots: `positions` and `parked`
-    /// must be read afresh from them (otherwise `act` keeps both current).
+    /// must be read afresh from them (otherwise the move pass keeps both current).
     robots_dirty: bool,
     /// Move every robot in the sequential contact pass (the reference
     /// algorithm the parallel pass must reproduce; for tests).
     reference_contacts: bool,
-    /// Robots alive, and alive in a Stop state, as of the last `act`.
+    /// Robots alive, and alive in a Stop state, as of the last move pass.
     working: usize,
     stopped: usize,
     /// Free pucks per kind, kept up to date by `apply` (recounted after events).
@@ -736,11 +738,10 @@ const PUCK_GRID_REFRESH: u64 = 64;
 /// Robots below this count are decided on one thread: threads would cost more than they save.
 pub const PARALLEL_MIN_ROBOTS: usize = 1024;
 
-/// The robots are split into contiguous blocks of ids, one per thread.
-/// The same split is used by `decide` and `act`, and rayon hands a block
-/// to the same worker both times, so a robot's state stays in one core's
-/// cache for the whole step: on this kind of machine a cache line that
-/// moves between cores costs about as much as the work done on it.
+/// The robots are split into contiguous blocks of ids, one per thread, and
+/// each robot is touched once per step, in its block's pass, so its state
+/// stays in one core's cache (rayon hands a block to the same worker step
+/// after step within one `advance`).
 fn block_size(robots: usize, parallel: bool) -> usize {
     let blocks = if parallel { rayon::current_num_threads() } else { 1 };
     robots.div_ceil(blocks).max(1)
@@ -756,7 +757,7 @@ struct Block {
     candidates: Vec<Candidate>,
     /// Robots with claims, releases, grasps or deliveries for `apply`.
     tasks: Vec<u32>,
-    /// Robots that must move in `act`'s sequential pass.
+    /// Robots that must move in the sequential contested pass.
     contested: Vec<u32>,
 }
 
