@@ -116,12 +116,24 @@ impl View<'_> {
     }
 
     pub fn perceive(&self, r: &Robot) -> Perception {
-        let (target_valid, target_lost) = match r.target.map(|t| &self.pucks[t]) {
+        let (target_valid, target_lost) = match r.target {
             None => (false, false),
-            Some(p) if !p.state.on_ground() => (false, true),
-            Some(p) => (!self.hidden_by_claim(r, p), false),
+            // With global claims a target is always the robot's own claim
+            // (apply drops a claim that failed), and nobody else may take
+            // it: no need to read the puck (a cache miss per robot at 10^5).
+            Some(t) if self.claims == Claims::Global => {
+                debug_assert_eq!(self.pucks[t].state, PuckState::Claimed(r.id));
+                (true, false)
+            }
+            Some(t) => {
+                let p = &self.pucks[t];
+                match p.state.on_ground() {
+                    false => (false, true),
+                    true => (!self.hidden_by_claim(r, p), false),
+                }
+            }
         };
-        let near_object = target_valid && r.target.is_some_and(|t| self.near_puck(r, &self.pucks[t]));
+        let near_object = target_valid && self.near_puck(r, r.target_disc.0, r.target_disc.1);
         // Once a carrying robot has found a home for its puck it keeps it.
         let goal = match (r.carrying, r.home_goal) {
             (Some(_), Some(h)) => Some(HomeGoal::Home(h)),
@@ -177,8 +189,9 @@ impl View<'_> {
             .map(|(h, _)| h)
     }
 
-    pub fn near_puck(&self, r: &Robot, p: &Puck) -> bool {
-        let d = r.pos.dist(p.pos) - p.radius;
+    /// Whether robot `r` is near enough to grasp a puck of `radius` at `at`.
+    pub fn near_puck(&self, r: &Robot, at: Vec2, radius: f64) -> bool {
+        let d = r.pos.dist(at) - radius;
         match self.physics.near_test {
             NearTest::Gripper => d - r.radius <= self.physics.reach,
             NearTest::Edge => d <= self.physics.reach,

@@ -369,8 +369,16 @@ impl Simulation {
             for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
                 self.free_by_kind[p.kind] += 1;
             }
+            // Events may have moved pucks (pushed out of a new obstacle).
+            let World { robots, pucks, .. } = &mut self.world;
+            for r in robots.iter_mut() {
+                if let Some(t) = r.target {
+                    r.target_disc = (pucks[t].pos, pucks[t].radius);
+                }
+            }
             self.pucks_dirty = false;
         }
+        let w = &self.world;
         self.claimed.clear();
         if let Claims::Range(_) = self.scenario.allocation.claims {
             self.claimed.extend(w.pucks.iter().filter_map(|p| match p.state {
@@ -573,6 +581,11 @@ impl Simulation {
                     }
                     // Someone earlier in this step's order claimed it first.
                     (PuckState::Claimed(_), Claims::Global) => r.target = None,
+                    // Or grasped it: lost, as perceive would find next step.
+                    (PuckState::Carried(_) | PuckState::Delivered(_), Claims::Global) => {
+                        r.target = None;
+                        r.metrics.conflicts += 1;
+                    }
                     // Positions as of the start of the step, when it decided.
                     (PuckState::Claimed(x), Claims::Range(range))
                         if self.positions[x].dist(self.positions[i]) <= range =>
@@ -925,16 +938,17 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
                 };
                 if let Some(p) = ctx.allocator.choose(&chooser, candidates) {
                     r.target = Some(p);
+                    r.target_disc = (view.pucks[p].pos, view.pucks[p].radius);
                     intent.claim = id32(Some(p));
                 }
             }
             match r.target {
                 Some(t) => {
-                    let puck = &view.pucks[t];
-                    let gap = (puck.pos.dist(r.pos) - puck.radius - r.radius).max(0.0);
+                    let (at, radius) = r.target_disc;
+                    let gap = (at.dist(r.pos) - radius - r.radius).max(0.0);
                     match r.progress.update(GoalKey::Puck(t), gap, now) {
                         Seek::Goal => {
-                            v = motion::move_to(r.pos, puck.pos, mp.goal_gain, 0.0)
+                            v = motion::move_to(r.pos, at, mp.goal_gain, 0.0)
                                 .clamp_len(gap.max(0.5 * sc.physics.reach) / sc.dt)
                         }
                         Seek::Escape => v = escape(r, mp),

@@ -81,6 +81,10 @@ pub struct Robot {
     pub state: usize,
     pub state_since: f64,
     pub target: Option<PuckId>,
+    /// Where its target lies and the target's radius (meaningful while
+    /// `target` is set): copied when the target is chosen, and after events
+    /// that move pucks, so chasing it never reads the puck array.
+    pub target_disc: (Vec2, f64),
     pub carrying: Option<PuckId>,
     /// The home it takes the carried puck to, once found.
     pub home_goal: Option<HomeId>,
@@ -378,6 +382,7 @@ impl World {
                 state: 0,
                 state_since: now,
                 target: None,
+                target_disc: (Vec2::ZERO, 0.0),
                 carrying: None,
                 home_goal: None,
                 wander: Vec2::ZERO,
