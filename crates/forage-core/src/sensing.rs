@@ -48,6 +48,8 @@ pub struct Perception {
     pub target_lost: bool,
     pub near_object: bool,
     pub goal: Option<HomeGoal>,
+    /// Where the goal is and its radius (the home's, or the base's).
+    pub home_disc: (Vec2, f64),
     pub near_home: bool,
     pub no_task_left: bool,
 }
@@ -135,15 +137,18 @@ impl View<'_> {
         };
         let near_object = target_valid && self.near_puck(r, r.target_disc.0, r.target_disc.1);
         // Once a carrying robot has found a home for its puck it keeps it.
-        let goal = match (r.carrying, r.home_goal) {
-            (Some(_), Some(h)) => Some(HomeGoal::Home(h)),
-            (Some(c), None) => self
-                .nearest_home(self.pucks[c].kind, r.pos, self.body.home_detection_range)
-                .map(HomeGoal::Home),
-            (None, _) => Some(HomeGoal::Base),
+        let (goal, home_disc) = match (r.carrying, r.home_goal) {
+            (Some(_), Some(h)) => (Some(HomeGoal::Home(h)), r.home_disc),
+            (Some(c), None) => {
+                match self.nearest_home(self.pucks[c].kind, r.pos, self.body.home_detection_range) {
+                    Some(h) => (Some(HomeGoal::Home(h)), (self.homes[h].pos, self.homes[h].radius)),
+                    None => (None, (Vec2::ZERO, 0.0)),
+                }
+            }
+            (None, _) => (Some(HomeGoal::Base), (r.base, self.physics.base_radius)),
         };
         let near_home = match goal {
-            Some(HomeGoal::Home(h)) => self.near_home(r, &self.homes[h]),
+            Some(HomeGoal::Home(_)) => self.near_home(r, home_disc.0, home_disc.1),
             Some(HomeGoal::Base) => r.pos.dist(r.base) <= self.physics.base_radius,
             None => false,
         };
@@ -155,6 +160,7 @@ impl View<'_> {
             target_lost,
             near_object,
             goal,
+            home_disc,
             near_home,
             no_task_left,
         }
@@ -198,11 +204,12 @@ impl View<'_> {
         }
     }
 
-    pub fn near_home(&self, r: &Robot, h: &Home) -> bool {
-        let d = r.pos.dist(h.pos);
+    /// Whether robot `r` is at a home of `radius` at `at`.
+    pub fn near_home(&self, r: &Robot, at: Vec2, radius: f64) -> bool {
+        let d = r.pos.dist(at);
         match self.physics.near_test {
-            NearTest::Gripper => d <= h.radius,
-            NearTest::Edge => d <= h.radius + self.physics.reach,
+            NearTest::Gripper => d <= radius,
+            NearTest::Edge => d <= radius + self.physics.reach,
         }
     }
 

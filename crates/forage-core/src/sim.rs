@@ -899,7 +899,10 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         r.target = None;
     }
     r.home_goal = match (r.carrying, per.goal) {
-        (Some(_), Some(HomeGoal::Home(h))) => Some(h),
+        (Some(_), Some(HomeGoal::Home(h))) => {
+            r.home_disc = per.home_disc;
+            Some(h)
+        }
         _ => None,
     };
     candidates.clear();
@@ -971,7 +974,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         }
         Behaviour::MoveToHome => {
             let goal = match per.goal {
-                Some(HomeGoal::Home(h)) => Some((GoalKey::Home(h), view.homes[h].pos)),
+                Some(HomeGoal::Home(h)) => Some((GoalKey::Home(h), per.home_disc.0)),
                 Some(HomeGoal::Base) => Some((GoalKey::Base, r.base)),
                 None => None,
             };

@@ -88,6 +88,9 @@ pub struct Robot {
     pub carrying: Option<PuckId>,
     /// The home it takes the carried puck to, once found.
     pub home_goal: Option<HomeId>,
+    /// That home's position and radius (homes never move), so heading
+    /// there never reads the home array.
+    pub home_disc: (Vec2, f64),
     pub wander: Vec2,
     pub wander_left: u32,
     /// Whether its goal-seeking is getting anywhere.
@@ -385,6 +388,7 @@ impl World {
                 target_disc: (Vec2::ZERO, 0.0),
                 carrying: None,
                 home_goal: None,
+                home_disc: (Vec2::ZERO, 0.0),
                 wander: Vec2::ZERO,
                 wander_left: 0,
                 progress: Default::default(),
