@@ -83,10 +83,10 @@ pub fn avoid_static(pos: Vec2, radius: f64, arena: &Rect, obstacles: &[Obstacle]
 pub struct Neighbours {
     /// Whether any robot was within the sphere of influence.
     pub near: bool,
-    /// The smallest squared centre distance to another robot within
-    /// `searched` (infinite if none), so the contact move need not search again.
+    /// The smallest squared centre distance to another robot within the
+    /// [`influence_radius`] (infinite if none), so the contact move need
+    /// not search again.
     pub nearest_sq: f64,
-    pub searched: f64,
 }
 
 /// The radius robot avoidance searches: centres closer than this can influence.
@@ -123,7 +123,6 @@ pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionPa
         Neighbours {
             near: any,
             nearest_sq,
-            searched: reach,
         },
     )
 }
@@ -167,7 +166,6 @@ pub fn make_way(
         Neighbours {
             near: false,
             nearest_sq,
-            searched: reach,
         },
     )
 }

@@ -22,9 +22,10 @@ use crate::sensing::{HomeGoal, View};
 use crate::world::{BuildError, PuckState, Robot, World};
 use rayon::prelude::*;
 
-/// What one robot wants this step, decided from the snapshot. Kept small
-/// (ids as u32): the intents are one dense array read by every phase.
-#[derive(Clone, Copy, Debug, Default)]
+/// What one robot wants this step, decided from the snapshot. One cache
+/// line (ids as u32): the intents are a dense array written every step.
+#[derive(Clone, Copy, Debug)]
+#[repr(align(64))]
 struct Intent {
     /// The motor schemas' wish; after driving, the velocity driven.
     velocity: Vec2,
@@ -33,8 +34,10 @@ struct Intent {
     grasp: Option<u32>,
     deliver: Option<u32>,
     near_robot: bool,
-    /// What avoidance saw of the other robots, if it ran.
-    neighbours: Option<motion::Neighbours>,
+    /// The smallest squared centre distance to another robot that
+    /// avoidance found within the influence radius (infinite if none; NaN
+    /// if avoidance did not run), so the move need not search again.
+    nearest_sq: f64,
     /// Another robot is within contact reach: it moves in the
     /// sequential pass instead of the parallel one.
     contested: bool,
@@ -44,6 +47,21 @@ struct Intent {
 /// u32 too; scenarios are far below 2^32 items).
 fn id32(id: Option<usize>) -> Option<u32> {
     id.map(|i| i as u32)
+}
+
+impl Default for Intent {
+    fn default() -> Intent {
+        Intent {
+            velocity: Vec2::ZERO,
+            claim: None,
+            release: None,
+            grasp: None,
+            deliver: None,
+            near_robot: false,
+            nearest_sq: f64::NAN,
+            contested: false,
+        }
+    }
 }
 
 impl Intent {
@@ -409,6 +427,7 @@ impl Simulation {
         let mover = Act {
             dt: sc.dt,
             reach: contact_reach(sc),
+            influence: motion::influence_radius(sc.robots.body.radius, &sc.motion),
             kinematics: sc.motion.kinematics,
             contacts: sc.physics.contacts,
             room: arena.shrink(sc.physics.wall_clearance),
@@ -785,6 +804,8 @@ struct Act<'a> {
     dt: f64,
     /// Centre distance within which two robots' moves this step may touch.
     reach: f64,
+    /// The radius avoidance searches (see `Intent::nearest_sq`).
+    influence: f64,
     kinematics: crate::scenario::Kinematics,
     contacts: Contacts,
     /// The arena less the wall clearance (for `Contacts::None`).
@@ -843,8 +864,8 @@ fn move_free(
             // Avoidance has usually searched a wider disc around the same
             // snapshot position already; the test is the grid's own
             // (squared distance within reach), so it stays symmetric.
-            let near = match intent.neighbours {
-                Some(n) if n.searched >= ctx.reach => n.nearest_sq <= ctx.reach * ctx.reach,
+            let near = match intent.nearest_sq {
+                d2 if ctx.influence >= ctx.reach && !d2.is_nan() => d2 <= ctx.reach * ctx.reach,
                 _ => {
                     let mut near = false;
                     ctx.robot_grid
@@ -900,7 +921,9 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
     }
     r.home_goal = match (r.carrying, per.goal) {
         (Some(_), Some(HomeGoal::Home(h))) => {
-            r.home_disc = per.home_disc;
+            if r.home_goal != Some(h) {
+                r.home_disc = per.home_disc;
+            }
             Some(h)
         }
         _ => None,
@@ -928,7 +951,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         Behaviour::Stop => {
             let (way, seen) = motion::make_way(r.id, r.pos, r.radius, ctx.robot_grid, ctx.parked, mp);
             v = way;
-            intent.neighbours = Some(seen);
+            intent.nearest_sq = seen.nearest_sq;
         }
         Behaviour::WanderForObject | Behaviour::WanderForHome => {
             v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp);
@@ -1001,7 +1024,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
         v += (avoid_r + avoid_s) * mp.avoid_gain;
         intent.near_robot = seen.near;
-        intent.neighbours = Some(seen);
+        intent.nearest_sq = seen.nearest_sq;
     }
     intent.velocity = v.clamp_len(sc.robots.body.max_speed);
 }
