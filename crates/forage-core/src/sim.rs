@@ -84,7 +84,7 @@ pub struct Simulation {
     ended: Option<EndReason>,
     deliveries: Vec<Delivery>,
     warnings: Vec<String>,
-    /// Threads for the decide phase (`None` = this thread only).
+    /// Threads for the per-robot pass (`None` = this thread only).
     pool: Option<rayon::ThreadPool>,
     /// Homes never move: indexed once.
     home_grid: Grid,
@@ -182,7 +182,7 @@ impl Simulation {
         })
     }
 
-    /// Decide robots on `threads` threads (1 = this thread only). Results
+    /// Run the per-robot pass on `threads` threads (1 = this thread only). Results
     /// are identical for any count; teams under [`PARALLEL_MIN_ROBOTS`]
     /// always run on one thread.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), String> {

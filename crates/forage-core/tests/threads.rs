@@ -1,4 +1,4 @@
-//! The decide phase runs on several threads for large teams; results must
+//! The per-robot pass runs on several threads for large teams; results must
 //! be bit-identical whatever the thread count.
 
 mod common;

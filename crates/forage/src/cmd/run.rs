@@ -14,7 +14,7 @@ pub struct Args {
     /// Print the full report as JSON on stdout instead of the table
     #[arg(long)]
     json: bool,
-    /// Threads for the decide phase (default: every core); results are
+    /// Threads for the per-robot pass (default: every core); results are
     /// identical for any count, and teams under 1024 robots use one
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
