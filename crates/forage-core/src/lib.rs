@@ -16,6 +16,7 @@ pub mod motion;
 pub mod rng;
 pub mod scenario;
 pub mod sensing;
+pub mod series;
 pub mod sim;
 pub mod world;
 

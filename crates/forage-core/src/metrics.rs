@@ -121,9 +121,18 @@ pub struct MissionReport {
     pub end_reason: EndReason,
 }
 
+/// The version of forage's output formats: this report as JSON, and the
+/// results folder's CSV files and manifest (docs/experiments.md). Bumped
+/// when a field or column changes meaning, type or goes away.
+/// 2: `time_in_state` long form (`robot_states.csv`), floats always as
+/// floats, the time series.
+pub const SCHEMA_VERSION: u32 = 2;
+
 /// The full result of one mission, as `forage run --json` prints it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
     pub scenario: String,
     pub seed: u64,
     pub dt: f64,
@@ -133,4 +142,7 @@ pub struct Report {
     pub deliveries: Vec<Delivery>,
     /// Events that could not be carried out as written.
     pub warnings: Vec<String>,
+    /// The time series, when the scenario's `output.every` asked for one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub series: Option<crate::series::Series>,
 }

@@ -32,6 +32,16 @@ pub struct Scenario {
     /// robots are dealt to the tiles' start points round-robin. Events use
     /// whole-arena coordinates and are not copied.
     pub tiles: Tiles,
+    /// What a run records beyond its report.
+    pub output: Output,
+}
+
+/// `[output]`: extra data a run records.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Output {
+    /// Sample the time series ([`crate::series`]) every this many simulated
+    /// seconds; `None` records none.
+    pub every: Option<f64>,
 }
 
 /// How many copies of the one-tile world, across and up.

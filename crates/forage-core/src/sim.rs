@@ -19,6 +19,7 @@ use crate::rng::{self, SimRng};
 use crate::scenario::MotionParams;
 use crate::scenario::{Claims, Contacts, EventAction, Placement, Scenario, Switch};
 use crate::sensing::{HomeGoal, View};
+use crate::series::Recorder;
 use crate::world::{BuildError, PuckState, Robot, World};
 use rayon::prelude::*;
 
@@ -119,6 +120,8 @@ pub struct Simulation {
     /// One per block of robots (see [`block_size`]).
     blocks: Vec<Block>,
     neighbours: Vec<Vec2>,
+    /// The time series, when `output.every` asks for one.
+    series: Option<Recorder>,
 }
 
 impl Simulation {
@@ -131,6 +134,11 @@ impl Simulation {
         let mut home_grid = Grid::new(w, h, 8.0);
         home_grid.rebuild(world.homes.iter().map(|h| (h.id, h.pos)));
         let robot_cell = 2.0 * body.radius + scenario.motion.sphere_of_influence;
+        let series = scenario.output.every.map(|every| {
+            let mut rec = Recorder::new(every, &world);
+            rec.sample(0.0, &world, &[], None);
+            rec
+        });
         let puck_cell = (body.sensor_range / 2.0).max(1.0);
         Ok(Simulation {
             allocator: allocation::allocator(scenario.allocation.strategy),
@@ -178,6 +186,7 @@ impl Simulation {
             intents: Vec::new(),
             blocks: Vec::new(),
             neighbours: Vec::new(),
+            series,
             scenario,
         })
     }
@@ -333,6 +342,16 @@ impl Simulation {
         self.step += 1;
         self.time = self.step as f64 * self.scenario.dt;
         self.ended = self.end_reason();
+        self.record();
+    }
+
+    /// Samples the time series when one is due, and at the mission's end.
+    fn record(&mut self) {
+        let Some(rec) = &mut self.series else { return };
+        if rec.due(self.time) || (self.ended.is_some() && rec.last_t() != Some(self.time)) {
+            let free = (!self.pucks_dirty).then_some(&self.free_by_kind[..]);
+            rec.sample(self.time, &self.world, &self.deliveries, free);
+        }
     }
 
     fn fire_events(&mut self) {
@@ -753,6 +772,7 @@ impl Simulation {
             end_reason: self.ended.unwrap_or(EndReason::MaxTime),
         };
         Report {
+            schema_version: crate::metrics::SCHEMA_VERSION,
             scenario: self.scenario.name.clone(),
             seed: self.scenario.seed,
             dt: self.scenario.dt,
@@ -760,6 +780,7 @@ impl Simulation {
             robots,
             deliveries: self.deliveries.clone(),
             warnings: self.warnings.clone(),
+            series: self.series.as_ref().map(|r| r.series().clone()),
         }
     }
 }

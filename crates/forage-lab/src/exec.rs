@@ -45,8 +45,40 @@ pub fn run_one(plan: &Plan, run: &Run) -> Result<Report, String> {
     Ok(sim.run())
 }
 
+/// The kind and FSA state names of the time series when any of the plan's
+/// scenarios asks for one (`output.every`): the union over the scenarios,
+/// in order of first appearance, so one `series.csv` header fits every run.
+pub fn series_names(plan: &Plan) -> Result<Option<(Vec<String>, Vec<String>)>, LabError> {
+    let (mut kinds, mut states, mut asked) = (Vec::new(), Vec::new(), false);
+    for g in &plan.groups {
+        let sc = forage_scenario::parse_str(&g.text, &g.origin)?;
+        if sc.output.every.is_some() {
+            asked = true;
+            let (k, s) = crate::series::names(&sc);
+            crate::series::union(&mut kinds, &k);
+            crate::series::union(&mut states, &s);
+        }
+    }
+    Ok(asked.then_some((kinds, states)))
+}
+
+/// Refuses a folder written with another version of the output formats.
+fn check_schema(dir: &Path, m: &Manifest) -> Result<(), LabError> {
+    if m.schema_version != results::SCHEMA_VERSION {
+        return Err(LabError::new(format!(
+            "{} was written by a forage with output format version {}; this one writes version {}: rerun it into a new folder",
+            dir.display(),
+            m.schema_version,
+            results::SCHEMA_VERSION
+        )));
+    }
+    Ok(())
+}
+
 /// Runs every run of `plan` in its shard that `opts.out` does not already
-/// hold, writing `runs.csv`, `robots.csv` and `manifest.json` there.
+/// hold, writing `runs.csv`, `robots.csv`, `robot_states.csv`,
+/// `series.csv` (when a scenario sets `output.every`) and `manifest.json`
+/// there.
 pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
     let out = &opts.out;
     std::fs::create_dir_all(out).map_err(|e| LabError::io(out, e))?;
@@ -60,6 +92,10 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
         .collect();
     let mut manifest = Manifest::new(plan, opts.shard.map(|s| s.to_string()), mine.len(), threads);
     let header = results::run_header(&plan.label_columns, &plan.param_columns);
+    let series = series_names(plan)?;
+    let series_header = series
+        .as_ref()
+        .map_or(Vec::new(), |(k, s)| results::series_header(k, s));
 
     let has_results = out.join(results::RUNS).exists() || out.join(results::MANIFEST).exists();
     let mut rows = Rows::default();
@@ -71,6 +107,7 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
             )));
         }
         if let Ok(old) = Manifest::read(out) {
+            check_schema(out, &old)?;
             if old.plan_sha256 != manifest.plan_sha256 {
                 return Err(LabError::new(format!(
                     "{} holds results of a different plan (`{}`); choose another --out",
@@ -95,11 +132,20 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
                 out.join(results::RUNS).display()
             )));
         }
+        if !rows.series_header.is_empty() && rows.series_header != series_header {
+            return Err(LabError::new(format!(
+                "{}: its columns differ from this plan's",
+                out.join(results::SERIES).display()
+            )));
+        }
         // Keep only this plan's keys of this shard.
         let want: HashSet<&str> = mine.iter().map(|r| r.key.as_str()).collect();
         rows.runs.retain(|k, _| want.contains(k.as_str()));
         rows.robots.retain(|k, _| want.contains(k.as_str()));
+        rows.robot_states.retain(|k, _| want.contains(k.as_str()));
+        rows.series.retain(|k, _| want.contains(k.as_str()));
     }
+    rows.series_header = series_header.clone();
     // Start from clean files: whole rows only, each key once.
     let order: Vec<String> = plan.runs.iter().map(|r| r.key.clone()).collect();
     results::write_sorted(out, &header, &rows, &order)?;
@@ -130,6 +176,11 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
 
     let mut runs_out = Appender::open(&out.join(results::RUNS))?;
     let mut robots_out = Appender::open(&out.join(results::ROBOTS))?;
+    let mut states_out = Appender::open(&out.join(results::ROBOT_STATES))?;
+    let mut series_out = match series {
+        Some(_) => Some(Appender::open(&out.join(results::SERIES))?),
+        None => None,
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -153,10 +204,14 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
                     if write_error.is_some() {
                         continue;
                     }
-                    // Robot rows first: a run counts as done once its run row is in.
-                    let w = robots_out
-                        .append(&results::robot_rows(run, &report))
-                        .and_then(|_| runs_out.append(&results::run_row(plan, run, &report)));
+                    // Per-run rows first: a run counts as done once its run row is in.
+                    let w = match (&mut series_out, &series) {
+                        (Some(f), Some((k, s))) => f.append(&results::series_rows(run, &report, k, s)),
+                        _ => Ok(()),
+                    }
+                    .and_then(|_| states_out.append(&results::robot_state_rows(run, &report)))
+                    .and_then(|_| robots_out.append(&results::robot_rows(run, &report)))
+                    .and_then(|_| runs_out.append(&results::run_row(plan, run, &report)));
                     if let Err(e) = w {
                         write_error = Some(e);
                     }
@@ -174,7 +229,8 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
     let elapsed = start.elapsed().as_secs_f64();
 
     // Final order: the plan's.
-    let rows = results::read_rows(out)?;
+    let mut rows = results::read_rows(out)?;
+    rows.series_header = series_header;
     results::write_sorted(out, &header, &rows, &order)?;
     manifest.runs_done = rows.runs.len();
     manifest.complete = manifest.runs_done == mine.len();
@@ -219,12 +275,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, LabError> {
                 &first.plan_sha256[..12]
             )));
         }
+        check_schema(d, &m)?;
         elapsed += m.elapsed_s;
         let rows = results::read_rows(d)?;
         if all.run_header.is_empty() {
             all.run_header = rows.run_header.clone();
         } else if !rows.run_header.is_empty() && rows.run_header != all.run_header {
             return Err(LabError::new(format!("{}: runs.csv columns differ", d.display())));
+        }
+        if all.series_header.is_empty() {
+            all.series_header = rows.series_header.clone();
+        } else if !rows.series_header.is_empty() && rows.series_header != all.series_header {
+            return Err(LabError::new(format!(
+                "{}: series.csv columns differ",
+                d.display()
+            )));
         }
         for (k, row) in rows.runs {
             if let Some(prev) = from.get(&k) {
@@ -234,6 +299,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, LabError> {
             from.insert(k.clone(), d.clone());
             if let Some(r) = rows.robots.get(&k) {
                 all.robots.insert(k.clone(), r.clone());
+            }
+            if let Some(r) = rows.robot_states.get(&k) {
+                all.robot_states.insert(k.clone(), r.clone());
+            }
+            if let Some(r) = rows.series.get(&k) {
+                all.series.insert(k.clone(), r.clone());
             }
             all.runs.insert(k, row);
         }

@@ -5,6 +5,7 @@
 //! - [`exec`]: running a plan in parallel with resumable, append-only
 //!   results, and merging shard folders;
 //! - [`results`]: `runs.csv`, `robots.csv`, `manifest.json`;
+//! - [`series`]: the time series as a table;
 //! - [`stats`]: mean, sd, t intervals, Welch's test, bootstrap;
 //! - [`thesis`]: the dissertation's chapter 4 (E1-E5) as a plan, and its
 //!   report; [`report`] regenerates reports from a results folder;
@@ -15,6 +16,7 @@ pub mod plan;
 pub mod plot;
 pub mod report;
 pub mod results;
+pub mod series;
 pub mod stats;
 pub mod thesis;
 

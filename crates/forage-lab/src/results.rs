@@ -1,5 +1,7 @@
-//! The results folder: `runs.csv`, `robots.csv` and `manifest.json`, written
-//! so that no reader ever sees half a row or half a file.
+//! The results folder: `runs.csv`, `robots.csv`, `robot_states.csv`,
+//! `series.csv` (when the scenarios ask for a time series) and
+//! `manifest.json`, written so that no reader ever sees half a row or half
+//! a file.
 
 use crate::plan::{cell, Kind, Plan, Run};
 use crate::LabError;
@@ -12,6 +14,17 @@ use std::path::{Path, PathBuf};
 pub const RUNS: &str = "runs.csv";
 pub const ROBOTS: &str = "robots.csv";
 pub const MANIFEST: &str = "manifest.json";
+pub const ROBOT_STATES: &str = "robot_states.csv";
+pub const SERIES: &str = "series.csv";
+
+/// The version of the results folder's formats (the CSV columns, the
+/// manifest) and of the report JSON: see docs/experiments.md.
+pub use forage_core::metrics::SCHEMA_VERSION;
+
+/// Manifests written before versions were recorded had version 1.
+fn schema_v1() -> u32 {
+    1
+}
 
 /// Metric columns of `runs.csv`, after key, labels, scenario, parameters,
 /// rep and seed.
@@ -44,8 +57,11 @@ pub const ROBOT_COLUMNS: &[&str] = &[
     "claims",
     "abandoned",
     "failed",
-    "time_in_state",
 ];
+
+/// `robot_states.csv`: seconds each robot spent in each FSA state, one row
+/// per (run, robot, state) (tidy, "long" form).
+pub const ROBOT_STATE_COLUMNS: &[&str] = &["key", "robot", "state", "seconds"];
 
 /// A resolved scenario, as the manifest lists it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -59,6 +75,9 @@ pub struct ScenarioEntry {
 /// `manifest.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
+    /// [`SCHEMA_VERSION`] of the forage that wrote the folder.
+    #[serde(default = "schema_v1")]
+    pub schema_version: u32,
     pub program: String,
     pub version: String,
     pub kind: Kind,
@@ -90,6 +109,7 @@ pub struct Manifest {
 impl Manifest {
     pub fn new(plan: &Plan, shard: Option<String>, runs_in_shard: usize, threads: usize) -> Manifest {
         Manifest {
+            schema_version: SCHEMA_VERSION,
             program: "forage".into(),
             version: env!("CARGO_PKG_VERSION").into(),
             kind: plan.kind,
@@ -157,6 +177,13 @@ pub fn tmp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{stem}.tmp{ext}"))
 }
 
+/// A float as CSV text that reads back as a float: always with a decimal
+/// point or an exponent (`12.0`, not `12`), shortest round-trip digits,
+/// `inf` and `NaN` as pandas spells them.
+pub fn float(x: f64) -> String {
+    format!("{x:?}")
+}
+
 /// The header of `runs.csv` for a plan.
 pub fn run_header(label_columns: &[String], param_columns: &[String]) -> Vec<String> {
     let mut h = vec!["key".to_string()];
@@ -210,17 +237,17 @@ pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
     f.push(run.rep.to_string());
     f.push(run.seed.to_string());
     f.extend([
-        m.completion_time_s.to_string(),
-        m.end_time_s.to_string(),
-        m.total_foraging_time_s.to_string(),
+        float(m.completion_time_s),
+        float(m.end_time_s),
+        float(m.total_foraging_time_s),
         m.pucks.to_string(),
         m.delivered.to_string(),
         m.undelivered.to_string(),
         m.end_reason.name().to_string(),
         m.wrong_home_deliveries.to_string(),
         m.conflicts.to_string(),
-        m.interference_s.to_string(),
-        m.distance_m.to_string(),
+        float(m.interference_s),
+        float(m.distance_m),
         m.robots.to_string(),
         m.failed_robots.to_string(),
         m.steps.to_string(),
@@ -232,25 +259,55 @@ pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
 pub fn robot_rows(run: &Run, r: &Report) -> String {
     let mut s = String::new();
     for rb in &r.robots {
-        let states: Vec<String> = rb
-            .time_in_state_s
-            .iter()
-            .map(|st| format!("{}={}", st.state, st.seconds))
-            .collect();
         s.push_str(&csv_line([
             run.key.clone(),
             rb.id.to_string(),
             rb.speciality.clone(),
-            rb.foraging_time_s.to_string(),
+            float(rb.foraging_time_s),
             rb.delivered.to_string(),
-            rb.distance_m.to_string(),
-            rb.interference_s.to_string(),
+            float(rb.distance_m),
+            float(rb.interference_s),
             rb.conflicts.to_string(),
             rb.claims.to_string(),
             rb.abandoned.to_string(),
             rb.failed.to_string(),
-            states.join(";"),
         ]));
+    }
+    s
+}
+
+/// The `robot_states.csv` rows of a finished run: every robot, every state
+/// of its machine (zeros included, so each robot's rows sum to its time).
+pub fn robot_state_rows(run: &Run, r: &Report) -> String {
+    let mut s = String::new();
+    for rb in &r.robots {
+        for st in &rb.time_in_state_s {
+            s.push_str(&csv_line([
+                run.key.clone(),
+                rb.id.to_string(),
+                st.state.clone(),
+                float(st.seconds),
+            ]));
+        }
+    }
+    s
+}
+
+/// The header of `series.csv`: `key` and the time-series columns for the
+/// union of the plan's kinds and states.
+pub fn series_header(kinds: &[String], states: &[String]) -> Vec<String> {
+    let mut h = vec!["key".to_string()];
+    h.extend(crate::series::columns(kinds, states));
+    h
+}
+
+/// The `series.csv` rows of a finished run (none if it recorded no series).
+pub fn series_rows(run: &Run, r: &Report, kinds: &[String], states: &[String]) -> String {
+    let mut s = String::new();
+    if let Some(series) = &r.series {
+        for row in crate::series::rows(series, kinds, states) {
+            s.push_str(&csv_line(std::iter::once(run.key.clone()).chain(row)));
+        }
     }
     s
 }
@@ -325,18 +382,23 @@ impl Appender {
     }
 }
 
-/// The rows of `runs.csv` and `robots.csv` by key.
+/// The rows of `runs.csv` and of the per-run tables by key.
 #[derive(Clone, Debug, Default)]
 pub struct Rows {
     pub run_header: Vec<String>,
     pub runs: HashMap<String, Vec<String>>,
     pub robots: HashMap<String, Vec<Vec<String>>>,
+    pub robot_states: HashMap<String, Vec<Vec<String>>>,
+    /// `series.csv`'s header; empty when the folder has no time series.
+    pub series_header: Vec<String>,
+    pub series: HashMap<String, Vec<Vec<String>>>,
 }
 
 /// Reads a results folder's CSVs, keeping each key's first complete
-/// `runs.csv` row and only the robot rows of keys that have one (robot rows
+/// `runs.csv` row and only the per-run rows of keys that have one (they
 /// are written before their run row, so a run without its run row is
-/// unfinished). Robot rows of one key are deduplicated by robot id.
+/// unfinished). Per-run rows of one key are deduplicated by their identity
+/// (robot; robot and state; sample time).
 pub fn read_rows(dir: &Path) -> Result<Rows, LabError> {
     let mut out = Rows::default();
     if let Some(t) = read_table(&dir.join(RUNS))? {
@@ -345,42 +407,86 @@ pub fn read_rows(dir: &Path) -> Result<Rows, LabError> {
             out.runs.entry(row[0].clone()).or_insert(row);
         }
     }
-    if let Some(t) = read_table(&dir.join(ROBOTS))? {
-        if t.header != ROBOT_COLUMNS {
-            return Err(LabError::new(format!(
-                "{}: unexpected header",
-                dir.join(ROBOTS).display()
-            )));
-        }
-        let mut seen: HashSet<(String, String)> = HashSet::new();
-        for row in t.rows {
-            if out.runs.contains_key(&row[0]) && seen.insert((row[0].clone(), row[1].clone())) {
-                out.robots.entry(row[0].clone()).or_default().push(row);
-            }
-        }
-    }
+    out.robots = read_detail(dir, ROBOTS, Some(ROBOT_COLUMNS), 2, &out.runs)?.1;
+    out.robot_states = read_detail(dir, ROBOT_STATES, Some(ROBOT_STATE_COLUMNS), 3, &out.runs)?.1;
+    (out.series_header, out.series) = read_detail(dir, SERIES, None, 2, &out.runs)?;
     Ok(out)
 }
 
-/// Writes `runs.csv` and `robots.csv` whole, rows in `order` (keys missing
-/// from `rows` are skipped), each via a temporary file and a rename.
+type Detail = (Vec<String>, HashMap<String, Vec<Vec<String>>>);
+
+/// One per-run table: its header (checked against `expect` when given) and
+/// the rows of finished keys, unique in their first `id` columns.
+fn read_detail(
+    dir: &Path,
+    name: &str,
+    expect: Option<&[&str]>,
+    id: usize,
+    runs: &HashMap<String, Vec<String>>,
+) -> Result<Detail, LabError> {
+    let path = dir.join(name);
+    let Some(t) = read_table(&path)? else {
+        return Ok(Default::default());
+    };
+    let bad_header = match expect {
+        Some(e) => t.header != e,
+        None => t.header.first().is_none_or(|h| h != "key"),
+    };
+    if bad_header {
+        return Err(LabError::new(format!(
+            "{}: unexpected header (written by another version of forage?)",
+            path.display()
+        )));
+    }
+    let mut seen: HashSet<Vec<String>> = HashSet::new();
+    let mut rows: HashMap<String, Vec<Vec<String>>> = HashMap::new();
+    for row in t.rows {
+        if runs.contains_key(&row[0]) && seen.insert(row[..id.min(row.len())].to_vec()) {
+            rows.entry(row[0].clone()).or_default().push(row);
+        }
+    }
+    Ok((t.header, rows))
+}
+
+/// Writes `runs.csv` and the per-run tables whole, rows in `order` (keys
+/// missing from `rows` are skipped), each via a temporary file and a
+/// rename. `series.csv` is written when `rows.series_header` is set.
 pub fn write_sorted(dir: &Path, header: &[String], rows: &Rows, order: &[String]) -> Result<(), LabError> {
     let mut runs = csv_line(header);
     let mut robots = csv_line(ROBOT_COLUMNS);
+    let mut states = csv_line(ROBOT_STATE_COLUMNS);
+    let mut series = csv_line(&rows.series_header);
+    // Robots in id order (the file order already, unless a merge mixed them).
+    let by_robot = |r: &Vec<String>| r[1].parse::<u64>().unwrap_or(u64::MAX);
     for k in order {
         if let Some(r) = rows.runs.get(k) {
             runs.push_str(&csv_line(r));
             if let Some(rs) = rows.robots.get(k) {
                 let mut rs = rs.clone();
-                rs.sort_by_key(|r| r[1].parse::<u64>().unwrap_or(u64::MAX));
+                rs.sort_by_key(by_robot);
                 for r in rs {
                     robots.push_str(&csv_line(&r));
                 }
             }
+            if let Some(rs) = rows.robot_states.get(k) {
+                let mut rs = rs.clone();
+                // Stable: each robot's states stay in their machine's order.
+                rs.sort_by_key(by_robot);
+                for r in rs {
+                    states.push_str(&csv_line(&r));
+                }
+            }
+            for r in rows.series.get(k).into_iter().flatten() {
+                series.push_str(&csv_line(r));
+            }
         }
     }
-    // robots first: a crash between the two renames leaves runs.csv (the
-    // record of what is done) as it was, which resume handles.
+    // Per-run tables first: a crash between the renames leaves runs.csv
+    // (the record of what is done) as it was, which resume handles.
     write_atomic(&dir.join(ROBOTS), robots.as_bytes())?;
+    write_atomic(&dir.join(ROBOT_STATES), states.as_bytes())?;
+    if !rows.series_header.is_empty() {
+        write_atomic(&dir.join(SERIES), series.as_bytes())?;
+    }
     write_atomic(&dir.join(RUNS), runs.as_bytes())
 }

@@ -171,7 +171,7 @@ fn sharded_runs_merge_into_the_single_machine_files() {
     let merged = tmp.path().join("merged");
     let m = exec::merge(&dirs, &merged).unwrap();
     assert!(m.complete);
-    for f in ["runs.csv", "robots.csv"] {
+    for f in ["runs.csv", "robots.csv", "robot_states.csv"] {
         let a = std::fs::read_to_string(whole.join(f)).unwrap();
         let b = std::fs::read_to_string(merged.join(f)).unwrap();
         assert_eq!(a, b, "{f}");
@@ -257,7 +257,7 @@ fn resume_drops_torn_rows_and_unfinished_robot_rows() {
     let mut o = opts(&part, None);
     o.resume = true;
     exec::execute(&p, &o).unwrap();
-    for f in ["runs.csv", "robots.csv"] {
+    for f in ["runs.csv", "robots.csv", "robot_states.csv"] {
         assert_eq!(
             std::fs::read_to_string(whole.join(f)).unwrap(),
             std::fs::read_to_string(part.join(f)).unwrap(),

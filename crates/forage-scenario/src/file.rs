@@ -62,6 +62,15 @@ pub struct ScenarioFile {
     #[serde(default)]
     pub events: Vec<EventFile>,
     pub scale: Option<ScaleFile>,
+    pub output: Option<OutputFile>,
+}
+
+/// `[output]`: extra data a run records.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputFile {
+    /// Sample the time series every this many simulated seconds.
+    pub every: Option<f64>,
 }
 
 /// `[scale]`: copies of the world side by side, for large teams.

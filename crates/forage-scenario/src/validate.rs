@@ -869,7 +869,23 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         allocation,
         events,
         tiles,
+        output: output_section(c, f.output.as_ref(), dt),
     }
+}
+
+/// `[output]`: `every` (seconds between time-series samples) is at least one step.
+fn output_section(c: &mut Checker, o: Option<&OutputFile>, dt: f64) -> Output {
+    let Some(every) = o.and_then(|o| o.every) else {
+        return Output::default();
+    };
+    if !every.is_finite() || every < dt - 1e-12 {
+        c.err(
+            "output.every",
+            format!("must be a number of seconds of at least one step (dt = {dt:?} s), got {every:?}"),
+        );
+        return Output::default();
+    }
+    Output { every: Some(every) }
 }
 
 /// `[scale]`: `tiles = [x, y]` or `factor = k` (at most one), each at least 1.

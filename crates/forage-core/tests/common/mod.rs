@@ -78,6 +78,7 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
         },
         events: vec![],
         tiles: Tiles::ONE,
+        output: Default::default(),
     }
 }
 

@@ -27,12 +27,23 @@ pub struct Args {
     /// Write a self-contained HTML replay to FILE (opens in any browser)
     #[arg(long, value_name = "FILE")]
     html: Option<std::path::PathBuf>,
+    /// Write the time series to FILE as CSV: a row every `[output] every`
+    /// seconds of the scenario (10 s if it sets none), see docs/experiments.md
+    #[arg(long, value_name = "FILE")]
+    series: Option<std::path::PathBuf>,
 }
+
+/// Seconds between time-series samples when `--series` is given and the
+/// scenario has no `[output] every`.
+pub const DEFAULT_SERIES_EVERY: f64 = 10.0;
 
 pub fn run(a: Args) -> Result<(), Failure> {
     let mut sc = super::load(&a.scenario)?;
     if let Some(s) = a.seed {
         sc.seed = s;
+    }
+    if a.series.is_some() && sc.output.every.is_none() {
+        sc.output.every = Some(DEFAULT_SERIES_EVERY.max(sc.dt));
     }
     let mut sim = super::build(&a.scenario, sc)?;
     super::set_threads(&mut sim, a.threads)?;
@@ -69,6 +80,18 @@ pub fn run(a: Args) -> Result<(), Failure> {
     } else {
         table::report(sim.scenario(), &report)
     };
+    if let (Some(p), Some(series)) = (&a.series, &report.series) {
+        let text = forage_lab::series::csv(series);
+        forage_lab::results::write_atomic(p, text.as_bytes()).map_err(|e| Failure {
+            message: e.to_string(),
+            code: 1,
+        })?;
+        eprintln!(
+            "wrote time series {} ({} rows)",
+            p.display(),
+            series.samples.len()
+        );
+    }
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
