@@ -43,6 +43,7 @@ impl RobotMetrics {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum EndReason {
     /// Every puck delivered and every working robot stopped.
@@ -68,12 +69,14 @@ impl EndReason {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct StateTime {
     pub state: String,
     pub seconds: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct RobotReport {
     pub id: usize,
     /// The kind it specialises in, or "any".
@@ -92,6 +95,7 @@ pub struct RobotReport {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Delivery {
     pub time_s: f64,
     pub robot: usize,
@@ -101,6 +105,7 @@ pub struct Delivery {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct MissionReport {
     /// Time of the last delivery when every puck was delivered; otherwise the end time.
     pub completion_time_s: f64,
@@ -130,8 +135,9 @@ pub const SCHEMA_VERSION: u32 = 2;
 
 /// The full result of one mission, as `forage run --json` prints it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Report {
-    /// [`SCHEMA_VERSION`].
+    /// The version of forage's output formats (see `SCHEMA_VERSION`).
     pub schema_version: u32,
     pub scenario: String,
     pub seed: u64,

@@ -14,6 +14,7 @@ use serde::Serialize;
 /// The samples of one run, with the names their per-kind and per-state
 /// counts are indexed by.
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Series {
     /// The sampling interval in simulated seconds.
     pub every_s: f64,
@@ -26,6 +27,7 @@ pub struct Series {
 
 /// The mission at one moment: the end of the step at `t_s`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Sample {
     pub t_s: f64,
     /// Deliveries so far (the delivery curve at `t_s`).

@@ -45,10 +45,13 @@ pub fn run_one(plan: &Plan, run: &Run) -> Result<Report, String> {
     Ok(sim.run())
 }
 
+/// Kind names and FSA state names, the time series' columns.
+pub type SeriesNames = (Vec<String>, Vec<String>);
+
 /// The kind and FSA state names of the time series when any of the plan's
 /// scenarios asks for one (`output.every`): the union over the scenarios,
 /// in order of first appearance, so one `series.csv` header fits every run.
-pub fn series_names(plan: &Plan) -> Result<Option<(Vec<String>, Vec<String>)>, LabError> {
+pub fn series_names(plan: &Plan) -> Result<Option<SeriesNames>, LabError> {
     let (mut kinds, mut states, mut asked) = (Vec::new(), Vec::new(), false);
     for g in &plan.groups {
         let sc = forage_scenario::parse_str(&g.text, &g.origin)?;

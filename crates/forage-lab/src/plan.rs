@@ -295,6 +295,70 @@ fn flatten(
 
 const SWEEP_FIELDS: &[&str] = &["name", "description", "base", "seeds", "set", "vary", "zip"];
 
+/// The JSON Schema of a sweep file (`forage schema sweep`). Written out
+/// because the sweep file is read field by field (for its diagnostics);
+/// a test checks that it names exactly the fields [`parse_sweep`] accepts.
+pub fn sweep_schema() -> schemars::Schema {
+    // Dotted keys (`robots.count = [...]`) are nested tables in TOML, so
+    // `set`, `vary` and `zip` are open tables.
+    schemars::json_schema!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": "forage sweep",
+        "description": "A parameter sweep: a base scenario, the fields to vary, and the seeds. See docs/experiments.md.",
+        "type": "object",
+        "additionalProperties": false,
+        "required": ["base"],
+        "properties": {
+            "name": { "type": "string", "description": "Default: the file name." },
+            "description": { "type": "string" },
+            "base": {
+                "description": "A scenario file (relative to the sweep file) or a built-in name, or a list of them.",
+                "anyOf": [
+                    { "type": "string" },
+                    { "type": "array", "items": { "type": "string" }, "minItems": 1 }
+                ]
+            },
+            "seeds": {
+                "description": "A count (replicates 1..=N) or a list of replicate numbers.",
+                "anyOf": [
+                    { "type": "integer", "minimum": 1, "maximum": 1000000 },
+                    { "type": "array", "items": { "type": "integer", "minimum": 0 }, "minItems": 1, "uniqueItems": true }
+                ]
+            },
+            "set": {
+                "description": "Fixed overrides for every run: scenario fields by dotted path.",
+                "type": "object"
+            },
+            "vary": {
+                "description": "Every combination (full grid), in file order: a list of values per scenario field.",
+                "type": "object"
+            },
+            "zip": {
+                "description": "Equal-length lists taken in pairs (one grid axis).",
+                "type": "object"
+            }
+        }
+    })
+}
+
+#[cfg(test)]
+mod schema_tests {
+    #[test]
+    fn the_sweep_schema_names_exactly_the_fields_the_reader_accepts() {
+        let s = super::sweep_schema();
+        let props = s
+            .get("properties")
+            .and_then(|p| p.as_object())
+            .expect("properties");
+        let names: Vec<&str> = props.keys().map(|k| k.as_str()).collect();
+        let mut want = super::SWEEP_FIELDS.to_vec();
+        want.sort();
+        let mut names = names;
+        names.sort();
+        assert_eq!(names, want);
+    }
+}
+
 /// Reads a sweep file. `origin` names it in diagnostics; relative `base`
 /// paths are looked up beside it (`dir`), then as given, then as built-ins.
 pub fn parse_sweep(text: &str, origin: &str, dir: Option<&Path>) -> Result<Plan, Diagnostics> {

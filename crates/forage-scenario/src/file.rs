@@ -6,8 +6,10 @@
 //! `robots.fsa`) have small hand-written `Deserialize` impls so that a wrong
 //! type is still reported by the TOML layer with its exact span.
 
+use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
+use std::borrow::Cow;
 use std::fmt;
 
 /// An `[x, y]` pair; any other length is a type error at the array.
@@ -37,8 +39,12 @@ impl<'de> Deserialize<'de> for Point {
     }
 }
 
-#[derive(Debug, Deserialize)]
+/// A forage scenario file: the arena, puck kinds, homes, obstacles, pucks,
+/// the team and its controller, allocation, timed events. Every field and
+/// default is documented in docs/scenario-format.md.
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(title = "forage scenario")]
 pub struct ScenarioFile {
     pub name: Option<String>,
     pub description: Option<String>,
@@ -66,7 +72,7 @@ pub struct ScenarioFile {
 }
 
 /// `[output]`: extra data a run records.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OutputFile {
     /// Sample the time series every this many simulated seconds.
@@ -74,7 +80,7 @@ pub struct OutputFile {
 }
 
 /// `[scale]`: copies of the world side by side, for large teams.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScaleFile {
     /// `[x, y]` tiles.
@@ -85,7 +91,7 @@ pub struct ScaleFile {
     pub robots: Option<i64>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ArenaFile {
     pub width: Option<f64>,
@@ -93,7 +99,7 @@ pub struct ArenaFile {
     pub start: Option<Point>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicsFile {
     pub contacts: Option<String>,
@@ -104,7 +110,7 @@ pub struct PhysicsFile {
     pub base_radius: Option<f64>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MotionFile {
     pub kinematics: Option<String>,
@@ -117,7 +123,7 @@ pub struct MotionFile {
     pub wander_persistence: Option<i64>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct KindFile {
     pub name: Option<String>,
@@ -125,7 +131,7 @@ pub struct KindFile {
     pub colour: Option<String>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HomeFile {
     pub name: Option<String>,
@@ -134,28 +140,28 @@ pub struct HomeFile {
     pub accepts: Option<Accepts>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleFile {
     pub circle: Option<CircleFile>,
     pub rect: Option<RectFile>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CircleFile {
     pub centre: Point,
     pub radius: f64,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RectFile {
     pub min: Point,
     pub max: Point,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PuckFile {
     pub kind: Option<String>,
@@ -168,7 +174,7 @@ pub struct PuckFile {
     pub radius: Option<f64>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotsFile {
     pub count: Option<i64>,
@@ -183,7 +189,7 @@ pub struct RobotsFile {
     pub fsa: Option<FsaSpec>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FsaFile {
     pub name: Option<String>,
@@ -193,7 +199,7 @@ pub struct FsaFile {
     pub transitions: Vec<TransitionFile>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StateFile {
     pub name: String,
@@ -201,7 +207,7 @@ pub struct StateFile {
     pub behaviour: String,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TransitionFile {
     pub from: String,
@@ -209,14 +215,14 @@ pub struct TransitionFile {
     pub when: String,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AllocationFile {
     pub strategy: Option<String>,
     pub claims: Option<StrOrNum>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EventFile {
     pub at: Option<f64>,
@@ -226,7 +232,7 @@ pub struct EventFile {
     pub fail_robot: Option<i64>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AddRobotsFile {
     pub count: Option<i64>,
@@ -318,5 +324,63 @@ impl<'de> Deserialize<'de> for FsaSpec {
             }
         }
         d.deserialize_any(V)
+    }
+}
+
+// JSON Schema of the types with hand-written `Deserialize` impls: what
+// they accept, for `forage schema scenario` and editor completion.
+
+impl JsonSchema for Point {
+    fn schema_name() -> Cow<'static, str> {
+        "Point".into()
+    }
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "An [x, y] position in metres.",
+            "type": "array",
+            "items": { "type": "number" },
+            "minItems": 2,
+            "maxItems": 2
+        })
+    }
+}
+
+impl JsonSchema for StrOrNum {
+    fn schema_name() -> Cow<'static, str> {
+        "KeywordOrNumber".into()
+    }
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "A keyword or a number.",
+            "type": ["string", "number"]
+        })
+    }
+}
+
+impl JsonSchema for Accepts {
+    fn schema_name() -> Cow<'static, str> {
+        "Accepts".into()
+    }
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        json_schema!({
+            "description": "\"all\", a kind name, or a list of kind names.",
+            "anyOf": [
+                { "type": "string" },
+                { "type": "array", "items": { "type": "string" } }
+            ]
+        })
+    }
+}
+
+impl JsonSchema for FsaSpec {
+    fn schema_name() -> Cow<'static, str> {
+        "Fsa".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let inline = generator.subschema_for::<FsaFile>();
+        json_schema!({
+            "description": "A built-in machine's name (table-4.4, table-4.5, figure-4.3 ... figure-4.5) or an inline machine.",
+            "anyOf": [{ "type": "string" }, inline]
+        })
     }
 }

@@ -41,6 +41,8 @@ enum Command {
     Experiment(cmd::experiment::Args),
     /// Regenerate report.md and the plots of a results folder
     Report(cmd::report::Args),
+    /// Print the JSON Schema of the scenario file, the sweep file or the report
+    Schema(cmd::schema::Args),
 }
 
 /// A failure the user should see: the message, and the exit code.
@@ -75,6 +77,7 @@ fn main() -> ExitCode {
         Command::Merge(a) => cmd::merge::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Report(a) => cmd::report::run(a),
+        Command::Schema(a) => cmd::schema::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

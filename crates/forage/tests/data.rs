@@ -93,3 +93,79 @@ fn run_series_writes_one_row_per_sample_ending_at_the_report() {
         assert_eq!(n, 2, "{r:?}");
     }
 }
+
+#[test]
+fn the_schemas_in_docs_are_the_commands_output() {
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/schema");
+    for which in ["scenario", "sweep", "report"] {
+        let printed = ok(&["schema", which]);
+        let file = docs.join(format!("{which}.schema.json"));
+        let kept = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+        assert!(
+            printed == kept,
+            "{} is stale: run `forage schema {which} > docs/schema/{which}.schema.json`",
+            file.display()
+        );
+        let v: serde_json::Value = serde_json::from_str(&printed).expect("valid JSON");
+        assert_eq!(
+            v["$schema"], "https://json-schema.org/draft/2020-12/schema",
+            "{which}"
+        );
+        assert_eq!(v["type"], "object", "{which}");
+    }
+    let o = forage(&["schema", "replay"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[possible values: scenario, sweep, report]"));
+}
+
+/// The scenario schema describes the file format: every top-level table of
+/// every shipped scenario is a property, and unknown fields are refused as
+/// forage refuses them.
+#[test]
+fn the_scenario_schema_knows_every_field_the_shipped_scenarios_use() {
+    let v: serde_json::Value = serde_json::from_str(&ok(&["schema", "scenario"])).expect("JSON");
+    assert_eq!(v["additionalProperties"], false);
+    let defs = &v["$defs"];
+    let props = |s: &serde_json::Value| -> Vec<String> {
+        s["properties"]
+            .as_object()
+            .map_or(Vec::new(), |m| m.keys().cloned().collect())
+    };
+    let top = props(&v);
+    for want in [
+        "arena",
+        "kinds",
+        "homes",
+        "pucks",
+        "robots",
+        "allocation",
+        "events",
+        "scale",
+        "output",
+    ] {
+        assert!(top.contains(&want.to_string()), "{want} not in {top:?}");
+    }
+    assert_eq!(props(&defs["OutputFile"]), ["every"]);
+    assert_eq!(v["properties"]["output"]["$ref"], "#/$defs/OutputFile");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    for e in std::fs::read_dir(&dir).expect("scenarios/") {
+        let p = e.expect("entry").path();
+        if p.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let t: toml::Table = toml::from_str(&std::fs::read_to_string(&p).unwrap()).expect("TOML");
+        for k in t.keys() {
+            assert!(top.contains(k), "{}: `{k}` is not in the schema", p.display());
+        }
+        if let Some(toml::Value::Table(r)) = t.get("robots") {
+            let fields = props(&defs["RobotsFile"]);
+            for k in r.keys() {
+                assert!(
+                    fields.contains(k),
+                    "{}: robots.{k} is not in the schema",
+                    p.display()
+                );
+            }
+        }
+    }
+}

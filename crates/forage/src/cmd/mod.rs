@@ -7,6 +7,7 @@ pub mod list;
 pub mod merge;
 pub mod report;
 pub mod run;
+pub mod schema;
 pub mod serve;
 pub mod show;
 pub mod snapshot;
