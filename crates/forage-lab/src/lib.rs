@@ -6,12 +6,14 @@
 //!   results, and merging shard folders;
 //! - [`results`]: `runs.csv`, `robots.csv`, `manifest.json`;
 //! - [`series`]: the time series as a table;
+//! - [`export`]: typed tables as CSV or Parquet (`parquet` feature);
 //! - [`stats`]: mean, sd, t intervals, Welch's test, bootstrap;
 //! - [`thesis`]: the dissertation's chapter 4 (E1-E5) as a plan, and its
 //!   report; [`report`] regenerates reports from a results folder;
 //! - [`plot`]: SVG and PNG charts.
 
 pub mod exec;
+pub mod export;
 pub mod plan;
 pub mod plot;
 pub mod report;

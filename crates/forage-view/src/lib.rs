@@ -7,7 +7,8 @@
 //!   `assets/`, embedded in the binary) with a replay inside;
 //! - [`live`]: `forage serve`, the same page on 127.0.0.1 with the mission
 //!   running live over a WebSocket, changeable while it runs;
-//! - [`draw`]: SVG, PNG and GIF snapshots with the page's drawing rules.
+//! - [`draw`]: SVG, PNG and GIF snapshots with the page's drawing rules;
+//! - [`trajectory`]: a replay's robots as points (t, x, y, heading, state).
 
 pub mod draw;
 pub mod html;
@@ -15,6 +16,7 @@ pub mod live;
 pub mod replay;
 pub mod session;
 pub mod snapshot;
+pub mod trajectory;
 
 use std::path::Path;
 
