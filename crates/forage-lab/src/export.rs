@@ -90,7 +90,9 @@ impl Columns {
         for (j, name) in t.header.iter().enumerate() {
             let c = Column::infer(t.rows.iter().map(|r| r[j].clone()).collect());
             let c = match c {
-                Column::OptInt(v) if v.iter().all(Option::is_some) => Column::Int(v.into_iter().flatten().collect()),
+                Column::OptInt(v) if v.iter().all(Option::is_some) => {
+                    Column::Int(v.into_iter().flatten().collect())
+                }
                 c => c,
             };
             out.push(name, c);
@@ -119,7 +121,8 @@ impl Columns {
     /// temporary file and a rename like every other output.
     #[cfg(feature = "parquet")]
     pub fn write_parquet(&self, path: &Path) -> Result<(), LabError> {
-        let bytes = parquet_io::encode(self).map_err(|e| LabError::new(format!("{}: {e}", path.display())))?;
+        let bytes =
+            parquet_io::encode(self).map_err(|e| LabError::new(format!("{}: {e}", path.display())))?;
         results::write_atomic(path, &bytes)
     }
 
@@ -134,7 +137,8 @@ impl Columns {
 
 /// Whether a path asks for Parquet (by its extension).
 pub fn is_parquet(path: &Path) -> bool {
-    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
 }
 
 /// Whether this build writes Parquet.
@@ -144,7 +148,12 @@ pub const PARQUET: bool = cfg!(feature = "parquet");
 /// (`runs`, `robots`, `robot_states`, `series`), types inferred per column.
 pub fn folder_to_parquet(dir: &Path) -> Result<Vec<std::path::PathBuf>, LabError> {
     let mut written = Vec::new();
-    for name in [results::RUNS, results::ROBOTS, results::ROBOT_STATES, results::SERIES] {
+    for name in [
+        results::RUNS,
+        results::ROBOTS,
+        results::ROBOT_STATES,
+        results::SERIES,
+    ] {
         let csv = dir.join(name);
         if let Some(t) = results::read_table(&csv)? {
             let out = csv.with_extension("parquet");
@@ -252,5 +261,45 @@ pub mod parquet_io {
             // The batches of one file share its schema.
             _ => {}
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn infer(v: &[&str]) -> Column {
+        let t = Table {
+            header: vec!["c".into()],
+            rows: v.iter().map(|s| vec![s.to_string()]).collect(),
+        };
+        Columns::from_table(&t).columns.remove(0)
+    }
+
+    #[test]
+    fn column_types_follow_the_values_as_written() {
+        assert_eq!(infer(&["1", "20"]), Column::Int(vec![1, 20]));
+        assert_eq!(infer(&["1", ""]), Column::OptInt(vec![Some(1), None]));
+        assert_eq!(infer(&["12.0", "3"]), Column::Float(vec![12.0, 3.0]));
+        assert!(matches!(infer(&["inf", "NaN"]), Column::Float(_)));
+        assert_eq!(infer(&["true", "false"]), Column::Bool(vec![true, false]));
+        assert_eq!(
+            infer(&["global", "10.0"]),
+            Column::Str(vec!["global".into(), "10.0".into()])
+        );
+        assert_eq!(infer(&["", ""]), Column::Str(vec![String::new(), String::new()]));
+        assert_eq!(
+            infer(&["1.5", ""]),
+            Column::Str(vec!["1.5".into(), String::new()])
+        );
+    }
+
+    #[test]
+    fn csv_writes_floats_as_floats_and_missing_as_empty() {
+        let mut c = Columns::default();
+        c.push("t", Column::Float(vec![12.0, 0.1]));
+        c.push("n", Column::OptInt(vec![None, Some(3)]));
+        c.push("s", Column::Str(vec!["a,b".into(), "c".into()]));
+        assert_eq!(c.to_csv(), "t,n,s\n12.0,,\"a,b\"\n0.1,3,c\n");
     }
 }

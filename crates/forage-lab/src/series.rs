@@ -3,7 +3,8 @@
 //! per-state counts spread into their own columns so that
 //! `pandas.read_csv(...).plot(x="t_s")` works as it is.
 
-use crate::results::float;
+use crate::export::Columns;
+use crate::results::{float, Table};
 use forage_core::series::Series;
 use forage_core::Scenario;
 
@@ -64,11 +65,10 @@ pub fn rows(s: &Series, kinds: &[String], states: &[String]) -> Vec<Vec<String>>
         .collect()
 }
 
-/// The whole CSV text of one run's series.
-pub fn csv(s: &Series) -> String {
-    let mut out = crate::results::csv_line(columns(&s.kinds, &s.states));
-    for r in rows(s, &s.kinds, &s.states) {
-        out.push_str(&crate::results::csv_line(r));
-    }
-    out
+/// One run's series as typed columns, to write as CSV or Parquet.
+pub fn table(s: &Series) -> Columns {
+    Columns::from_table(&Table {
+        header: columns(&s.kinds, &s.states),
+        rows: rows(s, &s.kinds, &s.states),
+    })
 }

@@ -169,3 +169,208 @@ fn the_scenario_schema_knows_every_field_the_shipped_scenarios_use() {
         }
     }
 }
+
+/// Robot `robot`'s points (t, x, y) from a trajectory table.
+fn path(h: &[String], rows: &[Vec<String>], robot: &str) -> Vec<(f64, f64, f64)> {
+    let (t, r, x, y) = (col(h, "t_s"), col(h, "robot"), col(h, "x_m"), col(h, "y_m"));
+    rows.iter()
+        .filter(|row| row[r] == robot)
+        .map(|row| {
+            (
+                row[t].parse().unwrap(),
+                row[x].parse().unwrap(),
+                row[y].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn view_exports_trajectories_that_agree_with_the_report() {
+    let d = scratch("traj");
+    let rec = d.join("r.frg");
+    let out = ok(&[
+        "run",
+        "e1-homogeneous",
+        "--json",
+        "--record",
+        rec.to_str().unwrap(),
+        "--record-every",
+        "10",
+    ]);
+    let report: serde_json::Value = serde_json::from_str(&out).expect("JSON report");
+    let csv = d.join("t.csv");
+    ok(&["view", rec.to_str().unwrap(), "--csv", csv.to_str().unwrap()]);
+    let (h, rows) = read_csv(&csv);
+    assert_eq!(
+        h,
+        [
+            "t_s",
+            "robot",
+            "x_m",
+            "y_m",
+            "heading_rad",
+            "state",
+            "carrying",
+            "alive"
+        ]
+    );
+    let states = [
+        "Start",
+        "WanderForObject",
+        "MoveToObject",
+        "PickUp",
+        "WanderForHome",
+        "MoveToHome",
+        "PutIn",
+        "ReturnHome",
+        "Stop",
+    ];
+    let pucks = report["mission"]["pucks"].as_u64().unwrap();
+    for r in &rows {
+        let heading: f64 = r[4].parse().unwrap();
+        assert!((0.0..std::f64::consts::TAU).contains(&heading), "{r:?}");
+        assert!(states.contains(&r[5].as_str()), "{r:?}");
+        assert!(r[6].is_empty() || r[6].parse::<u64>().unwrap() < pucks, "{r:?}");
+        assert_eq!(r[7], "true");
+        assert!(
+            r[0].contains('.') && r[2].contains('.'),
+            "floats as floats: {r:?}"
+        );
+    }
+    assert!(rows.iter().any(|r| !r[6].is_empty()), "someone carries a puck");
+    for robot in report["robots"].as_array().unwrap() {
+        let id = robot["id"].to_string();
+        let p = path(&h, &rows, &id);
+        // A frame every 10 steps of 0.1 s, from 0 to the end.
+        assert_eq!(p[0].0, 0.0);
+        for w in p.windows(2) {
+            assert!(w[1].0 > w[0].0 && w[1].0 - w[0].0 <= 1.0 + 1e-9, "{:?}", w);
+        }
+        assert_eq!(
+            p.last().unwrap().0,
+            report["mission"]["end_time_s"].as_f64().unwrap()
+        );
+        // The sampled path is never longer than the path driven (plus the
+        // 1 cm quantum per point).
+        let sampled: f64 = p
+            .windows(2)
+            .map(|w| ((w[1].1 - w[0].1).powi(2) + (w[1].2 - w[0].2).powi(2)).sqrt())
+            .sum();
+        let driven = robot["distance_m"].as_f64().unwrap();
+        assert!(
+            sampled <= driven + 0.015 * p.len() as f64,
+            "robot {id}: {sampled} > {driven}"
+        );
+        assert!(sampled > 0.5 * driven, "robot {id}: {sampled} vs {driven}");
+    }
+    // A replay that is not one is refused as a replay error, not exported.
+    let bad = d.join("bad.frg");
+    std::fs::write(&bad, b"hello").unwrap();
+    let o = forage(&[
+        "view",
+        bad.to_str().unwrap(),
+        "--csv",
+        d.join("x.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!d.join("x.csv").exists(), "nothing written");
+}
+
+#[cfg(not(feature = "parquet"))]
+#[test]
+fn parquet_without_the_feature_is_refused_before_anything_runs() {
+    let d = scratch("nopq");
+    let f = d.join("s.parquet");
+    let o = forage(&["run", "e1-homogeneous", "--series", f.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("built without Parquet support; rebuild it with `--features parquet`"),
+        "{e}"
+    );
+    assert!(o.stdout.is_empty(), "no mission ran");
+    assert!(!f.exists());
+}
+
+#[cfg(feature = "parquet")]
+mod parquet {
+    use super::*;
+    use forage_lab::export::{parquet_io, Column, Columns};
+
+    fn csv_columns(p: &Path) -> Columns {
+        Columns::from_table(&forage_lab::results::read_table(p).unwrap().expect("csv"))
+    }
+
+    #[test]
+    fn series_and_trajectories_read_back_equal_to_their_csv() {
+        let d = scratch("pq");
+        let (sc, sp, rec) = (d.join("s.csv"), d.join("s.parquet"), d.join("r.frg"));
+        ok(&[
+            "run",
+            "e1-heterogeneous",
+            "--series",
+            sc.to_str().unwrap(),
+            "--record",
+            rec.to_str().unwrap(),
+        ]);
+        ok(&["run", "e1-heterogeneous", "--series", sp.to_str().unwrap()]);
+        let back = parquet_io::read(&sp).expect("reads");
+        assert_eq!(back, csv_columns(&sc));
+        assert!(
+            matches!(back.columns[0], Column::Float(_)),
+            "t_s is a float column"
+        );
+        assert!(
+            matches!(back.columns[1], Column::Int(_)),
+            "delivered is an integer column"
+        );
+        let (tc, tp) = (d.join("t.csv"), d.join("t.parquet"));
+        ok(&[
+            "view",
+            rec.to_str().unwrap(),
+            "--csv",
+            tc.to_str().unwrap(),
+            "--parquet",
+            tp.to_str().unwrap(),
+        ]);
+        let back = parquet_io::read(&tp).expect("reads");
+        assert_eq!(back, csv_columns(&tc));
+        assert!(
+            matches!(back.columns[6], Column::OptInt(_)),
+            "carrying: null when empty"
+        );
+        assert!(matches!(back.columns[7], Column::Bool(_)));
+    }
+
+    #[test]
+    fn a_sweep_writes_parquet_beside_its_csvs() {
+        let d = scratch("pqsweep");
+        let sweep = d.join("s.toml");
+        std::fs::write(
+            &sweep,
+            "base = \"e1-homogeneous\"\nseeds = 2\n[set]\nmax_time = 30.0\n\"output.every\" = 10.0\n[vary]\nallocation.claims = [\"global\", 5.0]\n",
+        )
+        .unwrap();
+        let out = d.join("out");
+        ok(&[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+            "--parquet",
+        ]);
+        for name in ["runs", "robots", "robot_states", "series"] {
+            let back = parquet_io::read(&out.join(format!("{name}.parquet"))).expect(name);
+            assert_eq!(back, csv_columns(&out.join(format!("{name}.csv"))), "{name}");
+            assert!(back.rows() > 0, "{name}");
+        }
+        let runs = parquet_io::read(&out.join("runs.parquet")).unwrap();
+        let at = |n: &str| runs.names.iter().position(|x| x == n).unwrap();
+        assert!(matches!(runs.columns[at("completion_time_s")], Column::Float(_)));
+        assert!(matches!(runs.columns[at("delivered")], Column::Int(_)));
+        // "global" and 5.0 in one column: strings.
+        assert!(matches!(runs.columns[at("allocation.claims")], Column::Str(_)));
+    }
+}

@@ -11,9 +11,13 @@ pub struct Args {
     /// Where to write the merged results
     #[arg(long)]
     out: PathBuf,
+    /// Also write the merged tables as .parquet beside the CSVs
+    #[arg(long)]
+    parquet: bool,
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    super::sweep::check_parquet(a.parquet)?;
     let m = forage_lab::exec::merge(&a.dirs, &a.out).map_err(|e| Failure {
         message: e.to_string(),
         code: 1,
@@ -24,6 +28,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             code: 1,
         })?;
     }
+    super::sweep::write_parquet(a.parquet, &a.out)?;
     eprintln!(
         "{}: {} runs from {} folder(s)",
         a.out.display(),

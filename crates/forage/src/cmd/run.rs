@@ -27,8 +27,9 @@ pub struct Args {
     /// Write a self-contained HTML replay to FILE (opens in any browser)
     #[arg(long, value_name = "FILE")]
     html: Option<std::path::PathBuf>,
-    /// Write the time series to FILE as CSV: a row every `[output] every`
-    /// seconds of the scenario (10 s if it sets none), see docs/experiments.md
+    /// Write the time series to FILE (CSV, or Parquet if it ends in .parquet):
+    /// a row every `[output] every` seconds of the scenario (10 s if it sets
+    /// none), see docs/data.md
     #[arg(long, value_name = "FILE")]
     series: Option<std::path::PathBuf>,
 }
@@ -38,6 +39,9 @@ pub struct Args {
 pub const DEFAULT_SERIES_EVERY: f64 = 10.0;
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    if let Some(p) = &a.series {
+        super::sweep::check_parquet(forage_lab::export::is_parquet(p))?;
+    }
     let mut sc = super::load(&a.scenario)?;
     if let Some(s) = a.seed {
         sc.seed = s;
@@ -81,8 +85,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         table::report(sim.scenario(), &report)
     };
     if let (Some(p), Some(series)) = (&a.series, &report.series) {
-        let text = forage_lab::series::csv(series);
-        forage_lab::results::write_atomic(p, text.as_bytes()).map_err(|e| Failure {
+        forage_lab::series::table(series).write(p).map_err(|e| Failure {
             message: e.to_string(),
             code: 1,
         })?;

@@ -34,6 +34,32 @@ pub struct RunArgs {
     /// No progress bar
     #[arg(long, short)]
     quiet: bool,
+    /// Also write runs, robots, robot_states (and series) as .parquet beside
+    /// the CSVs (a build with the `parquet` feature)
+    #[arg(long)]
+    parquet: bool,
+}
+
+/// Refuses `--parquet` up front in a build without it, rather than after the runs.
+pub fn check_parquet(asked: bool) -> Result<(), Failure> {
+    if asked && !forage_lab::export::PARQUET {
+        return Err(Failure::input(
+            "--parquet: this forage was built without Parquet support; rebuild it with `--features parquet` (e.g. `cargo install --path crates/forage --features parquet`)",
+        ));
+    }
+    Ok(())
+}
+
+/// Writes the folder's tables as Parquet when asked.
+pub fn write_parquet(asked: bool, out: &std::path::Path) -> Result<(), Failure> {
+    if asked {
+        let written = forage_lab::export::folder_to_parquet(out).map_err(|e| Failure {
+            message: e.to_string(),
+            code: 1,
+        })?;
+        eprintln!("{}: wrote {} Parquet file(s)", out.display(), written.len());
+    }
+    Ok(())
 }
 
 impl RunArgs {
@@ -45,8 +71,9 @@ impl RunArgs {
             .map_err(Failure::input)
     }
 
-    /// Executes `plan` into `out`.
+    /// Executes `plan` into `out` (and writes its Parquet files if asked).
     pub fn execute(&self, plan: &plan::Plan, out: &std::path::Path) -> Result<exec::Outcome, Failure> {
+        check_parquet(self.parquet)?;
         let options = Options {
             out: out.to_path_buf(),
             shard: self.shard()?,
@@ -54,10 +81,12 @@ impl RunArgs {
             progress: !self.quiet,
             threads: self.threads,
         };
-        exec::execute(plan, &options).map_err(|e| Failure {
+        let outcome = exec::execute(plan, &options).map_err(|e| Failure {
             message: e.to_string(),
             code: 1,
-        })
+        })?;
+        write_parquet(self.parquet, out)?;
+        Ok(outcome)
     }
 }
 

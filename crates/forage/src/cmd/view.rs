@@ -1,7 +1,8 @@
-//! `forage view`: check a replay file, summarise it, or turn it into a
-//! self-contained HTML page.
+//! `forage view`: check a replay file, summarise it, turn it into a
+//! self-contained HTML page, or export its trajectories as a table.
 
 use crate::Failure;
+use forage_lab::export::{Column, Columns};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -11,9 +12,44 @@ pub struct Args {
     /// Write a self-contained HTML replay (opens in any browser, no server)
     #[arg(long, value_name = "FILE")]
     html: Option<PathBuf>,
+    /// Write the trajectories as CSV: t_s, robot, x_m, y_m, heading_rad,
+    /// state, carrying, alive; one row per robot per recorded frame
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Write the same trajectories as Parquet (a build with the `parquet` feature)
+    #[arg(long, value_name = "FILE")]
+    parquet: Option<PathBuf>,
+}
+
+/// The trajectories as typed columns.
+fn trajectories(r: &forage_view::replay::Replay) -> Result<Columns, Failure> {
+    let pts = forage_view::trajectory::points(r).map_err(Failure::input)?;
+    let mut c = Columns::default();
+    c.push("t_s", Column::Float(pts.iter().map(|p| p.t_s).collect()));
+    c.push(
+        "robot",
+        Column::Int(pts.iter().map(|p| i64::from(p.robot)).collect()),
+    );
+    c.push("x_m", Column::Float(pts.iter().map(|p| p.x_m).collect()));
+    c.push("y_m", Column::Float(pts.iter().map(|p| p.y_m).collect()));
+    c.push(
+        "heading_rad",
+        Column::Float(pts.iter().map(|p| p.heading_rad).collect()),
+    );
+    c.push(
+        "state",
+        Column::Str(pts.iter().map(|p| p.state.clone()).collect()),
+    );
+    c.push(
+        "carrying",
+        Column::OptInt(pts.iter().map(|p| p.carrying.map(i64::from)).collect()),
+    );
+    c.push("alive", Column::Bool(pts.iter().map(|p| p.alive).collect()));
+    Ok(c)
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    super::sweep::check_parquet(a.parquet.is_some())?;
     let r = forage_view::replay::Replay::read(&a.replay).map_err(|e| Failure::input(e.to_string()))?;
     let h = &r.header;
     let e = &r.end;
@@ -39,6 +75,21 @@ pub fn run(a: Args) -> Result<(), Failure> {
         let page = forage_view::html::replay_page(r.bytes(), &title);
         forage_view::write_atomic(path, page.as_bytes()).map_err(|m| Failure { message: m, code: 1 })?;
         println!("wrote {} ({} bytes)", path.display(), page.len());
+    }
+    if a.csv.is_some() || a.parquet.is_some() {
+        let t = trajectories(&r)?;
+        let written = |e: forage_lab::LabError| Failure {
+            message: e.to_string(),
+            code: 1,
+        };
+        if let Some(path) = &a.csv {
+            forage_lab::results::write_atomic(path, t.to_csv().as_bytes()).map_err(written)?;
+            println!("wrote {} ({} rows)", path.display(), t.rows());
+        }
+        if let Some(path) = &a.parquet {
+            t.write_parquet(path).map_err(written)?;
+            println!("wrote {} ({} rows)", path.display(), t.rows());
+        }
     }
     Ok(())
 }
