@@ -1,14 +1,33 @@
 //! `forage`: run, check and inspect multi-robot foraging missions.
 
+#[macro_use]
+mod out;
 mod cmd;
 mod table;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+/// The exit statuses, shown under `forage --help` and in the README.
+const EXIT_CODES: &str = "\
+Exit status:
+  0  success (also when the reader of stdout closes it early, e.g. `| head`)
+  1  run-time failure: a file cannot be written, a run or a results folder fails
+  2  bad input: a bad argument, scenario, sweep or replay file (the message
+     names the file, line, column and field)";
+
 #[derive(Parser)]
-#[command(name = "forage", version, about = "Simulate dynamic task allocation in multi-robot multi-foraging", long_about = None)]
-struct Cli {
+#[command(
+    name = "forage",
+    version,
+    about = "Simulate dynamic task allocation in multi-robot multi-foraging",
+    long_about = None,
+    after_help = EXIT_CODES
+)]
+pub struct Cli {
+    /// No notes or progress bars on stderr (errors and warnings still show)
+    #[arg(short, long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -41,26 +60,48 @@ enum Command {
     Experiment(cmd::experiment::Args),
     /// Regenerate report.md and the plots of a results folder
     Report(cmd::report::Args),
+    /// Print a shell completion script: bash, zsh, fish, elvish or powershell
+    Completions(cmd::completions::Args),
 }
 
-/// A failure the user should see: the message, and the exit code.
+/// A failure the user should see: the message, and the exit code
+/// (see [`EXIT_CODES`]).
 pub struct Failure {
     pub message: String,
     pub code: u8,
 }
 
 impl Failure {
-    /// Bad input (a scenario that does not parse, validate or build): exit 2.
+    /// Bad input (an argument, or a scenario that does not parse, validate
+    /// or build): exit 2.
     pub fn input(message: impl Into<String>) -> Failure {
         Failure {
             message: message.into(),
             code: 2,
         }
     }
+
+    /// Something failed while running (writing a file, a run, a results
+    /// folder): exit 1.
+    pub fn runtime(message: impl Into<String>) -> Failure {
+        Failure {
+            message: message.into(),
+            code: 1,
+        }
+    }
+
+    /// The reader of stdout went away: stop quietly, exit 0.
+    pub fn closed_pipe() -> Failure {
+        Failure {
+            message: String::new(),
+            code: 0,
+        }
+    }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    out::set_quiet(cli.quiet);
     let result = match cli.command {
         Command::Run(a) => cmd::run::run(a),
         Command::Validate(a) => cmd::validate::run(a),
@@ -75,13 +116,13 @@ fn main() -> ExitCode {
         Command::Merge(a) => cmd::merge::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Report(a) => cmd::report::run(a),
+        Command::Completions(a) => cmd::completions::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            let msg = f.message.trim_end();
-            for line in msg.lines() {
-                eprintln!("error: {line}");
+            for line in f.message.trim_end().lines() {
+                out::err_line(&format!("error: {line}"));
             }
             ExitCode::from(f.code)
         }

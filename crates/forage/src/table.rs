@@ -5,18 +5,20 @@ use forage_core::metrics::{EndReason, Report};
 use forage_core::Scenario;
 use std::fmt::Write;
 
-pub fn report(sc: &Scenario, r: &Report) -> String {
+/// The first line: the mission, its seed and its size (`homes` counted in
+/// the built world, so a `[scale]` scenario shows all its copies).
+pub fn header(r: &Report, homes: usize) -> String {
+    let m = &r.mission;
+    format!(
+        "Mission {} (seed {}): {} robots, {} pucks, {} homes\n\n",
+        r.scenario, r.seed, m.robots, m.pucks, homes
+    )
+}
+
+/// The per-robot table and its total line.
+pub fn robots(r: &Report) -> String {
     let m = &r.mission;
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "Mission {} (seed {}): {} robots, {} pucks, {} homes\n",
-        r.scenario,
-        r.seed,
-        m.robots,
-        m.pucks,
-        sc.homes.len()
-    );
     let _ = writeln!(
         s,
         "{:>5}  {:<10}  {:>17}  {:>9}  {:>12}  {:>16}  {:>9}",
@@ -47,6 +49,13 @@ pub fn report(sc: &Scenario, r: &Report) -> String {
         "{:>5}  {:<10}  {:>17.1}  {:>9}  {:>12.1}  {:>16.1}  {:>9}\n",
         "Total", "", m.total_foraging_time_s, m.delivered, m.distance_m, m.interference_s, m.conflicts
     );
+    s
+}
+
+/// The mission lines: completion time, total foraging time, deliveries, end.
+pub fn summary(sc: &Scenario, r: &Report) -> String {
+    let m = &r.mission;
+    let mut s = String::new();
     let outcome = match m.end_reason {
         EndReason::AllDelivered => "every puck delivered".to_string(),
         EndReason::MaxTime => format!("mission expired at max_time = {} s", sc.max_time),

@@ -172,18 +172,86 @@ fn a_broken_copy_gets_a_precise_error_and_no_output() {
 }
 
 #[test]
-fn fsa_prints_dot_for_each_group() {
+fn fsa_prints_one_graph_with_a_cluster_per_group() {
     let hom = stdout(&forage(&["fsa", "e4-homogeneous"]));
     assert_eq!(hom.matches("digraph").count(), 1);
+    assert_eq!(hom.matches("subgraph \"cluster_").count(), 1, "{hom}");
     assert!(
-        hom.contains("\"WanderForObject\" -> \"MoveToObject\" [label=\"DetectObject\"]"),
+        hom.contains("\"robots/WanderForObject\" -> \"robots/MoveToObject\" [label=\"DetectObject\"]"),
         "{hom}"
     );
     let het = stdout(&forage(&["fsa", "e4-heterogeneous"]));
-    assert_eq!(het.matches("digraph").count(), 3, "{het}");
+    assert_eq!(het.matches("digraph").count(), 1, "{het}");
+    assert_eq!(het.matches("subgraph \"cluster_").count(), 3, "{het}");
     for k in ["red", "green", "blue"] {
         assert!(het.contains(&format!("DetectObject({k})")), "{het}");
+        assert!(het.contains(&format!("\"{k}/WanderForObject\"")), "{het}");
     }
+    assert_one_graph(&het);
+    // Graphviz reads it as one graph and draws one SVG document.
+    match Command::new("dot")
+        .arg("-Tsvg")
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+    {
+        Ok(mut child) => {
+            use std::io::Write;
+            child.stdin.take().unwrap().write_all(het.as_bytes()).unwrap();
+            let o = child.wait_with_output().unwrap();
+            assert!(o.status.success(), "dot rejects the graph: {}", stderr(&o));
+            let svg = stdout(&o);
+            assert_eq!(svg.matches("<svg").count(), 1, "{svg}");
+            assert_eq!(svg.matches("class=\"cluster\"").count(), 3, "{svg}");
+        }
+        Err(_) if std::env::var_os("CI").is_some() => {
+            panic!("graphviz `dot` is not installed (.ci/run installs it)")
+        }
+        Err(_) => eprintln!("skipped the graphviz check: `dot` is not installed"),
+    }
+    // --group picks one group; an unknown one names the valid ones.
+    let blue = stdout(&forage(&["fsa", "e4-heterogeneous", "--group", "blue"]));
+    assert_eq!(blue.matches("subgraph \"cluster_").count(), 1, "{blue}");
+    assert!(
+        blue.contains("DetectObject(blue)") && !blue.contains("DetectObject(red)"),
+        "{blue}"
+    );
+    assert_one_graph(&blue);
+    let o = forage(&["fsa", "e4-heterogeneous", "--group", "purple"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(o.stdout.is_empty());
+    assert!(stderr(&o).contains("groups: red, green, blue"), "{}", stderr(&o));
+}
+
+/// One top-level `digraph { ... }`: braces balance (outside quoted strings)
+/// and close exactly once at depth 0, at the end of the text.
+fn assert_one_graph(dot: &str) {
+    let (mut depth, mut closes_at_top, mut in_str, mut esc) = (0i32, 0, false, false);
+    for c in dot.chars() {
+        if in_str {
+            match (esc, c) {
+                (true, _) => esc = false,
+                (false, '\\') => esc = true,
+                (false, '"') => in_str = false,
+                _ => {}
+            }
+            continue;
+        }
+        match c {
+            '"' => in_str = true,
+            '{' => depth += 1,
+            '}' => {
+                depth -= 1;
+                assert!(depth >= 0, "unbalanced braces in\n{dot}");
+                if depth == 0 {
+                    closes_at_top += 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    assert_eq!((depth, closes_at_top), (0, 1), "not exactly one graph:\n{dot}");
+    assert!(dot.trim_end().ends_with('}'), "{dot}");
 }
 
 #[test]
@@ -223,4 +291,254 @@ fn bench_reports_throughput_per_case_and_thread_count() {
         "{}",
         stderr(&bad)
     );
+}
+
+#[test]
+fn set_overrides_fields_like_a_sweep() {
+    let v = json(&[
+        "run",
+        "e1-homogeneous",
+        "--json",
+        "--set",
+        "robots.count=3",
+        "--set",
+        "max_time=900",
+    ]);
+    assert_eq!(v["robots"].as_array().unwrap().len(), 3);
+    // The same change made by editing a copy of the file gives the same bytes.
+    let text = stdout(&forage(&["show", "e1-homogeneous"]));
+    let edited = text.replacen("count = 2", "count = 3", 1);
+    assert_ne!(edited, text, "the shipped file sets robots.count = 2");
+    let p = temp_file("three.toml", &edited);
+    let a = stdout(&forage(&[
+        "run",
+        p.to_str().unwrap(),
+        "--json",
+        "--set",
+        "max_time=900",
+    ]));
+    let b = stdout(&forage(&[
+        "run",
+        "e1-homogeneous",
+        "--json",
+        "--set",
+        "robots.count=3",
+        "--set",
+        "max_time=900",
+    ]));
+    // Only the scenario's name may differ (file stem vs built-in name).
+    let strip = |s: &str| {
+        s.lines()
+            .filter(|l| !l.contains("\"scenario\""))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(strip(&a), strip(&b));
+    // A bare word is a string; the value is checked like the file's own.
+    let o = forage(&[
+        "run",
+        "e1-homogeneous",
+        "--summary",
+        "--set",
+        "allocation.claims=none",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (set, want) in [
+        ("robots.count=0", "--set robots.count=0: e1-homogeneous.toml:"),
+        ("robots.count=0", "robots.count: must be at least 1, got 0"),
+        ("robots.cont=3", "unknown field `cont`"),
+        ("pucks[9].count=3", "no [9]"),
+        ("robots.count", "expected FIELD=VALUE"),
+        ("a b=3", "is not a field path"),
+        ("max_time=[1,", "is not a TOML value"),
+    ] {
+        let o = forage(&["run", "e1-homogeneous", "--set", set]);
+        assert_eq!(o.status.code(), Some(2), "{set}");
+        assert!(o.stdout.is_empty(), "{set}: nothing written");
+        assert!(stderr(&o).contains(want), "{set}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn summary_prints_the_mission_lines_of_the_full_table() {
+    let full = stdout(&forage(&["run", "e2-heterogeneous"]));
+    let summary = stdout(&forage(&["run", "e2-heterogeneous", "--summary"]));
+    let kept: Vec<&str> = full
+        .lines()
+        .filter(|l| {
+            let first = l.split_whitespace().next().unwrap_or("");
+            let total_row = first == "Total" && !l.starts_with("Total foraging time:");
+            !(first == "Robot" || total_row || first.parse::<usize>().is_ok())
+        })
+        .collect();
+    let mut collapsed: Vec<&str> = Vec::new();
+    for l in kept {
+        if !(l.is_empty() && collapsed.last().is_some_and(|p| p.is_empty())) {
+            collapsed.push(l);
+        }
+    }
+    assert_eq!(summary.lines().collect::<Vec<_>>(), collapsed, "{summary}");
+    assert!(summary.contains("Completion time:") && summary.contains("Delivered:"));
+    let o = forage(&["run", "--summary", "--json"]);
+    assert_eq!(o.status.code(), Some(2), "--summary and --json conflict");
+}
+
+#[test]
+fn quiet_silences_notes_on_every_command() {
+    let d = std::env::temp_dir().join(format!("forage-cli-q-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let rec = d.join("q.frg");
+    let loud = forage(&[
+        "run",
+        "e1-homogeneous",
+        "--summary",
+        "--record",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(stderr(&loud).contains("wrote replay"), "{}", stderr(&loud));
+    let quiet = forage(&[
+        "run",
+        "e1-homogeneous",
+        "--summary",
+        "-q",
+        "--record",
+        rec.to_str().unwrap(),
+    ]);
+    assert!(quiet.status.success());
+    assert_eq!(stderr(&quiet), "", "-q: nothing on stderr");
+    assert_eq!(stdout(&quiet), stdout(&loud), "-q leaves stdout alone");
+    // Errors still show.
+    let o = forage(&["-q", "show", "e9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no built-in scenario named"));
+    // Accepted by every subcommand, before or after its name.
+    let help = stdout(&forage(&["--help"]));
+    let subcommands: Vec<String> = help
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .filter(|c| c != "help")
+        .collect();
+    assert!(subcommands.len() >= 14, "{help}");
+    for c in &subcommands {
+        let o = forage(&[c, "-q", "--help"]);
+        assert!(o.status.success(), "{c} -q: {}", stderr(&o));
+        assert!(stdout(&o).contains("-q, --quiet"), "{c}: {}", stdout(&o));
+    }
+}
+
+/// Spawns forage with its stdout a pipe whose reader is closed at once, as
+/// `forage ... | head -1` does once head has its line.
+fn with_closed_stdout(args: &[&str]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_forage"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("forage runs");
+    drop(child.stdout.take());
+    child.wait_with_output().expect("forage ends")
+}
+
+#[test]
+fn a_closed_stdout_ends_every_command_quietly() {
+    let d = std::env::temp_dir().join(format!("forage-cli-pipe-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let rec = d.join("p.frg");
+    assert!(
+        forage(&["run", "e1-homogeneous", "-q", "--record", rec.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let sweep = d.join("s.toml");
+    std::fs::write(&sweep, "name = \"p\"\nbase = [\"e1-homogeneous\"]\nseeds = 3\n").unwrap();
+    let rec_s = rec.to_str().unwrap();
+    let sweep_s = sweep.to_str().unwrap();
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["list"],
+        vec!["show", "e4-homogeneous"],
+        vec!["run", "e1-homogeneous"],
+        vec!["run", "e1-homogeneous", "--json"],
+        vec!["run", "e1-homogeneous", "--summary"],
+        vec!["validate", "e1-homogeneous", "e2-homogeneous"],
+        vec!["fsa", "e4-heterogeneous"],
+        vec!["view", rec_s],
+        vec!["sweep", sweep_s, "--dry-run"],
+        vec!["completions", "zsh"],
+        vec!["--help"],
+        vec!["run", "--help"],
+    ];
+    for args in cases {
+        let o = with_closed_stdout(&args);
+        let err = stderr(&o);
+        assert!(
+            !err.contains("panicked") && !err.contains("Broken pipe"),
+            "{args:?}: {err}"
+        );
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {err}");
+    }
+    // A failing command keeps its own status and message.
+    let o = with_closed_stdout(&["show", "e9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no built-in scenario named"));
+}
+
+#[test]
+fn exit_codes_are_documented_and_kept() {
+    let help = stdout(&forage(&["--help"]));
+    for line in ["0  success", "1  run-time failure", "2  bad input"] {
+        assert!(help.contains(line), "{help}");
+    }
+    // The README lists the same codes.
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    for code in ["| 0 |", "| 1 |", "| 2 |"] {
+        assert!(readme.contains(code), "README lacks the exit status row `{code}`");
+    }
+    // 2: bad input, whether clap or forage finds it.
+    for args in [
+        vec!["run", "--no-such-flag"],
+        vec!["run", "no/such/file.toml"],
+        vec!["run", "--set", "robots.count=0"],
+        vec!["snapshot", "e1-homogeneous", "--out", "x.bmp"],
+        vec!["completions", "tcsh"],
+    ] {
+        assert_eq!(forage(&args).status.code(), Some(2), "{args:?}");
+    }
+    // 1: a run-time failure (the output cannot be written).
+    let o = forage(&["run", "e1-homogeneous", "--record", "/no/such/dir/x.frg"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with("error: "), "{}", stderr(&o));
+    // 0.
+    assert_eq!(forage(&["list"]).status.code(), Some(0));
+}
+
+#[test]
+fn completions_cover_the_subcommands_for_each_shell() {
+    for (shell, marker) in [
+        ("bash", "complete -F"),
+        ("zsh", "#compdef forage"),
+        ("fish", "complete -c forage"),
+    ] {
+        let o = forage(&["completions", shell]);
+        assert!(o.status.success(), "{shell}: {}", stderr(&o));
+        let s = stdout(&o);
+        assert!(s.contains(marker), "{shell}: {s}");
+        for sub in ["run", "sweep", "snapshot", "completions"] {
+            assert!(s.contains(sub), "{shell} lacks {sub}");
+        }
+        assert!(
+            s.contains("--set") || s.contains("'set'") || s.contains("-l set"),
+            "{shell} lacks --set"
+        );
+    }
+    // bash accepts the script.
+    if Command::new("bash").arg("--version").output().is_ok() {
+        let o = Command::new("bash")
+            .args(["-n", "-c", &stdout(&forage(&["completions", "bash"]))])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
 }

@@ -54,14 +54,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if let Some(case) = &a.one {
         let threads = a.threads.first().copied().unwrap_or(1);
         let row = one(case, threads, a.steps)?;
-        println!(
-            "{}",
-            serde_json::to_string(&row).map_err(|e| Failure {
-                message: e.to_string(),
-                code: 1
-            })?
-        );
-        return Ok(());
+        let line = serde_json::to_string(&row).map_err(|e| Failure::runtime(e.to_string()))?;
+        return outln!("{line}");
     }
     if a.threads.contains(&0) {
         return Err(Failure::input("--threads: thread counts must be at least 1"));
@@ -78,7 +72,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let mut rows = Vec::new();
     for case in &cases {
         for &t in &a.threads {
-            eprintln!("bench: {case} on {t} thread(s), {} steps ...", a.steps);
+            note!("bench: {case} on {t} thread(s), {} steps ...", a.steps);
             let out = Command::new(&exe)
                 .args([
                     "bench",
@@ -115,11 +109,10 @@ pub fn run(a: Args) -> Result<(), Failure> {
             message: e.to_string(),
             code: 1,
         })?;
-        println!("{s}");
+        outln!("{s}")
     } else {
-        print!("{}", table(&rows));
+        crate::out::print(&table(&rows))
     }
-    Ok(())
 }
 
 fn one(case: &str, threads: usize, steps: u64) -> Result<Row, Failure> {

@@ -22,15 +22,16 @@ pub struct Args {
     quick: bool,
 }
 
-pub fn print_findings(findings: &[Finding]) {
+pub fn print_findings(findings: &[Finding]) -> Result<(), Failure> {
     for f in findings {
         let v = match f.verdict {
             Verdict::Supported => "supported",
             Verdict::Contradicted => "contradicted",
             Verdict::Inconclusive => "not resolved",
         };
-        println!("{}: {v} ({})", f.claim, f.evidence);
+        outln!("{}: {v} ({})", f.claim, f.evidence)?;
     }
+    Ok(())
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
@@ -43,7 +44,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         code: 1,
     };
     let o = a.run.execute(&plan, &a.out)?;
-    eprintln!(
+    note!(
         "{}: {} runs ({} already done, {} run now in {:.1} s)",
         a.out.display(),
         o.in_shard,
@@ -53,8 +54,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
     );
     if shard.is_none() {
         let findings = forage_lab::report::regenerate(&a.out).map_err(fail)?;
-        print_findings(&findings);
-        eprintln!("{}", a.out.join("report.md").display());
+        print_findings(&findings)?;
+        note!("{}", a.out.join("report.md").display());
     }
     Ok(())
 }

@@ -11,7 +11,7 @@ pub fn run() -> Result<(), Failure> {
         } else {
             ""
         };
-        println!("{:width$}  {}{default}", b.name, b.description);
+        outln!("{:width$}  {}{default}", b.name, b.description)?;
     }
     Ok(())
 }

@@ -24,7 +24,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             code: 1,
         })?;
     }
-    eprintln!(
+    note!(
         "{}: {} runs from {} folder(s)",
         a.out.display(),
         m.runs_done,

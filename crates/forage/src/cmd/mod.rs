@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod bench;
+pub mod completions;
 pub mod experiment;
 pub mod fsa;
 pub mod list;
@@ -25,6 +26,92 @@ pub fn load(name_or_path: &str) -> Result<Scenario, Failure> {
         .map_err(|d| Failure::input(d.to_string()))
 }
 
+/// Loads a scenario and applies `--set FIELD=VALUE` overrides with the
+/// sweep's override code, so a bad path or value gets the same
+/// `FILE:LINE:COLUMN: FIELD: MESSAGE` a sweep would report, prefixed by the
+/// `--set` that caused it. The value is TOML (`8`, `900.0`, `"none"`,
+/// `[1, 2]`); a bare word that is not TOML (`none`) is taken as a string.
+pub fn load_with_sets(name_or_path: &str, sets: &[String]) -> Result<Scenario, Failure> {
+    let (sc, text) = forage_scenario::load(name_or_path).map_err(|d| Failure::input(d.to_string()))?;
+    if sets.is_empty() {
+        return Ok(sc);
+    }
+    let mut overrides = Vec::new();
+    for s in sets {
+        overrides.push((s.as_str(), parse_set(s)?));
+    }
+    let origin = if std::path::Path::new(name_or_path).exists() {
+        name_or_path.to_string()
+    } else {
+        format!("{}.toml", sc.name)
+    };
+    let pairs: Vec<(String, toml::Value)> = overrides.iter().map(|(_, ov)| ov.clone()).collect();
+    forage_scenario::parse_with_overrides(&text, &origin, &pairs)
+        .map(|(sc, _)| sc)
+        .map_err(|ds| {
+            let lines: Vec<String> =
+                ds.0.iter()
+                    .map(|d| {
+                        // Name the `--set` that touches the failing field.
+                        let culprit = overrides
+                            .iter()
+                            .rev()
+                            .find(|(_, (path, _))| touches(&d.field, path));
+                        match culprit {
+                            Some((arg, _)) => format!("--set {arg}: {d}"),
+                            None => d.to_string(),
+                        }
+                    })
+                    .collect();
+            Failure::input(lines.join("\n"))
+        })
+}
+
+/// Splits `FIELD=VALUE` and reads VALUE as TOML.
+fn parse_set(arg: &str) -> Result<(String, toml::Value), Failure> {
+    let Some((path, value)) = arg.split_once('=') else {
+        return Err(Failure::input(format!(
+            "--set {arg}: expected FIELD=VALUE, e.g. --set robots.count=8"
+        )));
+    };
+    let path = path.trim();
+    if forage_scenario::overrides::parse_path(path).is_none() {
+        return Err(Failure::input(format!(
+            "--set {arg}: `{path}` is not a field path (write e.g. `robots.count` or `pucks[0].count`)"
+        )));
+    }
+    let value = value.trim();
+    let parsed = format!("v = {value}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"));
+    let v = match parsed {
+        Some(v) => v,
+        None if !value.is_empty()
+            && value
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.')) =>
+        {
+            toml::Value::String(value.to_string())
+        }
+        None => {
+            return Err(Failure::input(format!(
+                "--set {arg}: `{value}` is not a TOML value (write e.g. 8, 900.0, \"none\" or [1, 2])"
+            )))
+        }
+    };
+    Ok((path.to_string(), v))
+}
+
+/// Whether a diagnostic at `field` is about the override at `path` (one is
+/// a prefix of the other, at a `.` or `[`).
+fn touches(field: &str, path: &str) -> bool {
+    let starts = |a: &str, b: &str| {
+        a == b || (a.starts_with(b) && matches!(a.as_bytes().get(b.len()), Some(b'.') | Some(b'[')))
+    };
+    !field.is_empty() && (starts(field, path) || starts(path, field))
+}
+
 /// Builds the simulation; a world that cannot be built is bad input too.
 pub fn build(origin: &str, sc: Scenario) -> Result<Simulation, Failure> {
     Simulation::new(sc).map_err(|e| Failure::input(format!("{origin}: {e}")))
@@ -37,5 +124,5 @@ pub fn set_threads(sim: &mut Simulation, threads: Option<usize>) -> Result<(), F
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    sim.set_threads(n).map_err(|e| Failure { message: e, code: 1 })
+    sim.set_threads(n).map_err(Failure::runtime)
 }

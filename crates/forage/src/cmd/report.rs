@@ -14,7 +14,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         message: e.to_string(),
         code: 1,
     })?;
-    super::experiment::print_findings(&findings);
-    eprintln!("{}", a.dir.join("report.md").display());
+    super::experiment::print_findings(&findings)?;
+    note!("{}", a.dir.join("report.md").display());
     Ok(())
 }

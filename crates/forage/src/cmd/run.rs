@@ -1,7 +1,11 @@
 //! `forage run`: one mission, printed as a table or as JSON.
 
 use crate::{table, Failure};
-use std::io::Write;
+use forage_core::world::PuckState;
+use forage_core::Simulation;
+use forage_view::replay::{RecordOptions, Recorder};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -11,9 +15,16 @@ pub struct Args {
     /// Override the scenario's seed
     #[arg(long)]
     seed: Option<u64>,
+    /// Set a scenario field, e.g. `--set robots.count=8 --set max_time=900`
+    /// (repeatable; the path and value are checked like a sweep's)
+    #[arg(long = "set", value_name = "FIELD=VALUE")]
+    set: Vec<String>,
     /// Print the full report as JSON on stdout instead of the table
-    #[arg(long)]
+    #[arg(long, conflicts_with = "summary")]
     json: bool,
+    /// Print only the mission lines (no per-robot table)
+    #[arg(long)]
+    summary: bool,
     /// Threads for the per-robot pass (default: every core); results are
     /// identical for any count, and teams under 1024 robots use one
     #[arg(long, value_name = "N")]
@@ -30,50 +41,108 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
-    let mut sc = super::load(&a.scenario)?;
+    let mut sc = super::load_with_sets(&a.scenario, &a.set)?;
     if let Some(s) = a.seed {
         sc.seed = s;
     }
     let mut sim = super::build(&a.scenario, sc)?;
     super::set_threads(&mut sim, a.threads)?;
-    let report = if a.record.is_some() || a.html.is_some() {
-        if a.record_every == 0 {
-            return Err(Failure::input("--record-every must be at least 1"));
-        }
-        let opts = forage_view::replay::RecordOptions {
-            every: a.record_every,
-        };
-        let bytes = forage_view::replay::record_run(&mut sim, opts);
-        let written = |m: String| Failure { message: m, code: 1 };
+    let recording = a.record.is_some() || a.html.is_some();
+    if recording && a.record_every == 0 {
+        return Err(Failure::input("--record-every must be at least 1"));
+    }
+    let mut recorder = recording.then(|| {
+        Recorder::new(
+            &sim,
+            RecordOptions {
+                every: a.record_every,
+            },
+        )
+    });
+    run_with_progress(&mut sim, recorder.as_mut());
+    let report = sim.report();
+    if let Some(rec) = recorder {
+        let bytes = rec.finish(&sim);
         if let Some(p) = &a.record {
-            forage_view::write_atomic(p, &bytes).map_err(written)?;
-            eprintln!("wrote replay {} ({} bytes)", p.display(), bytes.len());
+            forage_view::write_atomic(p, &bytes).map_err(Failure::runtime)?;
+            note!("wrote replay {} ({} bytes)", p.display(), bytes.len());
         }
         if let Some(p) = &a.html {
             let title = format!("{} (seed {})", sim.scenario().name, sim.scenario().seed);
             let page = forage_view::html::replay_page(&bytes, &title);
-            forage_view::write_atomic(p, page.as_bytes()).map_err(written)?;
-            eprintln!("wrote HTML replay {} ({} bytes)", p.display(), page.len());
+            forage_view::write_atomic(p, page.as_bytes()).map_err(Failure::runtime)?;
+            note!("wrote HTML replay {} ({} bytes)", p.display(), page.len());
         }
-        sim.report()
-    } else {
-        sim.run()
-    };
+    }
     let text = if a.json {
-        let mut s = serde_json::to_string_pretty(&report).map_err(|e| Failure {
-            message: format!("cannot encode the report: {e}"),
-            code: 1,
-        })?;
+        let mut s = serde_json::to_string_pretty(&report)
+            .map_err(|e| Failure::runtime(format!("cannot encode the report: {e}")))?;
         s.push('\n');
         s
     } else {
-        table::report(sim.scenario(), &report)
+        let homes = sim.world().homes.len();
+        let mut s = table::header(&report, homes);
+        if !a.summary {
+            s.push_str(&table::robots(&report));
+        }
+        s.push_str(&table::summary(sim.scenario(), &report));
+        s
     };
     for w in &report.warnings {
-        eprintln!("warning: {w}");
+        warn!("{w}");
     }
-    let mut out = std::io::stdout().lock();
-    // A closed pipe (e.g. `| head`) is not an error worth a message.
-    let _ = out.write_all(text.as_bytes());
-    Ok(())
+    crate::out::print(&text)
+}
+
+/// Runs the mission to its end (feeding the recorder every step when there
+/// is one). A progress bar of simulated time appears on stderr once the run
+/// has taken a second, if stderr is a terminal and `-q` is not given; the
+/// steps taken are the same either way.
+fn run_with_progress(sim: &mut Simulation, mut recorder: Option<&mut Recorder>) {
+    let started = Instant::now();
+    let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
+    let mut shown = false;
+    let max_time = sim.scenario().max_time;
+    // About 0.2 M robot-steps between looks at the clock.
+    let chunk = (200_000 / sim.world().robots.len().max(1)).max(1) as u64;
+    while sim.ended().is_none() {
+        match recorder.as_deref_mut() {
+            Some(rec) => {
+                for _ in 0..chunk {
+                    if sim.ended().is_some() {
+                        break;
+                    }
+                    sim.step();
+                    rec.observe(sim);
+                }
+            }
+            None => {
+                sim.advance(chunk);
+            }
+        }
+        if !shown && started.elapsed() >= Duration::from_secs(1) && crate::out::progress_wanted() {
+            shown = true;
+            bar.set_length((max_time * 10.0).round() as u64);
+            bar.set_style(
+                ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {msg}, ETA {eta}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+        if shown {
+            let w = sim.world();
+            let delivered = w
+                .pucks
+                .iter()
+                .filter(|p| matches!(p.state, PuckState::Delivered(_)))
+                .count();
+            bar.set_message(format!(
+                "t = {:.1} / {max_time} s, {delivered}/{} pucks delivered",
+                sim.time(),
+                w.pucks.len()
+            ));
+            bar.set_position((sim.time() * 10.0).round() as u64);
+        }
+    }
+    bar.finish_and_clear();
 }

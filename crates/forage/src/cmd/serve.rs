@@ -3,7 +3,6 @@
 //! save the session as a scenario.
 
 use crate::Failure;
-use std::io::Write;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -53,8 +52,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
         paused: a.paused,
     };
     forage_view::live::serve(session, opts, |addr| {
-        println!("forage serve: http://{addr}/ (Ctrl-C to stop)");
-        let _ = std::io::stdout().flush();
+        // The address is the product (scripts read it); a closed stdout
+        // must not stop the server.
+        let _ = crate::out::print(&format!("forage serve: http://{addr}/ (Ctrl-C to stop)\n"));
     })
     .map_err(|m| Failure { message: m, code: 1 })
 }

@@ -10,10 +10,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<(), Failure> {
     match forage_scenario::builtin(&a.name) {
-        Some(b) => {
-            print!("{}", b.text);
-            Ok(())
-        }
+        Some(b) => crate::out::print(b.text),
         None => {
             let names: Vec<&str> = forage_scenario::builtins().iter().map(|b| b.name).collect();
             Err(Failure::input(format!(

@@ -99,6 +99,6 @@ pub fn run(a: Args) -> Result<(), Failure> {
         }
     };
     forage_view::write_atomic(&a.out, &bytes).map_err(failed)?;
-    eprintln!("wrote {} ({} bytes)", a.out.display(), bytes.len());
+    note!("wrote {} ({} bytes)", a.out.display(), bytes.len());
     Ok(())
 }

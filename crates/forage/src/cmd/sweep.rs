@@ -31,9 +31,6 @@ pub struct RunArgs {
     /// Worker threads (default: one per core)
     #[arg(long)]
     threads: Option<usize>,
-    /// No progress bar
-    #[arg(long, short)]
-    quiet: bool,
 }
 
 impl RunArgs {
@@ -51,7 +48,7 @@ impl RunArgs {
             out: out.to_path_buf(),
             shard: self.shard()?,
             resume: self.resume,
-            progress: !self.quiet,
+            progress: !crate::out::quiet(),
             threads: self.threads,
         };
         exec::execute(plan, &options).map_err(|e| Failure {
@@ -65,23 +62,18 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let plan = plan::load_sweep(&a.sweep).map_err(|d| Failure::input(d.to_string()))?;
     let shard = a.run.shard()?;
     if a.dry_run {
-        use std::io::Write;
-        let mut out = std::io::stdout().lock();
         for r in plan
             .runs
             .iter()
             .filter(|r| shard.is_none_or(|s| s.contains(&r.key)))
         {
-            // A closed pipe (e.g. `| head`) ends the listing quietly.
-            if writeln!(out, "{}\t{}", r.key, r.seed).is_err() {
-                break;
-            }
+            outln!("{}\t{}", r.key, r.seed)?;
         }
         return Ok(());
     }
     let out = a.out.unwrap_or_else(|| PathBuf::from("results").join(&plan.name));
     let o = a.run.execute(&plan, &out)?;
-    eprintln!(
+    note!(
         "{}: {} runs in this {} ({} already done, {} run now in {:.1} s)",
         out.display(),
         o.in_shard,

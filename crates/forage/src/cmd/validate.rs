@@ -1,6 +1,7 @@
 //! `forage validate`: parse, validate and trial-build scenario files.
 
 use crate::Failure;
+use forage_core::scenario::EventAction;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -15,13 +16,27 @@ pub fn run(a: Args) -> Result<(), Failure> {
         match super::load(name).and_then(|sc| super::build(name, sc)) {
             Ok(sim) => {
                 let w = sim.world();
-                println!(
-                    "{name}: ok ({} robots, {} pucks, {} homes, {} events)",
+                // Pucks that events add later count too, shown apart.
+                let later: usize = sim
+                    .scenario()
+                    .events
+                    .iter()
+                    .map(|e| match &e.action {
+                        EventAction::AddPucks(g) => g.count(),
+                        _ => 0,
+                    })
+                    .sum();
+                let pucks = if later > 0 {
+                    format!("{} pucks + {later} added by events", w.pucks.len())
+                } else {
+                    format!("{} pucks", w.pucks.len())
+                };
+                outln!(
+                    "{name}: ok ({} robots, {pucks}, {} homes, {} events)",
                     w.robots.len(),
-                    w.pucks.len(),
                     w.homes.len(),
                     sim.scenario().events.len()
-                );
+                )?;
             }
             Err(f) => errors.push(f.message),
         }

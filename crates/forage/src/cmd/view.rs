@@ -17,7 +17,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let r = forage_view::replay::Replay::read(&a.replay).map_err(|e| Failure::input(e.to_string()))?;
     let h = &r.header;
     let e = &r.end;
-    println!(
+    outln!(
         "{}: {} (seed {}), {} frames every {} step(s), {} bytes",
         a.replay.display(),
         h.scenario,
@@ -25,20 +25,20 @@ pub fn run(a: Args) -> Result<(), Failure> {
         r.frames.len(),
         h.record_every,
         r.bytes().len()
-    );
-    println!(
+    )?;
+    outln!(
         "ended at t = {:.1} s ({}): {} robots, {}/{} pucks delivered",
         e.time,
         e.end_reason.replace('_', " "),
         e.robots,
         e.delivered,
         e.pucks
-    );
+    )?;
     if let Some(path) = &a.html {
         let title = format!("{} (seed {})", h.scenario, h.seed);
         let page = forage_view::html::replay_page(r.bytes(), &title);
-        forage_view::write_atomic(path, page.as_bytes()).map_err(|m| Failure { message: m, code: 1 })?;
-        println!("wrote {} ({} bytes)", path.display(), page.len());
+        forage_view::write_atomic(path, page.as_bytes()).map_err(Failure::runtime)?;
+        outln!("wrote {} ({} bytes)", path.display(), page.len())?;
     }
     Ok(())
 }
