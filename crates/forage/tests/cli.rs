@@ -542,3 +542,32 @@ fn completions_cover_the_subcommands_for_each_shell() {
         assert!(o.status.success(), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn validate_and_run_count_what_the_mission_holds() {
+    // Pucks added by events are counted apart by validate; the run's
+    // report holds them all once they have appeared.
+    let v = stdout(&forage(&["validate", "example-events"]));
+    let cap = |s: &str, after: &str, before: &str| -> usize {
+        let i = s.find(before).unwrap_or_else(|| panic!("`{before}` in {s}"));
+        s[..i].rsplit(after).next().unwrap().trim().parse().unwrap()
+    };
+    let initial = cap(&v, "robots,", " pucks + ");
+    let later = cap(&v, "pucks + ", " added by events");
+    assert!(later > 0, "{v}");
+    let r = json(&["run", "example-events", "--json"]);
+    assert_eq!(
+        r["mission"]["pucks"].as_u64().unwrap() as usize,
+        initial + later,
+        "{v}"
+    );
+    // A [scale] scenario's header counts the homes of every copy.
+    let v = stdout(&forage(&["validate", "scale-100"]));
+    let homes = cap(&v, "pucks,", " homes");
+    let run = stdout(&forage(&["run", "scale-100", "--summary", "--set", "max_time=1"]));
+    assert!(homes > 3, "{v}");
+    assert!(
+        run.lines().next().unwrap().ends_with(&format!(", {homes} homes")),
+        "{run}\n{v}"
+    );
+}
