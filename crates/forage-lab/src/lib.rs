@@ -5,7 +5,9 @@
 //! - [`exec`]: running a plan in parallel with resumable, append-only
 //!   results, and merging shard folders;
 //! - [`results`]: `runs.csv`, `robots.csv`, `manifest.json`;
-//! - [`stats`]: mean, sd, t intervals, Welch's test, bootstrap;
+//! - [`stats`]: mean, sd, t intervals, Welch's test, bootstrap; paired t,
+//!   Wilcoxon signed-rank, Holm, censored times (sign test, Kaplan-Meier,
+//!   log-rank), argmin intervals and the G(N) team-size fit;
 //! - [`thesis`]: the dissertation's chapter 4 (E1-E5) as a plan, and its
 //!   report; [`report`] regenerates reports from a results folder;
 //! - [`plot`]: SVG and PNG charts.
