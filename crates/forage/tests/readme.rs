@@ -1,7 +1,9 @@
 //! The README's sample output is the program's real output: this test runs
 //! the README's first command (`forage run`, the built-in default) and
-//! compares the lines the README shows. When a default changes on purpose,
-//! `UPDATE_README=1 cargo test -p forage --test readme` rewrites the block.
+//! compares the lines the README shows; the docs' figures of the default
+//! mission (replay size, frames, steps) are checked the same way. When a
+//! default changes on purpose,
+//! `UPDATE_README=1 cargo test -p forage --test readme` rewrites them.
 
 use std::process::Command;
 
@@ -66,5 +68,116 @@ fn readme_sample_output_is_what_forage_run_prints() {
     panic!(
         "README.md's sample output is stale.\n--- README shows:\n{shown}--- `forage run` prints:\n{want}\
          If the change is intended, rewrite the block with\n  UPDATE_README=1 cargo test -p forage --test readme"
+    );
+}
+
+/// `12345` as `12 345` (the replay table's style) or `12,345` (prose).
+fn grouped(n: u64, sep: char) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push(sep);
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Checks that the line of `file` containing `key` continues as `want`
+/// from `key` on; with UPDATE_README=1 rewrites it. Returns a complaint.
+fn check_line(file: &str, key: &str, want: &str) -> Option<String> {
+    let path = format!("{}/../../{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let line = text
+        .lines()
+        .find(|l| l.contains(key))
+        .unwrap_or_else(|| panic!("{file} has no line with `{key}`"));
+    let at = line.find(key).unwrap();
+    if &line[at..] == want {
+        return None;
+    }
+    if std::env::var_os("UPDATE_README").is_some_and(|v| v == "1") {
+        let new_line = format!("{}{want}", &line[..at]);
+        std::fs::write(&path, text.replacen(line, &new_line, 1)).unwrap();
+        eprintln!("{file}: rewritten: {new_line}");
+        return None;
+    }
+    Some(format!("{file}:\n  has:  {}\n  want: {want}", &line[at..]))
+}
+
+#[test]
+fn docs_quote_the_default_missions_replay_and_steps() {
+    let dir = std::env::temp_dir().join(format!("forage-readme-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (rec, page) = (dir.join("e4.frg"), dir.join("e4.html"));
+    let o = Command::new(env!("CARGO_BIN_EXE_forage"))
+        .args(["run", "-q", "--summary", "--record"])
+        .arg(&rec)
+        .arg("--html")
+        .arg(&page)
+        .output()
+        .expect("forage runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = String::from_utf8_lossy(&o.stdout).into_owned();
+    let steps: u64 = summary
+        .split(" steps of ")
+        .next()
+        .and_then(|s| s.rsplit('(').next())
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no step count in\n{summary}"));
+    let view = Command::new(env!("CARGO_BIN_EXE_forage"))
+        .arg("view")
+        .arg(&rec)
+        .output()
+        .expect("forage view runs");
+    let view = String::from_utf8_lossy(&view.stdout).into_owned();
+    let frames: u64 = view
+        .split(" frames every")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no frame count in\n{view}"));
+    let bytes = std::fs::metadata(&rec).unwrap().len();
+    let page_bytes = std::fs::metadata(&page).unwrap().len();
+    let kb = |b: u64| (b as f64 / 1000.0).round() as u64;
+    let per_frame = (bytes as f64 / frames as f64).round() as u64;
+    let problems: Vec<String> = [
+        check_line(
+            "docs/replay-format.md",
+            "| default (`e4-homogeneous`",
+            &format!(
+                "| default (`e4-homogeneous`, 6 robots, 54 pucks), every step | {} | {} KB ({per_frame} bytes a frame) | {} KB |",
+                grouped(frames, ' '),
+                kb(bytes),
+                kb(page_bytes)
+            ),
+        ),
+        check_line(
+            "docs/viewer.md",
+            "the default mission recorded every step is",
+            &format!(
+                "the default mission recorded every step is {} KB (a {} KB page);",
+                kb(bytes),
+                kb(page_bytes)
+            ),
+        ),
+        check_line(
+            "docs/performance.md",
+            "The dissertation's own E4 mission (6 robots,",
+            &format!(
+                "The dissertation's own E4 mission (6 robots, {} steps to the",
+                grouped(steps, ',')
+            ),
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    assert!(
+        problems.is_empty(),
+        "the docs quote stale figures of the default mission:\n{}\n\
+         If the change is intended, rewrite them with\n  UPDATE_README=1 cargo test -p forage --test readme",
+        problems.join("\n")
     );
 }
