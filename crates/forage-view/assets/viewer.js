@@ -7,10 +7,15 @@
   const STYLE = {
     floor: "#f4f1e8", grid: "#e2ddcf", wall: "#2b2f36", obstacle: "#5d6572", obstacleEdge: "#394049",
     robotAny: "#37474f", robotFailed: "#b0b0b0", homeAll: "#6d6d6d", base: "#8a8a8a",
+    // The state ring: [colour, dashed]; a palette apart from the kinds' colours
+    // (the body): black = after a puck, white = carrying one home, yellow =
+    // picking up / putting in, grey = not foraging; dashed = wandering.
     behaviours: {
-      Start: "#9e9e9e", WanderForObject: "#1e88e5", MoveToObject: "#8e24aa", PickUp: "#fbc02d",
-      WanderForHome: "#00897b", MoveToHome: "#ef6c00", PutIn: "#43a047", Stop: "#424242",
+      Start: ["#d0d0d0", true], WanderForObject: ["#111111", true], MoveToObject: ["#111111", false],
+      PickUp: ["#ffd600", false], WanderForHome: ["#ffffff", true], MoveToHome: ["#ffffff", false],
+      PutIn: ["#ffd600", true], Stop: ["#d0d0d0", false],
     },
+    robotEdge: "#263238", legendRingFill: "#8f969e", ringDash: [0.7, 0.45],
     gridStep: 5, trailSeconds: 15, ring: 0.28, select: "#f2b441",
   };
   const VERSION = 1;
@@ -199,6 +204,11 @@
   const kindColour = (k) => (replay.header.kinds[k] || { colour: "#888888" }).colour;
   const robotColour = (r) => (r.speciality >= 0 ? kindColour(r.speciality) : STYLE.robotAny);
   const behaviourOf = (r) => replay.header.behaviours[r.state] || "Start";
+  let legendSpecialities = "";
+  const ringOf = (b) => STYLE.behaviours[b] || ["#d0d0d0", true];
+  // A swatch: a body disc in a kind's colour, or a state's ring.
+  const bodySwatch = (c) => '<span class="sw" style="background:' + c + '"></span>';
+  const ringSwatch = (b) => { const [c, d] = ringOf(b); return '<span class="sw ring" style="border-color:' + c + ";border-style:" + (d ? "dashed" : "solid") + '"></span>'; };
 
   function setMessage(m) { $("message").textContent = m || ""; }
 
@@ -210,14 +220,16 @@
     sel.innerHTML = "";
     h.kinds.forEach((k, i) => { const o = document.createElement("option"); o.value = i; o.textContent = k.name; o.style.color = k.colour; sel.appendChild(o); });
     $("seed").value = h.seed;
+    // The legend: body = speciality (the kinds the robots specialise in, or
+    // "any kind"), ring = state (the behaviours of the robots' machine).
     const lg = $("legend");
     lg.innerHTML = "";
-    const uniq = [...new Set(h.behaviours)];
-    for (const b of uniq) {
-      const s = document.createElement("span");
-      s.innerHTML = '<span class="sw" style="background:' + (STYLE.behaviours[b] || "#999") + '"></span>' + b;
-      lg.appendChild(s);
-    }
+    const group = (title, cls) => { const g = document.createElement("div"); g.className = "legend-group " + cls; g.innerHTML = '<span class="lt">' + title + "</span>"; lg.appendChild(g); return g; };
+    const item = (g, html) => { const s = document.createElement("span"); s.className = "li"; s.innerHTML = html; g.appendChild(s); };
+    group("body = speciality", "bodies");
+    legendSpecialities = "";
+    const rings = group("ring = state", "rings");
+    for (const b of Object.keys(STYLE.behaviours)) if (h.behaviours.includes(b)) item(rings, ringSwatch(b) + b);
     tableRows = [];
     $("robot-table").querySelector("tbody").innerHTML = "";
     resize();
@@ -337,10 +349,15 @@
         ctx.fillStyle = hexA(STYLE.select, 0.35); ctx.fill();
         ctx.strokeStyle = STYLE.select; ctx.lineWidth = 0.12 * k; ctx.stroke();
       }
-      ctx.beginPath(); ctx.arc(sx(x), sy(y), rad * (1 - STYLE.ring / 2) * k, 0, 2 * Math.PI);
+      ctx.beginPath(); ctx.arc(sx(x), sy(y), rad * (1 - STYLE.ring) * k, 0, 2 * Math.PI);
       ctx.fillStyle = r.alive ? robotColour(r) : STYLE.robotFailed; ctx.fill();
-      ctx.strokeStyle = r.alive ? (STYLE.behaviours[behaviourOf(r)] || "#9e9e9e") : STYLE.robotFailed;
-      ctx.lineWidth = rad * STYLE.ring * k; ctx.stroke();
+      const [ringColour, dashed] = r.alive ? ringOf(behaviourOf(r)) : [STYLE.robotFailed, false];
+      ctx.beginPath(); ctx.arc(sx(x), sy(y), rad * (1 - STYLE.ring / 2) * k, 0, 2 * Math.PI);
+      ctx.strokeStyle = ringColour; ctx.lineWidth = rad * STYLE.ring * k;
+      ctx.setLineDash(dashed ? [STYLE.ringDash[0] * rad * k, STYLE.ringDash[1] * rad * k] : []);
+      ctx.stroke(); ctx.setLineDash([]);
+      ctx.beginPath(); ctx.arc(sx(x), sy(y), rad * k, 0, 2 * Math.PI);
+      ctx.strokeStyle = hexA(STYLE.robotEdge, 0.85); ctx.lineWidth = rad * 0.08 * k; ctx.stroke();
       ctx.beginPath(); ctx.moveTo(sx(x), sy(y)); ctx.lineTo(sx(x + Math.cos(a) * rad * 0.85), sy(y + Math.sin(a) * rad * 0.85));
       ctx.strokeStyle = "rgba(255,255,255,0.9)"; ctx.lineWidth = rad * 0.16 * k; ctx.stroke();
       if (!r.alive) {
@@ -401,8 +418,26 @@
   }
   function totalPucks() { return replay.end ? replay.end.pucks : player.st.pucks.length; }
 
+  // The legend's bodies: the specialities of the robots on show (robots
+  // join during a mission), rebuilt when that set changes.
+  function updateLegendBodies(st, h) {
+    const specs = [...new Set(st.robots.map((r) => r.speciality))].sort((a, b) => a - b);
+    const key = specs.join(",");
+    if (key === legendSpecialities) return;
+    legendSpecialities = key;
+    const g = document.querySelector("#legend .bodies");
+    if (!g) return;
+    g.querySelectorAll(".li").forEach((e) => e.remove());
+    for (const sp of specs) {
+      const s = document.createElement("span"); s.className = "li";
+      s.innerHTML = bodySwatch(sp >= 0 ? kindColour(sp) : STYLE.robotAny) + (sp >= 0 ? h.kinds[sp].name : "any kind");
+      g.appendChild(s);
+    }
+  }
+
   function updatePanel() {
     const st = player.st, h = replay.header;
+    updateLegendBodies(st, h);
     if (!h) return;
     const t = player.i >= 0 ? replay.time(player.i) : 0;
     let delivered = 0;
@@ -441,9 +476,9 @@
       const txt = [String(i), kind, r.alive ? stateName : "failed", String(per[i])];
       cells[0].textContent = txt[0];
       if (cells[1].dataset.v !== kind) { cells[1].dataset.v = kind; cells[1].innerHTML = '<span class="sw" style="background:' + robotColour(r) + '"></span>' + kind; }
-      const beh = STYLE.behaviours[behaviourOf(r)] || "#999";
+      const beh = behaviourOf(r);
       const key = txt[2] + beh;
-      if (cells[2].dataset.v !== key) { cells[2].dataset.v = key; cells[2].innerHTML = '<span class="sw" style="background:' + (r.alive ? beh : STYLE.robotFailed) + '"></span>' + txt[2]; }
+      if (cells[2].dataset.v !== key) { cells[2].dataset.v = key; cells[2].innerHTML = (r.alive ? ringSwatch(beh) : bodySwatch(STYLE.robotFailed)) + txt[2]; }
       cells[3].textContent = txt[3];
       tr.className = (i === selected ? "sel " : "") + (r.alive ? "" : "failed");
     }
@@ -595,7 +630,10 @@
     select: (i) => { selected = i; draw(); updatePanel(); },
     toScreen: (x, y) => { const r = canvas.getBoundingClientRect(); return [r.left + sx(x) / view.dpr, r.top + sy(y) / view.dpr]; },
     header: () => replay.header,
-    robots: () => player.st.robots.map((r) => ({ x: r.x * replay.header.quantum, y: r.y * replay.header.quantum, state: replay.header.states[r.state], alive: r.alive, target: r.target, carrying: r.carrying })),
+    robots: () => player.st.robots.map((r) => ({ x: r.x * replay.header.quantum, y: r.y * replay.header.quantum, state: replay.header.states[r.state], alive: r.alive, target: r.target, carrying: r.carrying, behaviour: behaviourOf(r), speciality: r.speciality, heading: r.heading / 256 * 2 * Math.PI })),
+    // For tests: the drawing rules, and the arena canvas's pixel at (x, y) metres.
+    style: () => STYLE,
+    pixel: (x, y) => Array.from(ctx.getImageData(Math.round(sx(x)), Math.round(sy(y)), 1, 1).data),
     pucks: () => player.st.pucks.map((p) => ({ kind: p.kind, x: p.x * replay.header.quantum, y: p.y * replay.header.quantum, state: ["free", "claimed", "carried", "delivered"][p.s] })),
   };
 

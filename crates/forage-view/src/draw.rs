@@ -43,17 +43,31 @@ pub mod style {
     pub const ROBOT_FAILED: &str = "#b0b0b0";
     pub const HOME_ALL: &str = "#6d6d6d";
     pub const BASE: &str = "#8a8a8a";
-    /// Ring colour of each behaviour, in `Behaviour` order.
-    pub const BEHAVIOURS: [(&str, &str); 8] = [
-        ("Start", "#9e9e9e"),
-        ("WanderForObject", "#1e88e5"),
-        ("MoveToObject", "#8e24aa"),
-        ("PickUp", "#fbc02d"),
-        ("WanderForHome", "#00897b"),
-        ("MoveToHome", "#ef6c00"),
-        ("PutIn", "#43a047"),
-        ("Stop", "#424242"),
+    /// The ring of each behaviour (the robot's FSA state), in `Behaviour`
+    /// order: its colour and whether it is dashed. The body shows the
+    /// robot's speciality in its kind's colour (kinds default to the tab10
+    /// palette), so the ring has a palette of its own with none of those
+    /// hues: black = after a puck, white = carrying one home, yellow =
+    /// picking up or putting in, light grey = not foraging; dashed =
+    /// wandering (searching), solid = heading for what it has found.
+    pub const BEHAVIOURS: [(&str, &str, bool); 8] = [
+        ("Start", "#d0d0d0", true),
+        ("WanderForObject", "#111111", true),
+        ("MoveToObject", "#111111", false),
+        ("PickUp", "#ffd600", false),
+        ("WanderForHome", "#ffffff", true),
+        ("MoveToHome", "#ffffff", false),
+        ("PutIn", "#ffd600", true),
+        ("Stop", "#d0d0d0", false),
     ];
+    /// The thin outline around every robot, so white and grey rings show
+    /// on the light floor.
+    pub const ROBOT_EDGE: &str = "#263238";
+    /// The body of the legend's ring swatches: a mid grey on which black,
+    /// white and yellow rings all show.
+    pub const LEGEND_RING_FILL: &str = "#8f969e";
+    /// Dash and gap of a dashed ring, as fractions of the robot radius.
+    pub const RING_DASH: (f64, f64) = (0.7, 0.45);
     /// Grid spacing, metres.
     pub const GRID_STEP: f64 = 5.0;
     /// Trail length, simulated seconds.
@@ -63,12 +77,15 @@ pub mod style {
 }
 
 pub fn behaviour_colour(name: &str) -> Rgba {
-    Rgba::hex(
-        style::BEHAVIOURS
-            .iter()
-            .find(|(b, _)| *b == name)
-            .map_or("#9e9e9e", |(_, c)| c),
-    )
+    behaviour_ring(name).0
+}
+
+/// The ring of a behaviour: its colour and whether it is dashed.
+pub fn behaviour_ring(name: &str) -> (Rgba, bool) {
+    style::BEHAVIOURS
+        .iter()
+        .find(|(b, _, _)| *b == name)
+        .map_or((Rgba::hex("#d0d0d0"), true), |(_, c, d)| (Rgba::hex(c), *d))
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -95,6 +112,16 @@ pub enum Prim {
         fill: Option<Rgba>,
         stroke: Option<(Rgba, f64)>,
     },
+    /// A robot's state ring: a circle stroked `width` wide, dashed
+    /// (dash, gap in metres) or solid.
+    Ring {
+        x: f64,
+        y: f64,
+        r: f64,
+        width: f64,
+        colour: Rgba,
+        dash: Option<(f64, f64)>,
+    },
 }
 
 /// The scene: the arena's bounds and the shapes, back to front, in metres
@@ -103,6 +130,115 @@ pub struct Scene {
     pub min: (f64, f64),
     pub max: (f64, f64),
     pub prims: Vec<Prim>,
+    /// What the robots' colours mean (drawn under the arena in SVG).
+    pub legend: Option<Legend>,
+}
+
+/// The key to a scene's robots: each body colour (a speciality: a kind, or
+/// "any") and each ring (a state) that the mission's robots can show.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Legend {
+    pub bodies: Vec<(String, Rgba)>,
+    /// State name, ring colour, dashed.
+    pub rings: Vec<(String, Rgba, bool)>,
+}
+
+impl Legend {
+    /// The specialities of the frame's robots and the states of the
+    /// header's machine (in `style::BEHAVIOURS` order).
+    pub fn of(h: &Header, f: &FrameState) -> Legend {
+        let mut specialities: Vec<Option<u32>> = f.robots.iter().map(|r| r.speciality).collect();
+        specialities.sort();
+        specialities.dedup();
+        let bodies = specialities
+            .into_iter()
+            .map(|sp| {
+                let name = sp
+                    .and_then(|k| h.kinds.get(k as usize))
+                    .map_or("any kind".to_string(), |k| k.name.clone());
+                (name, robot_colour(h, sp))
+            })
+            .collect();
+        let rings = style::BEHAVIOURS
+            .iter()
+            .filter(|(b, _, _)| h.behaviours.iter().any(|hb| hb == b))
+            .map(|(b, c, d)| (b.to_string(), Rgba::hex(c), *d))
+            .collect();
+        Legend { bodies, rings }
+    }
+}
+
+/// Font size and row height of the SVG legend, pixels.
+const LEGEND_FONT: f64 = 11.0;
+const LEGEND_ROW: f64 = 20.0;
+
+/// Lays the legend out in rows `width` pixels wide below `top`: the SVG
+/// text and the height used.
+fn legend_svg(lg: &Legend, width: u32, top: f64) -> (String, f64) {
+    let mut o = String::new();
+    let (mut x, mut y) = (8.0, top + LEGEND_ROW * 0.5 + 4.0);
+    let mut rows_used = 0;
+    let char_w = LEGEND_FONT * 0.6;
+    let rad = 5.5;
+    let text = |o: &mut String, x: f64, y: f64, t: &str| {
+        *o += &format!(
+            "<text x=\"{x:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"{LEGEND_FONT}\" fill=\"#d8dde3\">{}</text>\n",
+            y + LEGEND_FONT * 0.35,
+            xml_escape(t)
+        );
+    };
+    // Per row: its title and its swatches (name, colour, ring dashed or a body).
+    type Swatch = (String, Rgba, Option<bool>);
+    let rows: [(&str, Vec<Swatch>); 2] = [
+        (
+            "body = speciality:",
+            lg.bodies.iter().map(|(n, c)| (n.clone(), *c, None)).collect(),
+        ),
+        (
+            "ring = state:",
+            lg.rings
+                .iter()
+                .map(|(n, c, d)| (n.clone(), *c, Some(*d)))
+                .collect(),
+        ),
+    ];
+    for (title, items) in rows {
+        text(&mut o, x, y, title);
+        x += title.len() as f64 * char_w + 8.0;
+        for (name, c, ring) in items {
+            let w = 2.0 * rad + 4.0 + name.len() as f64 * char_w + 12.0;
+            if x + w > width as f64 - 4.0 {
+                x = 8.0 + 16.0;
+                y += LEGEND_ROW;
+                rows_used += 1;
+            }
+            let (cx, cy) = (x + rad, y);
+            match ring {
+                None => {
+                    o += &format!(
+                        "<circle class=\"legend-body\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{rad}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
+                        c.css(),
+                        style::ROBOT_EDGE
+                    )
+                }
+                Some(dashed) => {
+                    let dash = if dashed { " stroke-dasharray=\"3.2 2\"" } else { "" };
+                    o += &format!(
+                        "<circle class=\"legend-ring\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{:.1}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"3\"{dash}/>\n",
+                        rad - 1.5,
+                        style::LEGEND_RING_FILL,
+                        c.css()
+                    )
+                }
+            }
+            text(&mut o, x + 2.0 * rad + 4.0, y, &name);
+            x += w;
+        }
+        x = 8.0;
+        y += LEGEND_ROW;
+        rows_used += 1;
+    }
+    (o, rows_used as f64 * LEGEND_ROW + 8.0)
 }
 
 fn puck_outline(shape: Shape, x: f64, y: f64, r: f64) -> Option<Vec<(f64, f64)>> {
@@ -273,8 +409,9 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
             });
         }
     }
-    // Robots: body in the speciality colour, ring in the behaviour colour,
-    // heading tick, the carried puck at the gripper.
+    // Robots: body in the speciality colour, ring in the state's own
+    // palette and dash (style::BEHAVIOURS), an outline, heading tick, the
+    // carried puck at the gripper.
     for r in &f.robots {
         let (x, y) = (m(r.x), m(r.y));
         let rad = h.robot_radius;
@@ -285,17 +422,33 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
             Rgba::hex(style::ROBOT_FAILED)
         };
         let beh = h.behaviours.get(r.state as usize).map_or("Start", |s| s.as_str());
-        let ring = if r.alive {
-            behaviour_colour(beh)
+        let (ring, dashed) = if r.alive {
+            behaviour_ring(beh)
         } else {
-            Rgba::hex(style::ROBOT_FAILED)
+            (Rgba::hex(style::ROBOT_FAILED), false)
         };
         p.push(Prim::Circle {
             x,
             y,
-            r: rad * (1.0 - style::RING / 2.0),
+            r: rad * (1.0 - style::RING),
             fill: Some(body),
-            stroke: Some((ring, rad * style::RING)),
+            stroke: None,
+            dashed: false,
+        });
+        p.push(Prim::Ring {
+            x,
+            y,
+            r: rad * (1.0 - style::RING / 2.0),
+            width: rad * style::RING,
+            colour: ring,
+            dash: dashed.then_some((rad * style::RING_DASH.0, rad * style::RING_DASH.1)),
+        });
+        p.push(Prim::Circle {
+            x,
+            y,
+            r: rad,
+            fill: None,
+            stroke: Some((Rgba::hex(style::ROBOT_EDGE).alpha(0.85), rad * 0.08)),
             dashed: false,
         });
         let tip = (x + a.cos() * rad * 0.85, y + a.sin() * rad * 0.85);
@@ -340,6 +493,7 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
         min: (x0, y0),
         max: (x1, y1),
         prims: p,
+        legend: Some(Legend::of(h, f)),
     }
 }
 
@@ -362,9 +516,14 @@ fn scale_for(s: &Scene, width: u32) -> (f64, f64, u32) {
 
 /// The scene as an SVG document `width` pixels wide.
 pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
-    let (k, mg, height) = scale_for(s, width);
+    let (k, mg, arena_height) = scale_for(s, width);
     let tx = |x: f64| (x - s.min.0) * k + mg;
     let ty = |y: f64| (s.max.1 - y) * k + mg;
+    // The legend goes in a strip under the arena.
+    let (legend, legend_h) = s.legend.as_ref().map_or((String::new(), 0.0), |lg| {
+        legend_svg(lg, width, arena_height as f64)
+    });
+    let height = arena_height + legend_h.ceil() as u32;
     let mut o = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n<title>{}</title>\n<rect width=\"100%\" height=\"100%\" fill=\"{}\"/>\n",
         xml_escape(title),
@@ -445,8 +604,29 @@ pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
                     paint(if *closed { *fill } else { None }, *stroke, false)
                 )
             }
+            Prim::Ring {
+                x,
+                y,
+                r,
+                width,
+                colour,
+                dash,
+            } => {
+                let dash = dash.map_or(String::new(), |(a, b)| {
+                    format!(" stroke-dasharray=\"{:.2} {:.2}\"", a * k, b * k)
+                });
+                o += &format!(
+                    "<circle class=\"ring\" cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{:.2}\"{dash}/>\n",
+                    tx(*x),
+                    ty(*y),
+                    r * k,
+                    colour.css(),
+                    width * k
+                )
+            }
         }
     }
+    o += &legend;
     o += "</svg>\n";
     o
 }
@@ -547,6 +727,25 @@ pub fn to_pixmap(s: &Scene, width: u32) -> Result<tiny_skia::Pixmap, String> {
                 }
                 if let Some(path) = b.finish() {
                     draw(&mut pm, path, if *closed { *fill } else { None }, *stroke, false);
+                }
+            }
+            Prim::Ring {
+                x,
+                y,
+                r,
+                width,
+                colour,
+                dash,
+            } => {
+                if let Some(path) = PathBuilder::from_circle(tx(*x), ty(*y), (r * k) as f32) {
+                    let mut st = Stroke {
+                        width: (width * k) as f32,
+                        ..Stroke::default()
+                    };
+                    if let Some((a, b)) = dash {
+                        st.dash = StrokeDash::new(vec![(a * k) as f32, (b * k) as f32], 0.0);
+                    }
+                    pm.stroke_path(&path, &paint_of(*colour), &st, Transform::identity(), None);
                 }
             }
         }

@@ -2,7 +2,9 @@
 //! tolerance), SVGs checked for what they draw, GIFs decoded.
 //!
 //! To regenerate the references after a deliberate change to the drawing
-//! rules: `FORAGE_BLESS=1 cargo test -p forage-view --test snapshot`.
+//! rules: `FORAGE_BLESS=1 cargo test -p forage-view --test snapshot`
+//! (records the replays again too); `FORAGE_BLESS=png` redraws only the
+//! images from the committed replays.
 
 use forage_view::snapshot::Frames;
 use forage_view::{draw, replay};
@@ -42,7 +44,7 @@ fn reference(name: &str) -> PathBuf {
 /// difference under 1.5 (of 255) and under 0.5% of pixels off by more than 40.
 fn compare(png: &[u8], name: &str) {
     let path = reference(name);
-    if std::env::var("FORAGE_BLESS").as_deref() == Ok("1") {
+    if matches!(std::env::var("FORAGE_BLESS").as_deref(), Ok("1" | "png")) {
         std::fs::write(&path, png).unwrap();
         return;
     }
@@ -155,4 +157,140 @@ fn gif_animates_the_mission() {
         n += 1;
     }
     assert_eq!(n, 6);
+}
+
+/// Pixel (column, row) of arena point (x, y) in an image `width` wide, by
+/// the snapshot's layout (an 8-pixel margin, y up).
+fn pixel_of(f: &Frames, width: u32, x: f64, y: f64) -> (u32, u32) {
+    let [x0, _, x1, y1] = f.header.arena;
+    let k = (width as f64 - 16.0) / (x1 - x0);
+    (
+        ((x - x0) * k + 8.0).round() as u32,
+        ((y1 - y) * k + 8.0).round() as u32,
+    )
+}
+
+fn close_to(p: &[u8], c: draw::Rgba, tol: i32) -> bool {
+    [c.0, c.1, c.2]
+        .iter()
+        .zip(p)
+        .all(|(a, b)| (*a as i32 - *b as i32).abs() <= tol)
+}
+
+#[test]
+fn ring_palette_is_apart_from_every_kind_colour() {
+    // The default kind colours (and so every shipped scenario's) against
+    // every state ring: far apart in RGB, so a body never reads as a state.
+    let dist = |a: draw::Rgba, b: draw::Rgba| {
+        let d = |x: u8, y: u8| (x as f64 - y as f64).powi(2);
+        (d(a.0, b.0) + d(a.1, b.1) + d(a.2, b.2)).sqrt()
+    };
+    let mut kinds: Vec<draw::Rgba> = forage_scenario::validate::PALETTE
+        .iter()
+        .map(|(_, c)| draw::Rgba::hex(c))
+        .collect();
+    kinds.push(draw::Rgba::hex(draw::style::ROBOT_ANY));
+    for (state, colour, _) in draw::style::BEHAVIOURS {
+        for k in &kinds {
+            let d = dist(draw::Rgba::hex(colour), *k);
+            assert!(
+                d > 70.0,
+                "{state}'s ring {colour} is {d:.0} from the kind colour {k:?}"
+            );
+        }
+    }
+    // Each state is told apart by colour or by dash.
+    for (i, a) in draw::style::BEHAVIOURS.iter().enumerate() {
+        for b in &draw::style::BEHAVIOURS[i + 1..] {
+            assert!((a.1, a.2) != (b.1, b.2), "{} and {} look the same", a.0, b.0);
+        }
+    }
+}
+
+#[test]
+fn png_bodies_show_the_speciality_and_rings_the_state() {
+    // A specialised team: each body in its kind's colour, each ring in its
+    // state's colour (all around if solid, in part if dashed).
+    let f = frames("e4-heterogeneous", 60.0);
+    let i = f.index_at(60.0);
+    let width = 1600;
+    let pm = tiny_skia::Pixmap::decode_png(&draw::to_png(&f.scene(i), width).unwrap()).unwrap();
+    let px = |x: f64, y: f64| {
+        let (c, r) = pixel_of(&f, width, x, y);
+        let at = ((r * pm.width() + c) * 4) as usize;
+        draw::rgba(&pm)[at..at + 4].to_vec()
+    };
+    let h = &f.header;
+    let rad = h.robot_radius;
+    let mut specialities = std::collections::BTreeSet::new();
+    for r in &f.frames[i].robots {
+        let (x, y) = (r.x as f64 * replay::QUANTUM, r.y as f64 * replay::QUANTUM);
+        let a = r.heading as f64 / replay::HEADING_STEPS * std::f64::consts::TAU;
+        let kind = &h.kinds[r.speciality.expect("a specialist") as usize];
+        specialities.insert(kind.name.clone());
+        // Behind the centre: clear of the heading tick and the gripper.
+        let back = px(x - a.cos() * rad * 0.45, y - a.sin() * rad * 0.45);
+        assert!(
+            close_to(&back, draw::Rgba::hex(&kind.colour), 20),
+            "robot body {back:?}, want {}",
+            kind.colour
+        );
+        let beh = &h.behaviours[r.state as usize];
+        let (ring, dashed) = draw::behaviour_ring(beh);
+        let hits = (0..36)
+            .filter(|j| {
+                let t = *j as f64 / 36.0 * std::f64::consts::TAU;
+                close_to(&px(x + t.cos() * rad * 0.86, y + t.sin() * rad * 0.86), ring, 40)
+            })
+            .count();
+        if dashed {
+            assert!(
+                (4..=30).contains(&hits),
+                "{beh}: dashed ring, {hits} of 36 samples"
+            );
+        } else {
+            assert!(hits >= 30, "{beh}: solid ring, {hits} of 36 samples");
+        }
+    }
+    assert_eq!(specialities.len(), 3, "all three kinds on show");
+}
+
+#[test]
+fn svg_has_a_legend_of_bodies_and_rings() {
+    let f = frames("e4-heterogeneous", 30.0);
+    let i = f.index_at(30.0);
+    let svg = draw::to_svg(&f.scene(i), 800, &f.title(i));
+    assert!(svg.contains(">body = speciality:</text>") && svg.contains(">ring = state:</text>"));
+    for k in &f.header.kinds {
+        assert!(svg.contains(&format!("fill=\"{}\"", k.colour)), "{}", k.colour);
+        assert!(svg.contains(&format!(">{}</text>", k.name)), "{}", k.name);
+    }
+    assert_eq!(svg.matches("class=\"legend-body\"").count(), f.header.kinds.len());
+    let states: Vec<&str> = draw::style::BEHAVIOURS
+        .iter()
+        .map(|b| b.0)
+        .filter(|b| f.header.behaviours.iter().any(|h| h == b))
+        .collect();
+    assert!(states.len() >= 5, "{states:?}");
+    assert_eq!(svg.matches("class=\"legend-ring\"").count(), states.len());
+    for s in states {
+        assert!(svg.contains(&format!(">{s}</text>")), "{s}");
+    }
+    // Every robot has its state ring.
+    assert_eq!(
+        svg.matches("<circle class=\"ring\"").count(),
+        f.frames[i].robots.len()
+    );
+    // The legend sits below the arena: the image is taller than the arena.
+    let height: u32 = svg
+        .split("height=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let (_, arena_bottom) = pixel_of(&f, 800, f.header.arena[0], f.header.arena[1]);
+    assert!(height > arena_bottom + 30, "{height} vs {arena_bottom}");
 }

@@ -52,6 +52,41 @@ const { launch, deadline, check, waitFor } = require("./common");
     await page.click("#fwd");
     check((await page.evaluate(() => window.forage.state())).frame === back.frame + 1, "step forward goes one frame on");
 
+    // Body = speciality, ring = state, each in its own palette, with a legend.
+    await page.setViewportSize({ width: 2000, height: 1600 });
+    await page.evaluate(() => window.forage.seek(window.forage.state().frame));
+    const look = await page.evaluate(() => {
+      const f = window.forage, h = f.header(), S = f.style(), rad = h.robot_radius;
+      return f.robots().filter((r) => r.alive).map((r) => {
+        const back = f.pixel(r.x - Math.cos(r.heading) * rad * 0.45, r.y - Math.sin(r.heading) * rad * 0.45);
+        const ring = [];
+        for (let i = 0; i < 36; i++) { const a = i / 36 * 2 * Math.PI; ring.push(f.pixel(r.x + Math.cos(a) * rad * 0.86, r.y + Math.sin(a) * rad * 0.86)); }
+        const body = r.speciality >= 0 ? h.kinds[r.speciality].colour : S.robotAny;
+        return { behaviour: r.behaviour, body, back, ring, want: S.behaviours[r.behaviour] };
+      });
+    });
+    check(look.length === expected.robots, "every robot looked at (" + look.length + ")");
+    const rgb = (hex) => [1, 3, 5].map((i) => parseInt(hex.slice(i, i + 2), 16));
+    const near = (p, hex, tol) => rgb(hex).every((c, i) => Math.abs(c - p[i]) <= tol);
+    for (const l of look) {
+      check(near(l.back, l.body, 24), "a robot's body is its speciality's colour " + l.body + ", got " + l.back);
+      const hits = l.ring.filter((p) => near(p, l.want[0], 48)).length;
+      if (l.want[1]) check(hits >= 4 && hits <= 30, l.behaviour + ": a dashed ring of " + l.want[0] + " (" + hits + " of 36 samples)");
+      else check(hits >= 28, l.behaviour + ": a solid ring of " + l.want[0] + " (" + hits + " of 36 samples)");
+      check(!near(l.back, l.want[0], 24), "the body and the ring differ in colour");
+    }
+    const legend = await page.evaluate(() => ({
+      bodies: [...document.querySelectorAll("#legend .bodies .li")].map((e) => e.textContent),
+      rings: [...document.querySelectorAll("#legend .rings .li")].map((e) => e.textContent),
+      titles: [...document.querySelectorAll("#legend .lt")].map((e) => e.textContent),
+    }));
+    check(JSON.stringify(legend.titles) === JSON.stringify(["body = speciality", "ring = state"]), "the legend has a body and a ring group: " + legend.titles);
+    check(JSON.stringify(legend.bodies) === JSON.stringify(["any kind"]), "a homogeneous team's bodies: " + legend.bodies);
+    for (const b of ["WanderForObject", "MoveToObject", "MoveToHome"]) check(legend.rings.includes(b), "the legend lists " + b + ": " + legend.rings);
+    await page.screenshot({ path: path.join(shots, "replay-palettes.png") });
+    await page.setViewportSize({ width: 1280, height: 800 });
+    await page.evaluate(() => window.forage.seek(window.forage.state().frame));
+
     // Select a robot by clicking it on the canvas: it and its target are highlighted.
     const [rx, ry] = await page.evaluate(() => { const r = window.forage.robots()[1]; return window.forage.toScreen(r.x, r.y); });
     await page.mouse.click(rx, ry);
