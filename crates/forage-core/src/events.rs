@@ -2,7 +2,7 @@
 //! run-time overlays). Random puck positions are drawn when the simulation
 //! is built, so a scenario whose events cannot be placed fails up front.
 
-use crate::geom::{Obstacle, Vec2};
+use crate::geom::{Obstacle, Region, Vec2};
 use crate::rng::SimRng;
 use crate::scenario::{Event, EventAction, Placement, PuckGroup, Scenario};
 use crate::world::{BuildError, PuckState, RobotId, World};
@@ -16,10 +16,20 @@ pub struct Scheduled {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Action {
-    AddPucks(PuckGroup),
+    /// Pucks at resolved positions; `spawn` is the region they came from
+    /// (a continuous mission respawns them there), `None` for fixed ones.
+    AddPucks {
+        group: PuckGroup,
+        spawn: Option<Region>,
+    },
     AddObstacle(Obstacle),
-    AddRobots { count: usize, near: Vec2 },
-    FailRobot { robot: RobotId },
+    AddRobots {
+        count: usize,
+        near: Vec2,
+    },
+    FailRobot {
+        robot: RobotId,
+    },
 }
 
 /// Sorts the events by time (stably, so same-time events keep file order)
@@ -43,6 +53,7 @@ pub fn schedule(sc: &Scenario, world: &World, rng: &mut SimRng) -> Result<Vec<Sc
         homes: world.homes.clone(),
         obstacles: world.obstacles.clone(),
         bases: world.bases.clone(),
+        spawns: Vec::new(),
         kinds: world.kinds.clone(),
         fsa: world.fsa.clone(),
         ..*world
@@ -53,16 +64,23 @@ pub fn schedule(sc: &Scenario, world: &World, rng: &mut SimRng) -> Result<Vec<Sc
             EventAction::AddPucks(g) => {
                 let first = trial.pucks.len();
                 trial
-                    .add_pucks(g, e.at, rng)
+                    .add_pucks(g, None, e.at, rng)
                     .map_err(|detail| BuildError::NoRoom {
                         what: format!("events[{i}].add_pucks"),
                         detail,
                     })?;
                 let positions = trial.pucks[first..].iter().map(|p| p.pos).collect();
-                Action::AddPucks(PuckGroup {
-                    placement: Placement::At(positions),
-                    ..g.clone()
-                })
+                let spawn = match g.placement {
+                    Placement::Random { region, .. } => Some(region),
+                    Placement::At(_) => None,
+                };
+                Action::AddPucks {
+                    group: PuckGroup {
+                        placement: Placement::At(positions),
+                        ..g.clone()
+                    },
+                    spawn,
+                }
             }
             EventAction::AddObstacle(o) => {
                 trial.obstacles.push(*o);
@@ -89,7 +107,7 @@ pub fn apply(
     rng: &mut SimRng,
 ) -> Option<String> {
     match action {
-        Action::AddPucks(g) => world.add_pucks(g, now, rng).err(),
+        Action::AddPucks { group, spawn } => world.add_pucks(group, spawn.as_ref(), now, rng).err(),
         Action::AddObstacle(o) => {
             world.obstacles.push(*o);
             displace_from_obstacle(world, o, rng)

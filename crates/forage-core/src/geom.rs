@@ -214,6 +214,161 @@ impl Obstacle {
     }
 }
 
+/// A part of the arena: a disc or an axis-aligned rectangle. Homes are
+/// regions (a disc, or a strip like ARGoS's nest), and so are the areas
+/// random pucks are drawn from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(tag = "shape", rename_all = "snake_case")]
+pub enum Region {
+    Disc { centre: Vec2, radius: f64 },
+    Rect { rect: Rect },
+}
+
+impl Region {
+    /// The disc's centre or the rectangle's middle.
+    pub fn centre(&self) -> Vec2 {
+        match *self {
+            Region::Disc { centre, .. } => centre,
+            Region::Rect { rect } => (rect.min + rect.max) * 0.5,
+        }
+    }
+
+    /// The largest distance from the centre to a point of the region.
+    pub fn extent(&self) -> f64 {
+        match *self {
+            Region::Disc { radius, .. } => radius,
+            Region::Rect { rect } => 0.5 * Vec2::new(rect.width(), rect.height()).norm(),
+        }
+    }
+
+    pub fn contains(&self, p: Vec2) -> bool {
+        match *self {
+            Region::Disc { centre, radius } => p.dist(centre) <= radius,
+            Region::Rect { rect } => rect.contains(p),
+        }
+    }
+
+    /// Distance from `p` to the nearest point of the region (0 inside).
+    pub fn distance(&self, p: Vec2) -> f64 {
+        match *self {
+            Region::Disc { centre, radius } => (p.dist(centre) - radius).max(0.0),
+            Region::Rect { rect } => p.dist(rect.closest_point(p)),
+        }
+    }
+
+    pub fn area(&self) -> f64 {
+        match *self {
+            Region::Disc { radius, .. } => std::f64::consts::PI * radius * radius,
+            Region::Rect { rect } => rect.width() * rect.height(),
+        }
+    }
+
+    /// The bounding box.
+    pub fn bounds(&self) -> Rect {
+        match *self {
+            Region::Disc { centre, radius } => Rect {
+                min: centre - Vec2::new(radius, radius),
+                max: centre + Vec2::new(radius, radius),
+            },
+            Region::Rect { rect } => rect,
+        }
+    }
+
+    /// The same region moved by `by`.
+    pub fn translated(&self, by: Vec2) -> Region {
+        match *self {
+            Region::Disc { centre, radius } => Region::Disc {
+                centre: centre + by,
+                radius,
+            },
+            Region::Rect { rect } => Region::Rect {
+                rect: Rect {
+                    min: rect.min + by,
+                    max: rect.max + by,
+                },
+            },
+        }
+    }
+
+    /// The region grown by `d` on every side (a rectangle stays a
+    /// rectangle: its corners are not rounded).
+    pub fn grown(&self, d: f64) -> Region {
+        match *self {
+            Region::Disc { centre, radius } => Region::Disc {
+                centre,
+                radius: radius + d,
+            },
+            Region::Rect { rect } => Region::Rect {
+                rect: rect.shrink(-d),
+            },
+        }
+    }
+
+    /// A point drawn uniformly from the region.
+    pub fn sample(&self, rng: &mut impl rand::Rng) -> Vec2 {
+        use rand::RngExt;
+        match *self {
+            Region::Disc { centre, radius } => {
+                // sqrt of a uniform radius fraction: uniform over the area.
+                let r = radius * rng.random_range(0.0..=1.0f64).sqrt();
+                centre + Vec2::from_angle(rng.random_range(0.0..std::f64::consts::TAU)) * r
+            }
+            Region::Rect { rect } => Vec2::new(
+                rng.random_range(rect.min.x..=rect.max.x),
+                rng.random_range(rect.min.y..=rect.max.y),
+            ),
+        }
+    }
+
+    /// Where a robot of `radius` at `from` heads to enter the region: the
+    /// centre of a disc (as the dissertation's homes), or the nearest point
+    /// of a rectangle at least `radius` inside it (a strip is entered
+    /// straight on, not at its middle).
+    pub fn goal_from(&self, from: Vec2, radius: f64) -> Vec2 {
+        match *self {
+            Region::Disc { centre, .. } => centre,
+            Region::Rect { rect } => {
+                let m = radius.min(0.5 * rect.width()).min(0.5 * rect.height());
+                rect.shrink(m).closest_point(from)
+            }
+        }
+    }
+
+    /// Whether the region overlaps a disc of `radius` at `p` by more than
+    /// touching.
+    pub fn overlaps_disc(&self, p: Vec2, radius: f64) -> bool {
+        match *self {
+            Region::Disc { centre, radius: r } => centre.dist(p) < r + radius,
+            Region::Rect { rect } => p.dist(rect.closest_point(p)) < radius,
+        }
+    }
+
+    /// Whether two regions overlap by more than touching.
+    pub fn overlaps(&self, other: &Region) -> bool {
+        match (*self, *other) {
+            (_, Region::Disc { centre, radius }) => self.overlaps_disc(centre, radius),
+            (Region::Disc { centre, radius }, _) => other.overlaps_disc(centre, radius),
+            (Region::Rect { rect: a }, Region::Rect { rect: b }) => {
+                a.min.x < b.max.x && b.min.x < a.max.x && a.min.y < b.max.y && b.min.y < a.max.y
+            }
+        }
+    }
+
+    /// Whether the region overlaps an obstacle by more than touching.
+    pub fn overlaps_obstacle(&self, o: &Obstacle) -> bool {
+        match *o {
+            Obstacle::Circle { centre, radius } => self.overlaps_disc(centre, radius),
+            Obstacle::Rect { rect } => self.overlaps(&Region::Rect { rect }),
+        }
+    }
+
+    /// Whether the region lies wholly inside `outer`.
+    pub fn inside(&self, outer: &Rect) -> bool {
+        let b = self.bounds();
+        b.min.x >= outer.min.x && b.min.y >= outer.min.y && b.max.x <= outer.max.x && b.max.y <= outer.max.y
+    }
+}
+
 /// Distance from point `p` to the segment `a`-`b`.
 pub fn segment_point_dist(a: Vec2, b: Vec2, p: Vec2) -> f64 {
     let ab = b - a;

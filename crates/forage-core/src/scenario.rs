@@ -3,7 +3,7 @@
 //! from TOML; tests and tools can also build it directly.
 
 use crate::fsa::Fsa;
-use crate::geom::{Obstacle, Rect, Vec2};
+use crate::geom::{Obstacle, Rect, Region, Vec2};
 
 /// Index of a puck kind in [`Scenario::kinds`].
 pub type KindId = usize;
@@ -139,8 +139,9 @@ pub struct KindSpec {
 #[derive(Clone, Debug, PartialEq)]
 pub struct HomeSpec {
     pub name: String,
-    pub position: Vec2,
-    pub radius: f64,
+    /// Its area: a disc (the dissertation's homes) or a rectangle (a strip
+    /// like ARGoS's nest). A robot delivers inside it.
+    pub region: Region,
     /// `None` accepts every kind.
     pub accepts: Option<Vec<KindId>>,
 }
@@ -148,6 +149,28 @@ pub struct HomeSpec {
 impl HomeSpec {
     pub fn accepts(&self, kind: KindId) -> bool {
         self.accepts.as_ref().is_none_or(|k| k.contains(&kind))
+    }
+
+    /// A disc home of `radius` at `position` accepting every kind.
+    pub fn disc(name: &str, position: Vec2, radius: f64) -> HomeSpec {
+        HomeSpec {
+            name: name.to_string(),
+            region: Region::Disc {
+                centre: position,
+                radius,
+            },
+            accepts: None,
+        }
+    }
+
+    /// The disc's centre or the rectangle's middle.
+    pub fn position(&self) -> Vec2 {
+        self.region.centre()
+    }
+
+    /// Moves the home, shape unchanged, so that its centre is at `p`.
+    pub fn place_at(&mut self, p: Vec2) {
+        self.region = self.region.translated(p - self.region.centre());
     }
 }
 
@@ -195,10 +218,7 @@ impl PuckGroup {
             Placement::At(ps) => Placement::At(ps.iter().map(|&p| p + by).collect()),
             Placement::Random { count, region } => Placement::Random {
                 count: *count,
-                region: Rect {
-                    min: region.min + by,
-                    max: region.max + by,
-                },
+                region: region.translated(by),
             },
         };
         PuckGroup {
@@ -211,10 +231,11 @@ impl PuckGroup {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Placement {
     At(Vec<Vec2>),
-    /// Uniformly in the region, clear of obstacles, homes and other pucks.
+    /// Uniformly in the region (a rectangle or a disc), clear of
+    /// obstacles, homes and other pucks.
     Random {
         count: usize,
-        region: Rect,
+        region: Region,
     },
 }
 

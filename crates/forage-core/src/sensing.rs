@@ -4,7 +4,7 @@
 
 use crate::allocation::Candidate;
 use crate::fsa::Trigger;
-use crate::geom::{wrap_angle, Obstacle, Vec2};
+use crate::geom::{wrap_angle, Obstacle, Region, Vec2};
 use crate::grid::Grid;
 use crate::scenario::{Claims, NearTest, Physics, RobotBody, Switch};
 use crate::world::{Home, HomeId, Puck, PuckId, PuckState, Robot};
@@ -16,7 +16,11 @@ pub struct View<'a> {
     pub homes: &'a [Home],
     /// Homes by position (they never move).
     pub home_grid: &'a Grid,
+    /// The largest distance from a home's centre to its edge.
     pub max_home_radius: f64,
+    /// Some home is a rectangle (the nearest home is then found by edge
+    /// distance, not centre distance).
+    pub rect_homes: bool,
     pub obstacles: &'a [Obstacle],
     pub pucks: &'a [Puck],
     /// Pucks on the ground, by position.
@@ -48,8 +52,8 @@ pub struct Perception {
     pub target_lost: bool,
     pub near_object: bool,
     pub goal: Option<HomeGoal>,
-    /// Where the goal is and its radius (the home's, or the base's).
-    pub home_disc: (Vec2, f64),
+    /// The goal's area: the home's region, or the base's disc.
+    pub home_area: Region,
     pub near_home: bool,
     pub no_task_left: bool,
 }
@@ -137,18 +141,22 @@ impl View<'_> {
         };
         let near_object = target_valid && self.near_puck(r, r.target_disc.0, r.target_disc.1);
         // Once a carrying robot has found a home for its puck it keeps it.
-        let (goal, home_disc) = match (r.carrying, r.home_goal) {
-            (Some(_), Some(h)) => (Some(HomeGoal::Home(h)), r.home_disc),
+        let base = Region::Disc {
+            centre: r.base,
+            radius: self.physics.base_radius,
+        };
+        let (goal, home_area) = match (r.carrying, r.home_goal) {
+            (Some(_), Some(h)) => (Some(HomeGoal::Home(h)), r.home_area),
             (Some(c), None) => {
                 match self.nearest_home(self.pucks[c].kind, r.pos, self.body.home_detection_range) {
-                    Some(h) => (Some(HomeGoal::Home(h)), (self.homes[h].pos, self.homes[h].radius)),
-                    None => (None, (Vec2::ZERO, 0.0)),
+                    Some(h) => (Some(HomeGoal::Home(h)), self.homes[h].region),
+                    None => (None, base),
                 }
             }
-            (None, _) => (Some(HomeGoal::Base), (r.base, self.physics.base_radius)),
+            (None, _) => (Some(HomeGoal::Base), base),
         };
         let near_home = match goal {
-            Some(HomeGoal::Home(_)) => self.near_home(r, home_disc.0, home_disc.1),
+            Some(HomeGoal::Home(_)) => self.near_home(r, &home_area),
             Some(HomeGoal::Base) => r.pos.dist(r.base) <= self.physics.base_radius,
             None => false,
         };
@@ -160,39 +168,64 @@ impl View<'_> {
             target_lost,
             near_object,
             goal,
-            home_disc,
+            home_area,
             near_home,
             no_task_left,
         }
     }
 
     /// The home robot `r` stands at (within a robot radius of its edge),
-    /// for MaxPriority rule II.
+    /// for MaxPriority rule II: a disc home's centre, or the point of a
+    /// rectangular home nearest the robot (a strip has no useful middle).
     pub fn at_home(&self, r: &Robot) -> Option<Vec2> {
         let mut at: Option<(f64, HomeId)> = None;
         self.home_grid
             .for_each_within(r.pos, self.max_home_radius + r.radius, |h, q| {
                 let d = q.dist(r.pos);
-                if d <= self.homes[h].radius + r.radius
-                    && at.is_none_or(|(bd, bh)| d < bd || (d == bd && h < bh))
-                {
+                let at_it = match self.homes[h].region {
+                    Region::Disc { radius, .. } => d <= radius + r.radius,
+                    Region::Rect { rect } => rect.closest_point(r.pos).dist(r.pos) <= r.radius,
+                };
+                if at_it && at.is_none_or(|(bd, bh)| d < bd || (d == bd && h < bh)) {
                     at = Some((d, h));
                 }
             });
-        at.map(|(_, h)| self.homes[h].pos)
+        at.map(|(_, h)| match self.homes[h].region {
+            Region::Disc { centre, .. } => centre,
+            Region::Rect { rect } => rect.closest_point(r.pos),
+        })
     }
 
-    /// The nearest home accepting `kind` whose edge is within `range`.
+    /// The nearest home accepting `kind` whose edge is within `range`:
+    /// nearest by centre when every home is a disc (as the dissertation's),
+    /// else by edge distance (ties to the lower id).
     fn nearest_home(&self, kind: usize, from: Vec2, range: f64) -> Option<HomeId> {
         let search = if range.is_finite() {
             range + self.max_home_radius
         } else {
             f64::INFINITY
         };
+        let accepts = |h: HomeId| self.homes[h].accepts(kind);
+        let (h0, d0) = self.home_grid.nearest(from, search, accepts)?;
+        if !self.rect_homes {
+            return match self.homes[h0].region {
+                Region::Disc { radius, .. } if d0 - radius <= range => Some(h0),
+                _ => None,
+            };
+        }
+        // The home nearest by edge has its centre within d0 + the largest
+        // extent (its edge is no further than the first one's centre).
+        let mut best: Option<(f64, HomeId)> = None;
         self.home_grid
-            .nearest(from, search, |h| self.homes[h].accepts(kind))
-            .filter(|&(h, d)| d - self.homes[h].radius <= range)
-            .map(|(h, _)| h)
+            .for_each_within(from, d0 + self.max_home_radius, |h, _| {
+                if accepts(h) {
+                    let e = self.homes[h].region.distance(from);
+                    if best.is_none_or(|(be, bh)| e < be || (e == be && h < bh)) {
+                        best = Some((e, h));
+                    }
+                }
+            });
+        best.filter(|&(e, _)| e <= range).map(|(_, h)| h)
     }
 
     /// Whether robot `r` is near enough to grasp a puck of `radius` at `at`.
@@ -204,12 +237,16 @@ impl View<'_> {
         }
     }
 
-    /// Whether robot `r` is at a home of `radius` at `at`.
-    pub fn near_home(&self, r: &Robot, at: Vec2, radius: f64) -> bool {
-        let d = r.pos.dist(at);
-        match self.physics.near_test {
-            NearTest::Gripper => d <= radius,
-            NearTest::Edge => d <= radius + self.physics.reach,
+    /// Whether robot `r` is at the home `area`: its centre inside it
+    /// (gripper test), or within `reach` of it (edge test).
+    pub fn near_home(&self, r: &Robot, area: &Region) -> bool {
+        match (*area, self.physics.near_test) {
+            (Region::Disc { centre, radius }, NearTest::Gripper) => r.pos.dist(centre) <= radius,
+            (Region::Disc { centre, radius }, NearTest::Edge) => {
+                r.pos.dist(centre) <= radius + self.physics.reach
+            }
+            (Region::Rect { rect }, NearTest::Gripper) => rect.contains(r.pos),
+            (Region::Rect { .. }, NearTest::Edge) => area.distance(r.pos) <= self.physics.reach,
         }
     }
 

@@ -10,8 +10,8 @@ use crate::contacts;
 use crate::events::{self, Scheduled};
 use crate::fsa::Behaviour;
 use crate::fsa::CompiledFsa;
-use crate::geom::Rect;
 use crate::geom::Vec2;
+use crate::geom::{Rect, Region};
 use crate::grid::Grid;
 use crate::metrics::{Delivery, EndReason, MissionReport, Report, RobotReport, StateTime};
 use crate::motion::{self, GoalKey, Seek};
@@ -88,7 +88,10 @@ pub struct Simulation {
     pool: Option<rayon::ThreadPool>,
     /// Homes never move: indexed once.
     home_grid: Grid,
+    /// The largest distance from a home's centre to its edge.
     max_home_radius: f64,
+    /// Some home is a rectangle.
+    rect_homes: bool,
     delivered: usize,
     // Reused per-step buffers.
     robot_grid: Grid,
@@ -151,7 +154,11 @@ impl Simulation {
             pucks_dirty: true,
             claimed: Vec::new(),
             pool: None,
-            max_home_radius: world.homes.iter().map(|h| h.radius).fold(0.0, f64::max),
+            max_home_radius: world.homes.iter().map(|h| h.region.extent()).fold(0.0, f64::max),
+            rect_homes: world
+                .homes
+                .iter()
+                .any(|h| matches!(h.region, Region::Rect { .. })),
             home_grid,
             delivered: world
                 .pucks
@@ -264,7 +271,7 @@ impl Simulation {
             }
         }
         let scheduled = match action {
-            EventAction::AddPucks(g) => events::Action::AddPucks(g),
+            EventAction::AddPucks(group) => events::Action::AddPucks { group, spawn: None },
             EventAction::AddObstacle(o) => events::Action::AddObstacle(o),
             EventAction::AddRobots { count, near } => events::Action::AddRobots { count, near },
             EventAction::FailRobot { robot } => events::Action::FailRobot { robot },
@@ -444,6 +451,7 @@ impl Simulation {
                 homes,
                 home_grid: &self.home_grid,
                 max_home_radius: self.max_home_radius,
+                rect_homes: self.rect_homes,
                 obstacles,
                 pucks,
                 puck_grid: &self.puck_grid,
@@ -922,7 +930,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
     r.home_goal = match (r.carrying, per.goal) {
         (Some(_), Some(HomeGoal::Home(h))) => {
             if r.home_goal != Some(h) {
-                r.home_disc = per.home_disc;
+                r.home_area = per.home_area;
             }
             Some(h)
         }
@@ -997,7 +1005,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         }
         Behaviour::MoveToHome => {
             let goal = match per.goal {
-                Some(HomeGoal::Home(h)) => Some((GoalKey::Home(h), per.home_disc.0)),
+                Some(HomeGoal::Home(h)) => Some((GoalKey::Home(h), per.home_area.goal_from(r.pos, r.radius))),
                 Some(HomeGoal::Base) => Some((GoalKey::Base, r.base)),
                 None => None,
             };

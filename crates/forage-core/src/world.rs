@@ -3,7 +3,7 @@
 //! robots; nothing here steps time (see `sim`).
 
 use crate::fsa::CompiledFsa;
-use crate::geom::{Obstacle, Rect, Vec2};
+use crate::geom::{Obstacle, Rect, Region, Vec2};
 use crate::grid::{Buckets, Grid};
 use crate::metrics::RobotMetrics;
 use crate::rng::{self, SimRng};
@@ -44,16 +44,22 @@ pub struct Puck {
     /// [`World::puck_position`]).
     pub pos: Vec2,
     pub state: PuckState,
-    /// When the puck entered the mission (0 or its event's time).
+    /// When the puck entered the mission (0, its event's time, or when it
+    /// respawned).
     pub appeared_at: f64,
+    /// Where it was placed from: an index into [`World::spawns`]. In a
+    /// continuous mission a delivered puck comes back there.
+    pub spawn: u32,
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Home {
     pub id: HomeId,
     pub name: String,
+    /// The centre of its region.
     pub pos: Vec2,
-    pub radius: f64,
+    /// A disc or a rectangle.
+    pub region: Region,
     pub accepts: Option<Vec<KindId>>,
 }
 
@@ -88,9 +94,9 @@ pub struct Robot {
     pub carrying: Option<PuckId>,
     /// The home it takes the carried puck to, once found.
     pub home_goal: Option<HomeId>,
-    /// That home's position and radius (homes never move), so heading
-    /// there never reads the home array.
-    pub home_disc: (Vec2, f64),
+    /// That home's region (homes never move), so heading there never
+    /// reads the home array.
+    pub home_area: Region,
     pub wander: Vec2,
     pub wander_left: u32,
     /// Whether its goal-seeking is getting anywhere.
@@ -142,6 +148,9 @@ pub struct World {
     pub homes: Vec<Home>,
     pub obstacles: Vec<Obstacle>,
     pub pucks: Vec<Puck>,
+    /// The regions pucks were placed in (a puck group's region, or a
+    /// zero-radius disc at a fixed position), by [`Puck::spawn`].
+    pub spawns: Vec<Region>,
     pub robots: Vec<Robot>,
     pub fsa: CompiledFsa,
 }
@@ -163,6 +172,47 @@ impl fmt::Display for BuildError {
 }
 
 impl std::error::Error for BuildError {}
+
+/// The homes by position, for asking whether a disc would lie on one.
+pub struct HomeIndex {
+    grid: Grid,
+    /// The largest distance from a home's centre to its edge.
+    max_extent: f64,
+}
+
+impl HomeIndex {
+    pub fn new(w: &World) -> HomeIndex {
+        let mut grid = Grid::new(w.arena.width(), w.arena.height(), 8.0);
+        grid.rebuild(w.homes.iter().map(|h| (h.id, h.pos)));
+        HomeIndex {
+            grid,
+            max_extent: w.homes.iter().map(|h| h.region.extent()).fold(0.0, f64::max),
+        }
+    }
+
+    /// Whether a disc of `radius` at `p` overlaps a home of `w`.
+    pub fn covers(&self, w: &World, p: Vec2, radius: f64) -> bool {
+        let mut on = false;
+        self.grid.for_each_within(p, self.max_extent + radius, |h, _| {
+            on |= w.homes[h].region.overlaps_disc(p, radius);
+        });
+        on
+    }
+}
+
+/// A region as an error message names it.
+pub fn describe(r: &Region) -> String {
+    match r {
+        Region::Rect { rect } => format!(
+            "region [{:.2}, {:.2}]-[{:.2}, {:.2}]",
+            rect.min.x, rect.min.y, rect.max.x, rect.max.y
+        ),
+        Region::Disc { centre, radius } => format!(
+            "the disc of radius {radius:.2} around ({:.2}, {:.2})",
+            centre.x, centre.y
+        ),
+    }
+}
 
 /// Tolerance for "bodies do not overlap" in metres.
 pub const OVERLAP_TOLERANCE: f64 = 1e-6;
@@ -191,8 +241,8 @@ impl World {
                     } else {
                         h.name.clone()
                     },
-                    pos: h.position + o,
-                    radius: h.radius,
+                    pos: h.position() + o,
+                    region: h.region.translated(o),
                     accepts: h.accepts.clone(),
                 });
             }
@@ -211,6 +261,7 @@ impl World {
                 .flat_map(|&o| sc.obstacles.iter().map(move |ob| ob.translated(o)))
                 .collect(),
             pucks: Vec::new(),
+            spawns: Vec::new(),
             robots: Vec::new(),
             fsa,
         };
@@ -225,7 +276,7 @@ impl World {
             })
             .collect();
         let all: Vec<&PuckGroup> = groups.iter().map(|(_, g)| g).collect();
-        w.add_puck_groups(&all, 0.0, &mut puck_rng)
+        w.add_puck_groups(&all, None, 0.0, &mut puck_rng)
             .map_err(|(k, detail)| BuildError::NoRoom {
                 what: format!("pucks[{}]", groups[k].0),
                 detail,
@@ -239,9 +290,18 @@ impl World {
         Ok(w)
     }
 
-    /// Adds a group of pucks at time `now`.
-    pub fn add_pucks(&mut self, g: &PuckGroup, now: f64, rng: &mut SimRng) -> Result<(), String> {
-        self.add_puck_groups(&[g], now, rng).map_err(|(_, e)| e)
+    /// Adds a group of pucks at time `now`. `spawn` is the region they
+    /// respawn in (continuous missions) when it is not the group's own:
+    /// an event's random pucks are drawn up front and arrive at fixed
+    /// positions, but come back anywhere in the event's region.
+    pub fn add_pucks(
+        &mut self,
+        g: &PuckGroup,
+        spawn: Option<&Region>,
+        now: f64,
+        rng: &mut SimRng,
+    ) -> Result<(), String> {
+        self.add_puck_groups(&[g], spawn, now, rng).map_err(|(_, e)| e)
     }
 
     /// Adds groups of pucks at time `now`; on failure, which group and why.
@@ -249,6 +309,7 @@ impl World {
     fn add_puck_groups(
         &mut self,
         groups: &[&PuckGroup],
+        spawn: Option<&Region>,
         now: f64,
         rng: &mut SimRng,
     ) -> Result<(), (usize, String)> {
@@ -264,17 +325,11 @@ impl World {
         for p in self.pucks.iter().filter(|p| p.state.on_ground()) {
             taken.insert(p.id, p.pos, p.radius);
         }
-        let mut homes = Grid::new(self.arena.width(), self.arena.height(), 8.0);
-        homes.rebuild(self.homes.iter().map(|h| (h.id, h.pos)));
-        let max_home = self.homes.iter().map(|h| h.radius).fold(0.0, f64::max);
+        let homes = HomeIndex::new(self);
         for (k, g) in groups.iter().enumerate() {
             let clear = |p: Vec2, taken: &Buckets| {
-                let mut in_home = false;
-                homes.for_each_within(p, max_home + g.radius, |h, q| {
-                    in_home |= q.dist(p) < self.homes[h].radius + g.radius;
-                });
                 self.arena.shrink(g.radius).contains(p)
-                    && !in_home
+                    && !homes.covers(self, p, g.radius)
                     && self.obstacles.iter().all(|o| o.surface(p).0 >= g.radius)
                     && !taken.overlaps(p, g.radius, reach, None, 0.0)
             };
@@ -284,17 +339,12 @@ impl World {
                     let mut out = Vec::with_capacity(*count);
                     for n in 0..*count {
                         let p = (0..10_000)
-                            .map(|_| {
-                                Vec2::new(
-                                    rng.random_range(region.min.x..=region.max.x),
-                                    rng.random_range(region.min.y..=region.max.y),
-                                )
-                            })
+                            .map(|_| region.sample(rng))
                             .find(|&p| clear(p, &taken))
                             .ok_or_else(|| {
                                 (k, format!(
-                                    "could not place puck {} of {count} in region [{:.2}, {:.2}]-[{:.2}, {:.2}] clear of obstacles, homes and other pucks; enlarge the region or place fewer pucks",
-                                    n + 1, region.min.x, region.min.y, region.max.x, region.max.y
+                                    "could not place puck {} of {count} in {} clear of obstacles, homes and other pucks; enlarge the region or place fewer pucks",
+                                    n + 1, describe(region)
                                 ))
                             })?;
                         taken.insert(self.pucks.len() + out.len(), p, g.radius);
@@ -304,10 +354,24 @@ impl World {
                 }
             };
             let explicit = matches!(g.placement, Placement::At(_));
+            let spawn = match (spawn, &g.placement) {
+                (Some(r), _) => Some(*r),
+                (None, Placement::Random { region, .. }) => Some(*region),
+                (None, Placement::At(_)) => None,
+            };
+            if let Some(r) = spawn {
+                self.spawns.push(r);
+            }
             for pos in positions {
                 let id = self.pucks.len();
                 if explicit {
                     taken.insert(id, pos, g.radius);
+                }
+                if spawn.is_none() {
+                    self.spawns.push(Region::Disc {
+                        centre: pos,
+                        radius: 0.0,
+                    });
                 }
                 self.pucks.push(Puck {
                     id,
@@ -318,6 +382,7 @@ impl World {
                     pos,
                     state: PuckState::Free,
                     appeared_at: now,
+                    spawn: (self.spawns.len() - 1) as u32,
                 });
             }
         }
@@ -388,7 +453,10 @@ impl World {
                 target_disc: (Vec2::ZERO, 0.0),
                 carrying: None,
                 home_goal: None,
-                home_disc: (Vec2::ZERO, 0.0),
+                home_area: Region::Disc {
+                    centre: Vec2::ZERO,
+                    radius: 0.0,
+                },
                 wander: Vec2::ZERO,
                 wander_left: 0,
                 progress: Default::default(),

@@ -25,9 +25,11 @@ fn busy(seed: u64, team: TeamKind, claims: Claims) -> Scenario {
             action: EventAction::AddPucks(forage_core::scenario::PuckGroup {
                 placement: forage_core::scenario::Placement::Random {
                     count: 2,
-                    region: forage_core::geom::Rect {
-                        min: Vec2::new(5.0, 5.0),
-                        max: Vec2::new(13.0, 11.0),
+                    region: forage_core::geom::Region::Rect {
+                        rect: forage_core::geom::Rect {
+                            min: Vec2::new(5.0, 5.0),
+                            max: Vec2::new(13.0, 11.0),
+                        },
                     },
                 },
                 ..common::pucks_at(1, &[])

@@ -4,7 +4,7 @@ mod common;
 
 use common::{pucks_at, run_checked, world_errors, Checker};
 use forage_core::fsa::Behaviour;
-use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{Event, EventAction, Placement, Scenario, TeamKind};
 use forage_core::world::PuckState;
@@ -41,9 +41,11 @@ fn added_pucks_appear_on_time_and_are_delivered() {
                 action: EventAction::AddPucks(forage_core::scenario::PuckGroup {
                     placement: Placement::Random {
                         count: 2,
-                        region: Rect {
-                            min: Vec2::new(5.0, 5.0),
-                            max: Vec2::new(13.0, 11.0),
+                        region: Region::Rect {
+                            rect: Rect {
+                                min: Vec2::new(5.0, 5.0),
+                                max: Vec2::new(13.0, 11.0),
+                            },
                         },
                     },
                     ..pucks_at(0, &[])

@@ -11,7 +11,7 @@ mod common;
 
 use common::{arena_mission, clear_of, Checker};
 use forage_core::fsa::Behaviour;
-use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{
     defaults, Claims, Contacts, Event, EventAction, Kinematics, Placement, PuckGroup, Scenario, Shape,
@@ -58,6 +58,10 @@ struct Params {
     add_pucks: Option<(f64, usize)>,
     /// An obstacle dropped into the running mission, anywhere (even on the team).
     add_obstacle: Option<(f64, ObsSpec)>,
+    /// Homes as 3 x 2 m rectangles instead of discs.
+    rect_homes: bool,
+    /// Random pucks in a disc in the middle instead of a rectangle.
+    disc_region: bool,
 }
 
 fn obstacle() -> impl Strategy<Value = ObsSpec> {
@@ -97,12 +101,24 @@ fn params() -> impl Strategy<Value = Params> {
             prop::option::weighted(0.3, (0.0..200.0f64, 0usize..8)),
             prop::option::weighted(0.3, (0.0..200.0f64, 1usize..=4)),
             prop::option::weighted(0.3, (0.0..100.0f64, obstacle())),
+            any::<bool>(),
+            any::<bool>(),
         ),
     )
         .prop_map(
             |(
                 (seed, width, height, robots, pucks, per_kind_homes, team, switch),
-                (claims, physics, unicycle, obstacles, fail, add_pucks, add_obstacle),
+                (
+                    claims,
+                    physics,
+                    unicycle,
+                    obstacles,
+                    fail,
+                    add_pucks,
+                    add_obstacle,
+                    rect_homes,
+                    disc_region,
+                ),
             )| Params {
                 seed,
                 width: width.round(),
@@ -119,6 +135,8 @@ fn params() -> impl Strategy<Value = Params> {
                 fail,
                 add_pucks,
                 add_obstacle,
+                rect_homes,
+                disc_region,
             },
         )
 }
@@ -147,8 +165,33 @@ fn build(p: &Params) -> Scenario {
         sc.motion.kinematics = Kinematics::Unicycle { max_turn_rate: 2.0 };
     }
     let (w, h) = (p.width, p.height);
+    if p.rect_homes {
+        for home in &mut sc.homes {
+            let c = home.position();
+            home.region = Region::Rect {
+                rect: Rect {
+                    min: c - Vec2::new(1.5, 1.0),
+                    max: c + Vec2::new(1.5, 1.0),
+                },
+            };
+        }
+    }
+    if p.disc_region {
+        for g in &mut sc.pucks {
+            if let Placement::Random { region, .. } = &mut g.placement {
+                *region = Region::Disc {
+                    centre: Vec2::new(w / 2.0, h / 2.0),
+                    radius: w.min(h) / 2.0 - 4.0,
+                };
+            }
+        }
+    }
     let start = sc.arena.start;
-    let homes: Vec<(Vec2, f64)> = sc.homes.iter().map(|h| (h.position, h.radius)).collect();
+    let homes: Vec<(Vec2, f64)> = sc
+        .homes
+        .iter()
+        .map(|h| (h.position(), h.region.extent()))
+        .collect();
     let to_obstacle = |o: &ObsSpec| match *o {
         ObsSpec::Circle { x, y, r } => Obstacle::Circle {
             centre: Vec2::new(x * w, y * h),
@@ -195,9 +238,11 @@ fn build(p: &Params) -> Scenario {
                 radius: 0.3,
                 placement: Placement::Random {
                     count,
-                    region: Rect {
-                        min: Vec2::new(4.0, 4.0),
-                        max: Vec2::new(w - 4.0, h - 4.0),
+                    region: Region::Rect {
+                        rect: Rect {
+                            min: Vec2::new(4.0, 4.0),
+                            max: Vec2::new(w - 4.0, h - 4.0),
+                        },
                     },
                 },
             }),

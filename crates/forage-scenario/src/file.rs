@@ -120,8 +120,11 @@ pub struct KindFile {
 #[serde(deny_unknown_fields)]
 pub struct HomeFile {
     pub name: Option<String>,
+    /// A disc home's centre (with `radius`).
     pub position: Option<Point>,
     pub radius: Option<f64>,
+    /// A rectangular home instead of `position`.
+    pub rect: Option<RectFile>,
     pub accepts: Option<Accepts>,
 }
 
@@ -146,13 +149,28 @@ pub struct RectFile {
     pub max: Point,
 }
 
+/// A puck group's `region`: exactly one of `{ min, max }` (a rectangle),
+/// `{ centre, radius }` (a disc) or `{ near, distance }` (around a home).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionFile {
+    pub min: Option<Point>,
+    pub max: Option<Point>,
+    #[serde(alias = "center")]
+    pub centre: Option<Point>,
+    pub radius: Option<f64>,
+    /// A home's name: the region is that home grown by `distance`.
+    pub near: Option<String>,
+    pub distance: Option<f64>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PuckFile {
     pub kind: Option<String>,
     pub count: Option<i64>,
     pub positions: Option<Vec<Point>>,
-    pub region: Option<RectFile>,
+    pub region: Option<RegionFile>,
     pub edge_margin: Option<f64>,
     pub shape: Option<String>,
     pub size: Option<f64>,

@@ -3,7 +3,7 @@
 
 use crate::file::*;
 use forage_core::fsa::{self, Behaviour, Condition, Fsa, FsaError, State, Transition, Trigger};
-use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::scenario::{defaults, *};
 use std::collections::HashMap;
 
@@ -135,6 +135,9 @@ struct Ctx {
     kind_names: Vec<String>,
     capacity: f64,
     robot_radius: f64,
+    /// How near a wall a robot's centre gets: its radius plus the avoid
+    /// schema's safety margin, where the wall's push is at its maximum.
+    wall_keep: f64,
 }
 
 impl Ctx {
@@ -509,6 +512,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         kind_names: kinds.iter().map(|k| k.name.clone()).collect(),
         capacity,
         robot_radius: radius,
+        wall_keep: radius + motion.safety_margin,
     };
 
     // --- obstacles -----------------------------------------------------------
@@ -574,58 +578,32 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
                 format!("home `{name}` is defined twice; home names must be unique"),
             );
         }
-        let hr = c.positive(&format!("{p}.radius"), h.radius, defaults::HOME_RADIUS);
-        let mut ok = true;
-        let position = match h.position {
-            None => {
-                c.err(&p, "missing `position`, e.g. position = [2.5, 3.0]");
-                ok = false;
-                Vec2::ZERO
-            }
-            Some(pp) => match c.point(&format!("{p}.position"), pp) {
-                None => {
-                    ok = false;
-                    Vec2::ZERO
-                }
-                Some(pos) => {
-                    if !ctx.circle_inside(pos, hr) {
-                        ok = false;
-                        c.err(
-                            format!("{p}.position"),
-                            format!(
-                                "home `{name}` at {} with radius {hr} does not lie inside the {}; its centre must be in [{hr}, {}] x [{hr}, {}]",
-                                pt(pos),
-                                ctx.size(),
-                                width - hr,
-                                height - hr
-                            ),
-                        );
-                    }
-                    for (oi, o) in &obstacles {
-                        if o.surface(pos).0 < hr {
-                            c.err(
-                                format!("{p}.position"),
-                                format!("home `{name}` overlaps {}", obstacle_name(*oi, o)),
-                            );
-                        }
-                    }
-                    pos
-                }
-            },
-        };
+        let (region, ok) = home_region(c, &p, h, &name, &ctx, &obstacles);
         if ok {
             for (j, o) in homes.iter().enumerate() {
-                if home_ok[j] && o.position.dist(position) < o.radius + hr {
-                    c.err(
-                        format!("{p}.position"),
-                        format!(
-                            "home `{name}` overlaps home `{}` (homes[{j}]): centres {:.3} m apart, radii sum {} m; move them apart or make them smaller",
-                            o.name,
-                            o.position.dist(position),
-                            o.radius + hr
-                        ),
-                    );
+                if !home_ok[j] || !o.region.overlaps(&region) {
+                    continue;
                 }
+                let at = match h.rect {
+                    Some(_) => format!("{p}.rect"),
+                    None => format!("{p}.position"),
+                };
+                let msg = match (o.region, region) {
+                    (
+                        Region::Disc { centre: oc, radius: or },
+                        Region::Disc { centre, radius },
+                    ) => format!(
+                        "home `{name}` overlaps home `{}` (homes[{j}]): centres {:.3} m apart, radii sum {} m; move them apart or make them smaller",
+                        o.name,
+                        oc.dist(centre),
+                        or + radius
+                    ),
+                    _ => format!(
+                        "home `{name}` overlaps home `{}` (homes[{j}]); move them apart or make them smaller",
+                        o.name
+                    ),
+                };
+                c.err(at, msg);
             }
         }
         let accepts = match &h.accepts {
@@ -664,8 +642,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         };
         homes.push(HomeSpec {
             name,
-            position,
-            radius: hr,
+            region,
             accepts,
         });
         home_ok.push(ok);
@@ -688,7 +665,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
     let obstacle_list: Vec<(usize, Obstacle)> = obstacles.clone();
     let mut pucks = Vec::new();
     for (i, g) in f.pucks.iter().enumerate() {
-        if let Some(g) = puck_group(c, &format!("pucks[{i}]"), g, &ctx, &obstacle_list) {
+        if let Some(g) = puck_group(c, &format!("pucks[{i}]"), g, &ctx, &obstacle_list, &homes) {
             pucks.push(g);
         }
     }
@@ -796,7 +773,8 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         let e = &f.events[i];
         let p = format!("events[{i}]");
         let action = if let Some(g) = &e.add_pucks {
-            puck_group(c, &format!("{p}.add_pucks"), g, &ctx, &obstacle_list).map(EventAction::AddPucks)
+            puck_group(c, &format!("{p}.add_pucks"), g, &ctx, &obstacle_list, &homes)
+                .map(EventAction::AddPucks)
         } else if let Some(o) = &e.add_obstacle {
             obstacle(c, &format!("{p}.add_obstacle"), o, &ctx).map(EventAction::AddObstacle)
         } else if let Some(r) = &e.add_robots {
@@ -870,6 +848,109 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         events,
         tiles,
     }
+}
+
+/// A home's area: `position` (+ `radius`) for a disc, or `rect` for a
+/// rectangle; inside the arena and clear of obstacles. Returns the region
+/// and whether it is sound enough to compare with other homes.
+fn home_region(
+    c: &mut Checker,
+    p: &str,
+    h: &HomeFile,
+    name: &str,
+    ctx: &Ctx,
+    obstacles: &[(usize, Obstacle)],
+) -> (Region, bool) {
+    let nowhere = Region::Disc {
+        centre: Vec2::ZERO,
+        radius: defaults::HOME_RADIUS,
+    };
+    let (width, height) = (ctx.arena.width, ctx.arena.height);
+    let (region, at) = match (&h.position, &h.rect) {
+        (Some(_), Some(_)) => {
+            c.err(
+                format!("{p}.rect"),
+                "a home is either a disc (`position` and `radius`) or a rectangle (`rect`), not both; remove one",
+            );
+            return (nowhere, false);
+        }
+        (None, None) => {
+            c.err(
+                p,
+                "missing `position`, e.g. position = [2.5, 3.0] (or `rect = { min = [x, y], max = [x, y] }` for a rectangular home)",
+            );
+            return (nowhere, false);
+        }
+        (None, Some(r)) => {
+            if h.radius.is_some() {
+                c.err(
+                    format!("{p}.radius"),
+                    "only applies to a disc home (`position`); a rectangular home's size is its `rect`",
+                );
+            }
+            let Some(rect) = rect(c, &format!("{p}.rect"), r) else {
+                return (nowhere, false);
+            };
+            let region = Region::Rect { rect };
+            if !ctx.rect_inside(&rect) {
+                c.err(
+                    format!("{p}.rect"),
+                    format!(
+                        "home `{name}` {} .. {} does not lie inside the {}",
+                        pt(rect.min),
+                        pt(rect.max),
+                        ctx.size()
+                    ),
+                );
+                return (region, false);
+            }
+            let room = ctx.arena.rect().shrink(ctx.wall_keep);
+            if rect.max.x <= room.min.x
+                || rect.min.x >= room.max.x
+                || rect.max.y <= room.min.y
+                || rect.min.y >= room.max.y
+            {
+                c.err(
+                    format!("{p}.rect"),
+                    format!(
+                        "home `{name}` is too close to the walls for a robot's centre to get inside it (robots keep their centre robots.radius + motion.safety_margin = {:?} m from a wall); widen it to reach at least {:?} m from the walls",
+                        ctx.wall_keep, ctx.wall_keep
+                    ),
+                );
+            }
+            (region, format!("{p}.rect"))
+        }
+        (Some(pp), None) => {
+            let hr = c.positive(&format!("{p}.radius"), h.radius, defaults::HOME_RADIUS);
+            let Some(pos) = c.point(&format!("{p}.position"), *pp) else {
+                return (nowhere, false);
+            };
+            let region = Region::Disc {
+                centre: pos,
+                radius: hr,
+            };
+            if !ctx.circle_inside(pos, hr) {
+                c.err(
+                    format!("{p}.position"),
+                    format!(
+                        "home `{name}` at {} with radius {hr} does not lie inside the {}; its centre must be in [{hr}, {}] x [{hr}, {}]",
+                        pt(pos),
+                        ctx.size(),
+                        width - hr,
+                        height - hr
+                    ),
+                );
+                return (region, false);
+            }
+            (region, format!("{p}.position"))
+        }
+    };
+    for (oi, o) in obstacles {
+        if region.overlaps_obstacle(o) {
+            c.err(&at, format!("home `{name}` overlaps {}", obstacle_name(*oi, o)));
+        }
+    }
+    (region, true)
 }
 
 /// `[scale]`: `tiles = [x, y]` or `factor = k` (at most one), each at least 1.
@@ -982,6 +1063,7 @@ fn puck_group(
     g: &PuckFile,
     ctx: &Ctx,
     obstacles: &[(usize, Obstacle)],
+    homes: &[HomeSpec],
 ) -> Option<PuckGroup> {
     let mut ok = true;
     let kind = match &g.kind {
@@ -1079,21 +1161,7 @@ fn puck_group(
                             "only applies without `region`; give one or the other",
                         );
                     }
-                    let rg = rect(c, &format!("{p}.region"), r);
-                    if let Some(rg) = rg {
-                        if !ctx.rect_inside(&rg) {
-                            c.err(
-                                format!("{p}.region"),
-                                format!(
-                                    "region {} .. {} does not lie inside the {}",
-                                    pt(rg.min),
-                                    pt(rg.max),
-                                    ctx.size()
-                                ),
-                            );
-                        }
-                    }
-                    rg
+                    puck_region(c, &format!("{p}.region"), r, ctx, homes)
                 }
                 None => {
                     let m = c.non_negative(&format!("{p}.edge_margin"), g.edge_margin, defaults::EDGE_MARGIN);
@@ -1114,26 +1182,29 @@ fn puck_group(
                         );
                         None
                     } else {
-                        Some(rg)
+                        Some((Region::Rect { rect: rg }, rg.width() * rg.height()))
                     }
                 }
             };
-            if let Some(rg) = region {
+            if let Some((rg, area)) = region {
                 // Random placement keeps pucks apart; refuse groups that could never fit.
                 let need = count as f64 * (2.0 * radius) * (2.0 * radius);
-                let area = rg.width() * rg.height();
                 if need > area {
+                    let size = match rg {
+                        Region::Rect { rect } => {
+                            format!("a {:?} x {:?} m region", rect.width(), rect.height())
+                        }
+                        Region::Disc { .. } => format!("a region of {area:.3} m^2 (inside the arena)"),
+                    };
                     c.err(
                         format!("{p}.count"),
                         format!(
-                            "{count} pucks of radius {radius:?} cannot fit in a {:?} x {:?} m region; use fewer pucks or a larger region",
-                            rg.width(),
-                            rg.height()
+                            "{count} pucks of radius {radius:?} cannot fit in {size}; use fewer pucks or a larger region"
                         ),
                     );
                 }
             }
-            region.map(|region| Placement::Random { count, region })
+            region.map(|(region, _)| Placement::Random { count, region })
         }
     };
     match (ok, placement) {
@@ -1146,6 +1217,140 @@ fn puck_group(
         }),
         _ => None,
     }
+}
+
+/// A random group's `region`: a rectangle `{ min, max }` or a disc
+/// `{ centre, radius }`, each wholly inside the arena, or `{ near, distance }`:
+/// the named home grown by `distance` (a disc around a disc home, a
+/// rectangle around a rectangular one), of which the part inside the arena
+/// is used. Returns the region and the area pucks can use in it.
+fn puck_region(
+    c: &mut Checker,
+    p: &str,
+    r: &RegionFile,
+    ctx: &Ctx,
+    homes: &[HomeSpec],
+) -> Option<(Region, f64)> {
+    const FORMS: &str = "`{ min = [x, y], max = [x, y] }` (a rectangle), `{ centre = [x, y], radius = r }` (a disc) or `{ near = \"HOME\", distance = d }` (around a home)";
+    let rect_form = r.min.is_some() || r.max.is_some();
+    let disc_form = r.centre.is_some() || r.radius.is_some();
+    let near_form = r.near.is_some() || r.distance.is_some();
+    if [rect_form, disc_form, near_form].iter().filter(|b| **b).count() != 1 {
+        c.err(p, format!("a region is exactly one of {FORMS}"));
+        return None;
+    }
+    let arena = ctx.arena.rect();
+    if rect_form {
+        let (Some(min), Some(max)) = (r.min, r.max) else {
+            c.err(p, "a rectangular region needs both `min` and `max`");
+            return None;
+        };
+        let rg = rect(c, p, &RectFile { min, max })?;
+        if !ctx.rect_inside(&rg) {
+            c.err(
+                p,
+                format!(
+                    "region {} .. {} does not lie inside the {}",
+                    pt(rg.min),
+                    pt(rg.max),
+                    ctx.size()
+                ),
+            );
+        }
+        return Some((Region::Rect { rect: rg }, rg.width() * rg.height()));
+    }
+    if disc_form {
+        let (Some(centre), Some(radius)) = (r.centre, r.radius) else {
+            c.err(p, "a disc region needs both `centre` and `radius`");
+            return None;
+        };
+        let centre = c.point(&format!("{p}.centre"), centre)?;
+        let rp = format!("{p}.radius");
+        if !c.finite(&rp, radius) {
+            return None;
+        }
+        if radius <= 0.0 {
+            c.err(rp, format!("must be greater than 0, got {radius:?}"));
+            return None;
+        }
+        let region = Region::Disc { centre, radius };
+        if !ctx.circle_inside(centre, radius) {
+            c.err(
+                format!("{p}.centre"),
+                format!(
+                    "the disc at {} with radius {radius:?} does not lie inside the {}",
+                    pt(centre),
+                    ctx.size()
+                ),
+            );
+        }
+        return Some((region, region.area()));
+    }
+    let names: Vec<&str> = homes.iter().map(|h| h.name.as_str()).collect();
+    let Some(near) = &r.near else {
+        c.err(
+            p,
+            "a region around a home needs `near = \"HOME\"` (a home's name)",
+        );
+        return None;
+    };
+    let Some(home) = homes.iter().find(|h| &h.name == near) else {
+        c.err(
+            format!("{p}.near"),
+            format!(
+                "unknown home `{near}`; valid: {}",
+                if names.is_empty() {
+                    "none are defined".to_string()
+                } else {
+                    list(&names)
+                }
+            ),
+        );
+        return None;
+    };
+    let Some(distance) = r.distance else {
+        c.err(
+            p,
+            "a region around a home needs `distance` (metres beyond the home's edge, > 0)",
+        );
+        return None;
+    };
+    let d = c.positive(&format!("{p}.distance"), Some(distance), 1.0);
+    if d != distance {
+        return None;
+    }
+    let region = home.region.grown(d);
+    let area = usable_area(&region, &arena, &home.region);
+    if area <= 0.0 {
+        c.err(
+            format!("{p}.distance"),
+            format!(
+                "the area within {d:?} m of home `{near}` has no room inside the {}; use a larger distance",
+                ctx.size()
+            ),
+        );
+        return None;
+    }
+    Some((region, area))
+}
+
+/// The area of `region` inside `arena` and outside `hole`, estimated on a
+/// 200 x 200 lattice over the region's bounds (deterministic; close enough
+/// for the "can the pucks fit" check).
+fn usable_area(region: &Region, arena: &Rect, hole: &Region) -> f64 {
+    const N: usize = 200;
+    let b = region.bounds();
+    let (dx, dy) = (b.width() / N as f64, b.height() / N as f64);
+    let mut inside = 0usize;
+    for i in 0..N {
+        for j in 0..N {
+            let q = Vec2::new(b.min.x + (i as f64 + 0.5) * dx, b.min.y + (j as f64 + 0.5) * dy);
+            if region.contains(q) && arena.contains(q) && !hole.contains(q) {
+                inside += 1;
+            }
+        }
+    }
+    inside as f64 * dx * dy
 }
 
 fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize) -> Fsa {

@@ -86,7 +86,7 @@ fn minimal_file_gets_every_default() {
     assert_eq!(s.robots.fsa.name, "table-4.4");
     assert_eq!(s.kinds[0].colour, "#d62728");
     assert_eq!(s.homes[0].name, "home-0");
-    assert_eq!(s.homes[0].radius, 1.5);
+    assert_eq!(s.homes[0].region.extent(), 1.5);
     assert_eq!(s.homes[0].accepts, None);
     assert_eq!(
         s.allocation,
@@ -101,7 +101,9 @@ fn minimal_file_gets_every_default() {
         g.placement,
         Placement::Random {
             count: 3,
-            region: s.arena.rect().shrink(5.0)
+            region: forage_core::geom::Region::Rect {
+                rect: s.arena.rect().shrink(5.0)
+            }
         }
     );
 }

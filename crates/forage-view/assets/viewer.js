@@ -278,7 +278,9 @@
     // Homes.
     for (const home of h.homes) {
       const c = home.accepts && home.accepts.length === 1 ? kindColour(home.accepts[0]) : STYLE.homeAll;
-      ctx.beginPath(); ctx.arc(sx(home.pos[0]), sy(home.pos[1]), home.radius * k, 0, 2 * Math.PI);
+      ctx.beginPath();
+      if (home.rect) ctx.rect(sx(home.rect[0]), sy(home.rect[3]), (home.rect[2] - home.rect[0]) * k, (home.rect[3] - home.rect[1]) * k);
+      else ctx.arc(sx(home.pos[0]), sy(home.pos[1]), home.radius * k, 0, 2 * Math.PI);
       ctx.fillStyle = hexA(c, 0.18); ctx.fill();
       ctx.strokeStyle = c; ctx.lineWidth = 0.12 * k; ctx.stroke();
     }

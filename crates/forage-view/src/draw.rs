@@ -206,13 +206,23 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
             Some(ks) if ks.len() == 1 => kind_colour(ks[0] as u32),
             _ => Rgba::hex(style::HOME_ALL),
         };
-        p.push(Prim::Circle {
-            x: home.pos[0],
-            y: home.pos[1],
-            r: home.radius,
-            fill: Some(c.alpha(0.18)),
-            stroke: Some((c, 0.12)),
-            dashed: false,
+        p.push(match home.rect {
+            Some([x0, y0, x1, y1]) => Prim::Rect {
+                x: x0,
+                y: y0,
+                w: x1 - x0,
+                h: y1 - y0,
+                fill: Some(c.alpha(0.18)),
+                stroke: Some((c, 0.12)),
+            },
+            None => Prim::Circle {
+                x: home.pos[0],
+                y: home.pos[1],
+                r: home.radius,
+                fill: Some(c.alpha(0.18)),
+                stroke: Some((c, 0.12)),
+                dashed: false,
+            },
         });
     }
     // Obstacles.

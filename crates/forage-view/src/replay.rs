@@ -12,7 +12,7 @@
 //! `sim.world()`); the [`Replay`] reader checks the magic, the version and
 //! every record's length, and decodes frames back into [`FrameState`]s.
 
-use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::scenario::Shape;
 use forage_core::world::PuckState;
 use forage_core::Simulation;
@@ -86,8 +86,13 @@ pub struct KindInfo {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct HomeInfo {
     pub name: String,
+    /// The centre (of the disc, or of the rectangle).
     pub pos: [f64; 2],
+    /// A disc home's radius; 0 for a rectangular home.
     pub radius: f64,
+    /// A rectangular home's `[x0, y0, x1, y1]`; absent for a disc.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rect: Option<[f64; 4]>,
     /// Kind indices it accepts; `None` accepts all.
     pub accepts: Option<Vec<usize>>,
 }
@@ -518,7 +523,14 @@ impl Recorder {
                 .map(|h| HomeInfo {
                     name: h.name.clone(),
                     pos: [h.pos.x, h.pos.y],
-                    radius: h.radius,
+                    radius: match h.region {
+                        Region::Disc { radius, .. } => radius,
+                        Region::Rect { .. } => 0.0,
+                    },
+                    rect: match h.region {
+                        Region::Disc { .. } => None,
+                        Region::Rect { rect } => Some([rect.min.x, rect.min.y, rect.max.x, rect.max.y]),
+                    },
                     accepts: h.accepts.clone(),
                 })
                 .collect(),

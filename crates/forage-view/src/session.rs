@@ -128,7 +128,7 @@ impl Session {
                 if !ok {
                     return Err("an obstacle must have a positive size and lie inside the arena".into());
                 }
-                if w.homes.iter().any(|h| o.surface(h.pos).0 < h.radius) {
+                if w.homes.iter().any(|h| h.region.overlaps_obstacle(&o)) {
                     return Err("an obstacle must not cover a home".into());
                 }
                 EventAction::AddObstacle(o)

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use forage_core::fsa;
-use forage_core::geom::{Rect, Vec2};
+use forage_core::geom::{Rect, Region, Vec2};
 use forage_core::scenario::*;
 
 pub const COLOURS: [(&str, &str); 3] = [("red", "#d62728"), ("green", "#2ca02c"), ("blue", "#1f77b4")];
@@ -20,19 +20,12 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
     let homes = if per_kind_homes {
         (0..pucks.len())
             .map(|k| HomeSpec {
-                name: format!("home-{}", kinds[k].name),
-                position: corners[k],
-                radius: 1.5,
                 accepts: Some(vec![k]),
+                ..HomeSpec::disc(&format!("home-{}", kinds[k].name), corners[k], 1.5)
             })
             .collect()
     } else {
-        vec![HomeSpec {
-            name: "home".into(),
-            position: Vec2::new(15.5, 2.5),
-            radius: 1.5,
-            accepts: None,
-        }]
+        vec![HomeSpec::disc("home", Vec2::new(15.5, 2.5), 1.5)]
     };
     let region = Rect {
         min: Vec2::new(5.0, 5.0),
@@ -62,7 +55,10 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
                 shape: Shape::Circle,
                 size: 1.0,
                 radius: 0.3,
-                placement: Placement::Random { count: n, region },
+                placement: Placement::Random {
+                    count: n,
+                    region: Region::Rect { rect: region },
+                },
             })
             .collect(),
         robots: Team {
@@ -110,10 +106,10 @@ pub fn arena_mission(
     ];
     if per_kind_homes {
         for (k, h) in sc.homes.iter_mut().enumerate() {
-            h.position = corners[k];
+            h.place_at(corners[k]);
         }
     } else {
-        sc.homes[0].position = Vec2::new(width / 2.0, 2.5);
+        sc.homes[0].place_at(Vec2::new(width / 2.0, 2.5));
     }
     let region = Rect {
         min: Vec2::new(4.0, 4.0),
@@ -121,7 +117,7 @@ pub fn arena_mission(
     };
     for g in &mut sc.pucks {
         if let Placement::Random { region: r, .. } = &mut g.placement {
-            *r = region;
+            *r = Region::Rect { rect: region };
         }
     }
     sc
@@ -144,7 +140,7 @@ pub fn crowded(robots: usize, claims: Claims, seed: u64) -> Scenario {
     let mut sc = mission(robots, &[0], false, TeamKind::Homogeneous, seed);
     sc.arena.width = 12.0;
     sc.arena.height = 12.0;
-    sc.homes[0].position = Vec2::new(9.5, 2.5);
+    sc.homes[0].place_at(Vec2::new(9.5, 2.5));
     sc.pucks = vec![pucks_at(0, &[(7.0, 8.0), (7.7, 8.0), (7.0, 8.7), (7.7, 8.7)])];
     sc.allocation.claims = claims;
     sc.max_time = 1500.0;
