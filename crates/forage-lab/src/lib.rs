@@ -8,8 +8,11 @@
 //! - [`stats`]: mean, sd, t intervals, Welch's test, bootstrap;
 //! - [`thesis`]: the dissertation's chapter 4 (E1-E5) as a plan, and its
 //!   report; [`report`] regenerates reports from a results folder;
+//! - [`compare`]: `forage compare`, strategies side by side on one
+//!   scenario, paired by replicate;
 //! - [`plot`]: SVG and PNG charts.
 
+pub mod compare;
 pub mod exec;
 pub mod plan;
 pub mod plot;

@@ -39,6 +39,10 @@ pub struct Run {
 pub enum Kind {
     Sweep,
     Thesis,
+    /// `forage compare`: strategies side by side on one scenario.
+    Compare,
+    /// `forage experiment strategies`.
+    Strategies,
 }
 
 /// Every run of a sweep or experiment, in canonical order.
@@ -173,6 +177,21 @@ impl Plan {
             }
         }
         self
+    }
+
+    /// Builds runs like [`Plan::expand`], but with **common random numbers**:
+    /// a run's seed depends only on its base scenario and replicate, never on
+    /// the varied parameters. Every configuration of one replicate then sees
+    /// the same puck layout and the same robot start poses (both are drawn
+    /// from the seed alone), so configurations can be compared pair by pair.
+    /// The keys stay distinct (they still name the parameters).
+    pub fn expand_paired(self, reps: &[u64]) -> Plan {
+        let mut plan = self.expand(reps);
+        for r in &mut plan.runs {
+            let g = &plan.groups[r.group];
+            r.seed = derive_seed(&run_key(&g.scenario, &[], r.rep));
+        }
+        plan
     }
 }
 

@@ -37,6 +37,8 @@ enum Command {
     Sweep(cmd::sweep::Args),
     /// Combine the result folders of sweep shards
     Merge(cmd::merge::Args),
+    /// Compare allocation strategies on one scenario: paired runs, a ranking with CIs, significant differences
+    Compare(cmd::compare::Args),
     /// Run the dissertation's experiments (E1-E5) with statistics and plots
     Experiment(cmd::experiment::Args),
     /// Regenerate report.md and the plots of a results folder
@@ -73,6 +75,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd::bench::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),
         Command::Merge(a) => cmd::merge::run(a),
+        Command::Compare(a) => cmd::compare::run(a),
         Command::Experiment(a) => cmd::experiment::run(a),
         Command::Report(a) => cmd::report::run(a),
     };

@@ -1,0 +1,254 @@
+//! `forage compare`: common layouts per replicate, the statistics it uses
+//! (checked against independent computations), and the analysis of a real
+//! small comparison.
+
+use forage_core::Simulation;
+use forage_lab::compare::{self, compare_arms, holm, paired_t, sign_test, Measure, Obs, Options};
+use forage_lab::exec::{self, Options as ExecOptions};
+use proptest::prelude::*;
+
+fn opts(claims: &[&str], teams: &[u64], reps: u64) -> Options {
+    Options {
+        scenario: "e1-homogeneous".into(),
+        strategies: Vec::new(),
+        claims: claims
+            .iter()
+            .map(|c| compare::parse_claims(c).unwrap()[0].clone())
+            .collect(),
+        teams: teams.to_vec(),
+        reps,
+    }
+}
+
+/// Every configuration of one replicate gets the same seed, hence the same
+/// world: the puck layout and the robot start poses depend on the seed and
+/// replicate only, never on the allocation settings.
+#[test]
+fn every_arm_of_a_replicate_sees_the_same_layout() {
+    let plan = compare::plan(&opts(&["global", "none", "4"], &[], 3)).unwrap();
+    assert_eq!(plan.groups.len(), compare::all_strategies().len() * 3);
+    let mut seen_seeds = Vec::new();
+    for rep in 1..=3 {
+        let runs: Vec<_> = plan.runs.iter().filter(|r| r.rep == rep).collect();
+        assert_eq!(runs.len(), plan.groups.len());
+        let seed = runs[0].seed;
+        seen_seeds.push(seed);
+        let mut layout: Option<(Vec<(f64, f64)>, Vec<(f64, f64)>)> = None;
+        for r in runs {
+            assert_eq!(r.seed, seed, "{} has another seed", r.key);
+            let g = &plan.groups[r.group];
+            let mut sc = forage_scenario::parse_str(&g.text, &g.origin).unwrap();
+            sc.seed = r.seed;
+            let sim = Simulation::new(sc).unwrap();
+            let w = sim.world();
+            let pucks: Vec<(f64, f64)> = w.pucks.iter().map(|p| (p.pos.x, p.pos.y)).collect();
+            let robots: Vec<(f64, f64)> = w.robots.iter().map(|p| (p.pos.x, p.pos.y)).collect();
+            match &layout {
+                None => layout = Some((pucks, robots)),
+                Some((p0, r0)) => {
+                    assert_eq!(&pucks, p0, "{}: another puck layout", r.key);
+                    assert_eq!(&robots, r0, "{}: other start poses", r.key);
+                }
+            }
+        }
+    }
+    seen_seeds.dedup();
+    assert_eq!(seen_seeds.len(), 3, "replicates must differ");
+    // Keys stay distinct, so results are still one row per configuration.
+    let keys: std::collections::BTreeSet<_> = plan.runs.iter().map(|r| r.key.clone()).collect();
+    assert_eq!(keys.len(), plan.runs.len());
+}
+
+#[test]
+fn bad_options_get_messages_naming_the_option() {
+    let e = compare::parse_teams("4..2").unwrap_err();
+    assert!(e.contains("--team `4..2`") && e.contains("empty"), "{e}");
+    assert!(compare::parse_teams("0")
+        .unwrap_err()
+        .contains("at least 1 robot"));
+    assert!(compare::parse_teams("2,x")
+        .unwrap_err()
+        .contains("`x` is not a team size"));
+    assert!(compare::parse_teams("2,2").unwrap_err().contains("listed twice"));
+    assert_eq!(compare::parse_teams("2..4,8").unwrap(), vec![2, 3, 4, 8]);
+    let e = compare::parse_strategies("max_priority,bogus").unwrap_err();
+    assert!(
+        e.contains("unknown strategy `bogus`") && e.contains("`max_priority`"),
+        "{e}"
+    );
+    assert!(compare::parse_claims("global,far").unwrap_err().contains("`far`"));
+    // A value the scenario rejects is reported with the scenario's message.
+    let mut o = opts(&["-3"], &[], 2);
+    let e = compare::plan(&o).unwrap_err().to_string();
+    assert!(e.contains("allocation.claims"), "{e}");
+    o.claims.clear();
+    o.scenario = "no-such-world".into();
+    let e = compare::plan(&o).unwrap_err().to_string();
+    assert!(e.contains("no-such-world") && e.contains("forage list"), "{e}");
+    o.scenario = "e1-homogeneous".into();
+    o.reps = 0;
+    assert!(compare::plan(&o).unwrap_err().to_string().contains("--reps"));
+}
+
+/// The paired t-test against a hand computation: d = (1, 2, 3, 4, 6),
+/// mean 3.2, sd sqrt(3.7), t = 3.2 / (sqrt(3.7)/sqrt(5)) = 3.7199, df 4,
+/// two-sided p = 0.020 5 (R: t.test(d)$p.value = 0.02049).
+#[test]
+fn paired_t_matches_a_hand_computation() {
+    let (p, (lo, hi)) = paired_t(&[1.0, 2.0, 3.0, 4.0, 6.0]);
+    assert!((p - 0.02049).abs() < 2e-4, "p = {p}");
+    // CI: 3.2 -+ 2.776445 * 0.860233 = [0.8116, 5.5884]
+    assert!(
+        (lo - 0.8116).abs() < 1e-3 && (hi - 5.5884).abs() < 1e-3,
+        "[{lo}, {hi}]"
+    );
+    assert_eq!(paired_t(&[2.0, 2.0, 2.0]).0, 0.0);
+    assert_eq!(paired_t(&[0.0, 0.0]).0, 1.0);
+    assert!(paired_t(&[1.0]).0.is_nan());
+}
+
+/// The sign test against the binomial sums: 9 of 10 -> 2 * 11/1024.
+#[test]
+fn sign_test_matches_binomial_sums() {
+    assert!((sign_test(9, 10) - 22.0 / 1024.0).abs() < 1e-12);
+    assert!((sign_test(1, 10) - 22.0 / 1024.0).abs() < 1e-12);
+    assert!((sign_test(5, 10) - 1.0).abs() < 1e-12);
+    assert!((sign_test(0, 6) - 2.0 / 64.0).abs() < 1e-12);
+    assert_eq!(sign_test(0, 0), 1.0);
+}
+
+#[test]
+fn holm_matches_the_step_down_rule() {
+    // Sorted 0.01, 0.02, 0.03, 0.5 -> 0.04, 0.06, 0.06 (monotone), 0.5.
+    let adj = holm(&[0.03, 0.5, 0.01, 0.02]);
+    let want = [0.06, 0.5, 0.04, 0.06];
+    for (a, w) in adj.iter().zip(want) {
+        assert!((a - w).abs() < 1e-12, "{adj:?}");
+    }
+    let adj = holm(&[0.4, f64::NAN, 0.9]);
+    assert!((adj[0] - 0.8).abs() < 1e-12 && adj[1].is_nan() && adj[2] == 0.9);
+}
+
+fn obs(rep: u64, value: f64, finished: bool) -> Obs {
+    Obs {
+        rep,
+        value,
+        finished,
+        never: false,
+    }
+}
+
+/// Censored runs are never counted as finished: a run that hit the time
+/// limit loses to any finisher, and two censored runs decide nothing.
+#[test]
+fn censored_pairs_are_scored_by_what_is_certain() {
+    let a = vec![
+        obs(1, 100.0, true),
+        obs(2, 300.0, false),
+        obs(3, 300.0, false),
+        obs(4, 120.0, true),
+    ];
+    let b = vec![
+        obs(1, 300.0, false),
+        obs(2, 200.0, true),
+        obs(3, 300.0, false),
+        obs(4, 150.0, true),
+    ];
+    let p = compare_arms(&a, &b, Measure::Completion, 300.0);
+    assert_eq!(p.test, "paired sign (censoring-aware)");
+    assert_eq!((p.a_better, p.b_better, p.undecided), (2, 1, 1));
+    assert!((p.p - sign_test(2, 3)).abs() < 1e-12);
+    // Restricted differences: -200, +100, 0, -30.
+    assert!((p.diff - (-130.0 / 4.0)).abs() < 1e-9);
+    // A finisher later than the other's censoring is undecided; a stalled
+    // run (never finishes) loses to every finisher.
+    let a = vec![obs(1, 250.0, true)];
+    let b = vec![obs(1, 200.0, false)];
+    assert_eq!(compare_arms(&a, &b, Measure::Completion, 250.0).undecided, 1);
+    let b = vec![Obs {
+        never: true,
+        ..obs(1, 200.0, false)
+    }];
+    assert_eq!(compare_arms(&a, &b, Measure::Completion, 250.0).a_better, 1);
+}
+
+proptest! {
+    /// Without censoring the comparison is the paired t-test of the
+    /// differences, antisymmetric in its arms, and Holm never lowers a p.
+    #[test]
+    fn uncensored_comparison_is_the_paired_t_test(
+        xs in proptest::collection::vec((1.0f64..1000.0, 1.0f64..1000.0), 2..30)
+    ) {
+        let a: Vec<Obs> = xs.iter().enumerate().map(|(i, x)| obs(i as u64, x.0, true)).collect();
+        let b: Vec<Obs> = xs.iter().enumerate().map(|(i, x)| obs(i as u64, x.1, true)).collect();
+        let ab = compare_arms(&a, &b, Measure::Completion, f64::NAN);
+        let ba = compare_arms(&b, &a, Measure::Completion, f64::NAN);
+        let d: Vec<f64> = xs.iter().map(|x| x.0 - x.1).collect();
+        let (p, _) = paired_t(&d);
+        prop_assert_eq!(ab.test, "paired t");
+        prop_assert!((ab.p - p).abs() < 1e-12 || (ab.p.is_nan() && p.is_nan()));
+        prop_assert!((ab.p - ba.p).abs() < 1e-12 || ab.p.is_nan());
+        prop_assert!((ab.diff + ba.diff).abs() < 1e-9);
+        prop_assert_eq!(ab.a_better, ba.b_better);
+        let ps: Vec<f64> = xs.iter().map(|x| (x.0 / 1000.0).min(1.0)).collect();
+        for (raw, adj) in ps.iter().zip(holm(&ps)) {
+            prop_assert!(adj >= *raw - 1e-15 && adj <= 1.0);
+        }
+    }
+}
+
+/// A real comparison on E1 (claims global vs none, 2 team sizes, 3
+/// replicates): one row per run, each block ranked by its means, every
+/// pair tested once, the report and plot written.
+#[test]
+fn a_small_comparison_runs_ranks_and_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = compare::plan(&opts(&["global", "none"], &[2, 3], 3)).unwrap();
+    let out = dir.path().join("c");
+    exec::execute(
+        &plan,
+        &ExecOptions {
+            out: out.clone(),
+            shard: None,
+            resume: false,
+            progress: false,
+            threads: Some(2),
+        },
+    )
+    .unwrap();
+    let an = compare::write_report(&out).unwrap();
+    assert_eq!(an.blocks.len(), 2);
+    let arms = compare::all_strategies().len() * 2;
+    for b in &an.blocks {
+        assert_eq!(b.arms.len(), arms);
+        assert_eq!(b.pairs.len(), arms * (arms - 1) / 2);
+        for w in b.ranking.windows(2) {
+            assert!(b.arms[w[0]].summary.mean <= b.arms[w[1]].summary.mean);
+        }
+        for a in &b.arms {
+            assert_eq!(a.obs.len(), 3);
+            // The mean is the runs' mean (all E1 runs finish well inside max_time).
+            assert_eq!(a.finished, 3);
+            let m = a.obs.iter().map(|o| o.value).sum::<f64>() / 3.0;
+            assert!((a.summary.mean - m).abs() < 1e-9);
+        }
+    }
+    assert_eq!(an.blocks[0].robots, Some(2));
+    assert_eq!(
+        an.comparisons,
+        an.blocks.iter().map(|b| b.pairs.len()).sum::<usize>()
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("## e1-homogeneous, 2 robots") && md.contains("common random numbers"),
+        "{md}"
+    );
+    assert!(out.join("compare-e1-homogeneous.svg").is_file());
+    assert!(out.join("compare-e1-homogeneous.png").is_file());
+    let text = compare::render_text(&an);
+    assert!(
+        text.contains("e1-homogeneous, 3 robots — completion time"),
+        "{text}"
+    );
+    assert!(text.contains("claims=none") && text.contains("3/3"), "{text}");
+}
