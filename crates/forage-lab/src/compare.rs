@@ -19,7 +19,7 @@ use std::path::Path;
 /// The `allocation.strategy` values a comparison takes by default: every
 /// strategy forage knows.
 pub fn all_strategies() -> Vec<String> {
-    vec![forage_core::scenario::Strategy::MaxPriority]
+    [forage_core::scenario::Strategy::MaxPriority]
         .iter()
         .map(|s| strategy_name(*s).to_string())
         .collect()
@@ -212,7 +212,7 @@ pub fn plan(opts: &Options) -> Result<Plan, LabError> {
     let mut groups = Vec::new();
     for team in &teams {
         let block = match team {
-            Some(n) => format!("{name}, {n} robots"),
+            Some(n) => format!("{name}, {n} robot{}", if *n == 1 { "" } else { "s" }),
             None => name.clone(),
         };
         for s in &strategies {
@@ -301,11 +301,8 @@ pub struct Obs {
     pub value: f64,
     /// For completion time: whether every puck was delivered. A run that hit
     /// `max_time`, stalled or lost every robot is censored: its completion
-    /// time is only known to exceed `value` (infinitely, if it stalled).
+    /// time is only known to exceed the time limit (or to be infinite).
     pub finished: bool,
-    /// Whether it stopped for good (stalled, no robot left) rather than at
-    /// the time limit: it would never have finished.
-    pub never: bool,
 }
 
 /// An arm's summary within one block.
@@ -362,63 +359,14 @@ pub struct Analysis {
     pub comparisons: usize,
 }
 
-/// Two-sided paired t-test of mean(d) = 0; returns (p, ci).
-pub fn paired_t(d: &[f64]) -> (f64, (f64, f64)) {
-    let n = d.len();
-    if n < 2 {
-        return (f64::NAN, (f64::NAN, f64::NAN));
-    }
-    let m = stats::mean(d);
-    let s = stats::sd(d);
-    if s == 0.0 {
-        return (if m == 0.0 { 1.0 } else { 0.0 }, (m, m));
-    }
-    let se = s / (n as f64).sqrt();
-    let df = (n - 1) as f64;
-    let t = m / se;
-    let p = (2.0 * stats::t_cdf(-t.abs(), df)).min(1.0);
-    let h = stats::t_quantile(0.975, df) * se;
-    (p, (m - h, m + h))
-}
-
-/// Exact two-sided binomial (sign) test of k successes in n fair trials.
-pub fn sign_test(k: usize, n: usize) -> f64 {
-    if n == 0 {
-        return 1.0;
-    }
-    let ln_choose = |n: usize, k: usize| {
-        stats::ln_gamma(n as f64 + 1.0)
-            - stats::ln_gamma(k as f64 + 1.0)
-            - stats::ln_gamma((n - k) as f64 + 1.0)
-    };
-    let pk = |i: usize| (ln_choose(n, i) - n as f64 * std::f64::consts::LN_2).exp();
-    let lo = k.min(n - k);
-    let tail: f64 = (0..=lo).map(pk).sum();
-    (2.0 * tail).min(1.0)
-}
-
-/// Holm's step-down adjustment of p-values (NaN stays NaN and is not counted).
-pub fn holm(ps: &[f64]) -> Vec<f64> {
-    let mut idx: Vec<usize> = (0..ps.len()).filter(|&i| ps[i].is_finite()).collect();
-    idx.sort_by(|&a, &b| ps[a].total_cmp(&ps[b]));
-    let m = idx.len();
-    let mut out = vec![f64::NAN; ps.len()];
-    let mut running: f64 = 0.0;
-    for (rank, &i) in idx.iter().enumerate() {
-        let adj = (ps[i] * (m - rank) as f64).min(1.0);
-        running = running.max(adj);
-        out[i] = running;
-    }
-    out
-}
-
 /// Compares arm a with arm b over their common replicates. Without
-/// censoring: the paired t-test of the differences. With censoring
-/// (completion time only): each pair scores which arm certainly finished
-/// first (Gehan's rule: a finished run beats a censored one that stopped
-/// later; two censored runs, or a finisher later than the other's
-/// censoring, are undecided), and the exact sign test runs over the decided
-/// pairs.
+/// censoring: the paired t-test of the differences ([`stats::paired_t`]).
+/// With censored runs (completion time only): the censoring-aware paired
+/// sign test ([`stats::paired_sign_test`]): a run that did not finish is
+/// slower than any that did (every run of a comparison shares one time
+/// limit, and a stalled run never finishes); pairs where neither finished
+/// are undecided. The mean difference and its interval are then of the
+/// restricted times min(T, tau).
 pub fn compare_arms(a: &[Obs], b: &[Obs], measure: Measure, tau: f64) -> PairResult {
     let bmap: BTreeMap<u64, &Obs> = b.iter().map(|o| (o.rep, o)).collect();
     let both: Vec<(&Obs, &Obs)> = a
@@ -427,42 +375,36 @@ pub fn compare_arms(a: &[Obs], b: &[Obs], measure: Measure, tau: f64) -> PairRes
         .collect();
     let censored = both.iter().any(|(x, y)| !x.finished || !y.finished);
     let restricted = |o: &Obs| if o.finished { o.value } else { tau };
-    let d: Vec<f64> = both.iter().map(|(x, y)| restricted(x) - restricted(y)).collect();
-    let (mut ab, mut bb, mut und) = (0, 0, 0);
-    let sign = if measure.lower_is_better() { -1.0 } else { 1.0 };
-    for (x, y) in &both {
-        // +1: a certainly better.
-        let s = match (x.finished, y.finished) {
-            (true, true) => ((x.value - y.value) * sign).signum() as i32 * i32::from(x.value != y.value),
-            (true, false) => i32::from(y.never || x.value <= y.value),
-            (false, true) => -i32::from(x.never || y.value <= x.value),
-            (false, false) => 0,
-        };
-        match s {
-            1 => ab += 1,
-            -1 => bb += 1,
-            _ => und += 1,
-        }
-    }
-    let (test, p, ci) = if censored {
-        let (p, _) = (sign_test(ab, ab + bb), ());
-        // The interval of the restricted difference is still informative.
-        let (_, ci) = paired_t(&d);
-        ("paired sign (censoring-aware)", p, ci)
+    let xa: Vec<f64> = both.iter().map(|(x, _)| restricted(x)).collect();
+    let xb: Vec<f64> = both.iter().map(|(_, y)| restricted(y)).collect();
+    let t = stats::paired_t(&xa, &xb);
+    let as_obs = |o: &Obs| stats::Obs {
+        // Higher throughput is better: negate so that "faster" = better.
+        time: if measure.lower_is_better() {
+            o.value
+        } else {
+            -o.value
+        },
+        finished: o.finished,
+    };
+    let sa: Vec<stats::Obs> = both.iter().map(|(x, _)| as_obs(x)).collect();
+    let sb: Vec<stats::Obs> = both.iter().map(|(_, y)| as_obs(y)).collect();
+    let sign = stats::paired_sign_test(&sa, &sb);
+    let (test, p) = if censored {
+        ("paired sign (censoring-aware)", sign.p)
     } else {
-        let (p, ci) = paired_t(&d);
-        ("paired t", p, ci)
+        ("paired t", t.p)
     };
     PairResult {
         a: 0,
         b: 0,
         pairs: both.len(),
         test,
-        diff: stats::mean(&d),
-        ci,
-        a_better: ab,
-        b_better: bb,
-        undecided: und,
+        diff: t.diff,
+        ci: (t.ci_lo, t.ci_hi),
+        a_better: sign.a_faster,
+        b_better: sign.b_faster,
+        undecided: sign.ties,
         p,
         p_holm: f64::NAN,
     }
@@ -540,12 +482,7 @@ pub fn analyse(runs: &Table) -> Result<Analysis, LabError> {
             .map_err(|_| LabError::new(format!("runs.csv: `{}` is not a replicate number", r[crep])))?;
         let end = r[cend].as_str();
         let finished = measure == Measure::Throughput || end == "all_delivered";
-        b.arms[ai].obs.push(Obs {
-            rep,
-            value,
-            finished,
-            never: !finished && end != "max_time",
-        });
+        b.arms[ai].obs.push(Obs { rep, value, finished });
     }
     let mut all_p = Vec::new();
     for b in &mut blocks {
@@ -590,7 +527,7 @@ pub fn analyse(runs: &Table) -> Result<Analysis, LabError> {
             }
         }
     }
-    let adj = holm(&all_p);
+    let adj = stats::holm(&all_p);
     let mut k = 0;
     for b in &mut blocks {
         for p in &mut b.pairs {
@@ -833,8 +770,9 @@ replicate number, so within a replicate every strategy sees the same puck layout
 confidence interval. A run that hit `max_time`, stalled or lost every robot is *censored*, never counted as finished: its \
 completion time is only known to exceed the time it stopped. Where a block has censored runs, means are of the restricted \
 time min(T, τ) with unfinished runs counted as τ (the longest run of the block) — a lower bound of the true mean — and \
-pairs are compared with a censoring-aware sign test: a pair counts for the arm that certainly finished first (Gehan's \
-scoring), undecidable pairs are dropped, and the exact binomial test runs on the rest. Without censoring, pairs are \
+pairs are compared with a censoring-aware paired sign test: within a pair, a run that did not finish is slower than one \
+that did (all runs share the time limit; a stalled run never finishes), pairs where neither finished are undecided and \
+dropped, and the exact binomial test runs on the rest. Without censoring, pairs are \
 compared with the paired t-test of the differences. Every p-value is Holm-corrected over all {comparisons} comparison(s) \
 of the report; a difference is significant when its corrected p < {ALPHA}.\n"
     )

@@ -3,9 +3,12 @@
 //! small comparison.
 
 use forage_core::Simulation;
-use forage_lab::compare::{self, compare_arms, holm, paired_t, sign_test, Measure, Obs, Options};
+use forage_lab::compare::{self, compare_arms, Measure, Obs, Options};
 use forage_lab::exec::{self, Options as ExecOptions};
+use forage_lab::stats;
 use proptest::prelude::*;
+
+type Points = Vec<(f64, f64)>;
 
 fn opts(claims: &[&str], teams: &[u64], reps: u64) -> Options {
     Options {
@@ -33,7 +36,7 @@ fn every_arm_of_a_replicate_sees_the_same_layout() {
         assert_eq!(runs.len(), plan.groups.len());
         let seed = runs[0].seed;
         seen_seeds.push(seed);
-        let mut layout: Option<(Vec<(f64, f64)>, Vec<(f64, f64)>)> = None;
+        let mut layout: Option<(Points, Points)> = None;
         for r in runs {
             assert_eq!(r.seed, seed, "{} has another seed", r.key);
             let g = &plan.groups[r.group];
@@ -90,56 +93,13 @@ fn bad_options_get_messages_naming_the_option() {
     assert!(compare::plan(&o).unwrap_err().to_string().contains("--reps"));
 }
 
-/// The paired t-test against a hand computation: d = (1, 2, 3, 4, 6),
-/// mean 3.2, sd sqrt(3.7), t = 3.2 / (sqrt(3.7)/sqrt(5)) = 3.7199, df 4,
-/// two-sided p = 0.020 5 (R: t.test(d)$p.value = 0.02049).
-#[test]
-fn paired_t_matches_a_hand_computation() {
-    let (p, (lo, hi)) = paired_t(&[1.0, 2.0, 3.0, 4.0, 6.0]);
-    assert!((p - 0.02049).abs() < 2e-4, "p = {p}");
-    // CI: 3.2 -+ 2.776445 * 0.860233 = [0.8116, 5.5884]
-    assert!(
-        (lo - 0.8116).abs() < 1e-3 && (hi - 5.5884).abs() < 1e-3,
-        "[{lo}, {hi}]"
-    );
-    assert_eq!(paired_t(&[2.0, 2.0, 2.0]).0, 0.0);
-    assert_eq!(paired_t(&[0.0, 0.0]).0, 1.0);
-    assert!(paired_t(&[1.0]).0.is_nan());
-}
-
-/// The sign test against the binomial sums: 9 of 10 -> 2 * 11/1024.
-#[test]
-fn sign_test_matches_binomial_sums() {
-    assert!((sign_test(9, 10) - 22.0 / 1024.0).abs() < 1e-12);
-    assert!((sign_test(1, 10) - 22.0 / 1024.0).abs() < 1e-12);
-    assert!((sign_test(5, 10) - 1.0).abs() < 1e-12);
-    assert!((sign_test(0, 6) - 2.0 / 64.0).abs() < 1e-12);
-    assert_eq!(sign_test(0, 0), 1.0);
-}
-
-#[test]
-fn holm_matches_the_step_down_rule() {
-    // Sorted 0.01, 0.02, 0.03, 0.5 -> 0.04, 0.06, 0.06 (monotone), 0.5.
-    let adj = holm(&[0.03, 0.5, 0.01, 0.02]);
-    let want = [0.06, 0.5, 0.04, 0.06];
-    for (a, w) in adj.iter().zip(want) {
-        assert!((a - w).abs() < 1e-12, "{adj:?}");
-    }
-    let adj = holm(&[0.4, f64::NAN, 0.9]);
-    assert!((adj[0] - 0.8).abs() < 1e-12 && adj[1].is_nan() && adj[2] == 0.9);
-}
-
 fn obs(rep: u64, value: f64, finished: bool) -> Obs {
-    Obs {
-        rep,
-        value,
-        finished,
-        never: false,
-    }
+    Obs { rep, value, finished }
 }
 
-/// Censored runs are never counted as finished: a run that hit the time
-/// limit loses to any finisher, and two censored runs decide nothing.
+/// Censored runs are never counted as finished: a run that did not
+/// deliver every puck loses to any that did, two unfinished runs decide
+/// nothing, and the test is then the sign test over the decided pairs.
 #[test]
 fn censored_pairs_are_scored_by_what_is_certain() {
     let a = vec![
@@ -147,34 +107,35 @@ fn censored_pairs_are_scored_by_what_is_certain() {
         obs(2, 300.0, false),
         obs(3, 300.0, false),
         obs(4, 120.0, true),
+        obs(5, 90.0, true),
     ];
     let b = vec![
         obs(1, 300.0, false),
         obs(2, 200.0, true),
         obs(3, 300.0, false),
         obs(4, 150.0, true),
+        obs(5, 80.0, true),
     ];
     let p = compare_arms(&a, &b, Measure::Completion, 300.0);
     assert_eq!(p.test, "paired sign (censoring-aware)");
-    assert_eq!((p.a_better, p.b_better, p.undecided), (2, 1, 1));
-    assert!((p.p - sign_test(2, 3)).abs() < 1e-12);
-    // Restricted differences: -200, +100, 0, -30.
-    assert!((p.diff - (-130.0 / 4.0)).abs() < 1e-9);
-    // A finisher later than the other's censoring is undecided; a stalled
-    // run (never finishes) loses to every finisher.
-    let a = vec![obs(1, 250.0, true)];
-    let b = vec![obs(1, 200.0, false)];
-    assert_eq!(compare_arms(&a, &b, Measure::Completion, 250.0).undecided, 1);
-    let b = vec![Obs {
-        never: true,
-        ..obs(1, 200.0, false)
-    }];
-    assert_eq!(compare_arms(&a, &b, Measure::Completion, 250.0).a_better, 1);
+    assert_eq!((p.a_better, p.b_better, p.undecided), (2, 2, 1));
+    assert!((p.p - stats::sign_test_p(2, 4)).abs() < 1e-12);
+    // Restricted differences: -200, +100, 0, -30, +10.
+    assert!((p.diff - (-120.0 / 5.0)).abs() < 1e-9);
+    // Replicates only one arm ran are not paired.
+    let p = compare_arms(&a[..2], &b, Measure::Completion, 300.0);
+    assert_eq!(p.pairs, 2);
+    // For throughput higher is better.
+    let hi = vec![obs(1, 5.0, true), obs(2, 6.0, true), obs(3, 7.0, true)];
+    let lo = vec![obs(1, 4.0, true), obs(2, 4.5, true), obs(3, 6.0, true)];
+    let p = compare_arms(&hi, &lo, Measure::Throughput, f64::NAN);
+    assert_eq!((p.a_better, p.b_better, p.test), (3, 0, "paired t"));
+    assert!(p.diff > 0.0);
 }
 
 proptest! {
     /// Without censoring the comparison is the paired t-test of the
-    /// differences, antisymmetric in its arms, and Holm never lowers a p.
+    /// differences, antisymmetric in its arms, and its counts of better pairs mirror each other.
     #[test]
     fn uncensored_comparison_is_the_paired_t_test(
         xs in proptest::collection::vec((1.0f64..1000.0, 1.0f64..1000.0), 2..30)
@@ -183,17 +144,13 @@ proptest! {
         let b: Vec<Obs> = xs.iter().enumerate().map(|(i, x)| obs(i as u64, x.1, true)).collect();
         let ab = compare_arms(&a, &b, Measure::Completion, f64::NAN);
         let ba = compare_arms(&b, &a, Measure::Completion, f64::NAN);
-        let d: Vec<f64> = xs.iter().map(|x| x.0 - x.1).collect();
-        let (p, _) = paired_t(&d);
+        let (xa, xb): (Vec<f64>, Vec<f64>) = xs.iter().copied().unzip();
+        let p = stats::paired_t(&xa, &xb).p;
         prop_assert_eq!(ab.test, "paired t");
         prop_assert!((ab.p - p).abs() < 1e-12 || (ab.p.is_nan() && p.is_nan()));
         prop_assert!((ab.p - ba.p).abs() < 1e-12 || ab.p.is_nan());
         prop_assert!((ab.diff + ba.diff).abs() < 1e-9);
         prop_assert_eq!(ab.a_better, ba.b_better);
-        let ps: Vec<f64> = xs.iter().map(|x| (x.0 / 1000.0).min(1.0)).collect();
-        for (raw, adj) in ps.iter().zip(holm(&ps)) {
-            prop_assert!(adj >= *raw - 1e-15 && adj <= 1.0);
-        }
     }
 }
 

@@ -18,7 +18,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         message: e.to_string(),
         code: 1,
     })?;
-    if m.kind == forage_lab::plan::Kind::Thesis {
+    if m.kind != forage_lab::plan::Kind::Sweep {
         forage_lab::report::regenerate(&a.out).map_err(|e| Failure {
             message: e.to_string(),
             code: 1,
