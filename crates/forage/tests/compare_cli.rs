@@ -82,14 +82,14 @@ fn compare_prints_a_ranking_and_keeps_files_with_out() {
         "1..2",
         "--reps",
         "3",
-        "-q",
         "--resume",
         "--out",
         out.to_str().unwrap(),
     ]);
     assert!(resumed.status.success());
     assert_eq!(String::from_utf8_lossy(&resumed.stdout), text);
-    assert!(String::from_utf8_lossy(&resumed.stderr).contains("12 already done, 0 run now"));
+    let note = String::from_utf8_lossy(&resumed.stderr);
+    assert!(note.contains("12 already done, 0 run now"), "{note}");
     // `forage report` regenerates the same report.
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     std::fs::remove_file(out.join("report.md")).unwrap();

@@ -54,10 +54,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             "--shard needs --out (a shard's results are merged later)",
         ));
     }
-    let fail = |e: forage_lab::LabError| Failure {
-        message: e.to_string(),
-        code: 1,
-    };
+    let fail = |e: forage_lab::LabError| Failure::runtime(e.to_string());
     let (dir, temporary) = match &a.out {
         Some(d) => (d.clone(), None),
         None => {
@@ -78,13 +75,16 @@ pub fn run(a: Args) -> Result<(), Failure> {
             return Ok(());
         }
         let an = compare::write_report(&dir).map_err(fail)?;
-        print!("{}", compare::render_text(&an));
-        eprintln!(
+        crate::out::print(&compare::render_text(&an))?;
+        note!(
             "{} runs ({} already done, {} run now in {:.1} s)",
-            o.in_shard, o.already_done, o.ran, o.elapsed_s
+            o.in_shard,
+            o.already_done,
+            o.ran,
+            o.elapsed_s
         );
         if a.out.is_some() {
-            eprintln!("{}", dir.join("report.md").display());
+            note!("{}", dir.join("report.md").display());
         }
         Ok(())
     })();
