@@ -479,6 +479,14 @@ fn a_closed_stdout_ends_every_command_quietly() {
         );
         assert_eq!(o.status.code(), Some(0), "{args:?}: {err}");
     }
+    // A closed stdout stops the printing, not the files a command writes.
+    let page = d.join("p.html");
+    let o = with_closed_stdout(&["view", rec_s, "--html", page.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        std::fs::metadata(&page).is_ok_and(|m| m.len() > 1000),
+        "view --html wrote its page"
+    );
     // A failing command keeps its own status and message.
     let o = with_closed_stdout(&["show", "e9"]);
     assert_eq!(o.status.code(), Some(2));

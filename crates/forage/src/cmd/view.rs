@@ -17,6 +17,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let r = forage_view::replay::Replay::read(&a.replay).map_err(|e| Failure::input(e.to_string()))?;
     let h = &r.header;
     let e = &r.end;
+    // Files first: a reader that closes stdout early must not stop them.
+    let mut wrote = None;
+    if let Some(path) = &a.html {
+        let title = format!("{} (seed {})", h.scenario, h.seed);
+        let page = forage_view::html::replay_page(r.bytes(), &title);
+        forage_view::write_atomic(path, page.as_bytes()).map_err(Failure::runtime)?;
+        wrote = Some((path, page.len()));
+    }
     outln!(
         "{}: {} (seed {}), {} frames every {} step(s), {} bytes",
         a.replay.display(),
@@ -34,11 +42,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
         e.delivered,
         e.pucks
     )?;
-    if let Some(path) = &a.html {
-        let title = format!("{} (seed {})", h.scenario, h.seed);
-        let page = forage_view::html::replay_page(r.bytes(), &title);
-        forage_view::write_atomic(path, page.as_bytes()).map_err(Failure::runtime)?;
-        outln!("wrote {} ({} bytes)", path.display(), page.len())?;
+    if let Some((path, bytes)) = wrote {
+        outln!("wrote {} ({bytes} bytes)", path.display())?;
     }
     Ok(())
 }
