@@ -171,74 +171,216 @@ impl Legend {
 /// Font size and row height of the SVG legend, pixels.
 const LEGEND_FONT: f64 = 11.0;
 const LEGEND_ROW: f64 = 20.0;
+/// Swatch radius in the legend, pixels.
+const LEGEND_SWATCH: f64 = 5.5;
+const LEGEND_TEXT: &str = "#d8dde3";
 
-/// Lays the legend out in rows `width` pixels wide below `top`: the SVG
-/// text and the height used.
-fn legend_svg(lg: &Legend, width: u32, top: f64) -> (String, f64) {
-    let mut o = String::new();
+/// One placed piece of the legend, in pixels.
+enum LegendItem {
+    /// Text whose vertical middle is at `y`.
+    Text {
+        x: f64,
+        y: f64,
+        text: String,
+    },
+    Body {
+        cx: f64,
+        cy: f64,
+        colour: Rgba,
+    },
+    Ring {
+        cx: f64,
+        cy: f64,
+        colour: Rgba,
+        dashed: bool,
+    },
+}
+
+/// Lays the legend out in rows `width` pixels wide below `top`, for text
+/// `char_w` pixels a character: the pieces and the height used. Row one:
+/// "body = speciality:" and a disc per speciality; row two: "ring = state:"
+/// and a ring per state; rows wrap at the image's edge.
+fn legend_layout(lg: &Legend, width: u32, top: f64, char_w: f64) -> (Vec<LegendItem>, f64) {
+    let mut items = Vec::new();
     let (mut x, mut y) = (8.0, top + LEGEND_ROW * 0.5 + 4.0);
     let mut rows_used = 0;
-    let char_w = LEGEND_FONT * 0.6;
-    let rad = 5.5;
-    let text = |o: &mut String, x: f64, y: f64, t: &str| {
-        *o += &format!(
-            "<text x=\"{x:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"{LEGEND_FONT}\" fill=\"#d8dde3\">{}</text>\n",
-            y + LEGEND_FONT * 0.35,
-            xml_escape(t)
-        );
-    };
-    // Per row: its title and its swatches (name, colour, ring dashed or a body).
-    type Swatch = (String, Rgba, Option<bool>);
-    let rows: [(&str, Vec<Swatch>); 2] = [
-        (
-            "body = speciality:",
-            lg.bodies.iter().map(|(n, c)| (n.clone(), *c, None)).collect(),
-        ),
-        (
-            "ring = state:",
-            lg.rings
-                .iter()
-                .map(|(n, c, d)| (n.clone(), *c, Some(*d)))
-                .collect(),
-        ),
-    ];
-    for (title, items) in rows {
-        text(&mut o, x, y, title);
-        x += title.len() as f64 * char_w + 8.0;
-        for (name, c, ring) in items {
-            let w = 2.0 * rad + 4.0 + name.len() as f64 * char_w + 12.0;
-            if x + w > width as f64 - 4.0 {
-                x = 8.0 + 16.0;
-                y += LEGEND_ROW;
-                rows_used += 1;
-            }
-            let (cx, cy) = (x + rad, y);
-            match ring {
-                None => {
-                    o += &format!(
-                        "<circle class=\"legend-body\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{rad}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
-                        c.css(),
-                        style::ROBOT_EDGE
-                    )
+    let rad = LEGEND_SWATCH;
+    let mut place =
+        |items: &mut Vec<LegendItem>, title: &str, swatches: Vec<(String, Rgba, Option<bool>)>| {
+            items.push(LegendItem::Text {
+                x,
+                y,
+                text: title.to_string(),
+            });
+            x += title.len() as f64 * char_w + 8.0;
+            for (name, colour, ring) in swatches {
+                let w = 2.0 * rad + 4.0 + name.len() as f64 * char_w + 12.0;
+                if x + w > width as f64 - 4.0 {
+                    x = 8.0 + 16.0;
+                    y += LEGEND_ROW;
+                    rows_used += 1;
                 }
-                Some(dashed) => {
-                    let dash = if dashed { " stroke-dasharray=\"3.2 2\"" } else { "" };
-                    o += &format!(
-                        "<circle class=\"legend-ring\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{:.1}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"3\"{dash}/>\n",
-                        rad - 1.5,
-                        style::LEGEND_RING_FILL,
-                        c.css()
-                    )
-                }
+                let (cx, cy) = (x + rad, y);
+                items.push(match ring {
+                    None => LegendItem::Body { cx, cy, colour },
+                    Some(dashed) => LegendItem::Ring {
+                        cx,
+                        cy,
+                        colour,
+                        dashed,
+                    },
+                });
+                items.push(LegendItem::Text {
+                    x: x + 2.0 * rad + 4.0,
+                    y,
+                    text: name,
+                });
+                x += w;
             }
-            text(&mut o, x + 2.0 * rad + 4.0, y, &name);
-            x += w;
+            x = 8.0;
+            y += LEGEND_ROW;
+            rows_used += 1;
+        };
+    place(
+        &mut items,
+        "body = speciality:",
+        lg.bodies.iter().map(|(n, c)| (n.clone(), *c, None)).collect(),
+    );
+    place(
+        &mut items,
+        "ring = state:",
+        lg.rings
+            .iter()
+            .map(|(n, c, d)| (n.clone(), *c, Some(*d)))
+            .collect(),
+    );
+    (items, rows_used as f64 * LEGEND_ROW + 8.0)
+}
+
+/// The legend as SVG below `top`, and its height.
+fn legend_svg(lg: &Legend, width: u32, top: f64) -> (String, f64) {
+    let (items, h) = legend_layout(lg, width, top, LEGEND_FONT * 0.6);
+    let rad = LEGEND_SWATCH;
+    let mut o = String::new();
+    for it in items {
+        match it {
+            LegendItem::Text { x, y, text } => {
+                o += &format!(
+                    "<text x=\"{x:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"{LEGEND_FONT}\" fill=\"{LEGEND_TEXT}\">{}</text>\n",
+                    y + LEGEND_FONT * 0.35,
+                    xml_escape(&text)
+                )
+            }
+            LegendItem::Body { cx, cy, colour } => {
+                o += &format!(
+                    "<circle class=\"legend-body\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{rad}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
+                    colour.css(),
+                    style::ROBOT_EDGE
+                )
+            }
+            LegendItem::Ring {
+                cx,
+                cy,
+                colour,
+                dashed,
+            } => {
+                let dash = if dashed { " stroke-dasharray=\"3.2 2\"" } else { "" };
+                o += &format!(
+                    "<circle class=\"legend-ring\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{:.1}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"3\"{dash}/>\n",
+                    rad - 1.5,
+                    style::LEGEND_RING_FILL,
+                    colour.css()
+                )
+            }
         }
-        x = 8.0;
-        y += LEGEND_ROW;
-        rows_used += 1;
     }
-    (o, rows_used as f64 * LEGEND_ROW + 8.0)
+    (o, h)
+}
+
+/// Draws the legend into `pm` below `top`, text in the 8 x 8 bitmap font
+/// (`font8x8`; characters it lacks are drawn as `?`).
+fn legend_pixmap(pm: &mut tiny_skia::Pixmap, lg: &Legend, top: f64) {
+    use font8x8::UnicodeFonts;
+    use tiny_skia::{Paint, PathBuilder, Stroke, StrokeDash, Transform};
+    let (items, _) = legend_layout(lg, pm.width(), top, 8.0);
+    let paint_of = |c: Rgba| {
+        let mut p = Paint::default();
+        p.set_color_rgba8(c.0, c.1, c.2, 255);
+        p.anti_alias = true;
+        p
+    };
+    let rad = LEGEND_SWATCH as f32;
+    for it in items {
+        match it {
+            LegendItem::Text { x, y, text } => {
+                let paint = paint_of(Rgba::hex(LEGEND_TEXT));
+                let (x0, y0) = (x.round() as i32, (y - 4.0).round() as i32);
+                for (i, ch) in text.chars().enumerate() {
+                    let glyph = font8x8::BASIC_FONTS
+                        .get(ch)
+                        .or_else(|| font8x8::BASIC_FONTS.get('?'))
+                        .unwrap_or([0; 8]);
+                    for (row, bits) in glyph.iter().enumerate() {
+                        for col in 0..8 {
+                            if bits & (1 << col) != 0 {
+                                let px = x0 + i as i32 * 8 + col;
+                                let py = y0 + row as i32;
+                                if let Some(r) = tiny_skia::Rect::from_xywh(px as f32, py as f32, 1.0, 1.0) {
+                                    pm.fill_rect(r, &paint, Transform::identity(), None);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            LegendItem::Body { cx, cy, colour } => {
+                if let Some(path) = PathBuilder::from_circle(cx as f32, cy as f32, rad) {
+                    pm.fill_path(
+                        &path,
+                        &paint_of(colour),
+                        tiny_skia::FillRule::Winding,
+                        Transform::identity(),
+                        None,
+                    );
+                    let st = Stroke {
+                        width: 1.0,
+                        ..Stroke::default()
+                    };
+                    pm.stroke_path(
+                        &path,
+                        &paint_of(Rgba::hex(style::ROBOT_EDGE)),
+                        &st,
+                        Transform::identity(),
+                        None,
+                    );
+                }
+            }
+            LegendItem::Ring {
+                cx,
+                cy,
+                colour,
+                dashed,
+            } => {
+                if let Some(path) = PathBuilder::from_circle(cx as f32, cy as f32, rad - 1.5) {
+                    pm.fill_path(
+                        &path,
+                        &paint_of(Rgba::hex(style::LEGEND_RING_FILL)),
+                        tiny_skia::FillRule::Winding,
+                        Transform::identity(),
+                        None,
+                    );
+                    let mut st = Stroke {
+                        width: 3.0,
+                        ..Stroke::default()
+                    };
+                    if dashed {
+                        st.dash = StrokeDash::new(vec![3.2, 2.0], 0.0);
+                    }
+                    pm.stroke_path(&path, &paint_of(colour), &st, Transform::identity(), None);
+                }
+            }
+        }
+    }
 }
 
 fn puck_outline(shape: Shape, x: f64, y: f64, r: f64) -> Option<Vec<(f64, f64)>> {
@@ -647,10 +789,19 @@ fn xml_escape(s: &str) -> String {
 
 /// The scene rasterised, `width` pixels wide.
 pub fn to_pixmap(s: &Scene, width: u32) -> Result<tiny_skia::Pixmap, String> {
+    render(s, width, s.legend.as_ref())
+}
+
+/// The scene rasterised with `legend` (a GIF keeps one legend for all its
+/// frames, so they share one size).
+fn render(s: &Scene, width: u32, legend: Option<&Legend>) -> Result<tiny_skia::Pixmap, String> {
     use tiny_skia::{
         Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform,
     };
-    let (k, mg, height) = scale_for(s, width);
+    let (k, mg, arena_height) = scale_for(s, width);
+    // The legend goes in a strip under the arena, as in the SVG.
+    let legend_h = legend.map_or(0.0, |lg| legend_layout(lg, width, arena_height as f64, 8.0).1);
+    let height = arena_height + legend_h.ceil() as u32;
     let mut pm =
         Pixmap::new(width, height).ok_or_else(|| format!("cannot make a {width} x {height} image"))?;
     let bg = Rgba::hex(style::BACKGROUND);
@@ -760,6 +911,9 @@ pub fn to_pixmap(s: &Scene, width: u32) -> Result<tiny_skia::Pixmap, String> {
             }
         }
     }
+    if let Some(lg) = legend {
+        legend_pixmap(&mut pm, lg, arena_height as f64);
+    }
     Ok(pm)
 }
 
@@ -785,7 +939,30 @@ pub fn rgba(pm: &tiny_skia::Pixmap) -> Vec<u8> {
 pub fn to_gif(scenes: &[Scene], width: u32, delay_cs: u16) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     let first = scenes.first().ok_or("no frames to animate")?;
-    let (_, _, height) = scale_for(first, width);
+    // One legend for every frame: all the specialities and states shown.
+    let mut legend: Option<Legend> = None;
+    for lg in scenes.iter().filter_map(|s| s.legend.as_ref()) {
+        let all = legend.get_or_insert_with(|| Legend {
+            bodies: Vec::new(),
+            rings: Vec::new(),
+        });
+        for b in &lg.bodies {
+            if !all.bodies.contains(b) {
+                all.bodies.push(b.clone());
+            }
+        }
+        for r in &lg.rings {
+            if !all.rings.contains(r) {
+                all.rings.push(r.clone());
+            }
+        }
+    }
+    let (_, _, arena_height) = scale_for(first, width);
+    let height = arena_height
+        + legend
+            .as_ref()
+            .map_or(0.0, |lg| legend_layout(lg, width, arena_height as f64, 8.0).1)
+            .ceil() as u32;
     let (w16, h16) = (
         u16::try_from(width).map_err(|_| "the GIF is too wide")?,
         u16::try_from(height).map_err(|_| "the GIF is too tall")?,
@@ -794,7 +971,10 @@ pub fn to_gif(scenes: &[Scene], width: u32, delay_cs: u16) -> Result<Vec<u8>, St
         let mut enc = gif::Encoder::new(&mut out, w16, h16, &[]).map_err(|e| e.to_string())?;
         enc.set_repeat(gif::Repeat::Infinite).map_err(|e| e.to_string())?;
         for s in scenes {
-            let pm = to_pixmap(s, width)?;
+            let pm = render(s, width, legend.as_ref())?;
+            if (pm.width(), pm.height()) != (width, height) {
+                return Err("the GIF's frames differ in size".into());
+            }
             let mut px = rgba(&pm);
             let mut fr = gif::Frame::from_rgba_speed(w16, h16, &mut px, 20);
             fr.delay = delay_cs;

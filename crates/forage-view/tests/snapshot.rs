@@ -294,3 +294,43 @@ fn svg_has_a_legend_of_bodies_and_rings() {
     let (_, arena_bottom) = pixel_of(&f, 800, f.header.arena[0], f.header.arena[1]);
     assert!(height > arena_bottom + 30, "{height} vs {arena_bottom}");
 }
+
+#[test]
+fn png_and_gif_carry_the_legend_under_the_arena() {
+    let f = frames("e4-heterogeneous", 30.0);
+    let i = f.index_at(30.0);
+    let width = 700;
+    let pm = tiny_skia::Pixmap::decode_png(&draw::to_png(&f.scene(i), width).unwrap()).unwrap();
+    let (_, arena_bottom) = pixel_of(&f, width, f.header.arena[0], f.header.arena[1]);
+    assert!(pm.height() > arena_bottom + 30, "a strip under the arena");
+    let px = draw::rgba(&pm);
+    let strip: Vec<&[u8]> = px
+        .chunks(4)
+        .enumerate()
+        .filter(|(n, _)| *n as u32 / pm.width() > arena_bottom + 8)
+        .map(|(_, p)| p)
+        .collect();
+    // A disc of each kind's colour, and the text.
+    for k in &f.header.kinds {
+        let n = strip
+            .iter()
+            .filter(|p| close_to(p, draw::Rgba::hex(&k.colour), 12))
+            .count();
+        assert!(n >= 40, "{}: {n} pixels of its swatch", k.name);
+    }
+    let text = strip
+        .iter()
+        .filter(|p| close_to(p, draw::Rgba::hex("#d8dde3"), 8))
+        .count();
+    assert!(text > 500, "legend text: {text} pixels");
+    // A GIF's frames share one legend, so one size.
+    let gif = draw::to_gif(&f.animation(i, 4), 300, 10).unwrap();
+    let mut d = gif::DecodeOptions::new();
+    d.set_color_output(gif::ColorOutput::RGBA);
+    let dec = d.read_info(gif.as_slice()).unwrap();
+    let (_, gif_bottom) = pixel_of(&f, 300, f.header.arena[0], f.header.arena[1]);
+    assert!(
+        dec.height() as u32 > gif_bottom + 30,
+        "the GIF has the legend too"
+    );
+}
