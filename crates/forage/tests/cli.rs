@@ -579,3 +579,56 @@ fn validate_and_run_count_what_the_mission_holds() {
         "{run}\n{v}"
     );
 }
+
+/// Runs forage under `script`, so stdout and stderr are a terminal; the
+/// output of both, or None when `script` is missing.
+fn on_a_terminal(args: &str, env: &[(&str, &str)]) -> Option<String> {
+    let cmd = format!("{} {args}", env!("CARGO_BIN_EXE_forage"));
+    let o = Command::new("script")
+        .args(["-qefc", &cmd, "/dev/null"])
+        .envs(env.iter().copied())
+        .output()
+        .ok()?;
+    assert!(o.status.success(), "{cmd}: {}", stderr(&o));
+    Some(stdout(&o))
+}
+
+#[test]
+fn progress_bar_only_on_a_terminal_and_not_with_q() {
+    let now = [("FORAGE_PROGRESS_AFTER_MS", "0")];
+    let args = "run e4-homogeneous --summary";
+    let Some(tty) = on_a_terminal(args, &now) else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "`script` (util-linux) is missing"
+        );
+        eprintln!("skipped: no `script` to make a terminal");
+        return;
+    };
+    assert!(
+        tty.contains("pucks delivered, ETA"),
+        "a bar on a terminal:\n{tty}"
+    );
+    let quiet = on_a_terminal(&format!("-q {args}"), &now).unwrap();
+    assert!(!quiet.contains("ETA"), "-q: no bar:\n{quiet}");
+    assert!(quiet.contains("Completion time:"));
+    // Not a terminal: no bar, and the same product on stdout.
+    let mut c = Command::new(env!("CARGO_BIN_EXE_forage"));
+    let piped = c
+        .args(["run", "e4-homogeneous", "--summary"])
+        .envs(now)
+        .output()
+        .unwrap();
+    assert_eq!(stderr(&piped), "", "no bar into a pipe");
+    let plain = stdout(&piped);
+    let tty_lines: Vec<&str> = tty
+        .lines()
+        .map(|l| l.trim_end_matches('\r'))
+        .filter(|l| l.starts_with("Completion") || l.starts_with("Ended"))
+        .collect();
+    let plain_lines: Vec<&str> = plain
+        .lines()
+        .filter(|l| l.starts_with("Completion") || l.starts_with("Ended"))
+        .collect();
+    assert_eq!(tty_lines, plain_lines, "the bar does not change the run");
+}

@@ -100,6 +100,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
 /// steps taken are the same either way.
 fn run_with_progress(sim: &mut Simulation, mut recorder: Option<&mut Recorder>) {
     let started = Instant::now();
+    // FORAGE_PROGRESS_AFTER_MS changes the one-second delay (the tests use 0).
+    let delay = std::env::var("FORAGE_PROGRESS_AFTER_MS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .map_or(Duration::from_secs(1), Duration::from_millis);
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden());
     let mut shown = false;
     let max_time = sim.scenario().max_time;
@@ -120,7 +125,7 @@ fn run_with_progress(sim: &mut Simulation, mut recorder: Option<&mut Recorder>) 
                 sim.advance(chunk);
             }
         }
-        if !shown && started.elapsed() >= Duration::from_secs(1) && crate::out::progress_wanted() {
+        if !shown && started.elapsed() >= delay && crate::out::progress_wanted() {
             shown = true;
             bar.set_length((max_time * 10.0).round() as u64);
             bar.set_style(
