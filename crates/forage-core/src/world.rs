@@ -252,6 +252,20 @@ impl World {
         now: f64,
         rng: &mut SimRng,
     ) -> Result<(), (usize, String)> {
+        // Pucks at given positions are not checked against the others, so
+        // groups of them only (a live `add_puck`, a saved session's events)
+        // skip indexing every puck on the ground: adding one puck costs the
+        // same however many there are.
+        if groups.iter().all(|g| matches!(g.placement, Placement::At(_))) {
+            for g in groups {
+                if let Placement::At(ps) = &g.placement {
+                    for &pos in ps {
+                        self.push_puck(g, pos, now);
+                    }
+                }
+            }
+            return Ok(());
+        }
         let max_r = groups.iter().map(|g| g.radius).fold(0.0, f64::max);
         let reach = self.pucks.iter().map(|p| p.radius).fold(max_r, f64::max);
         let expected = self.pucks.len() + groups.iter().map(|g| g.count()).sum::<usize>();
@@ -305,23 +319,27 @@ impl World {
             };
             let explicit = matches!(g.placement, Placement::At(_));
             for pos in positions {
-                let id = self.pucks.len();
                 if explicit {
-                    taken.insert(id, pos, g.radius);
+                    taken.insert(self.pucks.len(), pos, g.radius);
                 }
-                self.pucks.push(Puck {
-                    id,
-                    kind: g.kind,
-                    shape: g.shape,
-                    size: g.size,
-                    radius: g.radius,
-                    pos,
-                    state: PuckState::Free,
-                    appeared_at: now,
-                });
+                self.push_puck(g, pos, now);
             }
         }
         Ok(())
+    }
+
+    /// A free puck of group `g` at `pos`, appearing at `now`.
+    fn push_puck(&mut self, g: &PuckGroup, pos: Vec2, now: f64) {
+        self.pucks.push(Puck {
+            id: self.pucks.len(),
+            kind: g.kind,
+            shape: g.shape,
+            size: g.size,
+            radius: g.radius,
+            pos,
+            state: PuckState::Free,
+            appeared_at: now,
+        });
     }
 
     /// Adds `count` robots, each at the nearest free spot to its start: `near`

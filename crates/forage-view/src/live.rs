@@ -162,6 +162,10 @@ async fn run_loop(shared: Arc<Shared>) {
         };
         let mut s = lock(&shared.session);
         let dt = s.sim().scenario().dt;
+        // The changes made since the last tick, in one frame.
+        if let Some(b) = s.flush() {
+            shared.send_bytes(b);
+        }
         if paused || s.sim().ended().is_some() {
             debt = 0.0;
         } else {
@@ -359,8 +363,8 @@ fn command(shared: &Shared, text: &str) -> Option<String> {
         Edit::FailRobot(r) => format!("robot {r} failed"),
     };
     match s.apply(edit) {
-        Ok(bytes) => {
-            shared.send_bytes(bytes);
+        Ok(()) => {
+            // The run loop shows the change at its next tick (within 25 ms).
             shared.send_text(shared.status(&s));
             ok(format!("t = {:.1} s: {what}", s.sim().time()))
         }

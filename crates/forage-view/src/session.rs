@@ -24,6 +24,8 @@ pub struct Session {
     opts: RecordOptions,
     /// (time, change), in the order they were made.
     edits: Vec<(f64, Edit)>,
+    /// Changes applied since the last recorded frame (shown by [`Session::flush`]).
+    unshown: bool,
 }
 
 impl Session {
@@ -44,6 +46,7 @@ impl Session {
             recorder,
             opts,
             edits: Vec::new(),
+            unshown: false,
         })
     }
 
@@ -66,19 +69,31 @@ impl Session {
             return None;
         }
         self.sim.step();
-        self.recorder
-            .observe(&self.sim)
-            .map(|r| self.recorder.bytes()[r].to_vec())
+        let r = self.recorder.observe(&self.sim)?;
+        self.unshown = false;
+        Some(self.recorder.bytes()[r].to_vec())
     }
 
-    /// Applies a change now. On success, records a frame showing it and
-    /// returns its bytes.
-    pub fn apply(&mut self, edit: Edit) -> Result<Vec<u8>, String> {
+    /// Applies a change now; [`Session::flush`] (or the next recorded step)
+    /// records a frame showing it. Recording a frame costs as much as the
+    /// world is large, so a burst of changes is shown in one frame rather
+    /// than one frame each.
+    pub fn apply(&mut self, edit: Edit) -> Result<(), String> {
         let action = self.action_of(&edit)?;
         self.sim.inject(action)?;
         self.edits.push((self.sim.time(), edit));
+        self.unshown = true;
+        Ok(())
+    }
+
+    /// Records a frame showing the changes applied since the last frame, if
+    /// any, and returns its bytes.
+    pub fn flush(&mut self) -> Option<Vec<u8>> {
+        if !std::mem::take(&mut self.unshown) {
+            return None;
+        }
         let r = self.recorder.force_frame(&self.sim);
-        Ok(self.recorder.bytes()[r].to_vec())
+        Some(self.recorder.bytes()[r].to_vec())
     }
 
     /// The same scenario from the start with another seed; changes are dropped.

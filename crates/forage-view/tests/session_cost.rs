@@ -1,0 +1,115 @@
+//! Live sessions stay near-linear as the user's changes accumulate: adding
+//! pucks one by one, and loading the saved session, cost about 4x the work
+//! at 4x the size (the cost used to grow with the square: 2,000 adds/s fell
+//! to 150/s, and a saved session of 69,216 events took over a minute to
+//! validate).
+//!
+//! Work is counted, not timed: the bytes this thread allocates (a counting
+//! global allocator) follow every per-add copy or rebuild of the world, and
+//! do not depend on the machine's load.
+
+use forage_view::replay::RecordOptions;
+use forage_view::session::{Edit, Session};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATED: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        let _ = ALLOCATED.try_with(|c| c.set(c.get() + l.size() as u64));
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
+        let _ = ALLOCATED.try_with(|c| c.set(c.get() + new as u64));
+        unsafe { System.realloc(p, l, new) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Bytes allocated on this thread while `f` runs.
+fn allocated(f: impl FnOnce()) -> u64 {
+    let before = ALLOCATED.with(Cell::get);
+    f();
+    ALLOCATED.with(Cell::get) - before
+}
+
+fn session() -> Session {
+    let (sc, text) = forage_scenario::load("e1-homogeneous").unwrap();
+    Session::new(sc, text, "e1-homogeneous", RecordOptions { every: 1 }).unwrap()
+}
+
+/// `n` pucks added at distinct places on a lattice inside the 30 m arena,
+/// shown in one frame, as a script filling a paused mission would (the
+/// server shows what changed once per tick). Steps are left out: a step
+/// costs as much as the world is large, whoever added the pucks.
+fn add(s: &mut Session, n: usize) {
+    for i in 0..n {
+        let (x, y) = (3.0 + (i % 97) as f64 * 0.25, 8.0 + (i / 97 % 61) as f64 * 0.25);
+        s.apply(Edit::AddPuck { kind: 0, x, y }).unwrap();
+    }
+    assert!(s.flush().is_some(), "the added pucks are shown");
+    assert!(s.flush().is_none(), "once");
+}
+
+fn ratio(small: u64, big: u64) -> f64 {
+    big as f64 / small.max(1) as f64
+}
+
+#[test]
+fn adding_pucks_costs_about_the_same_per_puck_however_many_there_are() {
+    let n = 400;
+    let mut a = session();
+    let small = allocated(|| add(&mut a, n));
+    let mut b = session();
+    let big = allocated(|| add(&mut b, 4 * n));
+    assert_eq!(b.edits().len(), 4 * n);
+    // Linear is 4; quadratic would be about 16.
+    let r = ratio(small, big);
+    println!(
+        "add_puck: {n} adds {small} B, {} adds {big} B, ratio {r:.2}",
+        4 * n
+    );
+    assert!(
+        r < 7.0,
+        "4x the pucks cost {r:.1}x the work ({small} B vs {big} B)"
+    );
+}
+
+#[test]
+fn loading_a_saved_session_is_near_linear_in_its_events() {
+    let save = |n: usize| {
+        let mut s = session();
+        add(&mut s, n);
+        s.scenario_toml().unwrap()
+    };
+    let n = 400;
+    let (t1, t4) = (save(n), save(4 * n));
+    let load = |t: &str| {
+        allocated(|| {
+            let sc = forage_scenario::parse_str(t, "session.toml").unwrap();
+            assert!(sc.events.len() >= n);
+            // Building the simulation schedules every event (placing its pucks).
+            forage_core::Simulation::new(sc).unwrap();
+        })
+    };
+    let (small, big) = (load(&t1), load(&t4));
+    let r = ratio(small, big);
+    println!(
+        "load: {n} events {small} B, {} events {big} B, ratio {r:.2}",
+        4 * n
+    );
+    assert!(
+        r < 7.0,
+        "4x the events cost {r:.1}x the work ({small} B vs {big} B)"
+    );
+}
