@@ -4,8 +4,27 @@
 
 use crate::replay::{RecordOptions, Recorder};
 use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::metrics::EndReason;
 use forage_core::scenario::{defaults, EventAction, Placement, PuckGroup, Scenario, Shape};
 use forage_core::Simulation;
+
+/// The largest seed a session can be saved with: a scenario file's seed is
+/// a TOML integer, and TOML integers stop at `i64::MAX`.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
+/// The most changes one session keeps. Each one stays in memory (and in the
+/// saved scenario) for the rest of the session; a restart clears them.
+pub const MAX_EDITS: usize = 100_000;
+
+/// Why `seed` cannot start a session, if it cannot.
+pub fn check_seed(seed: u64) -> Result<(), String> {
+    if seed > MAX_SEED {
+        return Err(format!(
+            "seed {seed} is too large to save in a scenario file; use a seed from 0 to {MAX_SEED}"
+        ));
+    }
+    Ok(())
+}
 
 /// A change made while the mission runs.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,6 +55,7 @@ impl Session {
         origin: &str,
         opts: RecordOptions,
     ) -> Result<Session, String> {
+        check_seed(scenario.seed).map_err(|e| format!("{origin}: {e}"))?;
         let sim = Simulation::new(scenario.clone()).map_err(|e| format!("{origin}: {e}"))?;
         let recorder = Recorder::new(&sim, opts);
         Ok(Session {
@@ -79,6 +99,21 @@ impl Session {
     /// world is large, so a burst of changes is shown in one frame rather
     /// than one frame each.
     pub fn apply(&mut self, edit: Edit) -> Result<(), String> {
+        if self.edits.len() >= MAX_EDITS {
+            return Err(format!(
+                "this session already holds {MAX_EDITS} changes, the most it keeps; save it and run the saved scenario, or restart"
+            ));
+        }
+        // A change resumes a mission that had delivered everything (or
+        // stalled); one that ran out of time or robots has ended for good,
+        // and a saved change after its end would, as a pending event, keep
+        // the saved mission running.
+        if let Some(e @ (EndReason::MaxTime | EndReason::NoRobotLeft)) = self.sim.ended() {
+            return Err(format!(
+                "the mission has ended ({}); restart to run it again",
+                e.name()
+            ));
+        }
         let action = self.action_of(&edit)?;
         self.sim.inject(action)?;
         self.edits.push((self.sim.time(), edit));
@@ -98,6 +133,7 @@ impl Session {
 
     /// The same scenario from the start with another seed; changes are dropped.
     pub fn restart(&mut self, seed: u64) -> Result<(), String> {
+        check_seed(seed)?;
         let mut sc = self.base.clone();
         sc.seed = seed;
         let next = Session::new(sc, self.text.clone(), &self.origin, self.opts)?;
@@ -159,7 +195,9 @@ impl Session {
             .text
             .parse()
             .map_err(|e| format!("{}: cannot edit the scenario: {e}", self.origin))?;
-        doc["seed"] = toml_edit::value(self.sim.scenario().seed as i64);
+        let seed = self.sim.scenario().seed;
+        check_seed(seed)?;
+        doc["seed"] = toml_edit::value(seed as i64); // at most MAX_SEED: checked
         let sc = self.sim.scenario();
         let mut added = Vec::new();
         for (at, edit) in &self.edits {

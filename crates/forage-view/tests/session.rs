@@ -170,3 +170,96 @@ fn the_live_recording_is_a_valid_replay_at_any_moment() {
     }
     assert_eq!(last.unwrap().pucks.len(), 55);
 }
+
+mod edit_sequences {
+    use super::*;
+    use forage_view::session::MAX_SEED;
+    use proptest::prelude::*;
+
+    #[derive(Clone, Debug)]
+    enum Op {
+        Steps(usize),
+        Edit(Edit),
+        Restart(u64),
+    }
+
+    fn op() -> impl Strategy<Value = Op> {
+        let coord = -2.0f64..32.0;
+        prop_oneof![
+            (1usize..150).prop_map(Op::Steps),
+            (0usize..3, coord.clone(), coord.clone()).prop_map(|(kind, x, y)| Op::Edit(Edit::AddPuck {
+                kind,
+                x,
+                y
+            })),
+            (coord.clone(), coord.clone(), 0.2f64..4.0, 0.2f64..4.0).prop_map(|(x, y, w, h)| Op::Edit(
+                Edit::AddObstacle(rect_obstacle(Vec2::new(x, y), Vec2::new(x + w, y + h)))
+            )),
+            (coord.clone(), coord, 0.1f64..2.0).prop_map(|(x, y, radius)| Op::Edit(Edit::AddObstacle(
+                Obstacle::Circle {
+                    centre: Vec2::new(x, y),
+                    radius
+                }
+            ))),
+            (0usize..4).prop_map(|r| Op::Edit(Edit::FailRobot(r))),
+            prop_oneof![
+                0u64..100,
+                Just(MAX_SEED),
+                Just(MAX_SEED + 1),
+                Just(u64::MAX),
+                any::<u64>()
+            ]
+            .prop_map(Op::Restart),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// Whatever a user does, the saved session validates and runs the
+        /// mission the live session ran; refused changes and seeds leave no trace.
+        #[test]
+        fn a_saved_session_always_loads_and_reproduces_the_run(ops in proptest::collection::vec(op(), 1..14)) {
+            let mut s = session("e1-homogeneous");
+            for o in ops {
+                match o {
+                    Op::Steps(n) => steps(&mut s, n),
+                    Op::Edit(e) => {
+                        let before = s.edits().len();
+                        match s.apply(e) {
+                            Ok(()) => prop_assert_eq!(s.edits().len(), before + 1),
+                            Err(_) => prop_assert_eq!(s.edits().len(), before),
+                        }
+                        s.flush();
+                    }
+                    Op::Restart(seed) => {
+                        let was = s.sim().scenario().seed;
+                        match s.restart(seed) {
+                            Ok(()) => prop_assert_eq!(s.sim().scenario().seed, seed),
+                            Err(e) => {
+                                prop_assert!(seed > MAX_SEED, "seed {} refused: {}", seed, e);
+                                prop_assert!(e.contains("too large"), "{}", e);
+                                prop_assert_eq!(s.sim().scenario().seed, was);
+                            }
+                        }
+                    }
+                }
+            }
+            while s.sim().ended().is_none() {
+                s.step();
+            }
+            let toml = s.scenario_toml().unwrap();
+            let sc = forage_scenario::parse_str(&toml, "session.toml")
+                .map_err(|e| TestCaseError::fail(format!("the saved session does not validate:\n{e}\n{toml}")))?;
+            prop_assert_eq!(sc.seed, s.sim().scenario().seed);
+            let replayed = Simulation::new(sc).unwrap().run();
+            let live = s.sim().report();
+            prop_assert_eq!(
+                serde_json::to_value(&replayed.mission).unwrap(),
+                serde_json::to_value(&live.mission).unwrap(),
+                "the saved session runs another mission:\n{}", toml
+            );
+            prop_assert_eq!(replayed.deliveries, live.deliveries);
+        }
+    }
+}
