@@ -554,17 +554,29 @@
     }
     draw();
   });
-  $("restart").addEventListener("click", () => send({ cmd: "restart", seed: parseInt($("seed").value, 10) || 0 }));
+  // The seed goes as typed (digits keep every digit; anything else is sent as
+  // text): the server says what is wrong with it rather than guessing.
+  $("restart").addEventListener("click", () => {
+    const v = $("seed").value.trim();
+    if (ws && ws.readyState === 1) ws.send(/^[0-9]{1,25}$/.test(v) ? '{"cmd":"restart","seed":' + v + "}" : JSON.stringify({ cmd: "restart", seed: v }));
+  });
 
   // ------------------------------------------------------------ live
   function send(m) { if (ws && ws.readyState === 1) ws.send(JSON.stringify(m)); }
   function connect() {
-    const url = (location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/ws";
+    // The token of the URL `forage serve` printed goes with every request.
+    const url = (location.protocol === "https:" ? "wss://" : "ws://") + location.host + "/ws" + location.search;
+    // Every connection streams the recording from its start.
+    if (replay.header) { replay = new Replay(); player = new Player(replay); }
     ws = new WebSocket(url);
     ws.binaryType = "arraybuffer";
     $("conn").textContent = "connecting…";
     ws.onopen = () => { $("conn").textContent = "connected to " + location.host; send({ cmd: "speed", value: speed }); };
-    ws.onclose = () => { $("conn").textContent = "disconnected"; setTimeout(connect, 1000); };
+    ws.onclose = (e) => {
+      $("conn").textContent = "disconnected" + (e.reason ? ": " + e.reason : "");
+      // 1013: the server has all the viewers it serves; try again later.
+      setTimeout(connect, e.code === 1013 ? 10000 : 1000);
+    };
     ws.onmessage = (ev) => {
       if (typeof ev.data === "string") {
         const m = JSON.parse(ev.data);
@@ -600,6 +612,7 @@
   };
 
   if (mode === "live") {
+    $("save").href = "scenario.toml" + location.search;
     speed = 4;
     $("speed").value = "5";
     speed = 5;

@@ -2,32 +2,52 @@
 //! live and streamed over a WebSocket as replay records.
 //!
 //! Protocol (see docs/viewer.md): the server sends binary messages that are
-//! consecutive pieces of a replay file (the first one holds the header and
-//! every frame so far), and JSON text messages `{"type": "status" | "reset"
-//! | "ok" | "error", ...}`. The page sends JSON commands: `pause`, `resume`,
-//! `step`, `speed` (`value`), `restart` (`seed`), `add_puck` (`kind`, `x`,
-//! `y`), `add_obstacle` (`min` + `max`, or `centre` + `radius`),
-//! `fail_robot` (`robot`).
+//! consecutive pieces of a replay file (from the header on, at most
+//! [`PIECE_BYTES`] each), and JSON text messages `{"type": "status" |
+//! "reset" | "ok" | "error", ...}`. The page sends JSON commands: `pause`,
+//! `resume`, `step`, `speed` (`value`), `restart` (`seed`), `add_puck`
+//! (`kind`, `x`, `y`), `add_obstacle` (`min` + `max`, or `centre` +
+//! `radius`), `fail_robot` (`robot`).
+//!
+//! Who may drive it: every request needs the per-run token of the printed
+//! URL (`?token=...`, as Jupyter does) and a `Host` naming this server (so a
+//! page elsewhere cannot reach it by DNS rebinding); a WebSocket opened by a
+//! browser must come from the page's own origin.
+//!
+//! Memory: the recording is kept once, as shared pieces; each viewer holds
+//! only its place in it and the one message being sent, so idle or slow
+//! viewers cost a bounded amount each, and there are at most [`MAX_VIEWERS`].
 
-use crate::session::{rect_obstacle, Edit, Session};
-use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
-use axum::extract::State;
-use axum::http::header;
+use crate::session::{check_seed, rect_obstacle, Edit, Session};
+use axum::body::Bytes;
+use axum::extract::ws::{CloseFrame, Message, WebSocket, WebSocketUpgrade};
+use axum::extract::{Request, State};
+use axum::http::{header, HeaderMap, StatusCode};
+use axum::middleware::Next;
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::get;
 use axum::Router;
 use forage_core::geom::{Obstacle, Vec2};
 use serde_json::{json, Value};
-use std::net::SocketAddr;
+use std::future::Future;
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
-use tokio::sync::broadcast;
+use tokio::sync::watch;
 
-#[derive(Clone, Debug)]
-enum Out {
-    Bytes(Arc<Vec<u8>>),
-    Text(Arc<String>),
-}
+/// The most viewers connected at once; one more is refused with a close
+/// frame saying why (code 1013, "try again later").
+pub const MAX_VIEWERS: usize = 16;
+/// The largest binary message: the recording is sent in pieces of at most
+/// this size, so a viewer never holds a copy of the whole recording.
+pub const PIECE_BYTES: usize = 256 * 1024;
+/// The largest command a page may send.
+pub const MAX_COMMAND_BYTES: usize = 64 * 1024;
+/// A viewer that has not taken a message, or answered a ping, within this
+/// time is dropped: its place in the recording is all it holds, but it
+/// occupies one of the [`MAX_VIEWERS`] slots.
+pub const VIEWER_TIMEOUT: Duration = Duration::from_secs(30);
 
 struct Control {
     paused: bool,
@@ -35,11 +55,44 @@ struct Control {
     speed: f64,
 }
 
+/// The recording as every viewer reads it: pieces shared by reference.
+/// A restart begins a new generation (viewers are told to `reset`).
+struct Recording {
+    generation: u64,
+    pieces: Vec<Bytes>,
+}
+
+impl Recording {
+    fn push(&mut self, bytes: Vec<u8>) {
+        let b = Bytes::from(bytes);
+        let mut at = 0;
+        while at < b.len() {
+            let end = (at + PIECE_BYTES).min(b.len());
+            self.pieces.push(b.slice(at..end));
+            at = end;
+        }
+    }
+}
+
+/// A viewer's place in the recording and what it was last sent.
+#[derive(Default)]
+struct Cursor {
+    generation: Option<u64>,
+    next: usize,
+    status: Option<Arc<String>>,
+}
+
 struct Shared {
     session: Mutex<Session>,
     control: Mutex<Control>,
-    tx: broadcast::Sender<Out>,
+    recording: Mutex<Recording>,
+    status: Mutex<Arc<String>>,
+    /// Bumped whenever the recording or the status changes.
+    changed: watch::Sender<u64>,
+    viewers: AtomicUsize,
+    viewer_timeout: Duration,
     title: String,
+    access: Access,
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -47,7 +100,7 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 }
 
 impl Shared {
-    fn status(&self, s: &Session) -> String {
+    fn status_of(&self, s: &Session) -> String {
         let c = lock(&self.control);
         json!({
             "type": "status",
@@ -60,58 +113,272 @@ impl Shared {
         })
         .to_string()
     }
-    fn send_text(&self, t: String) {
-        let _ = self.tx.send(Out::Text(Arc::new(t)));
+    fn bump(&self) {
+        self.changed.send_modify(|v| *v = v.wrapping_add(1));
     }
+    /// Publishes the session's status to every viewer.
+    fn send_status(&self, s: &Session) {
+        *lock(&self.status) = Arc::new(self.status_of(s));
+        self.bump();
+    }
+    /// Appends recorded bytes for every viewer.
     fn send_bytes(&self, b: Vec<u8>) {
         if !b.is_empty() {
-            let _ = self.tx.send(Out::Bytes(Arc::new(b)));
+            lock(&self.recording).push(b);
+            self.bump();
         }
+    }
+    /// Starts a new recording (after a restart) from the session's bytes.
+    fn send_new_recording(&self, s: &Session) {
+        {
+            let mut r = lock(&self.recording);
+            r.generation += 1;
+            r.pieces.clear();
+            r.push(s.bytes().to_vec());
+        }
+        self.send_status(s);
+    }
+    /// The next message for the viewer at `cur`, if it has not seen
+    /// everything: a `reset` after a restart, then the recording's next
+    /// pieces (joined up to [`PIECE_BYTES`]), then the latest status.
+    fn next_message(&self, cur: &mut Cursor) -> Option<Message> {
+        {
+            let r = lock(&self.recording);
+            if cur.generation != Some(r.generation) {
+                let was = cur.generation.replace(r.generation);
+                cur.next = 0;
+                if was.is_some() {
+                    return Some(Message::Text(json!({"type": "reset"}).to_string().into()));
+                }
+            }
+            if let Some(first) = r.pieces.get(cur.next) {
+                cur.next += 1;
+                if first.len() >= PIECE_BYTES || cur.next == r.pieces.len() {
+                    return Some(Message::Binary(first.clone()));
+                }
+                let mut joined = first.to_vec();
+                while let Some(p) = r.pieces.get(cur.next) {
+                    if joined.len() + p.len() > PIECE_BYTES {
+                        break;
+                    }
+                    joined.extend_from_slice(p);
+                    cur.next += 1;
+                }
+                return Some(Message::Binary(joined.into()));
+            }
+        }
+        let st = lock(&self.status).clone();
+        if cur.status.as_ref().is_some_and(|s| Arc::ptr_eq(s, &st)) {
+            return None;
+        }
+        cur.status = Some(st.clone());
+        Some(Message::Text(st.as_str().into()))
     }
 }
 
 /// Options of the live server.
 pub struct ServeOptions {
+    /// The address to listen on: loopback unless the user asks otherwise.
+    pub host: IpAddr,
     pub port: u16,
     /// Simulated seconds per wall-clock second at the start.
     pub speed: f64,
     pub paused: bool,
+    /// See [`VIEWER_TIMEOUT`].
+    pub viewer_timeout: Duration,
+}
+
+impl Default for ServeOptions {
+    fn default() -> Self {
+        ServeOptions {
+            host: IpAddr::V4(Ipv4Addr::LOCALHOST),
+            port: 8080,
+            speed: 5.0,
+            paused: false,
+            viewer_timeout: VIEWER_TIMEOUT,
+        }
+    }
+}
+
+/// Where a started server listens and the token its URL carries.
+#[derive(Clone, Debug)]
+pub struct Endpoint {
+    pub addr: SocketAddr,
+    pub token: String,
+}
+
+impl Endpoint {
+    /// The page's URL, token included: the one to open (and to print).
+    pub fn url(&self) -> String {
+        format!("http://{}/?token={}", self.addr, self.token)
+    }
+}
+
+/// Who may make requests: the token, and the `Host` values that name
+/// this server (any, when it listens beyond loopback: the token guards it).
+struct Access {
+    token: String,
+    hosts: Option<Vec<String>>,
+}
+
+impl Access {
+    fn new(addr: SocketAddr, token: String) -> Access {
+        let ip = addr.ip();
+        let hosts = ip.is_loopback().then(|| {
+            let port = addr.port();
+            let mut names = vec![format!("localhost:{port}"), SocketAddr::new(ip, port).to_string()];
+            if port == 80 {
+                names.push("localhost".into());
+                names.push(match ip {
+                    IpAddr::V4(v) => v.to_string(),
+                    IpAddr::V6(v) => format!("[{v}]"),
+                });
+            }
+            names
+        });
+        Access { token, hosts }
+    }
+
+    /// Why this request is refused, if it is.
+    fn refusal(&self, req: &Request) -> Option<String> {
+        let headers = req.headers();
+        let host = headers
+            .get(header::HOST)
+            .and_then(|h| h.to_str().ok())
+            .unwrap_or("");
+        if let Some(hosts) = &self.hosts {
+            if !hosts.iter().any(|h| h.eq_ignore_ascii_case(host)) {
+                return Some(format!(
+                    "Host `{}` does not name this server ({}); requests for other names are refused so that no other web site can reach it",
+                    escape(host),
+                    hosts.join(" or ")
+                ));
+            }
+        }
+        let token = req
+            .uri()
+            .query()
+            .unwrap_or("")
+            .split('&')
+            .find_map(|kv| kv.strip_prefix("token="));
+        if !token.is_some_and(|t| same(t.as_bytes(), self.token.as_bytes())) {
+            return Some(
+                "this server needs the token of the URL `forage serve` printed when it started (http://HOST:PORT/?token=...); open that URL".into(),
+            );
+        }
+        if req.uri().path() == "/ws" {
+            if let Some(origin) = origin_refusal(headers, host) {
+                return Some(origin);
+            }
+        }
+        None
+    }
+}
+
+/// A WebSocket opened by a browser carries the origin of the page that
+/// opened it: only the page served here may connect. (Scripts that send
+/// no `Origin` need the token like everyone.)
+fn origin_refusal(headers: &HeaderMap, host: &str) -> Option<String> {
+    let origin = headers.get(header::ORIGIN)?;
+    let own = format!("http://{host}");
+    let o = origin.to_str().unwrap_or("");
+    (!o.eq_ignore_ascii_case(&own)).then(|| {
+        format!(
+            "a WebSocket from origin `{}` is refused: only this server's own page ({own}) may connect",
+            escape(o)
+        )
+    })
+}
+
+/// Compares in time independent of where the strings differ.
+fn same(a: &[u8], b: &[u8]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).fold(0u8, |d, (x, y)| d | (x ^ y)) == 0
+}
+
+/// Control characters of a header shown in a message, escaped.
+fn escape(s: &str) -> String {
+    s.chars().flat_map(char::escape_debug).take(200).collect()
+}
+
+/// 128 bits from the operating system's random source, as hex. (Not
+/// simulation state: it only guards the server.)
+fn new_token() -> Result<String, String> {
+    let mut b = [0u8; 16];
+    getrandom::fill(&mut b).map_err(|e| format!("cannot make a token: {e}"))?;
+    Ok(b.iter().map(|x| format!("{x:02x}")).collect())
+}
+
+async fn check_access(State(s): State<Arc<Shared>>, req: Request, next: Next) -> Response {
+    match s.access.refusal(&req) {
+        Some(why) => (StatusCode::FORBIDDEN, format!("forage serve: {why}\n")).into_response(),
+        None => next.run(req).await,
+    }
 }
 
 /// Serves `session` until the process is stopped. `ready` is called with
-/// the bound address once the server listens.
-pub fn serve(session: Session, opts: ServeOptions, ready: impl FnOnce(SocketAddr)) -> Result<(), String> {
+/// the bound address and token once the server listens.
+pub fn serve(session: Session, opts: ServeOptions, ready: impl FnOnce(&Endpoint)) -> Result<(), String> {
+    serve_until(session, opts, ready, std::future::pending())
+}
+
+/// [`serve`], stopping when `stop` completes (tests use it).
+pub fn serve_until(
+    session: Session,
+    opts: ServeOptions,
+    ready: impl FnOnce(&Endpoint),
+    stop: impl Future<Output = ()> + Send + 'static,
+) -> Result<(), String> {
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()
         .map_err(|e| format!("cannot start the server: {e}"))?;
     rt.block_on(async move {
-        let listener = tokio::net::TcpListener::bind(("127.0.0.1", opts.port))
+        let where_ = SocketAddr::new(opts.host, opts.port);
+        let listener = tokio::net::TcpListener::bind(where_)
             .await
-            .map_err(|e| format!("cannot listen on 127.0.0.1:{}: {e}", opts.port))?;
+            .map_err(|e| format!("cannot listen on {where_}: {e}"))?;
         let addr = listener
             .local_addr()
             .map_err(|e| format!("cannot read the server address: {e}"))?;
-        let (tx, _) = broadcast::channel(4096);
+        let endpoint = Endpoint {
+            addr,
+            token: new_token()?,
+        };
         let title = format!("{} (live)", session.sim().scenario().name);
+        let recording = Recording {
+            generation: 0,
+            pieces: Vec::new(),
+        };
+        let (changed, _) = watch::channel(0);
         let shared = Arc::new(Shared {
-            session: Mutex::new(session),
             control: Mutex::new(Control {
                 paused: opts.paused,
                 speed: opts.speed,
             }),
-            tx,
+            recording: Mutex::new(recording),
+            status: Mutex::new(Arc::new(String::new())),
+            changed,
+            viewers: AtomicUsize::new(0),
+            viewer_timeout: opts.viewer_timeout,
             title,
+            access: Access::new(addr, endpoint.token.clone()),
+            session: Mutex::new(session),
         });
+        {
+            let s = lock(&shared.session);
+            shared.send_new_recording(&s);
+        }
         tokio::spawn(run_loop(shared.clone()));
         let app = Router::new()
             .route("/", get(index))
             .route("/scenario.toml", get(scenario_file))
             .route("/ws", get(ws_upgrade))
+            .layer(axum::middleware::from_fn_with_state(shared.clone(), check_access))
             .with_state(shared);
-        ready(addr);
+        ready(&endpoint);
         axum::serve(listener, app)
+            .with_graceful_shutdown(stop)
             .await
             .map_err(|e| format!("the server stopped: {e}"))
     })
@@ -135,15 +402,47 @@ async fn scenario_file(State(s): State<Arc<Shared>>) -> Response {
             t,
         )
             .into_response(),
-        Err(e) => (axum::http::StatusCode::INTERNAL_SERVER_ERROR, e).into_response(),
+        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, e).into_response(),
+    }
+}
+
+/// A viewer's slot, given back when the connection ends.
+struct Slot(Arc<Shared>);
+
+impl Drop for Slot {
+    fn drop(&mut self) {
+        self.0.viewers.fetch_sub(1, Ordering::SeqCst);
     }
 }
 
 async fn ws_upgrade(ws: WebSocketUpgrade, State(s): State<Arc<Shared>>) -> Response {
-    ws.on_upgrade(move |socket| client(socket, s))
+    let taken = s
+        .viewers
+        .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |n| {
+            (n < MAX_VIEWERS).then_some(n + 1)
+        })
+        .is_ok();
+    let ws = ws
+        .max_message_size(MAX_COMMAND_BYTES)
+        .max_frame_size(MAX_COMMAND_BYTES)
+        .max_write_buffer_size(2 * PIECE_BYTES + (1 << 16));
+    if !taken {
+        return ws.on_upgrade(move |mut socket| async move {
+            let reason = format!(
+                "forage serve already has {MAX_VIEWERS} viewers, the most it serves at once; close one and reload"
+            );
+            let close = Message::Close(Some(CloseFrame {
+                code: 1013,
+                reason: reason.into(),
+            }));
+            let _ = tokio::time::timeout(s.viewer_timeout, socket.send(close)).await;
+        });
+    }
+    let slot = Slot(s.clone());
+    ws.on_upgrade(move |socket| viewer(socket, slot))
 }
 
-/// Steps the mission in real time at the chosen speed and broadcasts the frames.
+/// Steps the mission in real time at the chosen speed and publishes the frames.
 async fn run_loop(shared: Arc<Shared>) {
     let mut iv = tokio::time::interval(Duration::from_millis(25));
     iv.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -162,9 +461,10 @@ async fn run_loop(shared: Arc<Shared>) {
         };
         let mut s = lock(&shared.session);
         let dt = s.sim().scenario().dt;
+        let mut out = Vec::new();
         // The changes made since the last tick, in one frame.
         if let Some(b) = s.flush() {
-            shared.send_bytes(b);
+            out = b;
         }
         if paused || s.sim().ended().is_some() {
             debt = 0.0;
@@ -172,7 +472,6 @@ async fn run_loop(shared: Arc<Shared>) {
             debt += elapsed * speed / dt;
             let n = debt.floor().min(20_000.0);
             debt -= n;
-            let mut out = Vec::new();
             for _ in 0..n as u64 {
                 if let Some(b) = s.step() {
                     out.extend_from_slice(&b);
@@ -181,62 +480,65 @@ async fn run_loop(shared: Arc<Shared>) {
                     break;
                 }
             }
-            shared.send_bytes(out);
         }
+        shared.send_bytes(out);
         let ended = s.sim().ended();
         if ended != was_ended || now - last_status > Duration::from_millis(500) {
             was_ended = ended;
             last_status = now;
-            let st = shared.status(&s);
-            shared.send_text(st);
+            shared.send_status(&s);
         }
     }
 }
 
-async fn client(mut socket: WebSocket, shared: Arc<Shared>) {
-    let (init, status, mut rx) = {
-        let s = lock(&shared.session);
-        (s.bytes().to_vec(), shared.status(&s), shared.tx.subscribe())
-    };
-    if socket.send(Message::Binary(init.into())).await.is_err() {
-        return;
-    }
-    if socket.send(Message::Text(status.into())).await.is_err() {
-        return;
-    }
+/// Sends `m`, or gives up on a viewer that has not taken it in time.
+async fn send(socket: &mut WebSocket, m: Message, limit: Duration) -> bool {
+    matches!(tokio::time::timeout(limit, socket.send(m)).await, Ok(Ok(())))
+}
+
+async fn viewer(mut socket: WebSocket, slot: Slot) {
+    let shared = slot.0.clone();
+    let limit = shared.viewer_timeout;
+    let mut changed = shared.changed.subscribe();
+    let mut cur = Cursor::default();
+    let mut ping = tokio::time::interval(limit / 3);
+    let mut heard = Instant::now();
     loop {
+        // Everything new, one message at a time: a viewer that reads slowly
+        // falls behind in the shared recording, and costs nothing more.
+        while let Some(m) = shared.next_message(&mut cur) {
+            if !send(&mut socket, m, limit).await {
+                return;
+            }
+        }
         tokio::select! {
-            m = rx.recv() => {
-                let msg = match m {
-                    Ok(Out::Bytes(b)) => Message::Binary(b.as_ref().clone().into()),
-                    Ok(Out::Text(t)) => Message::Text(t.as_str().into()),
-                    Err(broadcast::error::RecvError::Lagged(_)) => {
-                        // Fell behind: start this client again from the whole recording.
-                        let (bytes, fresh) = {
-                            let s = lock(&shared.session);
-                            (s.bytes().to_vec(), shared.tx.subscribe())
-                        };
-                        rx = fresh;
-                        if socket.send(Message::Text(json!({"type": "reset"}).to_string().into())).await.is_err() {
-                            return;
-                        }
-                        Message::Binary(bytes.into())
-                    }
-                    Err(broadcast::error::RecvError::Closed) => return,
-                };
-                if socket.send(msg).await.is_err() {
+            r = changed.changed() => {
+                if r.is_err() {
+                    return;
+                }
+            }
+            _ = ping.tick() => {
+                // A browser answers pings by itself; a client that never
+                // reads never does, and gives its slot back.
+                if heard.elapsed() > limit {
+                    let reason = format!("forage serve: no answer for {} s", limit.as_secs_f64());
+                    let close = Message::Close(Some(CloseFrame { code: 1008, reason: reason.into() }));
+                    let _ = tokio::time::timeout(Duration::from_secs(1), socket.send(close)).await;
+                    return;
+                }
+                if !send(&mut socket, Message::Ping(Bytes::new()), limit).await {
                     return;
                 }
             }
             m = socket.recv() => {
+                heard = Instant::now();
                 let text = match m {
                     Some(Ok(Message::Text(t))) => t.to_string(),
                     Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return,
                     Some(Ok(_)) => continue,
                 };
-                let reply = command(&shared, &text);
-                if let Some(r) = reply {
-                    if socket.send(Message::Text(r.into())).await.is_err() {
+                if let Some(r) = command(&shared, &text) {
+                    if !send(&mut socket, Message::Text(r.into()), limit).await {
                         return;
                     }
                 }
@@ -265,6 +567,27 @@ fn ok(m: impl std::fmt::Display) -> Option<String> {
     Some(json!({"type": "ok", "message": m.to_string()}).to_string())
 }
 
+/// The seed a `restart` asks for: a whole number a scenario file can hold.
+/// Anything else is refused with a reason, never replaced.
+fn restart_seed(v: &Value) -> Result<u64, String> {
+    let bad = |why: &str| {
+        let shown: String = v.to_string().chars().take(60).collect();
+        format!(
+            "restart: seed {shown} {why}; give a whole number from 0 to {}",
+            crate::session::MAX_SEED
+        )
+    };
+    let seed = v.as_u64().ok_or_else(|| {
+        bad(if v.is_number() {
+            "is not a whole number of 0 or more"
+        } else {
+            "is not a number"
+        })
+    })?;
+    check_seed(seed).map_err(|_| bad("is too large to save in a scenario file"))?;
+    Ok(seed)
+}
+
 /// Carries out one command from a page; returns the reply for that page.
 fn command(shared: &Shared, text: &str) -> Option<String> {
     let Ok(v) = serde_json::from_str::<Value>(text) else {
@@ -275,7 +598,7 @@ fn command(shared: &Shared, text: &str) -> Option<String> {
         "pause" | "resume" => {
             lock(&shared.control).paused = cmd == "pause";
             let s = lock(&shared.session);
-            shared.send_text(shared.status(&s));
+            shared.send_status(&s);
             return None;
         }
         "speed" => {
@@ -284,7 +607,7 @@ fn command(shared: &Shared, text: &str) -> Option<String> {
             };
             lock(&shared.control).speed = x;
             let s = lock(&shared.session);
-            shared.send_text(shared.status(&s));
+            shared.send_status(&s);
             return None;
         }
         "step" => {
@@ -294,7 +617,7 @@ fn command(shared: &Shared, text: &str) -> Option<String> {
                 return error("the mission has ended; add a puck or restart");
             }
             // Steps until the next recorded frame.
-            let mut out = Vec::new();
+            let mut out = s.flush().unwrap_or_default();
             loop {
                 if let Some(b) = s.step() {
                     out.extend_from_slice(&b);
@@ -305,19 +628,22 @@ fn command(shared: &Shared, text: &str) -> Option<String> {
                 }
             }
             shared.send_bytes(out);
-            shared.send_text(shared.status(&s));
+            shared.send_status(&s);
             return None;
         }
         "restart" => {
-            let seed = v.get("seed").and_then(Value::as_u64);
             let mut s = lock(&shared.session);
-            let seed = seed.unwrap_or(s.sim().scenario().seed);
+            let seed = match v.get("seed") {
+                None => s.sim().scenario().seed,
+                Some(x) => match restart_seed(x) {
+                    Ok(seed) => seed,
+                    Err(e) => return error(e),
+                },
+            };
             if let Err(e) = s.restart(seed) {
                 return error(e);
             }
-            shared.send_text(json!({"type": "reset"}).to_string());
-            shared.send_bytes(s.bytes().to_vec());
-            shared.send_text(shared.status(&s));
+            shared.send_new_recording(&s);
             return ok(format!("restarted with seed {seed}"));
         }
         "add_puck" => {
@@ -347,7 +673,10 @@ fn command(shared: &Shared, text: &str) -> Option<String> {
             };
             Edit::FailRobot(r as usize)
         }
-        other => return error(format!("unknown command `{other}`")),
+        other => {
+            let shown: String = other.chars().flat_map(char::escape_debug).take(60).collect();
+            return error(format!("unknown command `{shown}`"));
+        }
     };
     let mut s = lock(&shared.session);
     let what = match &edit {
@@ -365,9 +694,40 @@ fn command(shared: &Shared, text: &str) -> Option<String> {
     match s.apply(edit) {
         Ok(()) => {
             // The run loop shows the change at its next tick (within 25 ms).
-            shared.send_text(shared.status(&s));
+            shared.send_status(&s);
             ok(format!("t = {:.1} s: {what}", s.sim().time()))
         }
         Err(e) => error(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn restart_seeds_a_scenario_file_cannot_hold_are_refused() {
+        assert_eq!(restart_seed(&json!(7)), Ok(7));
+        assert_eq!(restart_seed(&json!(i64::MAX)), Ok(i64::MAX as u64));
+        for (bad, why) in [
+            (json!(18446744073709551615u64), "too large"),
+            (json!(9223372036854775808u64), "too large"),
+            (json!(-1), "not a whole number"),
+            (json!(1e30), "not a whole number"),
+            (json!(2.5), "not a whole number"),
+            (json!("x"), "not a number"),
+            (json!(null), "not a number"),
+        ] {
+            let e = restart_seed(&bad).expect_err(&bad.to_string());
+            assert!(e.contains(why) && e.contains("9223372036854775807"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn tokens_compare_whole() {
+        assert!(same(b"abc", b"abc"));
+        assert!(!same(b"abc", b"abd"));
+        assert!(!same(b"abc", b"ab"));
+        assert!(!same(b"", b"a"));
     }
 }

@@ -141,21 +141,22 @@ fn live_page_adds_a_puck_that_is_then_delivered() {
         let opts = forage_view::live::ServeOptions {
             port: 0,
             speed: 20.0,
-            paused: false,
+            ..Default::default()
         };
-        let r = forage_view::live::serve(session, opts, |addr| tx.send(addr).unwrap());
+        let r = forage_view::live::serve(session, opts, |end| tx.send(end.clone()).unwrap());
         if let Err(e) = r {
             eprintln!("server: {e}");
         }
     });
-    let addr = rx
+    let end = rx
         .recv_timeout(Duration::from_secs(10))
         .expect("the server starts");
-    assert!(addr.ip().is_loopback());
+    assert!(end.addr.ip().is_loopback());
     let dir = out_dir();
+    // The URL the command prints, token included.
     node(
         "live.js",
-        &[&format!("http://{addr}/"), dir.to_str().unwrap()],
+        &[&end.url(), dir.to_str().unwrap()],
         Duration::from_secs(100),
     );
     assert!(dir.join("live-added.png").exists());

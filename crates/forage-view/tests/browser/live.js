@@ -9,7 +9,7 @@ const { launch, deadline, check, waitFor } = require("./common");
 (async () => {
   deadline(90);
   const [url, shots] = process.argv.slice(2);
-  if (!/^http:\/\/127\.0\.0\.1:\d+\/$/.test(url)) throw new Error("only 127.0.0.1 is allowed: " + url);
+  if (!/^http:\/\/127\.0\.0\.1:\d+\/\?token=[0-9a-f]{32}$/.test(url)) throw new Error("only 127.0.0.1, with the printed token, is allowed: " + url);
   fs.mkdirSync(shots, { recursive: true });
   const { ctx, close } = await launch();
   const errors = [];
@@ -64,7 +64,10 @@ const { launch, deadline, check, waitFor } = require("./common");
     await page.screenshot({ path: path.join(shots, "live-delivered.png") });
 
     // The session saved as a scenario holds the three changes as timed events.
-    const toml = await page.evaluate(async () => (await fetch("scenario.toml")).text());
+    // The save link carries the token; without it the server refuses.
+    const bare = await page.evaluate(async () => (await fetch("scenario.toml")).status);
+    check(bare === 403, "scenario.toml without the token is refused");
+    const toml = await page.evaluate(async () => (await fetch(document.getElementById("save").href)).text());
     check(/add_pucks = \{ kind = "green"/.test(toml), "the saved scenario adds the green puck");
     check(/add_obstacle = \{ rect =/.test(toml), "the saved scenario adds the obstacle");
     check(/fail_robot = 5/.test(toml), "the saved scenario fails robot 5");
@@ -73,6 +76,11 @@ const { launch, deadline, check, waitFor } = require("./common");
     // Restart with a new seed at normal speed, then pause and step (on a
     // fresh mission, so it cannot have ended before the step).
     await page.selectOption("#speed", "1");
+    // A seed a scenario file cannot hold is refused with the reason.
+    await page.fill("#seed", "18446744073709551615");
+    await page.click("#restart");
+    await waitFor(page, () => /too large/.test(window.forage.state().message), null, 10000, "the seed refused");
+    check(true, "a seed beyond 2^63 - 1 is refused: " + (await page.evaluate(() => window.forage.state().message)));
     await page.fill("#seed", "7");
     await page.click("#restart");
     await waitFor(page, () => window.forage.header() && window.forage.header().seed === 7 && window.forage.state().total === 54, null, 10000, "restart with seed 7");

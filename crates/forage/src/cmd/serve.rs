@@ -1,4 +1,4 @@
-//! `forage serve`: the viewer page on 127.0.0.1 with the mission running
+//! `forage serve`: the viewer page on 127.0.0.1 (behind a per-run token) with the mission running
 //! live; add pucks and obstacles, fail robots, restart with another seed,
 //! save the session as a scenario.
 
@@ -10,9 +10,14 @@ pub struct Args {
     /// A scenario file, or the name of a built-in (see `forage list`)
     #[arg(default_value = forage_scenario::DEFAULT_SCENARIO)]
     scenario: String,
-    /// Port on 127.0.0.1 (0 picks a free one)
+    /// Port to listen on (0 picks a free one)
     #[arg(long, default_value_t = 8080)]
     port: u16,
+    /// Address to listen on. The default, 127.0.0.1, is reachable from this
+    /// machine only; another address lets other machines drive the mission
+    /// (with the printed URL's token, over unencrypted HTTP)
+    #[arg(long, value_name = "ADDRESS", default_value = "127.0.0.1")]
+    host: std::net::IpAddr,
     /// Override the scenario's seed
     #[arg(long)]
     seed: Option<u64>,
@@ -30,6 +35,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<(), Failure> {
     let (mut sc, text) = forage_scenario::load(&a.scenario).map_err(|d| Failure::input(d.to_string()))?;
     if let Some(s) = a.seed {
+        forage_view::session::check_seed(s).map_err(|e| Failure::input(format!("--seed: {e}")))?;
         sc.seed = s;
     }
     if !(a.speed > 0.0 && a.speed.is_finite()) {
@@ -48,12 +54,20 @@ pub fn run(a: Args) -> Result<(), Failure> {
     )
     .map_err(Failure::input)?;
     let opts = forage_view::live::ServeOptions {
+        host: a.host,
         port: a.port,
         speed: a.speed,
         paused: a.paused,
+        ..Default::default()
     };
-    forage_view::live::serve(session, opts, |addr| {
-        println!("forage serve: http://{addr}/ (Ctrl-C to stop)");
+    if !a.host.is_loopback() {
+        eprintln!(
+            "warning: listening on {}: anyone who can reach this address and has the URL's token can drive the mission; the connection is not encrypted",
+            a.host
+        );
+    }
+    forage_view::live::serve(session, opts, |end| {
+        println!("forage serve: {} (Ctrl-C to stop)", end.url());
         let _ = std::io::stdout().flush();
     })
     .map_err(|m| Failure { message: m, code: 1 })
