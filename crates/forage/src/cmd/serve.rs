@@ -3,7 +3,6 @@
 //! save the session as a scenario.
 
 use crate::Failure;
-use std::io::Write;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -61,14 +60,16 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ..Default::default()
     };
     if !a.host.is_loopback() {
-        eprintln!(
+        // Shown even with -q: it is about who can drive the mission.
+        crate::out::err_line(&format!(
             "warning: listening on {}: anyone who can reach this address and has the URL's token can drive the mission; the connection is not encrypted",
             a.host
-        );
+        ));
     }
     forage_view::live::serve(session, opts, |end| {
-        println!("forage serve: {} (Ctrl-C to stop)", end.url());
-        let _ = std::io::stdout().flush();
+        // The URL is the product (scripts read it); a closed stdout must
+        // not stop the server.
+        let _ = crate::out::print(&format!("forage serve: {} (Ctrl-C to stop)\n", end.url()));
     })
     .map_err(|m| Failure { message: m, code: 1 })
 }
