@@ -313,6 +313,18 @@ impl World {
         now: f64,
         rng: &mut SimRng,
     ) -> Result<(), (usize, String)> {
+        // Pucks at given positions are not checked against the others, so
+        // groups of them only (a live `add_puck`, a saved session's events)
+        // skip indexing every puck on the ground: adding one puck costs the
+        // same however many there are.
+        if groups.iter().all(|g| matches!(g.placement, Placement::At(_))) {
+            for g in groups {
+                if let Placement::At(ps) = &g.placement {
+                    self.push_pucks(g, ps, spawn, now);
+                }
+            }
+            return Ok(());
+        }
         let max_r = groups.iter().map(|g| g.radius).fold(0.0, f64::max);
         let reach = self.pucks.iter().map(|p| p.radius).fold(max_r, f64::max);
         let expected = self.pucks.len() + groups.iter().map(|g| g.count()).sum::<usize>();
@@ -353,40 +365,47 @@ impl World {
                     out
                 }
             };
-            let explicit = matches!(g.placement, Placement::At(_));
-            let spawn = match (spawn, &g.placement) {
-                (Some(r), _) => Some(*r),
-                (None, Placement::Random { region, .. }) => Some(*region),
-                (None, Placement::At(_)) => None,
-            };
-            if let Some(r) = spawn {
-                self.spawns.push(r);
-            }
-            for pos in positions {
-                let id = self.pucks.len();
-                if explicit {
-                    taken.insert(id, pos, g.radius);
+            if matches!(g.placement, Placement::At(_)) {
+                for (i, &pos) in positions.iter().enumerate() {
+                    taken.insert(self.pucks.len() + i, pos, g.radius);
                 }
-                if spawn.is_none() {
-                    self.spawns.push(Region::Disc {
-                        centre: pos,
-                        radius: 0.0,
-                    });
-                }
-                self.pucks.push(Puck {
-                    id,
-                    kind: g.kind,
-                    shape: g.shape,
-                    size: g.size,
-                    radius: g.radius,
-                    pos,
-                    state: PuckState::Free,
-                    appeared_at: now,
-                    spawn: (self.spawns.len() - 1) as u32,
-                });
             }
+            self.push_pucks(g, &positions, spawn, now);
         }
         Ok(())
+    }
+
+    /// Adds group `g`'s pucks at `positions`, appearing at `now`, each with
+    /// where it respawns: `spawn` if given, else the group's random region,
+    /// else its own place.
+    fn push_pucks(&mut self, g: &PuckGroup, positions: &[Vec2], spawn: Option<&Region>, now: f64) {
+        let spawn = match (spawn, &g.placement) {
+            (Some(r), _) => Some(*r),
+            (None, Placement::Random { region, .. }) => Some(*region),
+            (None, Placement::At(_)) => None,
+        };
+        if let Some(r) = spawn {
+            self.spawns.push(r);
+        }
+        for &pos in positions {
+            if spawn.is_none() {
+                self.spawns.push(Region::Disc {
+                    centre: pos,
+                    radius: 0.0,
+                });
+            }
+            self.pucks.push(Puck {
+                id: self.pucks.len(),
+                kind: g.kind,
+                shape: g.shape,
+                size: g.size,
+                radius: g.radius,
+                pos,
+                state: PuckState::Free,
+                appeared_at: now,
+                spawn: (self.spawns.len() - 1) as u32,
+            });
+        }
     }
 
     /// Adds `count` robots, each at the nearest free spot to its start: `near`
