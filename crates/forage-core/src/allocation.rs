@@ -1,34 +1,265 @@
 //! Task allocation: which of the pucks a robot senses it takes on.
 //!
-//! The step loop hands an [`Allocator`] the robot's situation and the
-//! candidate pucks (already filtered by what it may take and by the claims it
-//! can see); the allocator returns one. Claims themselves -- the task pool
-//! N and who sees what -- are the step loop's, set by `Claims`.
+//! The step loop hands an [`Allocator`] what one robot perceives -- the
+//! candidate pucks (already filtered by what it may take and by the claims
+//! it can see), its position, its own [`Memory`] -- and, for strategies that
+//! use them, what it sees and hears of its teammates ([`Teammates`]). An
+//! *individual* strategy answers in [`Allocator::choose`], on the robot's
+//! own thread; a *joint* one (auctions, the optimal assignment) collects
+//! every idle robot's bids and decides for all of them once per step in
+//! [`Joint::assign`]. Claims themselves -- the task pool N and who sees
+//! what -- are the step loop's, set by `Claims`. docs/allocation.md
+//! describes every strategy and how to add one.
 
+use crate::assignment::{self, Arc, Problem};
 use crate::geom::Vec2;
-use crate::scenario::Strategy;
-use crate::world::PuckId;
+use crate::grid::Grid;
+use crate::rng::RobotRng;
+use crate::scenario::{
+    AllianceParams, AllocationSpec, AuctionKind, AuctionParams, Claims, KindId, LermanParams, Strategy,
+    ThresholdParams,
+};
+use crate::world::{PuckId, RobotId};
+use rand::RngExt;
 
 /// A puck the robot may take, as it perceives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Candidate {
     pub puck: PuckId,
     pub pos: Vec2,
+    pub kind: KindId,
 }
 
 /// Where the robot is when it chooses.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Chooser {
+    pub id: RobotId,
     pub pos: Vec2,
     /// The home it is at, if any (it has usually just delivered there).
     pub at_home: Option<Vec2>,
+    /// Simulated seconds.
+    pub now: f64,
+}
+
+impl Chooser {
+    /// Where MaxPriority measures from: the home when at one (rule II),
+    /// else the robot (rule I). Bids use the same distance.
+    pub fn reference(&self) -> Vec2 {
+        self.at_home.unwrap_or(self.pos)
+    }
+}
+
+/// What a robot remembers between steps for its strategy. One per robot,
+/// owned by the step loop and handed only to that robot's decisions, so
+/// strategies with state still run on many threads deterministically.
+/// Every field starts empty; a strategy fills what it uses.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Memory {
+    /// The kind it forages now and shows its teammates (Lerman's colour,
+    /// ALLIANCE's active behaviour set); `None` = none.
+    pub kind: Option<KindId>,
+    /// One number per kind: thresholds, or ALLIANCE motivations.
+    pub levels: Vec<f64>,
+    /// One flag per kind (ALLIANCE: heard a teammate on it last step).
+    pub flags: Vec<bool>,
+    /// Recent observations of puck kinds and of teammates' kinds (Lerman).
+    pub pucks_seen: Window,
+    pub robots_seen: Window,
+    /// The puck and teammate last observed (one encounter, one observation).
+    pub last_puck: Option<PuckId>,
+    pub last_robot: Option<RobotId>,
+    /// A time: ALLIANCE's activation or last delivery.
+    pub since: f64,
+    /// When ALLIANCE next broadcasts.
+    pub next_message: f64,
+    /// Deliveries as of the last observation (to notice a new one).
+    pub delivered: usize,
+}
+
+/// The last `len` kinds observed, oldest overwritten first.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Window {
+    kinds: Vec<KindId>,
+    next: usize,
+}
+
+impl Window {
+    /// Records `kind`, forgetting the oldest observation once `len` are held.
+    pub fn push(&mut self, kind: KindId, len: usize) {
+        if self.kinds.len() < len {
+            self.kinds.push(kind);
+        } else if len > 0 {
+            self.kinds[self.next] = kind;
+            self.next = (self.next + 1) % len;
+        }
+    }
+    pub fn len(&self) -> usize {
+        self.kinds.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.kinds.is_empty()
+    }
+    /// The fraction of held observations that are `kind` (0 when empty).
+    pub fn fraction(&self, kind: KindId) -> f64 {
+        match self.kinds.len() {
+            0 => 0.0,
+            n => self.kinds.iter().filter(|&&k| k == kind).count() as f64 / n as f64,
+        }
+    }
+}
+
+/// A robot id in [`Teammates::shown`] showing no kind.
+pub const SHOWS_NOTHING: u32 = u32::MAX;
+
+/// What a robot can see and hear of its teammates this step, as of the
+/// start of the step.
+pub struct Teammates<'a> {
+    pub grid: &'a Grid,
+    pub positions: &'a [Vec2],
+    /// The kind each robot shows ([`Memory::kind`]), or [`SHOWS_NOTHING`].
+    pub shown: &'a [u32],
+    /// Robots showing each kind, team-wide (what a global broadcast tells).
+    pub shown_by_kind: &'a [usize],
+    /// How far robots see each other (the sensor range).
+    pub sensor_range: f64,
+    /// How far messages reach: the claims model's range (global =
+    /// everywhere, none = nowhere).
+    pub comm_range: f64,
+}
+
+impl Teammates<'_> {
+    /// The nearest other robot within sensor range that shows a kind, and that kind.
+    pub fn nearest_shown(&self, me: RobotId, pos: Vec2) -> Option<(RobotId, KindId)> {
+        self.grid
+            .nearest(pos, self.sensor_range, |j| {
+                j != me && self.shown[j] != SHOWS_NOTHING
+            })
+            .filter(|&(_, d)| d <= self.sensor_range)
+            .map(|(j, _)| (j, self.shown[j] as KindId))
+    }
+
+    /// Sets `heard[k]` if a teammate within communication range shows kind k.
+    pub fn heard(&self, me: RobotId, pos: Vec2, my_kind: Option<KindId>, heard: &mut [bool]) {
+        heard.iter_mut().for_each(|h| *h = false);
+        if self.comm_range <= 0.0 {
+            return;
+        }
+        if self.comm_range.is_infinite() {
+            for (k, h) in heard.iter_mut().enumerate() {
+                *h = self.shown_by_kind.get(k).copied().unwrap_or(0) > usize::from(my_kind == Some(k));
+            }
+            return;
+        }
+        self.grid.for_each_within(pos, self.comm_range, |j, _| {
+            if j != me {
+                if let Some(h) = heard.get_mut(self.shown[j] as usize) {
+                    *h = true;
+                }
+            }
+        });
+    }
+}
+
+/// What one robot observes this step, before it may choose.
+pub struct Observation<'a> {
+    pub robot: RobotId,
+    pub pos: Vec2,
+    pub now: f64,
+    pub dt: f64,
+    pub kinds: usize,
+    /// The pucks it sees and may take (empty unless it is looking for one).
+    pub candidates: &'a [Candidate],
+    /// The kind of the puck it is fetching or carrying.
+    pub working_on: Option<KindId>,
+    /// Pucks it has delivered so far.
+    pub delivered: usize,
+    /// Whether it may take pucks of a kind now (speciality and switch rule).
+    pub may_take: &'a dyn Fn(KindId) -> bool,
+    pub team: &'a Teammates<'a>,
+}
+
+/// A bid of an idle robot for a puck it sees: value - distance cost.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bid {
+    pub robot: u32,
+    pub puck: u32,
+    pub benefit: f64,
+}
+
+/// A joint decision's result: which robot takes which puck, and the
+/// messages each robot sent to reach it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Awards {
+    pub awards: Vec<(RobotId, PuckId)>,
+    pub messages: Vec<(RobotId, u64)>,
 }
 
 /// A task-allocation strategy. Implementations must be deterministic given
-/// their inputs (candidates arrive in a fixed order) and break ties by
-/// the lower puck id, so results never depend on iteration accidents.
+/// their inputs and the robot's RNG (candidates arrive in puck-id order)
+/// and break ties by the lower puck id, so results never depend on
+/// iteration accidents or thread counts.
 pub trait Allocator: Send + Sync {
-    fn choose(&self, robot: &Chooser, candidates: &[Candidate]) -> Option<PuckId>;
+    /// Chooses one of `candidates` for the robot, or none (it keeps looking).
+    fn choose(
+        &self,
+        robot: &Chooser,
+        memory: &mut Memory,
+        candidates: &[Candidate],
+        rng: &mut RobotRng,
+    ) -> Option<PuckId>;
+
+    /// Whether [`Allocator::observe`] should run (every step, every
+    /// working robot); `false` spares the step loop the call.
+    fn observes(&self) -> bool {
+        false
+    }
+
+    /// Updates the robot's memory from what it perceives and hears;
+    /// returns the messages it sent this step.
+    fn observe(&self, _memory: &mut Memory, _obs: &Observation, _rng: &mut RobotRng) -> u64 {
+        0
+    }
+
+    /// Whether teammates' shown kinds ([`Memory::kind`]) must be gathered
+    /// each step for [`Teammates`].
+    fn shows_kind(&self) -> bool {
+        false
+    }
+
+    /// A joint strategy: idle robots bid instead of choosing, and this
+    /// decides for all of them after the per-robot pass.
+    fn joint(&self) -> Option<&dyn Joint> {
+        None
+    }
+}
+
+/// A decision over every idle robot at once (see [`Allocator::joint`]).
+pub trait Joint: Send + Sync {
+    /// The benefit a bid offers for a puck at `distance` metres.
+    fn benefit(&self, distance: f64) -> f64;
+    /// Assigns pucks to the bidding robots. `bids` are in robot-id order,
+    /// then puck-id order; `team` gives positions (for who can hear whom).
+    fn assign(&self, bids: &[Bid], team: &Teammates, out: &mut Awards);
+}
+
+/// The candidate MaxPriority picks among those `keep` accepts: nearest to
+/// the reference point (rule I / II), ties to the lower puck id.
+pub fn nearest(
+    robot: &Chooser,
+    candidates: &[Candidate],
+    keep: impl Fn(&Candidate) -> bool,
+) -> Option<PuckId> {
+    let reference = robot.reference();
+    candidates
+        .iter()
+        .filter(|c| keep(c))
+        .min_by(|a, b| {
+            a.pos
+                .dist_sq(reference)
+                .total_cmp(&b.pos.dist_sq(reference))
+                .then(a.puck.cmp(&b.puck))
+        })
+        .map(|c| c.puck)
 }
 
 /// The dissertation's `MaxPriority` (Algorithms 3.1 / 3.2): rule I, nearest
@@ -38,24 +269,460 @@ pub trait Allocator: Send + Sync {
 pub struct MaxPriority;
 
 impl Allocator for MaxPriority {
-    fn choose(&self, robot: &Chooser, candidates: &[Candidate]) -> Option<PuckId> {
-        let reference = robot.at_home.unwrap_or(robot.pos);
-        candidates
-            .iter()
-            .min_by(|a, b| {
-                a.pos
-                    .dist_sq(reference)
-                    .total_cmp(&b.pos.dist_sq(reference))
-                    .then(a.puck.cmp(&b.puck))
-            })
-            .map(|c| c.puck)
+    fn choose(
+        &self,
+        robot: &Chooser,
+        _: &mut Memory,
+        candidates: &[Candidate],
+        _: &mut RobotRng,
+    ) -> Option<PuckId> {
+        nearest(robot, candidates, |_| true)
     }
 }
 
-/// The allocator a scenario's strategy names.
-pub fn allocator(strategy: Strategy) -> Box<dyn Allocator> {
-    match strategy {
+/// A uniformly random visible free task of an allowed kind.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RandomChoice;
+
+impl Allocator for RandomChoice {
+    fn choose(
+        &self,
+        _: &Chooser,
+        _: &mut Memory,
+        candidates: &[Candidate],
+        rng: &mut RobotRng,
+    ) -> Option<PuckId> {
+        match candidates.len() {
+            0 => None,
+            n => Some(candidates[rng.random_range(0..n)].puck),
+        }
+    }
+}
+
+/// Response thresholds (Bonabeau, Theraulaz & Deneubourg 1996; Krieger &
+/// Billeter 2000): each robot has a threshold theta per kind; the stimulus
+/// s of a kind is the number of its free pucks the robot sees; each step it
+/// engages a kind with probability s^2 / (s^2 + theta^2) and takes the
+/// nearest puck of the kinds it engaged. Adaptive thresholds (Theraulaz,
+/// Bonabeau & Deneubourg 1998) fall while it works on a kind and rise
+/// otherwise.
+#[derive(Clone, Debug)]
+pub struct Threshold(pub ThresholdParams);
+
+impl Threshold {
+    fn init(&self, memory: &mut Memory, kinds: usize, rng: &mut RobotRng) {
+        if memory.levels.len() < kinds {
+            let p = &self.0;
+            memory.levels = (0..kinds)
+                .map(|_| p.theta * (1.0 + p.spread * (2.0 * rng.random::<f64>() - 1.0)))
+                .collect();
+        }
+    }
+
+    /// P(engage) for stimulus `s` and threshold `theta`.
+    pub fn response(s: f64, theta: f64) -> f64 {
+        let s2 = s * s;
+        if s2 == 0.0 {
+            0.0
+        } else {
+            s2 / (s2 + theta * theta)
+        }
+    }
+}
+
+impl Allocator for Threshold {
+    fn choose(
+        &self,
+        robot: &Chooser,
+        memory: &mut Memory,
+        candidates: &[Candidate],
+        rng: &mut RobotRng,
+    ) -> Option<PuckId> {
+        let kinds = candidates.iter().map(|c| c.kind + 1).max()?;
+        self.init(memory, kinds, rng);
+        let mut stimulus = vec![0usize; kinds];
+        for c in candidates {
+            stimulus[c.kind] += 1;
+        }
+        let engaged: Vec<bool> = stimulus
+            .iter()
+            .enumerate()
+            .map(|(k, &s)| s > 0 && rng.random::<f64>() < Threshold::response(s as f64, memory.levels[k]))
+            .collect();
+        nearest(robot, candidates, |c| engaged[c.kind])
+    }
+
+    fn observes(&self) -> bool {
+        self.0.adaptive
+    }
+
+    fn observe(&self, memory: &mut Memory, obs: &Observation, rng: &mut RobotRng) -> u64 {
+        self.init(memory, obs.kinds, rng);
+        let p = &self.0;
+        for (k, theta) in memory.levels.iter_mut().enumerate() {
+            let d = match obs.working_on == Some(k) {
+                true => -p.learning,
+                false => p.forgetting,
+            };
+            *theta = (*theta + d * obs.dt).clamp(p.min, p.max);
+        }
+        0
+    }
+}
+
+/// Lerman, Jones, Galstyan & Mataric (2006): no claims, no messages. Each
+/// robot forages one kind (its colour, which teammates can see), remembers
+/// the kinds of the last h pucks and the last h teammates it encountered,
+/// and on each new observation switches to the kind k most under-served in
+/// its window -- m_k (fraction of pucks seen) above n_k (fraction of
+/// robots seen) -- with probability m_k - n_k.
+#[derive(Clone, Debug)]
+pub struct Lerman(pub LermanParams);
+
+impl Allocator for Lerman {
+    fn choose(
+        &self,
+        robot: &Chooser,
+        memory: &mut Memory,
+        candidates: &[Candidate],
+        _: &mut RobotRng,
+    ) -> Option<PuckId> {
+        match memory.kind {
+            Some(k) => nearest(robot, candidates, |c| c.kind == k),
+            None => nearest(robot, candidates, |_| true),
+        }
+    }
+
+    fn observes(&self) -> bool {
+        true
+    }
+
+    fn shows_kind(&self) -> bool {
+        true
+    }
+
+    fn observe(&self, m: &mut Memory, obs: &Observation, rng: &mut RobotRng) -> u64 {
+        let h = self.0.history;
+        if m.kind.is_none_or(|k| !(obs.may_take)(k)) {
+            // Start on (or fall back to) a kind it may take, spread by id.
+            m.kind = (0..obs.kinds)
+                .map(|i| (obs.robot + i) % obs.kinds)
+                .find(|&k| (obs.may_take)(k));
+        }
+        let mut fresh = false;
+        let seen = obs.candidates.iter().min_by(|a, b| {
+            a.pos
+                .dist_sq(obs.pos)
+                .total_cmp(&b.pos.dist_sq(obs.pos))
+                .then(a.puck.cmp(&b.puck))
+        });
+        if let Some(c) = seen {
+            if m.last_puck != Some(c.puck) {
+                m.last_puck = Some(c.puck);
+                m.pucks_seen.push(c.kind, h);
+                fresh = true;
+            }
+        }
+        if let Some((j, k)) = obs.team.nearest_shown(obs.robot, obs.pos) {
+            if m.last_robot != Some(j) {
+                m.last_robot = Some(j);
+                m.robots_seen.push(k, h);
+                fresh = true;
+            }
+        }
+        if fresh && !m.pucks_seen.is_empty() {
+            let deficit = |k: KindId| m.pucks_seen.fraction(k) - m.robots_seen.fraction(k);
+            let best = (0..obs.kinds)
+                .filter(|&k| Some(k) != m.kind && (obs.may_take)(k))
+                .map(|k| (k, deficit(k)))
+                .fold(None, |b: Option<(KindId, f64)>, (k, d)| match b {
+                    Some((_, bd)) if bd >= d => b,
+                    _ => Some((k, d)),
+                });
+            if let Some((k, d)) = best {
+                if d > 0.0 && rng.random::<f64>() < d {
+                    m.kind = Some(k);
+                }
+            }
+        }
+        0
+    }
+}
+
+/// Parker's ALLIANCE (1998): a motivation per kind grows with impatience --
+/// fast while no teammate in communication range reports that kind, slow
+/// while one does -- and resets when a teammate takes the kind on. At the
+/// threshold the robot activates that kind (broadcasting it every
+/// `broadcast_s`, one message each); it acquiesces (gives the kind up,
+/// motivation reset) after `acquiescence_s` without a delivery.
+#[derive(Clone, Debug)]
+pub struct Alliance(pub AllianceParams);
+
+impl Allocator for Alliance {
+    fn choose(
+        &self,
+        robot: &Chooser,
+        memory: &mut Memory,
+        candidates: &[Candidate],
+        _: &mut RobotRng,
+    ) -> Option<PuckId> {
+        let k = memory.kind?;
+        nearest(robot, candidates, |c| c.kind == k)
+    }
+
+    fn observes(&self) -> bool {
+        true
+    }
+
+    fn shows_kind(&self) -> bool {
+        true
+    }
+
+    fn observe(&self, m: &mut Memory, obs: &Observation, _: &mut RobotRng) -> u64 {
+        let p = &self.0;
+        if m.levels.len() < obs.kinds {
+            m.levels = vec![0.0; obs.kinds];
+            m.flags = vec![false; obs.kinds];
+        }
+        if obs.delivered != m.delivered {
+            m.delivered = obs.delivered;
+            m.since = obs.now;
+        }
+        if let Some(k) = m.kind {
+            let gave_up = obs.now - m.since >= p.acquiescence_s - 1e-9 && obs.working_on != Some(k);
+            if gave_up || !(obs.may_take)(k) {
+                m.levels[k] = 0.0;
+                m.kind = None;
+            } else if obs.now >= m.next_message - 1e-9 && obs.team.comm_range > 0.0 {
+                m.next_message = obs.now + p.broadcast_s;
+                return 1;
+            } else {
+                return 0;
+            }
+        }
+        let mut heard = std::mem::take(&mut m.flags);
+        let before = heard.clone();
+        obs.team.heard(obs.robot, obs.pos, None, &mut heard);
+        for k in 0..obs.kinds {
+            if !(obs.may_take)(k) {
+                continue;
+            }
+            m.levels[k] = match (heard[k], before[k]) {
+                // A teammate has just taken it on.
+                (true, false) => 0.0,
+                (true, true) => m.levels[k] + p.slow_rate * obs.dt,
+                (false, _) => m.levels[k] + p.fast_rate * obs.dt,
+            };
+        }
+        m.flags = heard;
+        let best = (0..obs.kinds)
+            .filter(|&k| (obs.may_take)(k) && m.levels[k] >= p.threshold)
+            .fold(None, |b: Option<KindId>, k| match b {
+                Some(bk) if m.levels[bk] >= m.levels[k] => b,
+                _ => Some(k),
+            });
+        if let Some(k) = best {
+            m.kind = Some(k);
+            m.since = obs.now;
+            m.next_message = obs.now;
+        }
+        0
+    }
+}
+
+/// Market allocation (Gerkey & Mataric 2002, 2004): each idle robot bids
+/// value - distance_cost * distance for every puck it sees; within each
+/// group of robots that can hear each other (claims range, relayed), a
+/// sequential greedy auction or Bertsekas's auction assigns them. Re-run
+/// every step over the robots still idle, so it reacts within a step to
+/// pucks appearing, being taken, or returning from a failed robot.
+#[derive(Clone, Debug)]
+pub struct Auction(pub AuctionParams);
+
+/// The centralised optimal assignment (Hungarian method) of visible free
+/// pucks to idle robots, over the whole team at once whatever the claims
+/// model: the instantaneous upper reference, not a deployable scheme.
+/// Sends no messages (it is an oracle).
+#[derive(Clone, Debug)]
+pub struct Optimal(pub AuctionParams);
+
+impl Allocator for Auction {
+    fn choose(
+        &self,
+        robot: &Chooser,
+        _: &mut Memory,
+        candidates: &[Candidate],
+        _: &mut RobotRng,
+    ) -> Option<PuckId> {
+        nearest(robot, candidates, |_| true)
+    }
+    fn joint(&self) -> Option<&dyn Joint> {
+        Some(self)
+    }
+}
+
+impl Allocator for Optimal {
+    fn choose(
+        &self,
+        robot: &Chooser,
+        _: &mut Memory,
+        candidates: &[Candidate],
+        _: &mut RobotRng,
+    ) -> Option<PuckId> {
+        nearest(robot, candidates, |_| true)
+    }
+    fn joint(&self) -> Option<&dyn Joint> {
+        Some(self)
+    }
+}
+
+/// The bids as an assignment problem: persons are the bidding robots in
+/// order, objects the pucks they bid on, in order of first appearance.
+fn problem(bids: &[Bid], persons: &mut Vec<u32>, objects: &mut Vec<u32>) -> Problem {
+    persons.clear();
+    objects.clear();
+    let mut arcs = Vec::with_capacity(bids.len());
+    let mut sorted: Vec<u32> = bids.iter().map(|b| b.puck).collect();
+    sorted.sort_unstable();
+    sorted.dedup();
+    for b in bids {
+        if persons.last() != Some(&b.robot) {
+            persons.push(b.robot);
+        }
+        let object = sorted.binary_search(&b.puck).unwrap_or(0);
+        arcs.push(Arc {
+            person: persons.len() - 1,
+            object,
+            benefit: b.benefit,
+        });
+    }
+    *objects = sorted;
+    Problem {
+        persons: persons.len(),
+        objects: objects.len(),
+        arcs,
+    }
+}
+
+/// Splits bids (robot-id order) into groups of robots connected by
+/// messages: within `team.comm_range` of each other, transitively.
+fn groups(bids: &[Bid], team: &Teammates) -> Vec<Vec<Bid>> {
+    let mut robots: Vec<u32> = bids.iter().map(|b| b.robot).collect();
+    robots.dedup();
+    if robots.is_empty() {
+        return Vec::new();
+    }
+    let r = team.comm_range;
+    let mut parent: Vec<usize> = (0..robots.len()).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    if r.is_infinite() {
+        parent.iter_mut().for_each(|p| *p = 0);
+    } else if r > 0.0 {
+        for (a, &ra) in robots.iter().enumerate() {
+            team.grid.for_each_within(team.positions[ra as usize], r, |j, _| {
+                if let Ok(b) = robots.binary_search(&(j as u32)) {
+                    let (x, y) = (find(&mut parent, a), find(&mut parent, b));
+                    if x != y {
+                        parent[x.max(y)] = x.min(y);
+                    }
+                }
+            });
+        }
+    }
+    let mut out: Vec<Vec<Bid>> = Vec::new();
+    let mut slot = vec![usize::MAX; robots.len()];
+    let mut person = 0;
+    for b in bids {
+        if robots[person] != b.robot {
+            person += 1;
+        }
+        let root = find(&mut parent, person);
+        if slot[root] == usize::MAX {
+            slot[root] = out.len();
+            out.push(Vec::new());
+        }
+        out[slot[root]].push(*b);
+    }
+    out
+}
+
+fn award(solution: &[Option<usize>], persons: &[u32], objects: &[u32], out: &mut Awards) {
+    for (i, o) in solution.iter().enumerate() {
+        if let Some(j) = o {
+            out.awards.push((persons[i] as RobotId, objects[*j] as PuckId));
+        }
+    }
+}
+
+impl Joint for Auction {
+    fn benefit(&self, distance: f64) -> f64 {
+        self.0.value - self.0.distance_cost * distance
+    }
+
+    fn assign(&self, bids: &[Bid], team: &Teammates, out: &mut Awards) {
+        let (mut persons, mut objects) = (Vec::new(), Vec::new());
+        for group in groups(bids, team) {
+            let p = problem(&group, &mut persons, &mut objects);
+            match self.0.kind {
+                AuctionKind::Greedy => {
+                    award(&assignment::greedy(&p), &persons, &objects, out);
+                    // One message per bid announced.
+                    let mut i = 0;
+                    while i < group.len() {
+                        let r = group[i].robot;
+                        let n = group[i..].iter().take_while(|b| b.robot == r).count();
+                        out.messages.push((r as RobotId, n as u64));
+                        i += n;
+                    }
+                }
+                AuctionKind::Bertsekas => {
+                    let (sol, rounds) = assignment::bertsekas(&p, self.0.epsilon);
+                    award(&sol, &persons, &objects, out);
+                    out.messages
+                        .extend(persons.iter().zip(rounds).map(|(&r, n)| (r as RobotId, n)));
+                }
+            }
+        }
+    }
+}
+
+impl Joint for Optimal {
+    fn benefit(&self, distance: f64) -> f64 {
+        self.0.value - self.0.distance_cost * distance
+    }
+
+    fn assign(&self, bids: &[Bid], _: &Teammates, out: &mut Awards) {
+        let (mut persons, mut objects) = (Vec::new(), Vec::new());
+        let p = problem(bids, &mut persons, &mut objects);
+        award(&assignment::hungarian(&p), &persons, &objects, out);
+    }
+}
+
+/// The allocator a scenario's allocation section selects.
+pub fn allocator(spec: &AllocationSpec) -> Box<dyn Allocator> {
+    match spec.strategy {
         Strategy::MaxPriority => Box::new(MaxPriority),
+        Strategy::Random => Box::new(RandomChoice),
+        Strategy::Threshold => Box::new(Threshold(spec.threshold.clone())),
+        Strategy::Lerman => Box::new(Lerman(spec.lerman.clone())),
+        Strategy::Alliance => Box::new(Alliance(spec.alliance.clone())),
+        Strategy::Auction => Box::new(Auction(spec.auction.clone())),
+        Strategy::Optimal => Box::new(Optimal(spec.auction.clone())),
+    }
+}
+
+/// How far a strategy's messages reach under a claims model.
+pub fn comm_range(claims: Claims) -> f64 {
+    match claims {
+        Claims::Global => f64::INFINITY,
+        Claims::Range(r) => r,
+        Claims::None => 0.0,
     }
 }
 
@@ -67,7 +734,22 @@ mod tests {
         Candidate {
             puck,
             pos: Vec2::new(x, y),
+            kind: 0,
         }
+    }
+
+    fn at(pos: Vec2, at_home: Option<Vec2>) -> Chooser {
+        Chooser {
+            id: 0,
+            pos,
+            at_home,
+            now: 0.0,
+        }
+    }
+
+    fn max_priority(robot: &Chooser, cands: &[Candidate]) -> Option<PuckId> {
+        let mut rng = crate::rng::robot_stream(1, 0);
+        MaxPriority.choose(robot, &mut Memory::default(), cands, &mut rng)
     }
 
     #[test]
@@ -75,11 +757,7 @@ mod tests {
         // Robot at (10, 10); home at (0, 0). Puck 1 is nearest the robot,
         // puck 0 nearest the home.
         let cands = [c(0, 2.0, 2.0), c(1, 11.0, 10.5), c(2, 14.0, 14.0)];
-        let away = Chooser {
-            pos: Vec2::new(10.0, 10.0),
-            at_home: None,
-        };
-        assert_eq!(MaxPriority.choose(&away, &cands), Some(1));
+        assert_eq!(max_priority(&at(Vec2::new(10.0, 10.0), None), &cands), Some(1));
     }
 
     #[test]
@@ -89,26 +767,81 @@ mod tests {
         let cands = [c(0, 3.0, 1.0), c(1, 0.5, 3.5), c(2, 14.0, 14.0)];
         // |(3,1)| = 3.162, |(0.5,3.5)| = 3.536 from the home centre;
         // from the robot at (0.4, 1.0): 2.6 vs 2.51 -> rule I would pick 1.
-        let robot = Chooser {
-            pos: Vec2::new(0.4, 1.0),
-            at_home: None,
-        };
-        assert_eq!(MaxPriority.choose(&robot, &cands), Some(1));
-        let at_home = Chooser {
-            pos: Vec2::new(0.4, 1.0),
-            at_home: Some(Vec2::ZERO),
-        };
-        assert_eq!(MaxPriority.choose(&at_home, &cands), Some(0));
+        assert_eq!(max_priority(&at(Vec2::new(0.4, 1.0), None), &cands), Some(1));
+        assert_eq!(
+            max_priority(&at(Vec2::new(0.4, 1.0), Some(Vec2::ZERO)), &cands),
+            Some(0)
+        );
     }
 
     #[test]
     fn ties_go_to_the_lower_id_and_empty_gives_none() {
         let cands = [c(5, 1.0, 0.0), c(3, -1.0, 0.0)];
-        let r = Chooser {
-            pos: Vec2::ZERO,
-            at_home: None,
-        };
-        assert_eq!(MaxPriority.choose(&r, &cands), Some(3));
-        assert_eq!(MaxPriority.choose(&r, &[]), None);
+        assert_eq!(max_priority(&at(Vec2::ZERO, None), &cands), Some(3));
+        assert_eq!(max_priority(&at(Vec2::ZERO, None), &[]), None);
+    }
+
+    #[test]
+    fn random_choice_is_uniform_over_the_candidates() {
+        let cands = [c(0, 1.0, 0.0), c(4, 2.0, 0.0), c(9, 3.0, 0.0)];
+        let mut rng = crate::rng::robot_stream(3, 1);
+        let mut counts = [0usize; 10];
+        let n = 30_000;
+        for _ in 0..n {
+            let p = RandomChoice.choose(&at(Vec2::ZERO, None), &mut Memory::default(), &cands, &mut rng);
+            counts[p.unwrap()] += 1;
+        }
+        // Each third within 4 standard deviations (sd = sqrt(n * 1/3 * 2/3) ~ 82).
+        for p in [0, 4, 9] {
+            assert!((counts[p] as f64 - n as f64 / 3.0).abs() < 330.0, "{counts:?}");
+        }
+        assert_eq!(
+            RandomChoice.choose(&at(Vec2::ZERO, None), &mut Memory::default(), &[], &mut rng),
+            None
+        );
+    }
+
+    #[test]
+    fn threshold_response_is_the_quadratic_rule_and_engagement_follows_it() {
+        assert_eq!(Threshold::response(0.0, 1.0), 0.0);
+        assert!((Threshold::response(2.0, 2.0) - 0.5).abs() < 1e-12);
+        assert!((Threshold::response(1.0, 3.0) - 0.1).abs() < 1e-12);
+        // One puck in view, theta = 3 for every robot: engaged 1 time in 10.
+        let t = Threshold(ThresholdParams {
+            theta: 3.0,
+            spread: 0.0,
+            ..ThresholdParams::default()
+        });
+        let mut rng = crate::rng::robot_stream(5, 2);
+        let n = 20_000;
+        let engaged = (0..n)
+            .filter(|_| {
+                t.choose(
+                    &at(Vec2::ZERO, None),
+                    &mut Memory::default(),
+                    &[c(7, 1.0, 1.0)],
+                    &mut rng,
+                )
+                .is_some()
+            })
+            .count();
+        // sd = sqrt(n * 0.1 * 0.9) ~ 42.
+        assert!((engaged as f64 - 2000.0).abs() < 170.0, "{engaged}");
+    }
+
+    #[test]
+    fn window_keeps_the_last_h_observations() {
+        let mut w = Window::default();
+        for k in [0, 0, 1, 1, 1] {
+            w.push(k, 4);
+        }
+        // Holds 0, 1, 1, 1.
+        assert_eq!(w.len(), 4);
+        assert!((w.fraction(1) - 0.75).abs() < 1e-12);
+        w.push(2, 4);
+        w.push(2, 4);
+        // Holds 1, 1, 2, 2.
+        assert!((w.fraction(2) - 0.5).abs() < 1e-12);
+        assert_eq!(w.fraction(0), 0.0);
     }
 }

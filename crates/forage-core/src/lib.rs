@@ -6,6 +6,7 @@
 //! the run into a [`metrics::Report`]. This crate does no I/O.
 
 pub mod allocation;
+pub mod assignment;
 pub mod contacts;
 pub mod events;
 pub mod fsa;

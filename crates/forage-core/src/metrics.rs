@@ -23,6 +23,8 @@ pub struct RobotMetrics {
     pub claims: usize,
     /// Targets given up as unreachable.
     pub abandoned: usize,
+    /// Messages its allocation strategy sent (bids, broadcasts).
+    pub messages: u64,
 }
 
 impl RobotMetrics {
@@ -38,6 +40,7 @@ impl RobotMetrics {
             conflicts: 0,
             claims: 0,
             abandoned: 0,
+            messages: 0,
         }
     }
 }
@@ -87,6 +90,8 @@ pub struct RobotReport {
     pub claims: usize,
     /// Targets given up as unreachable (their tasks went back to the pool).
     pub abandoned: usize,
+    /// Messages its allocation strategy sent (bids, broadcasts; docs/allocation.md).
+    pub messages: u64,
     pub failed: bool,
     pub time_in_state_s: Vec<StateTime>,
 }
@@ -115,6 +120,8 @@ pub struct MissionReport {
     pub conflicts: usize,
     pub interference_s: f64,
     pub distance_m: f64,
+    /// Messages the allocation strategy sent, team-wide.
+    pub messages: u64,
     pub robots: usize,
     pub failed_robots: usize,
     pub steps: u64,

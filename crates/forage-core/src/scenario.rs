@@ -270,16 +270,186 @@ pub enum Claims {
     None,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The task-allocation scheme (`allocation.strategy`); docs/allocation.md
+/// describes each one's model, parameters and source.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Strategy {
     /// Algorithms 3.1 / 3.2 with the MaxPriority rules I and II.
     MaxPriority,
+    /// A uniformly random visible free task of an allowed kind.
+    Random,
+    /// Response thresholds (Bonabeau et al. 1996; Krieger & Billeter 2000).
+    Threshold,
+    /// History-window kind switching (Lerman, Jones, Galstyan & Mataric 2006).
+    Lerman,
+    /// Parker's ALLIANCE: impatience and acquiescence motivations.
+    Alliance,
+    /// Market allocation: sequential greedy or Bertsekas auctions.
+    Auction,
+    /// Centralised optimal assignment (Hungarian): an upper reference.
+    Optimal,
+}
+
+impl Strategy {
+    /// Every strategy, in the order docs and reports list them.
+    pub const ALL: [Strategy; 7] = [
+        Strategy::MaxPriority,
+        Strategy::Random,
+        Strategy::Threshold,
+        Strategy::Lerman,
+        Strategy::Alliance,
+        Strategy::Auction,
+        Strategy::Optimal,
+    ];
+
+    /// The `allocation.strategy` value that selects it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Strategy::MaxPriority => "max_priority",
+            Strategy::Random => "random",
+            Strategy::Threshold => "threshold",
+            Strategy::Lerman => "lerman",
+            Strategy::Alliance => "alliance",
+            Strategy::Auction => "auction",
+            Strategy::Optimal => "optimal",
+        }
+    }
+
+    /// The strategy an `allocation.strategy` value names.
+    pub fn from_name(name: &str) -> Option<Strategy> {
+        Strategy::ALL.into_iter().find(|s| s.name() == name)
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct AllocationSpec {
     pub strategy: Strategy,
     pub claims: Claims,
+    /// Parameters of each strategy (`[allocation.threshold]` etc.); only the
+    /// selected strategy's are used.
+    pub threshold: ThresholdParams,
+    pub lerman: LermanParams,
+    pub alliance: AllianceParams,
+    pub auction: AuctionParams,
+}
+
+impl AllocationSpec {
+    /// `strategy` with `claims` and every parameter at its default.
+    pub fn new(strategy: Strategy, claims: Claims) -> AllocationSpec {
+        AllocationSpec {
+            strategy,
+            claims,
+            threshold: ThresholdParams::default(),
+            lerman: LermanParams::default(),
+            alliance: AllianceParams::default(),
+            auction: AuctionParams::default(),
+        }
+    }
+}
+
+/// Response thresholds (`[allocation.threshold]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThresholdParams {
+    /// Initial threshold theta, in pucks seen (the stimulus's unit).
+    pub theta: f64,
+    /// Each robot's initial thresholds are drawn uniformly from
+    /// theta * [1 - spread, 1 + spread] (0 = all equal).
+    pub spread: f64,
+    /// Adaptive thresholds (Theraulaz, Bonabeau & Deneubourg 1998): a
+    /// threshold falls by `learning` per second while the robot works on
+    /// that kind and rises by `forgetting` per second otherwise.
+    pub adaptive: bool,
+    pub learning: f64,
+    pub forgetting: f64,
+    /// Bounds of adaptive thresholds.
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Default for ThresholdParams {
+    fn default() -> Self {
+        ThresholdParams {
+            theta: 2.0,
+            spread: 0.5,
+            adaptive: false,
+            learning: 0.1,
+            forgetting: 0.01,
+            min: 0.1,
+            max: 10.0,
+        }
+    }
+}
+
+/// Lerman et al.'s history window (`[allocation.lerman]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LermanParams {
+    /// Observations of puck kinds, and of other robots' kinds, remembered (h).
+    pub history: usize,
+}
+
+impl Default for LermanParams {
+    fn default() -> Self {
+        LermanParams { history: 10 }
+    }
+}
+
+/// Parker's ALLIANCE (`[allocation.alliance]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AllianceParams {
+    /// Motivation growth per second for a kind no teammate reports.
+    pub fast_rate: f64,
+    /// Growth per second for a kind a teammate in range reports.
+    pub slow_rate: f64,
+    /// Motivation at which the robot takes the kind on.
+    pub threshold: f64,
+    /// Seconds without a delivery after which it gives the kind up.
+    pub acquiescence_s: f64,
+    /// Seconds between an active robot's broadcasts of its kind.
+    pub broadcast_s: f64,
+}
+
+impl Default for AllianceParams {
+    fn default() -> Self {
+        AllianceParams {
+            fast_rate: 1.0,
+            slow_rate: 0.1,
+            threshold: 1.0,
+            acquiescence_s: 120.0,
+            broadcast_s: 1.0,
+        }
+    }
+}
+
+/// Which auction `strategy = "auction"` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AuctionKind {
+    /// Sequential single-item: the best remaining bid wins, repeatedly.
+    Greedy,
+    /// Bertsekas's auction with epsilon complementary slackness.
+    Bertsekas,
+}
+
+/// Market allocation (`[allocation.auction]`); `optimal` uses the same bids.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AuctionParams {
+    pub kind: AuctionKind,
+    /// A task's value to any robot; a bid is value - distance_cost * distance.
+    pub value: f64,
+    /// Cost per metre between the robot (its home, when at one) and the puck.
+    pub distance_cost: f64,
+    /// Bertsekas's bid increment epsilon.
+    pub epsilon: f64,
+}
+
+impl Default for AuctionParams {
+    fn default() -> Self {
+        AuctionParams {
+            kind: AuctionKind::Greedy,
+            value: 100.0,
+            distance_cost: 1.0,
+            epsilon: 0.01,
+        }
+    }
 }
 
 /// Something that happens at simulated time `at`.

@@ -112,7 +112,11 @@ impl View<'_> {
                 if self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)) {
                     return;
                 }
-                out.push(Candidate { puck: i, pos });
+                out.push(Candidate {
+                    puck: i,
+                    pos,
+                    kind: p.kind,
+                });
             });
         out.sort_unstable_by_key(|c| c.puck);
     }

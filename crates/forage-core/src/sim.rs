@@ -5,7 +5,7 @@
 //! step; everything that changes shared state happens in "apply" and the
 //! contested moves, in robot-id order.
 
-use crate::allocation::{self, Allocator, Candidate, Chooser};
+use crate::allocation::{self, Allocator, Awards, Bid, Candidate, Chooser, Memory, Observation, Teammates};
 use crate::contacts;
 use crate::events::{self, Scheduled};
 use crate::fsa::Behaviour;
@@ -116,6 +116,16 @@ pub struct Simulation {
     /// (kind, claimant) of every claimed puck.
     claimed: Vec<(usize, usize)>,
     intents: Vec<Intent>,
+    /// Each robot's allocation memory, by id.
+    memories: Vec<Memory>,
+    /// The kind each robot shows (`allocation::SHOWS_NOTHING` if none) and
+    /// how many show each kind, as of the start of the step; gathered only
+    /// for strategies that read them.
+    shown: Vec<u32>,
+    shown_by_kind: Vec<usize>,
+    /// A joint strategy's decision this step (reused).
+    awards: Awards,
+    bids: Vec<Bid>,
     /// One per block of robots (see [`block_size`]).
     blocks: Vec<Block>,
     neighbours: Vec<Vec2>,
@@ -133,7 +143,7 @@ impl Simulation {
         let robot_cell = 2.0 * body.radius + scenario.motion.sphere_of_influence;
         let puck_cell = (body.sensor_range / 2.0).max(1.0);
         Ok(Simulation {
-            allocator: allocation::allocator(scenario.allocation.strategy),
+            allocator: allocation::allocator(&scenario.allocation),
             // About one robot per cell (smaller cells cost more to rebuild
             // than they save in queries, measured with callgrind), and never
             // smaller than avoidance's reach.
@@ -176,6 +186,11 @@ impl Simulation {
             working: 0,
             stopped: 0,
             intents: Vec::new(),
+            memories: Vec::new(),
+            shown: Vec::new(),
+            shown_by_kind: vec![0; scenario.kinds.len()],
+            awards: Awards::default(),
+            bids: Vec::new(),
             blocks: Vec::new(),
             neighbours: Vec::new(),
             scenario,
@@ -328,6 +343,7 @@ impl Simulation {
         self.fire_events();
         self.snapshot();
         self.decide_and_move(parallel);
+        self.assign_jointly();
         self.apply();
         self.move_contested();
         self.step += 1;
@@ -397,6 +413,23 @@ impl Simulation {
             self.pucks_dirty = false;
         }
         let w = &self.world;
+        self.memories.resize_with(w.robots.len(), Memory::default);
+        if self.allocator.shows_kind() {
+            self.shown.clear();
+            self.shown_by_kind.iter_mut().for_each(|c| *c = 0);
+            for (r, m) in w.robots.iter().zip(&self.memories) {
+                match m
+                    .kind
+                    .filter(|_| r.alive && w.fsa.behaviours[r.state] != Behaviour::Stop)
+                {
+                    Some(k) => {
+                        self.shown.push(k as u32);
+                        self.shown_by_kind[k] += 1;
+                    }
+                    None => self.shown.push(allocation::SHOWS_NOTHING),
+                }
+            }
+        }
         self.claimed.clear();
         if let Claims::Range(_) = self.scenario.allocation.claims {
             self.claimed.extend(w.pucks.iter().filter_map(|p| match p.state {
@@ -457,6 +490,16 @@ impl Simulation {
             },
             fsa,
             allocator: self.allocator.as_ref(),
+            observes: self.allocator.observes(),
+            joint: self.allocator.joint(),
+            team: Teammates {
+                grid: &self.robot_grid,
+                positions: &self.positions,
+                shown: &self.shown,
+                shown_by_kind: &self.shown_by_kind,
+                sensor_range: sc.robots.body.sensor_range,
+                comm_range: allocation::comm_range(sc.allocation.claims),
+            },
             robot_grid: &self.robot_grid,
             parked: &self.parked,
             arena,
@@ -470,17 +513,19 @@ impl Simulation {
         self.blocks.resize_with(n.div_ceil(size), Block::default);
         type Part<'p> = (
             (
-                (&'p mut [Robot], &'p mut [Intent]),
+                ((&'p mut [Robot], &'p mut [Memory]), &'p mut [Intent]),
                 (&'p mut [Vec2], &'p mut [bool]),
             ),
             &'p mut Block,
         );
-        let work = |(((rs, is), (ps, pk)), b): Part| {
+        let work = |((((rs, ms), is), (ps, pk)), b): Part| {
             b.tasks.clear();
             b.contested.clear();
+            b.bids.clear();
             let mut counts = (0, 0);
-            for (((r, intent), pos), parked) in rs
+            for ((((r, memory), intent), pos), parked) in rs
                 .iter_mut()
+                .zip(ms.iter_mut())
                 .zip(is.iter_mut())
                 .zip(ps.iter_mut())
                 .zip(pk.iter_mut())
@@ -489,8 +534,9 @@ impl Simulation {
                 // intent's cache line stays on that core.
                 *intent = Intent::default();
                 if r.alive {
-                    decide_robot(&ctx, r, intent, &mut b.candidates);
-                    if intent.has_task() {
+                    let bids = b.bids.len();
+                    decide_robot(&ctx, r, memory, intent, &mut b.candidates, &mut b.bids);
+                    if intent.has_task() || b.bids.len() > bids {
                         b.tasks.push(r.id as u32);
                     }
                 }
@@ -506,6 +552,7 @@ impl Simulation {
             // Called inside the pool (see `advance`).
             true => robots
                 .par_chunks_mut(size)
+                .zip(self.memories.par_chunks_mut(size))
                 .zip(self.intents.par_chunks_mut(size))
                 .zip(
                     self.next_positions
@@ -517,6 +564,7 @@ impl Simulation {
                 .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1)),
             false => robots
                 .chunks_mut(size)
+                .zip(self.memories.chunks_mut(size))
                 .zip(self.intents.chunks_mut(size))
                 .zip(
                     self.next_positions
@@ -529,6 +577,41 @@ impl Simulation {
         };
         self.working = working;
         self.stopped = stopped;
+    }
+
+    /// A joint strategy decides for every robot that bid this step (bids
+    /// gathered in robot-id order): the winners get their pucks as targets
+    /// and claim them in `apply`; they chase them from the next step.
+    fn assign_jointly(&mut self) {
+        let Some(joint) = self.allocator.joint() else {
+            return;
+        };
+        self.bids.clear();
+        self.bids
+            .extend(self.blocks.iter().flat_map(|b| &b.bids).copied());
+        if self.bids.is_empty() {
+            return;
+        }
+        self.awards.awards.clear();
+        self.awards.messages.clear();
+        let team = Teammates {
+            grid: &self.robot_grid,
+            positions: &self.positions,
+            shown: &self.shown,
+            shown_by_kind: &self.shown_by_kind,
+            sensor_range: self.scenario.robots.body.sensor_range,
+            comm_range: allocation::comm_range(self.scenario.allocation.claims),
+        };
+        joint.assign(&self.bids, &team, &mut self.awards);
+        let World { robots, pucks, .. } = &mut self.world;
+        for &(i, p) in &self.awards.awards {
+            robots[i].target = Some(p);
+            robots[i].target_disc = (pucks[p].pos, pucks[p].radius);
+            self.intents[i].claim = id32(Some(p));
+        }
+        for &(i, n) in &self.awards.messages {
+            robots[i].metrics.messages += n;
+        }
     }
 
     /// Moves the robots that were within contact reach of another, one at
@@ -717,6 +800,7 @@ impl Simulation {
                     conflicts: m.conflicts,
                     claims: m.claims,
                     abandoned: m.abandoned,
+                    messages: m.messages,
                     failed: m.failed_at.is_some(),
                     time_in_state_s: w
                         .fsa
@@ -747,6 +831,7 @@ impl Simulation {
             conflicts: robots.iter().map(|r| r.conflicts).sum(),
             interference_s: robots.iter().map(|r| r.interference_s).sum(),
             distance_m: robots.iter().map(|r| r.distance_m).sum(),
+            messages: robots.iter().map(|r| r.messages).sum(),
             robots: robots.len(),
             failed_robots: robots.iter().filter(|r| r.failed).count(),
             steps: self.step,
@@ -787,6 +872,8 @@ fn block_size(robots: usize, parallel: bool) -> usize {
 #[repr(align(128))]
 struct Block {
     candidates: Vec<Candidate>,
+    /// Bids of this block's idle robots (joint strategies), in id order.
+    bids: Vec<Bid>,
     /// Robots with claims, releases, grasps or deliveries for `apply`.
     tasks: Vec<u32>,
     /// Robots that must move in the sequential contested pass.
@@ -900,6 +987,10 @@ struct Decide<'a> {
     view: View<'a>,
     fsa: &'a CompiledFsa,
     allocator: &'a dyn Allocator,
+    /// Whether the allocator observes every step (see `Allocator::observes`).
+    observes: bool,
+    joint: Option<&'a dyn allocation::Joint>,
+    team: Teammates<'a>,
     robot_grid: &'a Grid,
     parked: &'a [bool],
     arena: &'a Rect,
@@ -907,7 +998,14 @@ struct Decide<'a> {
 }
 
 /// One robot's sense -> FSA -> behaviour step; `candidates` is scratch space.
-fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &mut Vec<Candidate>) {
+fn decide_robot(
+    ctx: &Decide,
+    r: &mut Robot,
+    memory: &mut Memory,
+    intent: &mut Intent,
+    candidates: &mut Vec<Candidate>,
+    bids: &mut Vec<Bid>,
+) {
     let (view, fsa, sc) = (&ctx.view, ctx.fsa, ctx.sc);
     let mp = &sc.motion;
     let now = view.now;
@@ -931,6 +1029,26 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
     candidates.clear();
     if r.carrying.is_none() && r.target.is_none() && fsa.looks_for_pucks[r.state] {
         view.candidates(r, candidates);
+    }
+    if ctx.observes {
+        let pucks = view.pucks;
+        let obs = Observation {
+            robot: r.id,
+            pos: r.pos,
+            now,
+            dt: sc.dt,
+            kinds: view.kinds.len(),
+            candidates,
+            working_on: r.carrying.or(r.target).map(|p| pucks[p].kind),
+            delivered: r.metrics.delivered,
+            may_take: &|k| view.may_take(r, k),
+            team: &ctx.team,
+        };
+        // The robot is borrowed by `may_take`: draw from a copy of its RNG.
+        let mut rng = r.rng.clone();
+        let sent = ctx.allocator.observe(memory, &obs, &mut rng);
+        r.rng = rng;
+        r.metrics.messages += sent;
     }
     // One transition per step, the first whose condition holds.
     if let Some(&(_, next)) = fsa.out[r.state]
@@ -959,10 +1077,23 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         Behaviour::MoveToObject => {
             if r.target.is_none() {
                 let chooser = Chooser {
+                    id: r.id,
                     pos: r.pos,
                     at_home: view.at_home(r),
+                    now,
                 };
-                if let Some(p) = ctx.allocator.choose(&chooser, candidates) {
+                if let Some(joint) = ctx.joint {
+                    // Bid now; the joint decision after this pass awards.
+                    let from = chooser.reference();
+                    bids.extend(candidates.iter().filter_map(|c| {
+                        let benefit = joint.benefit(c.pos.dist(from));
+                        (benefit > 0.0).then_some(Bid {
+                            robot: r.id as u32,
+                            puck: c.puck as u32,
+                            benefit,
+                        })
+                    }));
+                } else if let Some(p) = ctx.allocator.choose(&chooser, memory, candidates, &mut r.rng) {
                     r.target = Some(p);
                     r.target_disc = (view.pucks[p].pos, view.pucks[p].radius);
                     intent.claim = id32(Some(p));

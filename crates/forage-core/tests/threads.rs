@@ -107,3 +107,38 @@ fn parallel_contact_pass_equals_moving_everyone_in_id_order() {
         }
     }
 }
+
+/// Every allocation strategy keeps the per-robot pass thread-count
+/// independent: strategies with memory, observations of teammates and
+/// joint decisions included, under global and range-limited claims.
+#[test]
+fn every_strategy_gives_identical_missions_on_one_and_two_threads() {
+    use forage_core::scenario::{AuctionKind, Strategy};
+    for (i, s) in Strategy::ALL.into_iter().enumerate() {
+        let claims = if i % 2 == 0 {
+            Claims::Global
+        } else {
+            Claims::Range(8.0)
+        };
+        let mut sc = large(TeamKind::Homogeneous, claims, 10 + i as u64);
+        sc.allocation.strategy = s;
+        sc.allocation.threshold.adaptive = true;
+        if s == Strategy::Auction {
+            sc.allocation.auction.kind = AuctionKind::Bertsekas;
+        }
+        let one = run(&sc, 1, 100);
+        let two = run(&sc, 2, 100);
+        assert_eq!(one.1, two.1, "{}: final states differ", s.name());
+        assert_eq!(one.0, two.0, "{}: reports differ", s.name());
+        let r: serde_json::Value = serde_json::from_str(&one.0).unwrap();
+        assert!(
+            r["robots"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|r| r["claims"].as_u64().unwrap() > 0),
+            "{}: nobody took a puck",
+            s.name()
+        );
+    }
+}

@@ -30,6 +30,7 @@ pub const RUN_METRICS: &[&str] = &[
     "robots",
     "failed_robots",
     "steps",
+    "messages",
 ];
 
 pub const ROBOT_COLUMNS: &[&str] = &[
@@ -43,6 +44,7 @@ pub const ROBOT_COLUMNS: &[&str] = &[
     "conflicts",
     "claims",
     "abandoned",
+    "messages",
     "failed",
     "time_in_state",
 ];
@@ -224,6 +226,7 @@ pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
         m.robots.to_string(),
         m.failed_robots.to_string(),
         m.steps.to_string(),
+        m.messages.to_string(),
     ]);
     csv_line(f)
 }
@@ -248,6 +251,7 @@ pub fn robot_rows(run: &Run, r: &Report) -> String {
             rb.conflicts.to_string(),
             rb.claims.to_string(),
             rb.abandoned.to_string(),
+            rb.messages.to_string(),
             rb.failed.to_string(),
             states.join(";"),
         ]));

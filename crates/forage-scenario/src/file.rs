@@ -205,6 +205,51 @@ pub struct TransitionFile {
 pub struct AllocationFile {
     pub strategy: Option<String>,
     pub claims: Option<StrOrNum>,
+    pub threshold: Option<ThresholdFile>,
+    pub lerman: Option<LermanFile>,
+    pub alliance: Option<AllianceFile>,
+    pub auction: Option<AuctionFile>,
+}
+
+/// `[allocation.threshold]` (docs/allocation.md).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThresholdFile {
+    pub theta: Option<f64>,
+    pub spread: Option<f64>,
+    pub adaptive: Option<bool>,
+    pub learning: Option<f64>,
+    pub forgetting: Option<f64>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// `[allocation.lerman]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LermanFile {
+    pub history: Option<i64>,
+}
+
+/// `[allocation.alliance]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AllianceFile {
+    pub fast_rate: Option<f64>,
+    pub slow_rate: Option<f64>,
+    pub threshold: Option<f64>,
+    pub acquiescence_s: Option<f64>,
+    pub broadcast_s: Option<f64>,
+}
+
+/// `[allocation.auction]` (also the bids of `optimal`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AuctionFile {
+    pub method: Option<String>,
+    pub value: Option<f64>,
+    pub distance_cost: Option<f64>,
+    pub epsilon: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -720,34 +720,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
     }
 
     // --- allocation -----------------------------------------------------------
-    let allocation = match f.allocation {
-        None => AllocationSpec {
-            strategy: Strategy::MaxPriority,
-            claims: Claims::Global,
-        },
-        Some(a) => {
-            let strategy = c.choice(
-                "allocation.strategy",
-                a.strategy.as_deref(),
-                Strategy::MaxPriority,
-                &[("max_priority", Strategy::MaxPriority)],
-            );
-            let claims = match a.claims {
-                None => Claims::Global,
-                Some(StrOrNum::Str(s)) if s == "global" => Claims::Global,
-                Some(StrOrNum::Str(s)) if s == "none" => Claims::None,
-                Some(StrOrNum::Str(s)) => {
-                    c.err(
-                        "allocation.claims",
-                        format!("unknown value `{s}`; expected \"global\", \"none\" or a communication range in metres (> 0)"),
-                    );
-                    Claims::Global
-                }
-                Some(StrOrNum::Num(v)) => Claims::Range(c.positive("allocation.claims", Some(v), 1.0)),
-            };
-            AllocationSpec { strategy, claims }
-        }
-    };
+    let allocation = allocation(c, f.allocation);
 
     // --- events ----------------------------------------------------------------
     let mut order: Vec<(f64, usize)> = Vec::new();
@@ -873,6 +846,114 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
 }
 
 /// `[scale]`: `tiles = [x, y]` or `factor = k` (at most one), each at least 1.
+/// `[allocation]` and its per-strategy tables (docs/allocation.md).
+fn allocation(c: &mut Checker, a: Option<AllocationFile>) -> AllocationSpec {
+    let Some(a) = a else {
+        return AllocationSpec::new(Strategy::MaxPriority, Claims::Global);
+    };
+    let names: Vec<(&str, Strategy)> = Strategy::ALL.iter().map(|s| (s.name(), *s)).collect();
+    let strategy = c.choice(
+        "allocation.strategy",
+        a.strategy.as_deref(),
+        Strategy::MaxPriority,
+        &names,
+    );
+    let claims = match a.claims {
+        // Lerman et al.'s robots claim nothing: that is the strategy's model.
+        None if strategy == Strategy::Lerman => Claims::None,
+        None => Claims::Global,
+        Some(StrOrNum::Str(s)) if s == "global" => Claims::Global,
+        Some(StrOrNum::Str(s)) if s == "none" => Claims::None,
+        Some(StrOrNum::Str(s)) => {
+            c.err(
+                "allocation.claims",
+                format!("unknown value `{s}`; expected \"global\", \"none\" or a communication range in metres (> 0)"),
+            );
+            Claims::Global
+        }
+        Some(StrOrNum::Num(v)) => Claims::Range(c.positive("allocation.claims", Some(v), 1.0)),
+    };
+    let mut spec = AllocationSpec::new(strategy, claims);
+    if let Some(t) = a.threshold {
+        let p = &mut spec.threshold;
+        let at = |f: &str| format!("allocation.threshold.{f}");
+        p.theta = c.positive(&at("theta"), t.theta, p.theta);
+        p.spread = c.non_negative(&at("spread"), t.spread, p.spread);
+        if p.spread >= 1.0 {
+            c.err(
+                at("spread"),
+                format!(
+                    "must be less than 1 (thresholds stay positive), got {:?}",
+                    p.spread
+                ),
+            );
+        }
+        p.adaptive = t.adaptive.unwrap_or(p.adaptive);
+        p.learning = c.non_negative(&at("learning"), t.learning, p.learning);
+        p.forgetting = c.non_negative(&at("forgetting"), t.forgetting, p.forgetting);
+        p.min = c.positive(&at("min"), t.min, p.min);
+        p.max = c.positive(&at("max"), t.max, p.max);
+        if p.min > p.max {
+            c.err(
+                at("max"),
+                format!("must be at least min = {:?}, got {:?}", p.min, p.max),
+            );
+        } else if p.adaptive && (p.theta * (1.0 - p.spread) < p.min || p.theta * (1.0 + p.spread) > p.max) {
+            c.err(
+                at("theta"),
+                format!(
+                    "initial thresholds theta * (1 +- spread) = {:?}..{:?} must lie within min..max = {:?}..{:?}",
+                    p.theta * (1.0 - p.spread),
+                    p.theta * (1.0 + p.spread),
+                    p.min,
+                    p.max
+                ),
+            );
+        }
+    }
+    if let Some(l) = a.lerman {
+        spec.lerman.history = c.count("allocation.lerman.history", l.history, spec.lerman.history, 1);
+    }
+    if let Some(l) = a.alliance {
+        let p = &mut spec.alliance;
+        let at = |f: &str| format!("allocation.alliance.{f}");
+        p.fast_rate = c.positive(&at("fast_rate"), l.fast_rate, p.fast_rate);
+        p.slow_rate = c.non_negative(&at("slow_rate"), l.slow_rate, p.slow_rate);
+        p.threshold = c.positive(&at("threshold"), l.threshold, p.threshold);
+        p.acquiescence_s = c.positive(&at("acquiescence_s"), l.acquiescence_s, p.acquiescence_s);
+        p.broadcast_s = c.positive(&at("broadcast_s"), l.broadcast_s, p.broadcast_s);
+        if p.slow_rate > p.fast_rate {
+            c.err(
+                at("slow_rate"),
+                format!(
+                    "must not exceed fast_rate = {:?} (impatience grows more slowly while a teammate works on the kind), got {:?}",
+                    p.fast_rate, p.slow_rate
+                ),
+            );
+        }
+    }
+    if let Some(u) = a.auction {
+        let p = &mut spec.auction;
+        p.kind = c.choice(
+            "allocation.auction.method",
+            u.method.as_deref(),
+            p.kind,
+            &[
+                ("greedy", AuctionKind::Greedy),
+                ("bertsekas", AuctionKind::Bertsekas),
+            ],
+        );
+        p.value = c.positive("allocation.auction.value", u.value, p.value);
+        p.distance_cost = c.non_negative(
+            "allocation.auction.distance_cost",
+            u.distance_cost,
+            p.distance_cost,
+        );
+        p.epsilon = c.positive("allocation.auction.epsilon", u.epsilon, p.epsilon);
+    }
+    spec
+}
+
 fn scale_tiles(c: &mut Checker, s: Option<&ScaleFile>) -> Tiles {
     let Some(s) = s else { return Tiles::ONE };
     match (&s.tiles, s.factor) {

@@ -90,10 +90,7 @@ fn minimal_file_gets_every_default() {
     assert_eq!(s.homes[0].accepts, None);
     assert_eq!(
         s.allocation,
-        AllocationSpec {
-            strategy: Strategy::MaxPriority,
-            claims: Claims::Global
-        }
+        AllocationSpec::new(Strategy::MaxPriority, Claims::Global)
     );
     let g = &s.pucks[0];
     assert_eq!((g.shape, g.size, g.radius), (Shape::Circle, 1.0, 0.3));
@@ -278,4 +275,100 @@ fn fsa_as_arrays_of_tables() {
             .starts_with("a.toml:27:6: robots.fsa.transitions[1].to: transition to state `Nope`"),
         "{e}"
     );
+}
+
+#[test]
+fn every_strategy_is_selectable_by_name_and_an_unknown_one_lists_them_all() {
+    for s in Strategy::ALL {
+        let text = format!("{MINIMAL}\n[allocation]\nstrategy = \"{}\"\n", s.name());
+        let sc = parse_str(&text, "s.toml").unwrap_or_else(|e| panic!("{}: {e}", s.name()));
+        assert_eq!(sc.allocation.strategy, s);
+        assert_eq!(Strategy::from_name(s.name()), Some(s));
+        // Lerman's robots claim nothing unless the file says otherwise.
+        let claims = if s == Strategy::Lerman {
+            Claims::None
+        } else {
+            Claims::Global
+        };
+        assert_eq!(sc.allocation.claims, claims, "{}", s.name());
+    }
+    let text = format!("{MINIMAL}\n[allocation]\nstrategy = \"greedy\"\n");
+    let e = parse_str(&text, "s.toml").unwrap_err().to_string();
+    assert!(
+        e.starts_with(
+            "s.toml:16:12: allocation.strategy: unknown value `greedy`; expected one of `max_priority`, `random`, `threshold`, `lerman`, `alliance`, `auction`, `optimal`"
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn strategy_parameters_are_read_and_bad_ones_named_with_their_line() {
+    let text = format!(
+        "{MINIMAL}
+[allocation]
+strategy = \"auction\"
+claims = 10.0
+
+[allocation.threshold]
+theta = 3.0
+adaptive = true
+spread = 0.2
+
+[allocation.lerman]
+history = 25
+
+[allocation.alliance]
+acquiescence_s = 60.0
+
+[allocation.auction]
+method = \"bertsekas\"
+epsilon = 0.001
+"
+    );
+    let sc = parse_str(&text, "p.toml").unwrap();
+    let a = &sc.allocation;
+    assert_eq!(a.claims, Claims::Range(10.0));
+    assert_eq!(a.threshold.theta, 3.0);
+    assert!(a.threshold.adaptive);
+    assert_eq!(a.threshold.spread, 0.2);
+    assert_eq!(a.lerman.history, 25);
+    assert_eq!(a.alliance.acquiescence_s, 60.0);
+    assert_eq!(a.alliance.fast_rate, AllianceParams::default().fast_rate);
+    assert_eq!(a.auction.kind, AuctionKind::Bertsekas);
+    assert_eq!(a.auction.epsilon, 0.001);
+
+    let bad = format!(
+        "{MINIMAL}
+[allocation]
+strategy = \"threshold\"
+
+[allocation.threshold]
+theta = -1.0
+spread = 1.5
+
+[allocation.lerman]
+history = 0
+
+[allocation.alliance]
+fast_rate = 0.1
+slow_rate = 0.5
+
+[allocation.auction]
+method = \"english\"
+"
+    );
+    let e = parse_str(&bad, "b.toml").unwrap_err().to_string();
+    for want in [
+        "b.toml:19:9: allocation.threshold.theta: must be greater than 0, got -1.0",
+        "b.toml:20:10: allocation.threshold.spread: must be less than 1",
+        "b.toml:23:11: allocation.lerman.history: must be at least 1, got 0",
+        "b.toml:27:13: allocation.alliance.slow_rate: must not exceed fast_rate = 0.1",
+        "b.toml:30:10: allocation.auction.method: unknown value `english`; expected one of `greedy`, `bertsekas`",
+    ] {
+        assert!(e.lines().any(|l| l.starts_with(want)), "missing {want:?} in\n{e}");
+    }
+    let unknown = format!("{MINIMAL}\n[allocation.lerman]\nwindow = 3\n");
+    let e = parse_str(&unknown, "u.toml").unwrap_err().to_string();
+    assert!(e.contains("u.toml:16:1") && e.contains("window"), "{e}");
 }

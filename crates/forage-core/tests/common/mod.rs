@@ -72,10 +72,7 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
             switch: Switch::WhenExhausted,
             fsa: fsa::builtin(if per_kind_homes { "table-4.5" } else { "table-4.4" }).unwrap(),
         },
-        allocation: AllocationSpec {
-            strategy: Strategy::MaxPriority,
-            claims: Claims::Global,
-        },
+        allocation: AllocationSpec::new(Strategy::MaxPriority, Claims::Global),
         events: vec![],
         tiles: Tiles::ONE,
     }
