@@ -19,16 +19,10 @@ use std::path::Path;
 /// The `allocation.strategy` values a comparison takes by default: every
 /// strategy forage knows.
 pub fn all_strategies() -> Vec<String> {
-    [forage_core::scenario::Strategy::MaxPriority]
+    forage_core::scenario::Strategy::ALL
         .iter()
-        .map(|s| strategy_name(*s).to_string())
+        .map(|s| s.name().to_string())
         .collect()
-}
-
-fn strategy_name(s: forage_core::scenario::Strategy) -> &'static str {
-    match s {
-        forage_core::scenario::Strategy::MaxPriority => "max_priority",
-    }
 }
 
 /// What to compare.
