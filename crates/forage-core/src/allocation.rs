@@ -72,6 +72,8 @@ pub struct Memory {
     pub since: f64,
     /// When ALLIANCE next broadcasts.
     pub next_message: f64,
+    /// When Lerman's robot next re-observes the same puck and teammate.
+    pub next_look: f64,
     /// Deliveries as of the last observation (to notice a new one).
     pub delivered: usize,
 }
@@ -372,7 +374,8 @@ impl Allocator for Threshold {
 
 /// Lerman, Jones, Galstyan & Mataric (2006): no claims, no messages. Each
 /// robot forages one kind (its colour, which teammates can see), remembers
-/// the kinds of the last h pucks and the last h teammates it encountered,
+/// the kinds of the last h pucks and the last h teammates it encountered
+/// (a new nearest one in view, or the same one again after `observe_s`),
 /// and on each new observation switches to the kind k most under-served in
 /// its window -- m_k (fraction of pucks seen) above n_k (fraction of
 /// robots seen) -- with probability m_k - n_k.
@@ -410,6 +413,12 @@ impl Allocator for Lerman {
                 .find(|&k| (obs.may_take)(k));
         }
         let mut fresh = false;
+        if obs.now >= m.next_look - 1e-9 {
+            // Long enough: the same puck or teammate counts again.
+            m.next_look = obs.now + self.0.observe_s;
+            m.last_puck = None;
+            m.last_robot = None;
+        }
         let seen = obs.candidates.iter().min_by(|a, b| {
             a.pos
                 .dist_sq(obs.pos)

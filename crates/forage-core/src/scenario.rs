@@ -406,11 +406,18 @@ impl Default for ThresholdParams {
 pub struct LermanParams {
     /// Observations of puck kinds, and of other robots' kinds, remembered (h).
     pub history: usize,
+    /// Seconds after which the same puck or teammate, still the nearest in
+    /// view, counts as a new observation (so a robot that keeps seeing the
+    /// last puck of another kind still learns of it).
+    pub observe_s: f64,
 }
 
 impl Default for LermanParams {
     fn default() -> Self {
-        LermanParams { history: 10 }
+        LermanParams {
+            history: 10,
+            observe_s: 1.0,
+        }
     }
 }
 

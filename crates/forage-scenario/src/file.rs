@@ -247,6 +247,7 @@ pub struct ThresholdFile {
 #[serde(deny_unknown_fields)]
 pub struct LermanFile {
     pub history: Option<i64>,
+    pub observe_s: Option<f64>,
 }
 
 /// `[allocation.alliance]`.

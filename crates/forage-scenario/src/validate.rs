@@ -994,6 +994,7 @@ fn allocation(c: &mut Checker, a: Option<AllocationFile>) -> AllocationSpec {
     }
     if let Some(l) = a.lerman {
         spec.lerman.history = c.count("allocation.lerman.history", l.history, spec.lerman.history, 1);
+        spec.lerman.observe_s = c.positive("allocation.lerman.observe_s", l.observe_s, spec.lerman.observe_s);
     }
     if let Some(l) = a.alliance {
         let p = &mut spec.alliance;

@@ -23,6 +23,8 @@ fn compare_prints_a_ranking_and_keeps_files_with_out() {
     let o = forage(&[
         "compare",
         "e1-homogeneous",
+        "--strategies",
+        "max_priority",
         "--claims",
         "global,none",
         "--team",
@@ -61,6 +63,8 @@ fn compare_prints_a_ranking_and_keeps_files_with_out() {
     let again = forage(&[
         "compare",
         "e1-homogeneous",
+        "--strategies",
+        "max_priority",
         "--claims",
         "global,none",
         "--team",
@@ -76,6 +80,8 @@ fn compare_prints_a_ranking_and_keeps_files_with_out() {
     let resumed = forage(&[
         "compare",
         "e1-homogeneous",
+        "--strategies",
+        "max_priority",
         "--claims",
         "global,none",
         "--team",
