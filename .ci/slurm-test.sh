@@ -161,9 +161,12 @@ seeds = 3
 robots.count = [1, 2]
 SWEEP
 cd "$work"
-sbatch --wait --array=1-$shards "$repo/examples/slurm/sweep.sbatch" "$work/sweep.toml" "$work/results/s" ||
+# The shipped script asks for 2 CPUs a task; a 1-CPU machine gets 1. A
+# job that cannot run would wait for ever: give up after 10 minutes.
+per_task=$((cpus < 2 ? cpus : 2))
+timeout 600 sbatch --wait --cpus-per-task="$per_task" --array=1-$shards "$repo/examples/slurm/sweep.sbatch" "$work/sweep.toml" "$work/results/s" ||
   { show_logs; tail -n 20 "$work"/forage-sweep-*.log >&2 || true; echo "slurm-test: FAILED: the job array failed" >&2; exit 1; }
-sbatch --wait --output="$work/merge.log" "$repo/examples/slurm/merge.sbatch" "$work/results/s" ||
+timeout 300 sbatch --wait --output="$work/merge.log" "$repo/examples/slurm/merge.sbatch" "$work/results/s" ||
   { show_logs; cat "$work/merge.log" >&2 || true; echo "slurm-test: FAILED: the merge job failed" >&2; exit 1; }
 for k in $(seq 1 $shards); do
   [ -f "$work/results/s-shard-$k/runs.csv" ] || { echo "slurm-test: FAILED: shard $k wrote nothing" >&2; exit 1; }
