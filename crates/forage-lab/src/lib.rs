@@ -7,11 +7,16 @@
 //! - [`results`]: `runs.csv`, `robots.csv`, `manifest.json`;
 //! - [`series`]: the time series as a table;
 //! - [`export`]: typed tables as CSV or Parquet (`parquet` feature);
-//! - [`stats`]: mean, sd, t intervals, Welch's test, bootstrap;
+//! - [`stats`]: mean, sd, t intervals, Welch's test, bootstrap; paired t,
+//!   Wilcoxon signed-rank, Holm, censored times (sign test, Kaplan-Meier,
+//!   log-rank), argmin intervals and the G(N) team-size fit;
 //! - [`thesis`]: the dissertation's chapter 4 (E1-E5) as a plan, and its
 //!   report; [`report`] regenerates reports from a results folder;
+//! - [`compare`]: `forage compare`, strategies side by side on one
+//!   scenario, paired by replicate;
 //! - [`plot`]: SVG and PNG charts.
 
+pub mod compare;
 pub mod exec;
 pub mod export;
 pub mod plan;

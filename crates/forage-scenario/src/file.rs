@@ -135,8 +135,11 @@ pub struct KindFile {
 #[serde(deny_unknown_fields)]
 pub struct HomeFile {
     pub name: Option<String>,
+    /// A disc home's centre (with `radius`).
     pub position: Option<Point>,
     pub radius: Option<f64>,
+    /// A rectangular home instead of `position`.
+    pub rect: Option<RectFile>,
     pub accepts: Option<Accepts>,
 }
 
@@ -161,13 +164,28 @@ pub struct RectFile {
     pub max: Point,
 }
 
+/// A puck group's `region`: exactly one of `{ min, max }` (a rectangle),
+/// `{ centre, radius }` (a disc) or `{ near, distance }` (around a home).
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RegionFile {
+    pub min: Option<Point>,
+    pub max: Option<Point>,
+    #[serde(alias = "center")]
+    pub centre: Option<Point>,
+    pub radius: Option<f64>,
+    /// A home's name: the region is that home grown by `distance`.
+    pub near: Option<String>,
+    pub distance: Option<f64>,
+}
+
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PuckFile {
     pub kind: Option<String>,
     pub count: Option<i64>,
     pub positions: Option<Vec<Point>>,
-    pub region: Option<RectFile>,
+    pub region: Option<RegionFile>,
     pub edge_margin: Option<f64>,
     pub shape: Option<String>,
     pub size: Option<f64>,
@@ -220,6 +238,52 @@ pub struct TransitionFile {
 pub struct AllocationFile {
     pub strategy: Option<String>,
     pub claims: Option<StrOrNum>,
+    pub threshold: Option<ThresholdFile>,
+    pub lerman: Option<LermanFile>,
+    pub alliance: Option<AllianceFile>,
+    pub auction: Option<AuctionFile>,
+}
+
+/// `[allocation.threshold]` (docs/allocation.md).
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ThresholdFile {
+    pub theta: Option<f64>,
+    pub spread: Option<f64>,
+    pub adaptive: Option<bool>,
+    pub learning: Option<f64>,
+    pub forgetting: Option<f64>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// `[allocation.lerman]`.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LermanFile {
+    pub history: Option<i64>,
+    pub observe_s: Option<f64>,
+}
+
+/// `[allocation.alliance]`.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AllianceFile {
+    pub fast_rate: Option<f64>,
+    pub slow_rate: Option<f64>,
+    pub threshold: Option<f64>,
+    pub acquiescence_s: Option<f64>,
+    pub broadcast_s: Option<f64>,
+}
+
+/// `[allocation.auction]` (also the bids of `optimal`).
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AuctionFile {
+    pub method: Option<String>,
+    pub value: Option<f64>,
+    pub distance_cost: Option<f64>,
+    pub epsilon: Option<f64>,
 }
 
 #[derive(Debug, Deserialize, JsonSchema)]

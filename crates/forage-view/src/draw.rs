@@ -43,17 +43,31 @@ pub mod style {
     pub const ROBOT_FAILED: &str = "#b0b0b0";
     pub const HOME_ALL: &str = "#6d6d6d";
     pub const BASE: &str = "#8a8a8a";
-    /// Ring colour of each behaviour, in `Behaviour` order.
-    pub const BEHAVIOURS: [(&str, &str); 8] = [
-        ("Start", "#9e9e9e"),
-        ("WanderForObject", "#1e88e5"),
-        ("MoveToObject", "#8e24aa"),
-        ("PickUp", "#fbc02d"),
-        ("WanderForHome", "#00897b"),
-        ("MoveToHome", "#ef6c00"),
-        ("PutIn", "#43a047"),
-        ("Stop", "#424242"),
+    /// The ring of each behaviour (the robot's FSA state), in `Behaviour`
+    /// order: its colour and whether it is dashed. The body shows the
+    /// robot's speciality in its kind's colour (kinds default to the tab10
+    /// palette), so the ring has a palette of its own with none of those
+    /// hues: black = after a puck, white = carrying one home, yellow =
+    /// picking up or putting in, light grey = not foraging; dashed =
+    /// wandering (searching), solid = heading for what it has found.
+    pub const BEHAVIOURS: [(&str, &str, bool); 8] = [
+        ("Start", "#d0d0d0", true),
+        ("WanderForObject", "#111111", true),
+        ("MoveToObject", "#111111", false),
+        ("PickUp", "#ffd600", false),
+        ("WanderForHome", "#ffffff", true),
+        ("MoveToHome", "#ffffff", false),
+        ("PutIn", "#ffd600", true),
+        ("Stop", "#d0d0d0", false),
     ];
+    /// The thin outline around every robot, so white and grey rings show
+    /// on the light floor.
+    pub const ROBOT_EDGE: &str = "#263238";
+    /// The body of the legend's ring swatches: a mid grey on which black,
+    /// white and yellow rings all show.
+    pub const LEGEND_RING_FILL: &str = "#8f969e";
+    /// Dash and gap of a dashed ring, as fractions of the robot radius.
+    pub const RING_DASH: (f64, f64) = (0.7, 0.45);
     /// Grid spacing, metres.
     pub const GRID_STEP: f64 = 5.0;
     /// Trail length, simulated seconds.
@@ -63,12 +77,15 @@ pub mod style {
 }
 
 pub fn behaviour_colour(name: &str) -> Rgba {
-    Rgba::hex(
-        style::BEHAVIOURS
-            .iter()
-            .find(|(b, _)| *b == name)
-            .map_or("#9e9e9e", |(_, c)| c),
-    )
+    behaviour_ring(name).0
+}
+
+/// The ring of a behaviour: its colour and whether it is dashed.
+pub fn behaviour_ring(name: &str) -> (Rgba, bool) {
+    style::BEHAVIOURS
+        .iter()
+        .find(|(b, _, _)| *b == name)
+        .map_or((Rgba::hex("#d0d0d0"), true), |(_, c, d)| (Rgba::hex(c), *d))
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -95,6 +112,16 @@ pub enum Prim {
         fill: Option<Rgba>,
         stroke: Option<(Rgba, f64)>,
     },
+    /// A robot's state ring: a circle stroked `width` wide, dashed
+    /// (dash, gap in metres) or solid.
+    Ring {
+        x: f64,
+        y: f64,
+        r: f64,
+        width: f64,
+        colour: Rgba,
+        dash: Option<(f64, f64)>,
+    },
 }
 
 /// The scene: the arena's bounds and the shapes, back to front, in metres
@@ -103,6 +130,257 @@ pub struct Scene {
     pub min: (f64, f64),
     pub max: (f64, f64),
     pub prims: Vec<Prim>,
+    /// What the robots' colours mean (drawn under the arena in SVG).
+    pub legend: Option<Legend>,
+}
+
+/// The key to a scene's robots: each body colour (a speciality: a kind, or
+/// "any") and each ring (a state) that the mission's robots can show.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Legend {
+    pub bodies: Vec<(String, Rgba)>,
+    /// State name, ring colour, dashed.
+    pub rings: Vec<(String, Rgba, bool)>,
+}
+
+impl Legend {
+    /// The specialities of the frame's robots and the states of the
+    /// header's machine (in `style::BEHAVIOURS` order).
+    pub fn of(h: &Header, f: &FrameState) -> Legend {
+        let mut specialities: Vec<Option<u32>> = f.robots.iter().map(|r| r.speciality).collect();
+        specialities.sort();
+        specialities.dedup();
+        let bodies = specialities
+            .into_iter()
+            .map(|sp| {
+                let name = sp
+                    .and_then(|k| h.kinds.get(k as usize))
+                    .map_or("any kind".to_string(), |k| k.name.clone());
+                (name, robot_colour(h, sp))
+            })
+            .collect();
+        let rings = style::BEHAVIOURS
+            .iter()
+            .filter(|(b, _, _)| h.behaviours.iter().any(|hb| hb == b))
+            .map(|(b, c, d)| (b.to_string(), Rgba::hex(c), *d))
+            .collect();
+        Legend { bodies, rings }
+    }
+}
+
+/// Font size and row height of the SVG legend, pixels.
+const LEGEND_FONT: f64 = 11.0;
+const LEGEND_ROW: f64 = 20.0;
+/// Swatch radius in the legend, pixels.
+const LEGEND_SWATCH: f64 = 5.5;
+const LEGEND_TEXT: &str = "#d8dde3";
+
+/// One placed piece of the legend, in pixels.
+enum LegendItem {
+    /// Text whose vertical middle is at `y`.
+    Text {
+        x: f64,
+        y: f64,
+        text: String,
+    },
+    Body {
+        cx: f64,
+        cy: f64,
+        colour: Rgba,
+    },
+    Ring {
+        cx: f64,
+        cy: f64,
+        colour: Rgba,
+        dashed: bool,
+    },
+}
+
+/// Lays the legend out in rows `width` pixels wide below `top`, for text
+/// `char_w` pixels a character: the pieces and the height used. Row one:
+/// "body = speciality:" and a disc per speciality; row two: "ring = state:"
+/// and a ring per state; rows wrap at the image's edge.
+fn legend_layout(lg: &Legend, width: u32, top: f64, char_w: f64) -> (Vec<LegendItem>, f64) {
+    let mut items = Vec::new();
+    let (mut x, mut y) = (8.0, top + LEGEND_ROW * 0.5 + 4.0);
+    let mut rows_used = 0;
+    let rad = LEGEND_SWATCH;
+    let mut place =
+        |items: &mut Vec<LegendItem>, title: &str, swatches: Vec<(String, Rgba, Option<bool>)>| {
+            items.push(LegendItem::Text {
+                x,
+                y,
+                text: title.to_string(),
+            });
+            x += title.len() as f64 * char_w + 8.0;
+            for (name, colour, ring) in swatches {
+                let w = 2.0 * rad + 4.0 + name.len() as f64 * char_w + 12.0;
+                if x + w > width as f64 - 4.0 {
+                    x = 8.0 + 16.0;
+                    y += LEGEND_ROW;
+                    rows_used += 1;
+                }
+                let (cx, cy) = (x + rad, y);
+                items.push(match ring {
+                    None => LegendItem::Body { cx, cy, colour },
+                    Some(dashed) => LegendItem::Ring {
+                        cx,
+                        cy,
+                        colour,
+                        dashed,
+                    },
+                });
+                items.push(LegendItem::Text {
+                    x: x + 2.0 * rad + 4.0,
+                    y,
+                    text: name,
+                });
+                x += w;
+            }
+            x = 8.0;
+            y += LEGEND_ROW;
+            rows_used += 1;
+        };
+    place(
+        &mut items,
+        "body = speciality:",
+        lg.bodies.iter().map(|(n, c)| (n.clone(), *c, None)).collect(),
+    );
+    place(
+        &mut items,
+        "ring = state:",
+        lg.rings
+            .iter()
+            .map(|(n, c, d)| (n.clone(), *c, Some(*d)))
+            .collect(),
+    );
+    (items, rows_used as f64 * LEGEND_ROW + 8.0)
+}
+
+/// The legend as SVG below `top`, and its height.
+fn legend_svg(lg: &Legend, width: u32, top: f64) -> (String, f64) {
+    let (items, h) = legend_layout(lg, width, top, LEGEND_FONT * 0.6);
+    let rad = LEGEND_SWATCH;
+    let mut o = String::new();
+    for it in items {
+        match it {
+            LegendItem::Text { x, y, text } => {
+                o += &format!(
+                    "<text x=\"{x:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"{LEGEND_FONT}\" fill=\"{LEGEND_TEXT}\">{}</text>\n",
+                    y + LEGEND_FONT * 0.35,
+                    xml_escape(&text)
+                )
+            }
+            LegendItem::Body { cx, cy, colour } => {
+                o += &format!(
+                    "<circle class=\"legend-body\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{rad}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
+                    colour.css(),
+                    style::ROBOT_EDGE
+                )
+            }
+            LegendItem::Ring {
+                cx,
+                cy,
+                colour,
+                dashed,
+            } => {
+                let dash = if dashed { " stroke-dasharray=\"3.2 2\"" } else { "" };
+                o += &format!(
+                    "<circle class=\"legend-ring\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{:.1}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"3\"{dash}/>\n",
+                    rad - 1.5,
+                    style::LEGEND_RING_FILL,
+                    colour.css()
+                )
+            }
+        }
+    }
+    (o, h)
+}
+
+/// Draws the legend into `pm` below `top`, text in the 8 x 8 bitmap font
+/// (`font8x8`; characters it lacks are drawn as `?`).
+fn legend_pixmap(pm: &mut tiny_skia::Pixmap, lg: &Legend, top: f64) {
+    use font8x8::UnicodeFonts;
+    use tiny_skia::{Paint, PathBuilder, Stroke, StrokeDash, Transform};
+    let (items, _) = legend_layout(lg, pm.width(), top, 8.0);
+    let paint_of = |c: Rgba| {
+        let mut p = Paint::default();
+        p.set_color_rgba8(c.0, c.1, c.2, 255);
+        p.anti_alias = true;
+        p
+    };
+    let rad = LEGEND_SWATCH as f32;
+    for it in items {
+        match it {
+            LegendItem::Text { x, y, text } => {
+                let paint = paint_of(Rgba::hex(LEGEND_TEXT));
+                let (x0, y0) = (x.round() as i32, (y - 4.0).round() as i32);
+                for (i, ch) in text.chars().enumerate() {
+                    let glyph = font8x8::BASIC_FONTS
+                        .get(ch)
+                        .or_else(|| font8x8::BASIC_FONTS.get('?'))
+                        .unwrap_or([0; 8]);
+                    for (row, bits) in glyph.iter().enumerate() {
+                        for col in 0..8 {
+                            if bits & (1 << col) != 0 {
+                                let px = x0 + i as i32 * 8 + col;
+                                let py = y0 + row as i32;
+                                if let Some(r) = tiny_skia::Rect::from_xywh(px as f32, py as f32, 1.0, 1.0) {
+                                    pm.fill_rect(r, &paint, Transform::identity(), None);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            LegendItem::Body { cx, cy, colour } => {
+                if let Some(path) = PathBuilder::from_circle(cx as f32, cy as f32, rad) {
+                    pm.fill_path(
+                        &path,
+                        &paint_of(colour),
+                        tiny_skia::FillRule::Winding,
+                        Transform::identity(),
+                        None,
+                    );
+                    let st = Stroke {
+                        width: 1.0,
+                        ..Stroke::default()
+                    };
+                    pm.stroke_path(
+                        &path,
+                        &paint_of(Rgba::hex(style::ROBOT_EDGE)),
+                        &st,
+                        Transform::identity(),
+                        None,
+                    );
+                }
+            }
+            LegendItem::Ring {
+                cx,
+                cy,
+                colour,
+                dashed,
+            } => {
+                if let Some(path) = PathBuilder::from_circle(cx as f32, cy as f32, rad - 1.5) {
+                    pm.fill_path(
+                        &path,
+                        &paint_of(Rgba::hex(style::LEGEND_RING_FILL)),
+                        tiny_skia::FillRule::Winding,
+                        Transform::identity(),
+                        None,
+                    );
+                    let mut st = Stroke {
+                        width: 3.0,
+                        ..Stroke::default()
+                    };
+                    if dashed {
+                        st.dash = StrokeDash::new(vec![3.2, 2.0], 0.0);
+                    }
+                    pm.stroke_path(&path, &paint_of(colour), &st, Transform::identity(), None);
+                }
+            }
+        }
+    }
 }
 
 fn puck_outline(shape: Shape, x: f64, y: f64, r: f64) -> Option<Vec<(f64, f64)>> {
@@ -206,13 +484,23 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
             Some(ks) if ks.len() == 1 => kind_colour(ks[0] as u32),
             _ => Rgba::hex(style::HOME_ALL),
         };
-        p.push(Prim::Circle {
-            x: home.pos[0],
-            y: home.pos[1],
-            r: home.radius,
-            fill: Some(c.alpha(0.18)),
-            stroke: Some((c, 0.12)),
-            dashed: false,
+        p.push(match home.rect {
+            Some([x0, y0, x1, y1]) => Prim::Rect {
+                x: x0,
+                y: y0,
+                w: x1 - x0,
+                h: y1 - y0,
+                fill: Some(c.alpha(0.18)),
+                stroke: Some((c, 0.12)),
+            },
+            None => Prim::Circle {
+                x: home.pos[0],
+                y: home.pos[1],
+                r: home.radius,
+                fill: Some(c.alpha(0.18)),
+                stroke: Some((c, 0.12)),
+                dashed: false,
+            },
         });
     }
     // Obstacles.
@@ -273,8 +561,9 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
             });
         }
     }
-    // Robots: body in the speciality colour, ring in the behaviour colour,
-    // heading tick, the carried puck at the gripper.
+    // Robots: body in the speciality colour, ring in the state's own
+    // palette and dash (style::BEHAVIOURS), an outline, heading tick, the
+    // carried puck at the gripper.
     for r in &f.robots {
         let (x, y) = (m(r.x), m(r.y));
         let rad = h.robot_radius;
@@ -285,17 +574,33 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
             Rgba::hex(style::ROBOT_FAILED)
         };
         let beh = h.behaviours.get(r.state as usize).map_or("Start", |s| s.as_str());
-        let ring = if r.alive {
-            behaviour_colour(beh)
+        let (ring, dashed) = if r.alive {
+            behaviour_ring(beh)
         } else {
-            Rgba::hex(style::ROBOT_FAILED)
+            (Rgba::hex(style::ROBOT_FAILED), false)
         };
         p.push(Prim::Circle {
             x,
             y,
-            r: rad * (1.0 - style::RING / 2.0),
+            r: rad * (1.0 - style::RING),
             fill: Some(body),
-            stroke: Some((ring, rad * style::RING)),
+            stroke: None,
+            dashed: false,
+        });
+        p.push(Prim::Ring {
+            x,
+            y,
+            r: rad * (1.0 - style::RING / 2.0),
+            width: rad * style::RING,
+            colour: ring,
+            dash: dashed.then_some((rad * style::RING_DASH.0, rad * style::RING_DASH.1)),
+        });
+        p.push(Prim::Circle {
+            x,
+            y,
+            r: rad,
+            fill: None,
+            stroke: Some((Rgba::hex(style::ROBOT_EDGE).alpha(0.85), rad * 0.08)),
             dashed: false,
         });
         let tip = (x + a.cos() * rad * 0.85, y + a.sin() * rad * 0.85);
@@ -340,6 +645,7 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
         min: (x0, y0),
         max: (x1, y1),
         prims: p,
+        legend: Some(Legend::of(h, f)),
     }
 }
 
@@ -362,9 +668,14 @@ fn scale_for(s: &Scene, width: u32) -> (f64, f64, u32) {
 
 /// The scene as an SVG document `width` pixels wide.
 pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
-    let (k, mg, height) = scale_for(s, width);
+    let (k, mg, arena_height) = scale_for(s, width);
     let tx = |x: f64| (x - s.min.0) * k + mg;
     let ty = |y: f64| (s.max.1 - y) * k + mg;
+    // The legend goes in a strip under the arena.
+    let (legend, legend_h) = s.legend.as_ref().map_or((String::new(), 0.0), |lg| {
+        legend_svg(lg, width, arena_height as f64)
+    });
+    let height = arena_height + legend_h.ceil() as u32;
     let mut o = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n<title>{}</title>\n<rect width=\"100%\" height=\"100%\" fill=\"{}\"/>\n",
         xml_escape(title),
@@ -445,8 +756,29 @@ pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
                     paint(if *closed { *fill } else { None }, *stroke, false)
                 )
             }
+            Prim::Ring {
+                x,
+                y,
+                r,
+                width,
+                colour,
+                dash,
+            } => {
+                let dash = dash.map_or(String::new(), |(a, b)| {
+                    format!(" stroke-dasharray=\"{:.2} {:.2}\"", a * k, b * k)
+                });
+                o += &format!(
+                    "<circle class=\"ring\" cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{:.2}\"{dash}/>\n",
+                    tx(*x),
+                    ty(*y),
+                    r * k,
+                    colour.css(),
+                    width * k
+                )
+            }
         }
     }
+    o += &legend;
     o += "</svg>\n";
     o
 }
@@ -457,10 +789,19 @@ fn xml_escape(s: &str) -> String {
 
 /// The scene rasterised, `width` pixels wide.
 pub fn to_pixmap(s: &Scene, width: u32) -> Result<tiny_skia::Pixmap, String> {
+    render(s, width, s.legend.as_ref())
+}
+
+/// The scene rasterised with `legend` (a GIF keeps one legend for all its
+/// frames, so they share one size).
+fn render(s: &Scene, width: u32, legend: Option<&Legend>) -> Result<tiny_skia::Pixmap, String> {
     use tiny_skia::{
         Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform,
     };
-    let (k, mg, height) = scale_for(s, width);
+    let (k, mg, arena_height) = scale_for(s, width);
+    // The legend goes in a strip under the arena, as in the SVG.
+    let legend_h = legend.map_or(0.0, |lg| legend_layout(lg, width, arena_height as f64, 8.0).1);
+    let height = arena_height + legend_h.ceil() as u32;
     let mut pm =
         Pixmap::new(width, height).ok_or_else(|| format!("cannot make a {width} x {height} image"))?;
     let bg = Rgba::hex(style::BACKGROUND);
@@ -549,7 +890,29 @@ pub fn to_pixmap(s: &Scene, width: u32) -> Result<tiny_skia::Pixmap, String> {
                     draw(&mut pm, path, if *closed { *fill } else { None }, *stroke, false);
                 }
             }
+            Prim::Ring {
+                x,
+                y,
+                r,
+                width,
+                colour,
+                dash,
+            } => {
+                if let Some(path) = PathBuilder::from_circle(tx(*x), ty(*y), (r * k) as f32) {
+                    let mut st = Stroke {
+                        width: (width * k) as f32,
+                        ..Stroke::default()
+                    };
+                    if let Some((a, b)) = dash {
+                        st.dash = StrokeDash::new(vec![(a * k) as f32, (b * k) as f32], 0.0);
+                    }
+                    pm.stroke_path(&path, &paint_of(*colour), &st, Transform::identity(), None);
+                }
+            }
         }
+    }
+    if let Some(lg) = legend {
+        legend_pixmap(&mut pm, lg, arena_height as f64);
     }
     Ok(pm)
 }
@@ -576,7 +939,30 @@ pub fn rgba(pm: &tiny_skia::Pixmap) -> Vec<u8> {
 pub fn to_gif(scenes: &[Scene], width: u32, delay_cs: u16) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     let first = scenes.first().ok_or("no frames to animate")?;
-    let (_, _, height) = scale_for(first, width);
+    // One legend for every frame: all the specialities and states shown.
+    let mut legend: Option<Legend> = None;
+    for lg in scenes.iter().filter_map(|s| s.legend.as_ref()) {
+        let all = legend.get_or_insert_with(|| Legend {
+            bodies: Vec::new(),
+            rings: Vec::new(),
+        });
+        for b in &lg.bodies {
+            if !all.bodies.contains(b) {
+                all.bodies.push(b.clone());
+            }
+        }
+        for r in &lg.rings {
+            if !all.rings.contains(r) {
+                all.rings.push(r.clone());
+            }
+        }
+    }
+    let (_, _, arena_height) = scale_for(first, width);
+    let height = arena_height
+        + legend
+            .as_ref()
+            .map_or(0.0, |lg| legend_layout(lg, width, arena_height as f64, 8.0).1)
+            .ceil() as u32;
     let (w16, h16) = (
         u16::try_from(width).map_err(|_| "the GIF is too wide")?,
         u16::try_from(height).map_err(|_| "the GIF is too tall")?,
@@ -585,7 +971,10 @@ pub fn to_gif(scenes: &[Scene], width: u32, delay_cs: u16) -> Result<Vec<u8>, St
         let mut enc = gif::Encoder::new(&mut out, w16, h16, &[]).map_err(|e| e.to_string())?;
         enc.set_repeat(gif::Repeat::Infinite).map_err(|e| e.to_string())?;
         for s in scenes {
-            let pm = to_pixmap(s, width)?;
+            let pm = render(s, width, legend.as_ref())?;
+            if (pm.width(), pm.height()) != (width, height) {
+                return Err("the GIF's frames differ in size".into());
+            }
             let mut px = rgba(&pm);
             let mut fr = gif::Frame::from_rgba_speed(w16, h16, &mut px, 20);
             fr.delay = delay_cs;

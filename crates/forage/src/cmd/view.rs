@@ -53,7 +53,28 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let r = forage_view::replay::Replay::read(&a.replay).map_err(|e| Failure::input(e.to_string()))?;
     let h = &r.header;
     let e = &r.end;
-    println!(
+    // Files first: a reader that closes stdout early must not stop them.
+    let mut wrote = None;
+    if let Some(path) = &a.html {
+        let title = format!("{} (seed {})", h.scenario, h.seed);
+        let page = forage_view::html::replay_page(r.bytes(), &title);
+        forage_view::write_atomic(path, page.as_bytes()).map_err(Failure::runtime)?;
+        wrote = Some((path, page.len()));
+    }
+    let mut exported = Vec::new();
+    if a.csv.is_some() || a.parquet.is_some() {
+        let t = trajectories(&r)?;
+        let failed = |e: forage_lab::LabError| Failure::runtime(e.to_string());
+        if let Some(path) = &a.csv {
+            forage_lab::results::write_atomic(path, t.to_csv().as_bytes()).map_err(failed)?;
+            exported.push((path, t.rows()));
+        }
+        if let Some(path) = &a.parquet {
+            t.write_parquet(path).map_err(failed)?;
+            exported.push((path, t.rows()));
+        }
+    }
+    outln!(
         "{}: {} (seed {}), {} frames every {} step(s), {} bytes",
         a.replay.display(),
         h.scenario,
@@ -61,35 +82,20 @@ pub fn run(a: Args) -> Result<(), Failure> {
         r.frames.len(),
         h.record_every,
         r.bytes().len()
-    );
-    println!(
+    )?;
+    outln!(
         "ended at t = {:.1} s ({}): {} robots, {}/{} pucks delivered",
         e.time,
         e.end_reason.replace('_', " "),
         e.robots,
         e.delivered,
         e.pucks
-    );
-    if let Some(path) = &a.html {
-        let title = format!("{} (seed {})", h.scenario, h.seed);
-        let page = forage_view::html::replay_page(r.bytes(), &title);
-        forage_view::write_atomic(path, page.as_bytes()).map_err(|m| Failure { message: m, code: 1 })?;
-        println!("wrote {} ({} bytes)", path.display(), page.len());
+    )?;
+    if let Some((path, bytes)) = wrote {
+        outln!("wrote {} ({bytes} bytes)", path.display())?;
     }
-    if a.csv.is_some() || a.parquet.is_some() {
-        let t = trajectories(&r)?;
-        let written = |e: forage_lab::LabError| Failure {
-            message: e.to_string(),
-            code: 1,
-        };
-        if let Some(path) = &a.csv {
-            forage_lab::results::write_atomic(path, t.to_csv().as_bytes()).map_err(written)?;
-            println!("wrote {} ({} rows)", path.display(), t.rows());
-        }
-        if let Some(path) = &a.parquet {
-            t.write_parquet(path).map_err(written)?;
-            println!("wrote {} ({} rows)", path.display(), t.rows());
-        }
+    for (path, rows) in exported {
+        outln!("wrote {} ({rows} rows)", path.display())?;
     }
     Ok(())
 }
