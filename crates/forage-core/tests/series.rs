@@ -155,7 +155,7 @@ fn samples_count_the_world_as_it_is() {
     let (before, after) = (at(40.0), at(42.0));
     let total =
         |x: &forage_core::series::Sample| x.free_by_kind.iter().sum::<usize>() + x.carrying + x.delivered;
-    assert!(total(after) >= total(before) + 1, "added pucks counted");
+    assert!(total(after) > total(before), "added pucks counted");
 }
 
 proptest! {

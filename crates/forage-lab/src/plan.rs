@@ -360,24 +360,6 @@ pub fn sweep_schema() -> schemars::Schema {
     })
 }
 
-#[cfg(test)]
-mod schema_tests {
-    #[test]
-    fn the_sweep_schema_names_exactly_the_fields_the_reader_accepts() {
-        let s = super::sweep_schema();
-        let props = s
-            .get("properties")
-            .and_then(|p| p.as_object())
-            .expect("properties");
-        let names: Vec<&str> = props.keys().map(|k| k.as_str()).collect();
-        let mut want = super::SWEEP_FIELDS.to_vec();
-        want.sort();
-        let mut names = names;
-        names.sort();
-        assert_eq!(names, want);
-    }
-}
-
 /// Reads a sweep file. `origin` names it in diagnostics; relative `base`
 /// paths are looked up beside it (`dir`), then as given, then as built-ins.
 pub fn parse_sweep(text: &str, origin: &str, dir: Option<&Path>) -> Result<Plan, Diagnostics> {
@@ -708,4 +690,22 @@ pub fn load_sweep(path: &Path) -> Result<Plan, Diagnostics> {
         }])
     })?;
     parse_sweep(&text, &origin, path.parent())
+}
+
+#[cfg(test)]
+mod schema_tests {
+    #[test]
+    fn the_sweep_schema_names_exactly_the_fields_the_reader_accepts() {
+        let s = super::sweep_schema();
+        let props = s
+            .get("properties")
+            .and_then(|p| p.as_object())
+            .expect("properties");
+        let names: Vec<&str> = props.keys().map(|k| k.as_str()).collect();
+        let mut want = super::SWEEP_FIELDS.to_vec();
+        want.sort();
+        let mut names = names;
+        names.sort();
+        assert_eq!(names, want);
+    }
 }

@@ -162,7 +162,7 @@ fn no_series_is_written_unless_asked_and_old_folders_are_refused() {
         e.contains("was written by a forage with output format version 1; this one writes version 2"),
         "{e}"
     );
-    let e = exec::merge(&[out.clone()], &tmp.path().join("m"))
+    let e = exec::merge(std::slice::from_ref(&out), &tmp.path().join("m"))
         .unwrap_err()
         .to_string();
     assert!(e.contains("output format version 1"), "{e}");
