@@ -377,6 +377,11 @@ pub fn serve_until(
             .layer(axum::middleware::from_fn_with_state(shared.clone(), check_access))
             .with_state(shared);
         ready(&endpoint);
+        // Commands and their replies are small messages: without NODELAY a
+        // reply waits for the page's delayed ACK (about 40 ms each).
+        let listener = axum::serve::ListenerExt::tap_io(listener, |tcp| {
+            let _ = tcp.set_nodelay(true);
+        });
         axum::serve(listener, app)
             .with_graceful_shutdown(stop)
             .await

@@ -113,3 +113,26 @@ fn loading_a_saved_session_is_near_linear_in_its_events() {
         "4x the events cost {r:.1}x the work ({small} B vs {big} B)"
     );
 }
+
+#[test]
+fn a_session_keeps_at_most_max_edits_changes() {
+    use forage_view::session::MAX_EDITS;
+    let mut s = session();
+    add(&mut s, MAX_EDITS);
+    let e = s
+        .apply(Edit::AddPuck {
+            kind: 0,
+            x: 10.0,
+            y: 10.0,
+        })
+        .expect_err("one change too many");
+    assert!(e.contains(&format!("{MAX_EDITS} changes")), "{e}");
+    assert_eq!(s.edits().len(), MAX_EDITS);
+    s.restart(2).unwrap();
+    s.apply(Edit::AddPuck {
+        kind: 0,
+        x: 10.0,
+        y: 10.0,
+    })
+    .expect("a restart clears them");
+}
