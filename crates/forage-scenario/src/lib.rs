@@ -92,11 +92,14 @@ impl Diagnostics {
 /// Parses and validates a scenario. `origin` is the file name shown in
 /// diagnostics; its stem is the scenario's name when the file gives none.
 pub fn parse_str(text: &str, origin: &str) -> Result<Scenario, Diagnostics> {
-    let doc = toml_edit::Document::parse(text).ok();
+    // The span-keeping document only locates errors: parsed only when there
+    // are some (it costs as much again as the parse itself, in time and memory).
+    let parse_doc = || toml_edit::Document::parse(text).ok();
     let at = |offset: usize| locate::line_col(text, offset);
     let file: file::ScenarioFile = match toml::from_str(text) {
         Ok(f) => f,
         Err(e) => {
+            let doc = parse_doc();
             let (line, column) = e.span().map_or((1, 1), |s| at(s.start));
             let field = match (&doc, e.span()) {
                 (Some(d), Some(s)) => locate::path_at(d, s.start).unwrap_or_default(),
@@ -118,6 +121,7 @@ pub fn parse_str(text: &str, origin: &str) -> Result<Scenario, Diagnostics> {
         }
     };
     validate::build(file, origin).map_err(|errs| {
+        let doc = parse_doc();
         let mut ds: Vec<Diagnostic> = errs
             .into_iter()
             .map(|(field, message)| {
