@@ -20,9 +20,11 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// A grid covering `width` x `height` with square cells of side `cell`.
+    /// A grid covering `width` x `height` with square cells of side `cell`,
+    /// or larger ones if that would be more than [`MAX_CELLS`] cells (a huge
+    /// world; queries stay exact, only slower).
     pub fn new(width: f64, height: f64, cell: f64) -> Grid {
-        let cell = cell.max(1e-3);
+        let cell = cell.max(1e-3).max(min_cell(width, height));
         let cols = ((width / cell).ceil() as usize).clamp(1, 1 << 15);
         let rows = ((height / cell).ceil() as usize).clamp(1, 1 << 15);
         Grid {
@@ -138,6 +140,18 @@ impl Grid {
     }
 }
 
+/// The most cells a grid has, whatever the world's size: 2^24 (128 MiB of
+/// cell starts), beyond any shipped scenario's grids.
+pub const MAX_CELLS: usize = 1 << 24;
+
+/// The smallest cell side that keeps a `width` x `height` world within
+/// [`MAX_CELLS`] cells.
+fn min_cell(width: f64, height: f64) -> f64 {
+    // Slightly more than the exact side, so rounding up the columns and rows
+    // cannot tip the count over.
+    (width * height / MAX_CELLS as f64).sqrt() * 1.01
+}
+
 /// A grid that grows one item at a time, for building a world (placing
 /// robots and pucks without overlap); the step loop uses [`Grid`].
 #[derive(Clone, Debug)]
@@ -154,7 +168,8 @@ impl Buckets {
     pub fn new(width: f64, height: f64, cell: f64, expected: usize) -> Buckets {
         let cell = cell
             .max(0.1)
-            .max((width * height / expected.max(1) as f64).sqrt());
+            .max((width * height / expected.max(1) as f64).sqrt())
+            .max(min_cell(width, height));
         let cols = ((width / cell).ceil() as usize).clamp(1, 1 << 14);
         let rows = ((height / cell).ceil() as usize).clamp(1, 1 << 14);
         Buckets {
@@ -174,6 +189,61 @@ impl Buckets {
         let (c, r) = self.index(p);
         self.cells[r * self.cols + c].push((i as u32, p, radius));
     }
+    /// Calls `f(position, radius)` for every item in the cells that meet
+    /// the annulus of radii `ring - width` .. `ring + width` around `c`
+    /// (and perhaps a few more): every item within `width` of that circle.
+    /// Costs the annulus's cells, not its disc's.
+    pub fn for_each_near_circle(&self, c: Vec2, ring: f64, width: f64, mut f: impl FnMut(Vec2, f64)) {
+        let outer = ring + width;
+        let inner = (ring - width).max(0.0);
+        let (_, r0) = self.index(c - Vec2::new(outer, outer));
+        let (_, r1) = self.index(c + Vec2::new(outer, outer));
+        for r in r0..=r1 {
+            // The row's y extent, and its nearest and farthest |y - c.y|.
+            let (y0, y1) = (r as f64 * self.cell, (r + 1) as f64 * self.cell);
+            let (y0, y1) = if r == 0 { (f64::MIN, y1) } else { (y0, y1) };
+            let (y0, y1) = if r + 1 == self.rows {
+                (y0, f64::MAX)
+            } else {
+                (y0, y1)
+            };
+            let dy_near = if c.y < y0 {
+                y0 - c.y
+            } else if c.y > y1 {
+                c.y - y1
+            } else {
+                0.0
+            };
+            let dy_far = (c.y - y0).abs().max((y1 - c.y).abs());
+            if dy_near > outer {
+                continue;
+            }
+            let half_out = (outer * outer - dy_near * dy_near).max(0.0).sqrt();
+            // Inside the inner circle for the whole row, the middle is skipped.
+            let half_in = if dy_far < inner {
+                (inner * inner - dy_far * dy_far).sqrt()
+            } else {
+                0.0
+            };
+            let mut visit = |x_lo: f64, x_hi: f64| {
+                let (c0, _) = self.index(Vec2::new(x_lo, c.y));
+                let (c1, _) = self.index(Vec2::new(x_hi, c.y));
+                for col in c0..=c1 {
+                    for &(_, q, rq) in &self.cells[r * self.cols + col] {
+                        f(q, rq);
+                    }
+                }
+            };
+            if half_in > self.cell {
+                // Two runs of cells; each stops one cell short of the hole.
+                visit(c.x - half_out, c.x - half_in + self.cell);
+                visit(c.x + half_in - self.cell, c.x + half_out);
+            } else {
+                visit(c.x - half_out, c.x + half_out);
+            }
+        }
+    }
+
     /// Whether any item other than `except` overlaps a disc at `p` of
     /// `radius` (beyond `tolerance`); `reach` bounds the largest item radius.
     pub fn overlaps(&self, p: Vec2, radius: f64, reach: f64, except: Option<usize>, tolerance: f64) -> bool {

@@ -17,6 +17,7 @@ pub mod rng;
 pub mod scenario;
 pub mod sensing;
 pub mod sim;
+pub mod text;
 pub mod world;
 
 pub use metrics::Report;

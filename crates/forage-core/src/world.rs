@@ -156,13 +156,44 @@ pub enum BuildError {
 impl fmt::Display for BuildError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            BuildError::Fsa(m) => write!(f, "robots.fsa: {m}"),
-            BuildError::NoRoom { what, detail } => write!(f, "{what}: {detail}"),
+            BuildError::Fsa(m) => write!(f, "robots.fsa: {}", crate::text::escape(m)),
+            BuildError::NoRoom { what, detail } => {
+                write!(
+                    f,
+                    "{}: {}",
+                    crate::text::escape(what),
+                    crate::text::escape(detail)
+                )
+            }
         }
     }
 }
 
 impl std::error::Error for BuildError {}
+
+/// The rings around one start point known to hold no free spot, while
+/// robots are placed around it ([`World::add_robots`]).
+#[derive(Default)]
+struct FullRings {
+    from: Option<Vec2>,
+    /// `rings[k]`: ring k was found full (a ring found not full is tried
+    /// again: a later robot may have filled it).
+    rings: Vec<bool>,
+}
+
+impl FullRings {
+    fn known(&self, k: usize) -> bool {
+        self.rings.get(k).copied().unwrap_or(false)
+    }
+    fn set(&mut self, k: usize, full: bool) {
+        if full {
+            if self.rings.len() <= k {
+                self.rings.resize(k + 1, false);
+            }
+            self.rings[k] = true;
+        }
+    }
+}
 
 /// Tolerance for "bodies do not overlap" in metres.
 pub const OVERLAP_TOLERANCE: f64 = 1e-6;
@@ -177,6 +208,17 @@ impl World {
                 BuildError::Fsa(e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
             })?;
         let tile = Vec2::new(sc.arena.width, sc.arena.height);
+        let (wide, high) = (tile.x * sc.tiles.x as f64, tile.y * sc.tiles.y as f64);
+        if !(wide.is_finite() && high.is_finite()) {
+            // forage-scenario refuses such a world; a Scenario built in code may not.
+            return Err(BuildError::NoRoom {
+                what: "arena".into(),
+                detail: format!(
+                    "the world ({} x {} tiles of {:?} x {:?} m) is too large to represent",
+                    sc.tiles.x, sc.tiles.y, tile.x, tile.y
+                ),
+            });
+        }
         let offsets: Vec<Vec2> = (0..sc.tiles.y)
             .flat_map(|ty| (0..sc.tiles.x).map(move |tx| Vec2::new(tx as f64 * tile.x, ty as f64 * tile.y)))
             .collect();
@@ -200,7 +242,7 @@ impl World {
         let mut w = World {
             arena: Rect {
                 min: Vec2::ZERO,
-                max: Vec2::new(tile.x * sc.tiles.x as f64, tile.y * sc.tiles.y as f64),
+                max: Vec2::new(wide, high),
             },
             start: sc.arena.start,
             bases: offsets.iter().map(|&o| sc.arena.start + o).collect(),
@@ -335,6 +377,35 @@ impl World {
         now: f64,
         rng: &mut SimRng,
     ) -> Result<(), String> {
+        self.add_robots_pruned(sc, count, near, now, rng, true)
+    }
+
+    /// [`World::add_robots`] trying every candidate spot, without skipping
+    /// the rings found full: the reference tests hold `add_robots` to.
+    #[doc(hidden)]
+    pub fn add_robots_exhaustive(
+        &mut self,
+        sc: &Scenario,
+        count: usize,
+        near: Option<Vec2>,
+        now: f64,
+        rng: &mut SimRng,
+    ) -> Result<(), String> {
+        self.add_robots_pruned(sc, count, near, now, rng, false)
+    }
+
+    /// [`World::add_robots`]; `prune` skips the rings around a start point
+    /// already found full (the same spots, far fewer tries: placement is
+    /// then about linear in the team, not quadratic).
+    fn add_robots_pruned(
+        &mut self,
+        sc: &Scenario,
+        count: usize,
+        near: Option<Vec2>,
+        now: f64,
+        rng: &mut SimRng,
+        prune: bool,
+    ) -> Result<(), String> {
         let body = &sc.robots.body;
         let mut taken = Buckets::new(
             self.arena.width(),
@@ -345,6 +416,10 @@ impl World {
         for r in &self.robots {
             taken.insert(r.id, r.pos, r.radius);
         }
+        let reach = self.robots.iter().map(|r| r.radius).fold(body.radius, f64::max);
+        // Rings around the current start point found to hold no free spot:
+        // robots sharing a start are consecutive, and a full ring stays full.
+        let mut full = FullRings::default();
         for k in 0..count {
             let id = self.robots.len();
             let (from, base) = match near {
@@ -364,9 +439,21 @@ impl World {
                     (base, base)
                 }
             };
+            if full.from != Some(from) {
+                full = FullRings {
+                    from: Some(from),
+                    rings: Vec::new(),
+                };
+            }
+            let free = |p: Vec2| !taken.overlaps(p, body.radius, reach, None, OVERLAP_TOLERANCE);
             let pos = self
-                .spot_near(from, body.radius, rng, |p| {
-                    !taken.overlaps(p, body.radius, body.radius, None, OVERLAP_TOLERANCE)
+                .spot_near_pruned(from, body.radius, rng, free, |k, ring| {
+                    prune
+                        && (full.known(k) || {
+                            let covered = self.ring_covered(from, ring, body.radius, &taken, reach);
+                            full.set(k, covered);
+                            covered
+                        })
                 })
                 .ok_or_else(|| format!("no free place for robot {id} near ({:.2}, {:.2})", from.x, from.y))?;
             taken.insert(id, pos, body.radius);
@@ -443,6 +530,21 @@ impl World {
         rng: &mut SimRng,
         free: impl Fn(Vec2) -> bool,
     ) -> Option<Vec2> {
+        self.spot_near_pruned(near, radius, rng, free, |_, _| false)
+    }
+
+    /// [`World::spot_near`], told by `full(k, ring)` that ring `k` (of
+    /// radius `ring`) has no free spot at any angle: its candidates are not
+    /// tried. Its random phase is still drawn, so the stream, and every spot
+    /// chosen, are exactly those of trying them all.
+    fn spot_near_pruned(
+        &self,
+        near: Vec2,
+        radius: f64,
+        rng: &mut SimRng,
+        free: impl Fn(Vec2) -> bool,
+        mut full: impl FnMut(usize, f64) -> bool,
+    ) -> Option<Vec2> {
         let fits = |p: Vec2| self.clear_of_walls(p, radius) && free(p);
         if fits(near) {
             return Some(near);
@@ -456,6 +558,10 @@ impl World {
             }
             let tries = ((ring * 12.0).ceil() as usize).max(6);
             let phase = rng.random_range(0.0..std::f64::consts::TAU);
+            if full(k, ring) {
+                k += 1;
+                continue;
+            }
             for t in 0..tries {
                 let p =
                     near + Vec2::from_angle(phase + t as f64 * std::f64::consts::TAU / tries as f64) * ring;
@@ -465,6 +571,99 @@ impl World {
             }
             k += 1;
         }
+    }
+
+    /// Whether no disc of `radius` centred on the circle of radius `ring`
+    /// around `c` fits: every point of the circle lies outside the arena
+    /// (less the radius), inside a circular obstacle's reach, or overlaps a
+    /// disc in `taken` (whose radii are at most `reach`). Each of those
+    /// covers an arc; the circle is full when the arcs, each shrunk by a
+    /// margin far above rounding error, leave no gap. Only ever says `true`
+    /// when every candidate [`World::spot_near`] could try on that circle
+    /// would fail (rectangular obstacles are not counted: never a false
+    /// `true`, only a missed one).
+    fn ring_covered(&self, c: Vec2, ring: f64, radius: f64, taken: &Buckets, reach: f64) -> bool {
+        use std::f64::consts::{PI, TAU};
+        // Slack in metres on every distance test, and in radians on every arc.
+        let eta = 1e-9 + 1e-12 * (c.x.abs() + c.y.abs() + ring + radius);
+        const MU: f64 = 1e-6;
+        let mut arcs: Vec<(f64, f64)> = Vec::new();
+        // {theta : e . (cos, sin) > v}: an arc centred on `e`'s angle.
+        let mut beyond = |angle: f64, v: f64| -> bool {
+            if v < -1.0 {
+                return true;
+            }
+            if v < 1.0 {
+                arcs.push((angle, v.acos()));
+            }
+            false
+        };
+        let inner = self.arena.shrink(radius - OVERLAP_TOLERANCE);
+        if beyond(0.0, (inner.max.x + eta - c.x) / ring)
+            || beyond(PI, (c.x - inner.min.x + eta) / ring)
+            || beyond(PI / 2.0, (inner.max.y + eta - c.y) / ring)
+            || beyond(-PI / 2.0, (c.y - inner.min.y + eta) / ring)
+        {
+            return true;
+        }
+        // {theta : |c + ring (cos, sin) - q| < reach_q}.
+        let mut near_disc = |q: Vec2, reach_q: f64| -> bool {
+            let r = reach_q - eta;
+            let d = q.dist(c);
+            if d + ring < r {
+                return true;
+            }
+            if d < 1e-12 || r <= 0.0 || (d - ring).abs() >= r {
+                return false;
+            }
+            let cos = (d * d + ring * ring - r * r) / (2.0 * d * ring);
+            if cos < 1.0 {
+                arcs.push(((q - c).angle(), cos.max(-1.0).acos()));
+            }
+            false
+        };
+        for o in &self.obstacles {
+            if let Obstacle::Circle { centre, radius: ro } = o {
+                if near_disc(*centre, ro + radius - OVERLAP_TOLERANCE) {
+                    return true;
+                }
+            }
+        }
+        let mut whole = false;
+        taken.for_each_near_circle(c, ring, radius + reach, |q, rq| {
+            whole |= near_disc(q, radius + rq - OVERLAP_TOLERANCE);
+        });
+        if whole {
+            return true;
+        }
+        // Do the arcs, shrunk by MU, cover [0, 2 pi)?
+        let mut spans: Vec<(f64, f64)> = Vec::with_capacity(arcs.len() + 4);
+        for (mid, half) in arcs {
+            let half = half - MU;
+            if half <= 0.0 {
+                continue;
+            }
+            if half >= PI {
+                return true;
+            }
+            let lo = (mid - half).rem_euclid(TAU);
+            let hi = lo + 2.0 * half;
+            if hi > TAU {
+                spans.push((lo, TAU));
+                spans.push((0.0, hi - TAU));
+            } else {
+                spans.push((lo, hi));
+            }
+        }
+        spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut covered = 0.0;
+        for (lo, hi) in spans {
+            if lo > covered {
+                return false;
+            }
+            covered = f64::max(covered, hi);
+        }
+        covered >= TAU
     }
 
     /// Counts of pucks by state: (free, claimed, carried, delivered).

@@ -41,7 +41,8 @@ pub fn run_one(plan: &Plan, run: &Run) -> Result<Report, String> {
     let g = &plan.groups[run.group];
     let mut sc = forage_scenario::parse_str(&g.text, &g.origin).map_err(|d| d.to_string())?;
     sc.seed = run.seed;
-    let mut sim = Simulation::new(sc).map_err(|e| format!("{}: {e}", g.origin))?;
+    let mut sim = Simulation::new(sc)
+        .map_err(|e| forage_scenario::build_diagnostic(&g.text, &g.origin, &e).to_string())?;
     Ok(sim.run())
 }
 

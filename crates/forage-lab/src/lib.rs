@@ -36,7 +36,8 @@ impl LabError {
 
 impl fmt::Display for LabError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
+        // Messages quote sweep files and paths; lines are the messages' own.
+        f.write_str(&forage_core::text::escape_but(&self.0, Some('\n')))
     }
 }
 

@@ -21,6 +21,7 @@ use std::fmt;
 use std::path::Path;
 
 pub mod file;
+pub mod limits;
 mod locate;
 pub mod overrides;
 pub mod validate;
@@ -45,15 +46,23 @@ pub struct Diagnostic {
     pub message: String,
 }
 
+/// One line `FILE:LINE:COLUMN: FIELD: MESSAGE`. The file name, the field
+/// and the message may quote the file (names, values, keys): their control
+/// characters are escaped, so a diagnostic is always exactly one line and a
+/// file cannot forge another.
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use forage_core::text::escape;
+        let (file, message) = (escape(&self.file), escape(&self.message));
         if self.field.is_empty() {
-            write!(f, "{}:{}:{}: {}", self.file, self.line, self.column, self.message)
+            write!(f, "{file}:{}:{}: {message}", self.line, self.column)
         } else {
             write!(
                 f,
-                "{}:{}:{}: {}: {}",
-                self.file, self.line, self.column, self.field, self.message
+                "{file}:{}:{}: {}: {message}",
+                self.line,
+                self.column,
+                escape(&self.field)
             )
         }
     }
@@ -92,6 +101,12 @@ impl Diagnostics {
 /// Parses and validates a scenario. `origin` is the file name shown in
 /// diagnostics; its stem is the scenario's name when the file gives none.
 pub fn parse_str(text: &str, origin: &str) -> Result<Scenario, Diagnostics> {
+    parse_str_with(text, origin, &limits::Limits::current())
+}
+
+/// [`parse_str`] against the given size limits instead of the process's
+/// (see [`limits`]).
+pub fn parse_str_with(text: &str, origin: &str, limits: &limits::Limits) -> Result<Scenario, Diagnostics> {
     let doc = toml_edit::Document::parse(text).ok();
     let at = |offset: usize| locate::line_col(text, offset);
     let file: file::ScenarioFile = match toml::from_str(text) {
@@ -117,7 +132,7 @@ pub fn parse_str(text: &str, origin: &str) -> Result<Scenario, Diagnostics> {
             }]));
         }
     };
-    validate::build(file, origin).map_err(|errs| {
+    validate::build_with(file, origin, limits).map_err(|errs| {
         let mut ds: Vec<Diagnostic> = errs
             .into_iter()
             .map(|(field, message)| {
@@ -152,6 +167,48 @@ fn plain_types(msg: &str) -> String {
         m = m.replace(rust, toml);
     }
     m
+}
+
+/// A world the scenario describes but that cannot be built (no free place
+/// for robot 428, an FSA that does not compile) as a diagnostic at the
+/// section responsible: `[robots]`, `[[pucks]]` number k, the event.
+pub fn build_diagnostic(text: &str, origin: &str, e: &forage_core::BuildError) -> Diagnostic {
+    use forage_core::BuildError;
+    let (field, message) = match e {
+        BuildError::Fsa(m) => ("robots.fsa".to_string(), m.clone()),
+        BuildError::NoRoom { what, detail } => (what.clone(), detail.clone()),
+    };
+    let (line, column) = toml_edit::Document::parse(text)
+        .ok()
+        .and_then(|d| locate::span_of(&d, &field))
+        .map_or((1, 1), |s| locate::line_col(text, s.start));
+    Diagnostic {
+        file: origin.to_string(),
+        line,
+        column,
+        field,
+        message,
+    }
+}
+
+/// Builds the simulation of a validated scenario; a world that cannot be
+/// built is reported like any other problem in the file ([`build_diagnostic`]).
+pub fn build_simulation(
+    sc: Scenario,
+    text: &str,
+    origin: &str,
+) -> Result<forage_core::Simulation, Diagnostics> {
+    forage_core::Simulation::new(sc).map_err(|e| Diagnostics(vec![build_diagnostic(text, origin, &e)]))
+}
+
+/// The text [`load`] would read for `name_or_path`: the file's, else the
+/// built-in scenario's; `None` when neither exists or the file cannot be read.
+pub fn source_text(name_or_path: &str) -> Option<String> {
+    let path = Path::new(name_or_path);
+    if path.exists() {
+        return std::fs::read_to_string(path).ok();
+    }
+    builtin(name_or_path).map(|b| b.text.to_string())
 }
 
 /// Reads and parses a scenario file; an unreadable file is one diagnostic

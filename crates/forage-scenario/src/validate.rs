@@ -2,6 +2,7 @@
 //! every rule, and collect each problem with the dotted path of its field.
 
 use crate::file::*;
+use crate::limits::{Cost, Limits};
 use forage_core::fsa::{self, Behaviour, Condition, Fsa, FsaError, State, Transition, Trigger};
 use forage_core::geom::{Obstacle, Rect, Vec2};
 use forage_core::scenario::{defaults, *};
@@ -169,8 +170,13 @@ fn obstacle_name(i: usize, o: &Obstacle) -> String {
 }
 
 pub fn build(f: ScenarioFile, origin: &str) -> Result<Scenario, Vec<(String, String)>> {
+    build_with(f, origin, &Limits::current())
+}
+
+/// [`build`] against the given size limits instead of the process's.
+pub fn build_with(f: ScenarioFile, origin: &str, limits: &Limits) -> Result<Scenario, Vec<(String, String)>> {
     let mut c = Checker::default();
-    let s = build_inner(&mut c, f, origin);
+    let s = build_inner(&mut c, f, origin, limits);
     if c.errs.is_empty() {
         Ok(s)
     } else {
@@ -178,7 +184,7 @@ pub fn build(f: ScenarioFile, origin: &str) -> Result<Scenario, Vec<(String, Str
     }
 }
 
-fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
+fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) -> Scenario {
     // --- top level -----------------------------------------------------
     let name = match f.name {
         Some(n) if n.trim().is_empty() => {
@@ -437,7 +443,19 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
     let tiles = scale_tiles(c, f.scale.as_ref());
     let robot_count = match f.scale.as_ref().and_then(|s| s.robots) {
         Some(n) => c.count("scale.robots", Some(n), per_tile * tiles.count(), 1),
-        None => per_tile.saturating_mul(tiles.count()).min(MAX_COUNT as usize),
+        None => match per_tile.checked_mul(tiles.count()) {
+            Some(n) if n as i64 <= MAX_COUNT => n,
+            _ => {
+                c.err(
+                    "robots.count",
+                    format!(
+                        "{per_tile} robots per tile x {} tiles is above the most robots forage can run ({MAX_COUNT}); use fewer tiles or set scale.robots",
+                        tiles.count()
+                    ),
+                );
+                1
+            }
+        },
     };
     let team_kind = c.choice(
         "robots.team",
@@ -846,7 +864,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
     }
     let events: Vec<Event> = order.iter().filter_map(|&(_, i)| built[i].take()).collect();
 
-    Scenario {
+    let sc = Scenario {
         name,
         description: f.description.unwrap_or_default(),
         seed,
@@ -869,6 +887,20 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         allocation,
         events,
         tiles,
+    };
+    size_limits(c, &sc, limits);
+    sc
+}
+
+/// What the mission would cost, against the limits in force (see
+/// [`crate::limits`]). Only a scenario with no other problem is costed: a
+/// field already reported has a default standing in for it.
+fn size_limits(c: &mut Checker, sc: &Scenario, limits: &Limits) {
+    if !c.errs.is_empty() {
+        return;
+    }
+    for (path, msg) in Cost::of(sc).check(limits, sc.tiles.count() > 1) {
+        c.err(path, msg);
     }
 }
 

@@ -54,12 +54,37 @@ pub mod style {
         ("PutIn", "#43a047"),
         ("Stop", "#424242"),
     ];
-    /// Grid spacing, metres.
+    /// Grid spacing, metres, in arenas up to `GRID_STEP * MAX_GRID_LINES`
+    /// across; larger ones space the lines 10, 100, ... times wider
+    /// ([`super::grid_step`]).
     pub const GRID_STEP: f64 = 5.0;
+    /// The most grid lines drawn across an arena, each way.
+    pub const MAX_GRID_LINES: f64 = 100.0;
     /// Trail length, simulated seconds.
     pub const TRAIL_SECONDS: f64 = 15.0;
     /// Width of the behaviour ring, as a fraction of the robot radius.
     pub const RING: f64 = 0.28;
+}
+
+/// The grid spacing for an arena `extent` metres across (its longer side):
+/// [`style::GRID_STEP`] times the smallest power of ten that keeps it within
+/// [`style::MAX_GRID_LINES`] lines, so a huge arena costs no more to draw
+/// than a small one; no lines at all for an unbounded extent. viewer.js
+/// has the same rule (`gridStep`).
+pub fn grid_step(extent: f64) -> f64 {
+    if !extent.is_finite() {
+        return f64::INFINITY;
+    }
+    let lines = extent / style::GRID_STEP;
+    if lines <= style::MAX_GRID_LINES {
+        return style::GRID_STEP;
+    }
+    let mut step = style::GRID_STEP * 10f64.powi((lines / style::MAX_GRID_LINES).log10().ceil() as i32);
+    // Rounding in log10 may leave it one power short.
+    while extent / step > style::MAX_GRID_LINES {
+        step *= 10.0;
+    }
+    step
 }
 
 pub fn behaviour_colour(name: &str) -> Rgba {
@@ -171,7 +196,8 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
         stroke: None,
     });
     let grid = Rgba::hex(style::GRID);
-    let mut gx = x0 + style::GRID_STEP;
+    let step = grid_step((x1 - x0).max(y1 - y0));
+    let mut gx = x0 + step;
     while gx < x1 - 1e-9 {
         p.push(Prim::Poly {
             pts: vec![(gx, y0), (gx, y1)],
@@ -179,9 +205,9 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
             fill: None,
             stroke: Some((grid, 0.05)),
         });
-        gx += style::GRID_STEP;
+        gx += step;
     }
-    let mut gy = y0 + style::GRID_STEP;
+    let mut gy = y0 + step;
     while gy < y1 - 1e-9 {
         p.push(Prim::Poly {
             pts: vec![(x0, gy), (x1, gy)],
@@ -189,7 +215,7 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
             fill: None,
             stroke: Some((grid, 0.05)),
         });
-        gy += style::GRID_STEP;
+        gy += step;
     }
     // Home base.
     p.push(Prim::Circle {
@@ -593,4 +619,27 @@ pub fn to_gif(scenes: &[Scene], width: u32, delay_cs: u16) -> Result<Vec<u8>, St
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod grid_tests {
+    use super::{grid_step, style};
+
+    #[test]
+    fn grid_lines_stay_few_whatever_the_arena() {
+        assert_eq!(grid_step(31.0), 5.0);
+        assert_eq!(grid_step(500.0), 5.0);
+        assert_eq!(grid_step(501.0), 50.0);
+        assert_eq!(grid_step(3999.0), 50.0);
+        assert_eq!(grid_step(1e7), 500_000.0);
+        for extent in [1.0, 77.7, 5e4, 1.23e9, 1e308, f64::MAX] {
+            let step = grid_step(extent);
+            assert!(extent / step <= style::MAX_GRID_LINES, "{extent}: {step}");
+            assert!(
+                step == 5.0 || extent / step > style::MAX_GRID_LINES / 10.0,
+                "{extent}: {step}"
+            );
+        }
+        assert_eq!(grid_step(f64::INFINITY), f64::INFINITY);
+    }
 }

@@ -11,6 +11,11 @@ use std::process::ExitCode;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Lift the default size limits on scenarios (world size, robots, pucks,
+    /// steps, memory) for a machine that can take more; the hard limits stay
+    /// (docs/scenario-format.md, "Size limits")
+    #[arg(long, global = true)]
+    allow_large: bool,
 }
 
 #[derive(Subcommand)]
@@ -61,6 +66,7 @@ impl Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    forage_scenario::limits::set_allow_large(cli.allow_large);
     let result = match cli.command {
         Command::Run(a) => cmd::run::run(a),
         Command::Validate(a) => cmd::validate::run(a),
@@ -80,6 +86,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             let msg = f.message.trim_end();
+            // Each source escapes the file text it quotes; this catches any
+            // control character that slipped through (never the line breaks
+            // between messages).
+            let msg = forage_core::text::escape_but(msg, Some('\n'));
             for line in msg.lines() {
                 eprintln!("error: {line}");
             }

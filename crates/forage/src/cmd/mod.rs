@@ -25,9 +25,18 @@ pub fn load(name_or_path: &str) -> Result<Scenario, Failure> {
         .map_err(|d| Failure::input(d.to_string()))
 }
 
-/// Builds the simulation; a world that cannot be built is bad input too.
+/// Builds the simulation; a world that cannot be built is bad input too,
+/// reported at the section of the file responsible (FILE:LINE:COLUMN).
 pub fn build(origin: &str, sc: Scenario) -> Result<Simulation, Failure> {
-    Simulation::new(sc).map_err(|e| Failure::input(format!("{origin}: {e}")))
+    Simulation::new(sc).map_err(|e| {
+        let text = forage_scenario::source_text(origin).unwrap_or_default();
+        // Named as `load` names it: the path, or NAME.toml for a built-in.
+        let file = match forage_scenario::builtin(origin) {
+            Some(b) if !std::path::Path::new(origin).exists() => format!("{}.toml", b.name),
+            _ => origin.to_string(),
+        };
+        Failure::input(forage_scenario::build_diagnostic(&text, &file, &e).to_string())
+    })
 }
 
 /// Applies `--threads` (default: every core).

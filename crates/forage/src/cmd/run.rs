@@ -40,6 +40,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
         if a.record_every == 0 {
             return Err(Failure::input("--record-every must be at least 1"));
         }
+        forage_scenario::limits::Cost::of(sim.scenario())
+            .check_replay(a.record_every, &forage_scenario::limits::Limits::current())
+            .map_err(|m| Failure::input(format!("{}: {m}", a.scenario)))?;
         let opts = forage_view::replay::RecordOptions {
             every: a.record_every,
         };
