@@ -11,9 +11,9 @@
       Start: "#9e9e9e", WanderForObject: "#1e88e5", MoveToObject: "#8e24aa", PickUp: "#fbc02d",
       WanderForHome: "#00897b", MoveToHome: "#ef6c00", PutIn: "#43a047", Stop: "#424242",
     },
-    gridStep: 5, trailSeconds: 15, ring: 0.28, select: "#f2b441",
+    gridStep: 5, maxGridLines: 100, trailSeconds: 15, ring: 0.28, select: "#f2b441",
   };
-  const VERSION = 1;
+  const VERSION = 2, OLDEST_VERSION = 1;
   const MAGIC = "FORAGERP";
   const td = new TextDecoder();
 
@@ -63,7 +63,10 @@
         if (magic !== MAGIC) throw new Error("not a forage replay");
         const dv = new DataView(b.buffer, 0, 16);
         const version = dv.getUint32(8, true), hlen = dv.getUint32(12, true);
-        if (version !== VERSION) throw new Error("replay format version " + version + ", this page reads " + VERSION);
+        if (version < OLDEST_VERSION || version > VERSION) throw new Error("replay format version " + version + ", this page reads " + OLDEST_VERSION + " to " + VERSION);
+        // Version 2: a CRC-32 after every record (checked by forage when it
+        // read the file or wrote the stream), the frame index before every frame.
+        this.version = version;
         if (this.len < 16 + hlen) return;
         this.header = JSON.parse(td.decode(b.subarray(16, 16 + hlen)));
         this.parsed = 16 + hlen;
@@ -72,13 +75,15 @@
         const c = new Cur(b, this.parsed + 1);
         let n;
         try { n = c.u(); } catch (e) { return; }
-        if (c.at + n > this.len) return;
+        const crc = this.version >= 2 ? 4 : 0;
+        if (c.at + n + crc > this.len) return;
         const tag = b[this.parsed];
         if (tag === 69) { // 'E'
           this.end = JSON.parse(td.decode(b.subarray(c.at, c.at + n)));
         } else {
-          const f = { off: this.parsed, bodyAt: c.at, len: n, key: tag === 75 };
           const bc = new Cur(b, c.at);
+          if (this.version >= 2) bc.u(); // the frame index
+          const f = { off: this.parsed, bodyAt: bc.at, len: n, key: tag === 75 };
           f.step = bc.u();
           const ne = bc.u();
           for (let k = 0; k < ne; k++) {
@@ -87,7 +92,7 @@
           }
           this.frames.push(f);
         }
-        this.parsed = c.at + n;
+        this.parsed = c.at + n + crc;
       }
     }
     time(i) { return this.frames[i].step * this.header.dt; }
@@ -256,6 +261,15 @@
     ctx.strokeStyle = "rgba(0,0,0," + 0.45 * alpha + ")"; ctx.lineWidth = p.radius * 0.18 * view.k; ctx.stroke();
   }
 
+  // Grid spacing for an arena `extent` m across: 5 m times the smallest
+  // power of ten that keeps it within maxGridLines lines (draw.rs grid_step).
+  function gridStep(extent) {
+    if (!isFinite(extent)) return Infinity;
+    let step = STYLE.gridStep;
+    while (extent / step > STYLE.maxGridLines) step *= 10;
+    return step;
+  }
+
   function draw() {
     const h = replay.header;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
@@ -267,8 +281,9 @@
     ctx.fillStyle = STYLE.floor; ctx.fillRect(sx(x0), sy(y1), (x1 - x0) * k, (y1 - y0) * k);
     ctx.strokeStyle = STYLE.grid; ctx.lineWidth = 0.05 * k;
     ctx.beginPath();
-    for (let gx = x0 + STYLE.gridStep; gx < x1 - 1e-9; gx += STYLE.gridStep) { ctx.moveTo(sx(gx), sy(y0)); ctx.lineTo(sx(gx), sy(y1)); }
-    for (let gy = y0 + STYLE.gridStep; gy < y1 - 1e-9; gy += STYLE.gridStep) { ctx.moveTo(sx(x0), sy(gy)); ctx.lineTo(sx(x1), sy(gy)); }
+    const gs = gridStep(Math.max(x1 - x0, y1 - y0));
+    for (let gx = x0 + gs; gx < x1 - 1e-9; gx += gs) { ctx.moveTo(sx(gx), sy(y0)); ctx.lineTo(sx(gx), sy(y1)); }
+    for (let gy = y0 + gs; gy < y1 - 1e-9; gy += gs) { ctx.moveTo(sx(x0), sy(gy)); ctx.lineTo(sx(x1), sy(gy)); }
     ctx.stroke();
     // Home base.
     ctx.setLineDash([0.3 * k, 0.2 * k]);

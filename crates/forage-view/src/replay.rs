@@ -10,7 +10,9 @@
 //!
 //! The [`Recorder`] observes a [`Simulation`] from outside (step, then read
 //! `sim.world()`); the [`Replay`] reader checks the magic, the version and
-//! every record's length, and decodes frames back into [`FrameState`]s.
+//! every record's length and checksum, that frames come in order (each
+//! numbered, keyframes where the header says, steps never going back), and
+//! decodes frames back into [`FrameState`]s.
 
 use forage_core::geom::{Obstacle, Rect, Vec2};
 use forage_core::scenario::Shape;
@@ -21,8 +23,12 @@ use std::fmt;
 
 /// The first bytes of every replay file.
 pub const MAGIC: &[u8; 8] = b"FORAGERP";
-/// The format version this crate writes and reads.
-pub const VERSION: u32 = 1;
+/// The format version this crate writes. Version 2 added a CRC-32 after
+/// every record and the frame's index at the start of every frame.
+pub const VERSION: u32 = 2;
+/// The oldest version this crate still reads (version 1: no checksums, no
+/// frame indices, so fewer kinds of damage are caught).
+pub const OLDEST_VERSION: u32 = 1;
 /// Metres per position unit.
 pub const QUANTUM: f64 = 0.01;
 /// Heading units per full turn.
@@ -102,6 +108,9 @@ pub struct EndInfo {
     pub delivered: usize,
     pub pucks: usize,
     pub robots: usize,
+    /// Frames written before the end record (version 2; absent in 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames: Option<u32>,
 }
 
 /// One robot in a frame, in file units.
@@ -450,10 +459,14 @@ fn encode_frame(out: &mut Vec<u8>, cur: &FrameState, prev: Option<&FrameState>, 
     }
 }
 
+/// A record: tag, body length, body, and the CRC-32 (IEEE) of all three.
 fn push_record(out: &mut Vec<u8>, tag: u8, body: &[u8]) {
+    let start = out.len();
     out.push(tag);
     put_u(out, body.len() as u64);
     out.extend_from_slice(body);
+    let crc = crc32fast::hash(&out[start..]);
+    out.extend_from_slice(&crc.to_le_bytes());
 }
 
 /// Options of a recording.
@@ -657,6 +670,7 @@ impl Recorder {
         cur.events = std::mem::take(&mut self.pending);
         let key = self.frames.is_multiple_of(KEYFRAME_EVERY);
         let mut body = Vec::new();
+        put_u(&mut body, self.frames as u64);
         encode_frame(
             &mut body,
             &cur,
@@ -693,6 +707,7 @@ impl Recorder {
                 .count(),
             pucks: w.pucks.len(),
             robots: w.robots.len(),
+            frames: Some(self.frames),
         };
         let json = serde_json::to_vec(&end).expect("an end record always encodes");
         push_record(&mut self.bytes, TAG_END, &json);
@@ -721,7 +736,8 @@ pub struct ReplayError {
 
 impl fmt::Display for ReplayError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.file, self.message)
+        use forage_core::text::escape;
+        write!(f, "{}: {}", escape(&self.file), escape(&self.message))
     }
 }
 
@@ -1003,9 +1019,53 @@ fn decode_frame(
 /// Where one frame's record lies in the file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FrameIndex {
+    /// The record (tag, length, body, checksum).
     pub offset: usize,
     pub len: usize,
     pub key: bool,
+    /// The frame's state within it (after the frame index).
+    pub state_at: usize,
+    pub state_len: usize,
+}
+
+/// The header's numbers the reader relies on, checked before any frame is:
+/// a zero dt, record or keyframe interval would make times and seeking
+/// meaningless.
+fn check_header(h: &Header) -> Result<(), String> {
+    let positive = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(format!(
+                "the header's {name} is {v:?}, not a positive number; the file is damaged"
+            ))
+        }
+    };
+    positive("dt", h.dt)?;
+    positive("quantum", h.quantum)?;
+    positive("robot_radius", h.robot_radius)?;
+    if h.record_every == 0 {
+        return Err("the header's record_every is 0 (a frame every 0 steps); the file is damaged".into());
+    }
+    if h.keyframe_every == 0 {
+        return Err("the header's keyframe_every is 0; the file is damaged".into());
+    }
+    if h.heading_steps != HEADING_STEPS as u32 {
+        return Err(format!(
+            "the header's heading_steps is {}, this forage reads {}; the file is damaged",
+            h.heading_steps, HEADING_STEPS
+        ));
+    }
+    if !h.arena.iter().chain(h.start.iter()).all(|v| v.is_finite())
+        || h.arena[0] >= h.arena[2]
+        || h.arena[1] >= h.arena[3]
+    {
+        return Err(format!(
+            "the header's arena {:?} is not a finite rectangle; the file is damaged",
+            h.arena
+        ));
+    }
+    Ok(())
 }
 
 /// A replay read from bytes: the header, where every frame is, and the end.
@@ -1054,11 +1114,13 @@ impl Replay {
             ));
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != VERSION {
+        if !(OLDEST_VERSION..=VERSION).contains(&version) {
             return Err(err(format!(
-                "replay format version {version}, but this forage reads version {VERSION}; record it again with this forage (`forage run SCENARIO --record FILE`) or use the forage that wrote it"
+                "replay format version {version}, but this forage reads versions {OLDEST_VERSION} to {VERSION}; record it again with this forage (`forage run SCENARIO --record FILE`) or use the forage that wrote it"
             )));
         }
+        // Version 2 frames carry a checksum and their index.
+        let checked = version >= 2;
         let hlen = u32::from_le_bytes(bytes[12..16].try_into().expect("4 bytes")) as usize;
         if bytes.len() < 16 + hlen {
             return Err(err(format!(
@@ -1068,12 +1130,13 @@ impl Replay {
         }
         let header: Header = serde_json::from_slice(&bytes[16..16 + hlen])
             .map_err(|e| err(format!("the header is damaged: {e}")))?;
-        if header.version != VERSION {
+        if header.version != version {
             return Err(err(format!(
-                "the header says version {}, the preamble {VERSION}; the file is damaged",
+                "the header says version {}, the preamble {version}; the file is damaged",
                 header.version
             )));
         }
+        check_header(&header).map_err(err)?;
         let mut frames = Vec::new();
         let mut at = 16 + hlen;
         let mut end = None;
@@ -1101,31 +1164,86 @@ impl Replay {
                 )));
             }
             let body = &bytes[body_start..body_start + len];
+            let what = if tag == TAG_END {
+                "the end record".to_string()
+            } else {
+                format!("frame {} (byte {at})", frames.len())
+            };
+            let record_end = if checked {
+                let crc_at = body_start + len;
+                let Some(crc) = bytes.get(crc_at..crc_at + 4) else {
+                    return Err(err(format!(
+                        "truncated: {what} lacks its checksum; the recording was cut short"
+                    )));
+                };
+                let crc = u32::from_le_bytes(crc.try_into().expect("4 bytes"));
+                if crc != crc32fast::hash(&bytes[at..crc_at]) {
+                    return Err(err(format!("{what} fails its checksum; the file is damaged")));
+                }
+                crc_at + 4
+            } else {
+                body_start + len
+            };
             match tag {
                 TAG_KEY | TAG_DELTA => {
-                    if frames.is_empty() && tag != TAG_KEY {
+                    let n = frames.len();
+                    let key = tag == TAG_KEY;
+                    let mut bc = Cursor { b: body, at: 0 };
+                    if checked {
+                        let index = bc.u().map_err(|Bad(m)| err(format!("{what} is damaged: {m}")))?;
+                        if index != n as u64 {
+                            return Err(err(format!(
+                                "frame {n} (byte {at}) is numbered {index}: frames were deleted, duplicated or reordered; the file is damaged"
+                            )));
+                        }
+                        if key != n.is_multiple_of(header.keyframe_every as usize) {
+                            return Err(err(format!(
+                                "frame {n} (byte {at}) is {} keyframe, but keyframe_every = {} says it {}; the file is damaged",
+                                if key { "a" } else { "not a" },
+                                header.keyframe_every,
+                                if key { "is not" } else { "is" }
+                            )));
+                        }
+                    }
+                    if n == 0 && !key {
                         return Err(err(
                             "the first frame is not a keyframe; the file is damaged".into()
                         ));
                     }
-                    decode_frame(body, tag == TAG_KEY, &mut st, &mut vel, &header).map_err(|Bad(m)| {
-                        err(format!("frame {} (byte {at}) is damaged: {m}", frames.len()))
-                    })?;
+                    let prev_step = st.step;
+                    decode_frame(&body[bc.at..], key, &mut st, &mut vel, &header)
+                        .map_err(|Bad(m)| err(format!("{what} is damaged: {m}")))?;
+                    if n > 0 && st.step < prev_step {
+                        return Err(err(format!(
+                            "frame {n} (byte {at}) is at step {}, before frame {}'s step {prev_step}: frames are out of order; the file is damaged",
+                            st.step,
+                            n - 1
+                        )));
+                    }
                     last_time = st.step as f64 * header.dt;
                     frames.push(FrameIndex {
                         offset: at,
-                        len: body_start + len - at,
-                        key: tag == TAG_KEY,
+                        len: record_end - at,
+                        key,
+                        state_at: body_start + bc.at,
+                        state_len: len - bc.at,
                     });
                 }
                 TAG_END => {
                     let e: EndInfo = serde_json::from_slice(body)
                         .map_err(|e| err(format!("the end record is damaged: {e}")))?;
+                    if checked && e.frames != Some(frames.len() as u32) {
+                        return Err(err(format!(
+                            "the end record counts {} frames, the file holds {}: frames were deleted or duplicated; the file is damaged",
+                            e.frames.map_or("no".to_string(), |f| f.to_string()),
+                            frames.len()
+                        )));
+                    }
                     end = Some(e);
-                    if body_start + len != bytes.len() {
+                    if record_end != bytes.len() {
                         return Err(err(format!(
                             "{} bytes after the end record; the file is damaged",
-                            bytes.len() - body_start - len
+                            bytes.len() - record_end
                         )));
                     }
                 }
@@ -1135,7 +1253,7 @@ impl Replay {
                     )))
                 }
             }
-            at = body_start + len;
+            at = record_end;
         }
         let Some(end) = end else {
             return Err(err(format!(
@@ -1196,10 +1314,7 @@ impl States<'_> {
     /// The next frame, or `None` after the last.
     pub fn next_state(&mut self) -> Option<&FrameState> {
         let f = *self.replay.frames.get(self.next)?;
-        let b = &self.replay.bytes[f.offset..f.offset + f.len];
-        let mut c = Cursor { b, at: 1 };
-        let _ = c.u();
-        let body = &b[c.at..];
+        let body = &self.replay.bytes[f.state_at..f.state_at + f.state_len];
         // Checked when the replay was read.
         decode_frame(body, f.key, &mut self.st, &mut self.vel, &self.replay.header).ok()?;
         self.next += 1;

@@ -240,7 +240,7 @@ fn other_versions_and_other_files_are_refused_clearly() {
     b[8..12].copy_from_slice(&7u32.to_le_bytes());
     let e = error_of(b);
     assert!(
-        e.contains("version 7") && e.contains(&format!("reads version {}", replay::VERSION)),
+        e.contains("version 7") && e.contains(&format!("reads versions 1 to {}", replay::VERSION)),
         "{e}"
     );
     let e = error_of(b"name = \"not a replay\"\n".to_vec());
@@ -284,4 +284,147 @@ fn decimation_keeps_files_small() {
     );
     // Small enough to embed in a page: about 35 bytes per frame for 6 robots.
     assert!(every1.len() < 400_000, "{}", every1.len());
+}
+
+/// The file cut into its preamble + header, its frame records and its end record.
+fn records(bytes: &[u8]) -> (Vec<u8>, Vec<Vec<u8>>, Vec<u8>) {
+    let r = Replay::from_bytes(bytes.to_vec(), "ok.frg").expect("reads");
+    let head = bytes[..r.frames[0].offset].to_vec();
+    let frames: Vec<Vec<u8>> = r
+        .frames
+        .iter()
+        .map(|f| bytes[f.offset..f.offset + f.len].to_vec())
+        .collect();
+    let last = r.frames.last().unwrap();
+    let end = bytes[last.offset + last.len..].to_vec();
+    (head, frames, end)
+}
+
+fn joined(head: &[u8], frames: &[Vec<u8>], end: &[u8]) -> Vec<u8> {
+    let mut out = head.to_vec();
+    for f in frames {
+        out.extend_from_slice(f);
+    }
+    out.extend_from_slice(end);
+    out
+}
+
+#[test]
+fn swapped_duplicated_and_deleted_frames_are_refused() {
+    let full = recording();
+    let (head, frames, end) = records(&full);
+    assert!(frames.len() > 10);
+    assert_eq!(joined(&head, &frames, &end), full);
+    // Swap two delta frames: every record is intact, the order is not.
+    let mut f = frames.clone();
+    f.swap(3, 4);
+    let e = error_of(joined(&head, &f, &end));
+    assert!(
+        e.contains("frame 3") && e.contains("numbered 4") && e.contains("reordered"),
+        "{e}"
+    );
+    // Duplicate one.
+    let mut f = frames.clone();
+    f.insert(5, frames[5].clone());
+    let e = error_of(joined(&head, &f, &end));
+    assert!(e.contains("frame 6") && e.contains("numbered 5"), "{e}");
+    // Delete one in the middle, and the last.
+    let mut f = frames.clone();
+    f.remove(7);
+    let e = error_of(joined(&head, &f, &end));
+    assert!(
+        e.contains("frame 7") && e.contains("numbered 8") && e.contains("deleted"),
+        "{e}"
+    );
+    let mut f = frames.clone();
+    f.pop();
+    let e = error_of(joined(&head, &f, &end));
+    assert!(
+        e.contains(&format!(
+            "counts {} frames, the file holds {}",
+            frames.len(),
+            frames.len() - 1
+        )),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_changed_byte_fails_its_records_checksum() {
+    let full = recording();
+    let r = Replay::from_bytes(full.clone(), "ok.frg").unwrap();
+    for k in [0, 1, r.frames.len() / 2, r.frames.len() - 1] {
+        let f = r.frames[k];
+        // A byte of the frame's state: the robots' positions, say.
+        let mut b = full.clone();
+        b[f.state_at + f.state_len / 2] ^= 0x10;
+        let e = error_of(b);
+        assert!(
+            e.contains(&format!("frame {k} (byte {})", f.offset)) && e.contains("fails its checksum"),
+            "{e}"
+        );
+    }
+    let mut b = full.clone();
+    let n = b.len();
+    b[n - 8] ^= 1;
+    let e = error_of(b);
+    assert!(e.contains("the end record fails its checksum"), "{e}");
+}
+
+/// The file with its header JSON edited by `edit`.
+fn with_header(bytes: &[u8], edit: impl Fn(&mut serde_json::Value)) -> Vec<u8> {
+    let hlen = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let mut h: serde_json::Value = serde_json::from_slice(&bytes[16..16 + hlen]).unwrap();
+    edit(&mut h);
+    let json = serde_json::to_vec(&h).unwrap();
+    let mut out = bytes[..12].to_vec();
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&bytes[16 + hlen..]);
+    out
+}
+
+#[test]
+fn zero_intervals_in_the_header_are_refused() {
+    let full = recording();
+    assert!(Replay::from_bytes(with_header(&full, |_| {}), "ok.frg").is_ok());
+    for (field, value, says) in [
+        ("dt", serde_json::json!(0.0), "dt is 0.0"),
+        ("dt", serde_json::json!(-0.1), "dt is -0.1"),
+        ("record_every", serde_json::json!(0), "record_every is 0"),
+        ("keyframe_every", serde_json::json!(0), "keyframe_every is 0"),
+        ("quantum", serde_json::json!(0.0), "quantum is 0.0"),
+    ] {
+        let e = error_of(with_header(&full, |h| h[field] = value.clone()));
+        assert!(
+            e.starts_with("mission.frg: ") && e.contains(says) && e.contains("damaged"),
+            "{field}: {e}"
+        );
+    }
+    // A keyframe interval that does not match the frames.
+    let e = error_of(with_header(&full, |h| h["keyframe_every"] = serde_json::json!(3)));
+    assert!(
+        e.contains("frame 3 ") && e.contains("keyframe_every = 3 says it is"),
+        "{e}"
+    );
+}
+
+#[test]
+fn version_1_recordings_still_read() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/e4-homogeneous.frg");
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 1);
+    let r = Replay::read(&path).expect("a version 1 file reads");
+    assert_eq!(r.header.version, 1);
+    assert!(r.frames.len() > 10);
+    let (mut states, mut n) = (r.states(), 0);
+    while states.next_state().is_some() {
+        n += 1;
+    }
+    assert_eq!(n, r.frames.len());
+    // And what this crate writes now is version 2.
+    assert_eq!(
+        Replay::from_bytes(recording(), "new.frg").unwrap().header.version,
+        2
+    );
 }
