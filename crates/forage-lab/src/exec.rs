@@ -7,7 +7,7 @@ use crate::LabError;
 use forage_core::{Report, Simulation};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -18,6 +18,9 @@ pub struct Options {
     pub shard: Option<Shard>,
     /// Finish the results already in `out` instead of refusing to touch them.
     pub resume: bool,
+    /// Resume even without a readable `manifest.json` (the plan the results
+    /// belong to cannot be checked then).
+    pub force: bool,
     /// Show a progress bar (it stays hidden anyway when stderr is not a terminal).
     pub progress: bool,
     /// Worker threads; `None` = one per core.
@@ -33,6 +36,9 @@ pub struct Outcome {
     pub already_done: usize,
     /// Runs carried out now.
     pub ran: usize,
+    /// Runs found in `out` whose rows were damaged or incomplete, run again
+    /// now: (key, what was wrong).
+    pub repaired: Vec<(String, String)>,
     pub elapsed_s: f64,
 }
 
@@ -62,8 +68,11 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
     let mut manifest = Manifest::new(plan, opts.shard.map(|s| s.to_string()), mine.len(), threads);
     let header = results::run_header(&plan.label_columns, &plan.param_columns);
 
-    let has_results = out.join(results::RUNS).exists() || out.join(results::MANIFEST).exists();
+    let has_results = out.join(results::RUNS).exists()
+        || out.join(results::ROBOTS).exists()
+        || out.join(results::MANIFEST).exists();
     let mut rows = Rows::default();
+    let mut repaired = Vec::new();
     if has_results {
         if !opts.resume {
             return Err(LabError::new(format!(
@@ -71,7 +80,16 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
                 out.display()
             )));
         }
-        if let Ok(old) = Manifest::read(out) {
+        let old = match Manifest::read(out) {
+            Ok(m) => Some(m),
+            Err(_) if opts.force => None,
+            Err(e) => {
+                return Err(LabError::new(format!(
+                    "cannot resume: {e}; without it the plan these results belong to cannot be checked (an edited scenario would mix two versions in one result set). Choose another --out, or pass --force to keep the rows whose key and seed match this plan"
+                )))
+            }
+        };
+        if let Some(old) = old {
             if old.plan_sha256 != manifest.plan_sha256 {
                 return Err(LabError::new(format!(
                     "{} holds results of a different plan (`{}`); choose another --out",
@@ -96,10 +114,24 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
                 out.join(results::RUNS).display()
             )));
         }
-        // Keep only this plan's keys of this shard.
-        let want: HashSet<&str> = mine.iter().map(|r| r.key.as_str()).collect();
-        rows.runs.retain(|k, _| want.contains(k.as_str()));
-        rows.robots.retain(|k, _| want.contains(k.as_str()));
+        // Keep only this plan's keys of this shard, with this plan's seeds.
+        let want: HashMap<&str, u64> = mine.iter().map(|r| (r.key.as_str(), r.seed)).collect();
+        let seed_col = rows.run_header.iter().position(|h| h == "seed");
+        rows.runs.retain(|k, row| {
+            want.get(k.as_str()).is_some_and(|&seed| {
+                seed_col
+                    .and_then(|c| row.get(c))
+                    .and_then(|v| v.parse::<u64>().ok())
+                    == Some(seed)
+            })
+        });
+        let runs = &rows.runs;
+        rows.robots.retain(|k, _| runs.contains_key(k));
+        // A run counts as done only if all its rows are whole: the others run again.
+        repaired = rows.incomplete();
+        for (k, _) in &repaired {
+            rows.forget(k);
+        }
     }
     // Start from clean files: whole rows only, each key once.
     let order: Vec<String> = plan.runs.iter().map(|r| r.key.clone()).collect();
@@ -175,7 +207,10 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
     let elapsed = start.elapsed().as_secs_f64();
 
     // Final order: the plan's.
-    let rows = results::read_rows(out)?;
+    let mut rows = results::read_rows(out)?;
+    for (k, _) in rows.incomplete() {
+        rows.forget(&k);
+    }
     results::write_sorted(out, &header, &rows, &order)?;
     manifest.runs_done = rows.runs.len();
     manifest.complete = manifest.runs_done == mine.len();
@@ -192,6 +227,7 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
         in_shard: mine.len(),
         already_done,
         ran,
+        repaired,
         elapsed_s: elapsed,
     })
 }
@@ -222,6 +258,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, LabError> {
         }
         elapsed += m.elapsed_s;
         let rows = results::read_rows(d)?;
+        let broken = rows.incomplete();
+        if !broken.is_empty() {
+            let (k, why) = &broken[0];
+            return Err(LabError::new(format!(
+                "{}: {} run(s) have damaged or missing rows (first: {k}: {why}); finish that folder with --resume first",
+                d.display(),
+                broken.len()
+            )));
+        }
         if all.run_header.is_empty() {
             all.run_header = rows.run_header.clone();
         } else if !rows.run_header.is_empty() && rows.run_header != all.run_header {

@@ -256,11 +256,15 @@ pub fn robot_rows(run: &Run, r: &Report) -> String {
 }
 
 /// A CSV file read back: the header and whole records. A trailing line
-/// without its newline (a write cut short) is dropped.
+/// without its newline (a write cut short) is dropped; a record that is not
+/// UTF-8 or has the wrong number of fields is skipped and counted.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Table {
     pub header: Vec<String>,
     pub rows: Vec<Vec<String>>,
+    /// 1-based line numbers of the records skipped as damaged, and of a
+    /// last line cut short.
+    pub damaged: Vec<u64>,
 }
 
 impl Table {
@@ -282,18 +286,33 @@ pub fn read_table(path: &Path) -> Result<Option<Table>, LabError> {
         .flexible(true)
         .from_reader(&bytes[..end]);
     let mut t = Table::default();
-    for (i, rec) in rd.records().enumerate() {
-        let rec = match rec {
-            Ok(r) => r,
-            // A damaged record (only possible at a cut): keep what came before.
-            Err(_) => break,
-        };
-        let fields: Vec<String> = rec.iter().map(|s| s.to_string()).collect();
-        if i == 0 {
-            t.header = fields;
-        } else if fields.len() == t.header.len() {
-            t.rows.push(fields);
+    let mut rec = csv::ByteRecord::new();
+    let mut first = true;
+    loop {
+        let line = rd.position().line();
+        match rd.read_byte_record(&mut rec) {
+            Ok(false) => break,
+            Ok(true) => {}
+            // Only an I/O error, impossible in memory: treat as the end.
+            Err(_) => {
+                t.damaged.push(line);
+                break;
+            }
         }
+        let fields: Option<Vec<String>> = rec
+            .iter()
+            .map(|f| std::str::from_utf8(f).ok().map(str::to_string))
+            .collect();
+        match fields {
+            Some(fields) if first => t.header = fields,
+            Some(fields) if fields.len() == t.header.len() => t.rows.push(fields),
+            _ => t.damaged.push(line),
+        }
+        first = false;
+    }
+    if end < bytes.len() {
+        t.damaged
+            .push(bytes[..end].iter().filter(|&&b| b == b'\n').count() as u64 + 1);
     }
     Ok(Some(t))
 }
@@ -331,6 +350,96 @@ pub struct Rows {
     pub run_header: Vec<String>,
     pub runs: HashMap<String, Vec<String>>,
     pub robots: HashMap<String, Vec<Vec<String>>>,
+    /// Damaged lines found while reading: (file, 1-based line).
+    pub damaged_lines: Vec<(&'static str, u64)>,
+}
+
+impl Rows {
+    /// The runs whose rows do not hold together, with the reason: a run row
+    /// whose numbers do not parse, or robot rows that are not exactly
+    /// robots 0 .. n-1 once each (n = the run row's `robots`), each with
+    /// numbers that parse. Sorted by key.
+    pub fn incomplete(&self) -> Vec<(String, String)> {
+        let col = |name: &str| self.run_header.iter().position(|h| h == name);
+        let (robots_col, seed_col) = (col("robots"), col("seed"));
+        let mut out = Vec::new();
+        for (key, row) in &self.runs {
+            let want = robots_col
+                .and_then(|c| row.get(c))
+                .and_then(|v| v.parse::<usize>().ok());
+            let Some(want) = want else {
+                out.push((key.clone(), format!("its {RUNS} row has no robot count")));
+                continue;
+            };
+            if seed_col
+                .and_then(|c| row.get(c))
+                .and_then(|v| v.parse::<u64>().ok())
+                .is_none()
+            {
+                out.push((key.clone(), format!("its {RUNS} row has no seed")));
+                continue;
+            }
+            let rows = self.robots.get(key).map_or(&[][..], |v| &v[..]);
+            let mut ids: Vec<usize> = Vec::with_capacity(rows.len());
+            let mut bad = None;
+            for r in rows {
+                match robot_row_problem(r) {
+                    Some(p) => {
+                        bad = Some(p);
+                        break;
+                    }
+                    None => ids.push(r[1].parse().unwrap_or(usize::MAX)),
+                }
+            }
+            if let Some(p) = bad {
+                out.push((key.clone(), format!("a {ROBOTS} row {p}")));
+                continue;
+            }
+            ids.sort_unstable();
+            if ids.len() != want || ids.iter().enumerate().any(|(i, &id)| i != id) {
+                out.push((
+                    key.clone(),
+                    format!("{} of its {want} robot rows in {ROBOTS}", ids.len()),
+                ));
+            }
+        }
+        out.sort();
+        out
+    }
+
+    /// Drops `key`'s rows (to run it again).
+    pub fn forget(&mut self, key: &str) {
+        self.runs.remove(key);
+        self.robots.remove(key);
+    }
+}
+
+/// What is wrong with a `robots.csv` row, if anything: the robot id an
+/// integer, every count and time a number.
+fn robot_row_problem(r: &[String]) -> Option<String> {
+    if r[1].parse::<usize>().is_err() {
+        return Some(format!("has robot id `{}`", forage_core::text::escape(&r[1])));
+    }
+    for (i, name) in ROBOT_COLUMNS.iter().enumerate() {
+        let numeric = matches!(
+            *name,
+            "foraging_time_s"
+                | "delivered"
+                | "distance_m"
+                | "interference_s"
+                | "conflicts"
+                | "claims"
+                | "abandoned"
+        );
+        if numeric && r[i].parse::<f64>().is_err() {
+            return Some(format!(
+                "of robot {} has {name} `{}`",
+                r[1],
+                forage_core::text::escape(&r[i])
+            ));
+        }
+    }
+    None
 }
 
 /// Reads a results folder's CSVs, keeping each key's first complete
@@ -341,11 +450,13 @@ pub fn read_rows(dir: &Path) -> Result<Rows, LabError> {
     let mut out = Rows::default();
     if let Some(t) = read_table(&dir.join(RUNS))? {
         out.run_header = t.header.clone();
+        out.damaged_lines.extend(t.damaged.iter().map(|&l| (RUNS, l)));
         for row in t.rows {
             out.runs.entry(row[0].clone()).or_insert(row);
         }
     }
     if let Some(t) = read_table(&dir.join(ROBOTS))? {
+        out.damaged_lines.extend(t.damaged.iter().map(|&l| (ROBOTS, l)));
         if t.header != ROBOT_COLUMNS {
             return Err(LabError::new(format!(
                 "{}: unexpected header",

@@ -151,6 +151,7 @@ fn opts(out: &Path, shard: Option<Shard>) -> Options {
         out: out.to_path_buf(),
         shard,
         resume: false,
+        force: false,
         progress: false,
         threads: Some(2),
     }
@@ -265,4 +266,136 @@ fn resume_drops_torn_rows_and_unfinished_robot_rows() {
         );
     }
     let _ = plan::cell(&toml::Value::Integer(1));
+}
+
+/// A finished sweep, and a copy of it to damage.
+fn finished(tmp: &Path) -> (plan::Plan, std::path::PathBuf) {
+    let p = parse_sweep(SWEEP, "tiny.toml", None).unwrap();
+    let whole = tmp.join("whole");
+    exec::execute(&p, &opts(&whole, None)).unwrap();
+    (p, whole)
+}
+
+fn copy_of(from: &Path, to: &Path) -> std::path::PathBuf {
+    std::fs::create_dir_all(to).unwrap();
+    for f in ["runs.csv", "robots.csv", "manifest.json"] {
+        std::fs::copy(from.join(f), to.join(f)).unwrap();
+    }
+    to.to_path_buf()
+}
+
+fn resume(p: &plan::Plan, dir: &Path, force: bool) -> Result<exec::Outcome, String> {
+    let mut o = opts(dir, None);
+    o.resume = true;
+    o.force = force;
+    exec::execute(p, &o).map_err(|e| e.to_string())
+}
+
+/// With runs.csv intact and robots.csv damaged, resume finds the runs whose
+/// robot rows are missing or broken and runs exactly those again: the
+/// folder ends identical to the undamaged one.
+#[test]
+fn resume_reruns_runs_whose_robot_rows_are_damaged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (p, whole) = finished(tmp.path());
+    let robots = std::fs::read(whole.join("robots.csv")).unwrap();
+    let lines: Vec<&[u8]> = robots.split_inclusive(|&b| b == b'\n').collect();
+    assert!(lines.len() > 10);
+    let cut_last = robots[..robots.len() - 5].to_vec();
+    let cut_half = robots[..robots.len() / 2].to_vec();
+    let mut binary = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        if i == lines.len() / 2 {
+            binary.extend_from_slice(b"\x00\xff\xfe garbage,\x9f\x92\x96\n");
+        } else {
+            binary.extend_from_slice(l);
+        }
+    }
+    let mut bad_number = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        if i == 3 {
+            let s = String::from_utf8(l.to_vec()).unwrap();
+            let mut f: Vec<&str> = s.trim_end().split(',').collect();
+            f[3] = "12.x";
+            bad_number.extend_from_slice(format!("{}\n", f.join(",")).as_bytes());
+        } else {
+            bad_number.extend_from_slice(l);
+        }
+    }
+    for (name, damaged, at_least) in [
+        ("last line cut", cut_last, 1),
+        ("half cut", cut_half, 2),
+        ("a binary line", binary, 1),
+        ("a field that is not a number", bad_number, 1),
+    ] {
+        let d = copy_of(&whole, &tmp.path().join(name.replace(' ', "-")));
+        std::fs::write(d.join("robots.csv"), &damaged).unwrap();
+        let out = resume(&p, &d, false).unwrap();
+        assert!(
+            out.ran >= at_least && out.ran == out.repaired.len(),
+            "{name}: {out:?}"
+        );
+        assert!(
+            out.repaired.iter().all(|(_, why)| why.contains("robots.csv")),
+            "{name}: {:?}",
+            out.repaired
+        );
+        for f in ["runs.csv", "robots.csv"] {
+            assert_eq!(
+                std::fs::read_to_string(whole.join(f)).unwrap(),
+                std::fs::read_to_string(d.join(f)).unwrap(),
+                "{name}: {f}"
+            );
+        }
+        assert!(
+            forage_lab::results::Manifest::read(&d).unwrap().complete,
+            "{name}"
+        );
+    }
+}
+
+/// Without a readable manifest the plan cannot be checked: resume refuses
+/// unless told --force, and merge refuses a folder with damaged rows.
+#[test]
+fn resume_without_a_readable_manifest_needs_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (p, whole) = finished(tmp.path());
+    for (name, manifest) in [
+        ("deleted", None),
+        ("unparseable", Some("{\"program\": \"forage\", ")),
+    ] {
+        let d = copy_of(&whole, &tmp.path().join(name));
+        match manifest {
+            None => std::fs::remove_file(d.join("manifest.json")).unwrap(),
+            Some(t) => std::fs::write(d.join("manifest.json"), t).unwrap(),
+        }
+        let e = resume(&p, &d, false).unwrap_err();
+        assert!(
+            e.contains("cannot resume") && e.contains("manifest.json") && e.contains("--force"),
+            "{name}: {e}"
+        );
+        let out = resume(&p, &d, true).unwrap();
+        assert_eq!((out.already_done, out.ran), (8, 0), "{name}");
+        assert!(forage_lab::results::Manifest::read(&d).unwrap().complete);
+    }
+    // An edited base scenario is a different plan: refused, not mixed in.
+    let edited = parse_sweep(
+        &SWEEP.replace("max_time = 20.0", "max_time = 25.0"),
+        "tiny.toml",
+        None,
+    )
+    .unwrap();
+    let e = resume(&edited, &whole, false).unwrap_err();
+    assert!(e.contains("different plan"), "{e}");
+    // Merge refuses a folder whose rows are damaged.
+    let d = copy_of(&whole, &tmp.path().join("to-merge"));
+    let robots = std::fs::read(d.join("robots.csv")).unwrap();
+    std::fs::write(d.join("robots.csv"), &robots[..robots.len() - 5]).unwrap();
+    let e = exec::merge(&[d], &tmp.path().join("merged"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("damaged or missing rows") && e.contains("--resume"),
+        "{e}"
+    );
 }

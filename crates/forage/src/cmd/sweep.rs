@@ -25,6 +25,11 @@ pub struct RunArgs {
     /// Finish an interrupted run: only the keys not yet in the folder
     #[arg(long)]
     resume: bool,
+    /// With --resume: go on even if manifest.json is missing or damaged
+    /// (the results' plan cannot be checked; rows whose key and seed match
+    /// this plan are kept)
+    #[arg(long, requires = "resume")]
+    force: bool,
     /// Run only shard K of N (1 <= K <= N); combine shards with `forage merge`
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
@@ -48,13 +53,23 @@ impl RunArgs {
             out: out.to_path_buf(),
             shard: self.shard()?,
             resume: self.resume,
+            force: self.force,
             progress: !crate::out::quiet(),
             threads: self.threads,
         };
-        exec::execute(plan, &options).map_err(|e| Failure {
+        let o = exec::execute(plan, &options).map_err(|e| Failure {
             message: e.to_string(),
             code: 1,
-        })
+        })?;
+        if !o.repaired.is_empty() {
+            let (k, why) = &o.repaired[0];
+            warn!(
+                "{}: {} run(s) had damaged or missing rows and were run again (first: {k}: {why})",
+                out.display(),
+                o.repaired.len()
+            );
+        }
+        Ok(o)
     }
 }
 
