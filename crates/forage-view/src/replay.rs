@@ -829,23 +829,47 @@ fn get_obstacle(c: &mut Cursor) -> Result<Obstacle, Bad> {
     let m = |v: i64| v as f64 * QUANTUM;
     Ok(match c.byte()? {
         0 => Obstacle::Circle {
-            centre: Vec2::new(m(c.i()?), m(c.i()?)),
-            radius: m(c.i()?),
+            centre: Vec2::new(m(c.pos(0)?), m(c.pos(0)?)),
+            radius: m(c.pos(0)?),
         },
         1 => Obstacle::Rect {
             rect: Rect {
-                min: Vec2::new(m(c.i()?), m(c.i()?)),
-                max: Vec2::new(m(c.i()?), m(c.i()?)),
+                min: Vec2::new(m(c.pos(0)?), m(c.pos(0)?)),
+                max: Vec2::new(m(c.pos(0)?), m(c.pos(0)?)),
             },
         },
         x => return Err(Bad(format!("unknown obstacle shape code {x}"))),
     })
 }
 
+/// The largest position (in quantum units, either sign) a frame may hold:
+/// 2.8 * 10^12 m, far beyond any world, small enough that adding a motion
+/// and a residual can never overflow.
+pub const MAX_POS: i64 = 1 << 48;
+
+impl Cursor<'_> {
+    /// A position, or a residual added to `base` (0 for a full position).
+    fn pos(&mut self, base: i64) -> Result<i64, Bad> {
+        let v = self.i()?;
+        base.checked_add(v)
+            .filter(|p| p.abs() <= MAX_POS)
+            .ok_or_else(|| Bad(format!("a position of {base} + {v} units, beyond any arena")))
+    }
+    /// A puck's size or radius: a finite number, not negative.
+    fn size(&mut self, what: &str) -> Result<f32, Bad> {
+        let v = self.f32()?;
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(Bad(format!("a puck {what} of {v}")))
+        }
+    }
+}
+
 fn get_robot_full(c: &mut Cursor) -> Result<RobotRec, Bad> {
     Ok(RobotRec {
-        x: c.i()?,
-        y: c.i()?,
+        x: c.pos(0)?,
+        y: c.pos(0)?,
         heading: c.byte()?,
         state: c.u32()?,
         alive: c.byte()? != 0,
@@ -908,12 +932,16 @@ fn decode_frame(
         for (i, r) in st.robots.iter_mut().enumerate() {
             let (vx, vy) = vel[i];
             let (px, py) = (r.x, r.y);
+            // Both within MAX_POS of zero, so no sum here can overflow.
             r.x += vx;
             r.y += vy;
             if bitmap[i / 8] & (1 << (i % 8)) != 0 {
-                r.x += c.i()?;
-                r.y += c.i()?;
-                r.heading = (r.heading as i64 + c.i()?).rem_euclid(256) as u8;
+                r.x = c.pos(r.x)?;
+                r.y = c.pos(r.y)?;
+                // Modulo 256: wrapping leaves the remainder as it is.
+                r.heading = (r.heading as i64).wrapping_add(c.i()?).rem_euclid(256) as u8;
+            } else if r.x.abs() > MAX_POS || r.y.abs() > MAX_POS {
+                return Err(Bad(format!("robot {i} predicted beyond any arena")));
             }
             vel[i] = (r.x - px, r.y - py);
         }
@@ -957,8 +985,8 @@ fn decode_frame(
         st.pucks.push(PuckRec {
             kind,
             shape,
-            size: c.f32()?,
-            radius: c.f32()?,
+            size: c.size("size")?,
+            radius: c.size("radius")?,
             x: 0,
             y: 0,
             state: PuckState::Free,
@@ -967,15 +995,15 @@ fn decode_frame(
     if key {
         for p in st.pucks.iter_mut() {
             p.state = get_puck_state(&mut c)?;
-            p.x = c.i()?;
-            p.y = c.i()?;
+            p.x = c.pos(0)?;
+            p.y = c.pos(0)?;
         }
     } else {
         let n = c.count("puck change")?;
         for _ in 0..n {
             let i = c.u()? as usize;
             let s = get_puck_state(&mut c)?;
-            let (x, y) = (c.i()?, c.i()?);
+            let (x, y) = (c.pos(0)?, c.pos(0)?);
             let p = st
                 .pucks
                 .get_mut(i)
@@ -1008,8 +1036,8 @@ fn decode_frame(
             if let Some(rb) = st.robots.get(r) {
                 let a = rb.heading as f64 / HEADING_STEPS * std::f64::consts::TAU;
                 let d = (header.robot_radius + p.radius as f64) / QUANTUM;
-                p.x = rb.x + (a.cos() * d).round() as i64;
-                p.y = rb.y + (a.sin() * d).round() as i64;
+                p.x = rb.x.saturating_add((a.cos() * d).round() as i64);
+                p.y = rb.y.saturating_add((a.sin() * d).round() as i64);
             }
         }
     }

@@ -1,0 +1,97 @@
+//! The fuzzer as part of the test suite: every corpus file through both
+//! readers, then a bounded run of mutants (10,000 per reader) with the
+//! counting allocator installed. The long run is
+//! `cargo run --release -p forage-fuzz -- --mutants 1000000`.
+
+use forage_fuzz::{alloc, run_one, Config, Corpus, Target};
+use std::time::Duration;
+
+#[global_allocator]
+static ALLOC: alloc::Counting = alloc::Counting;
+
+/// Generous for a debug build on a shared two-core machine.
+const BUDGET: Duration = Duration::from_secs(5);
+const ALLOC_LIMIT: usize = 256 << 20;
+
+fn bounded(target: Target, mutants: u64, seed: u64) {
+    alloc::set_ceiling(alloc::live() + (2usize << 30));
+    let corpus = Corpus::shipped();
+    let cfg = Config {
+        target,
+        mutants,
+        seed,
+        budget: BUDGET,
+        alloc_limit: ALLOC_LIMIT,
+        failures: Some(std::env::temp_dir().join("forage-fuzz-failures")),
+        report_every: 0,
+    };
+    let s = forage_fuzz::run(&cfg, &corpus);
+    eprintln!(
+        "{}: {} mutants, {} accepted, slowest {:?}, largest allocation {} bytes, {:.1} s",
+        target.name(),
+        s.inputs,
+        s.accepted,
+        s.slowest,
+        s.peak_alloc,
+        s.elapsed.as_secs_f64()
+    );
+    assert_eq!(s.inputs, mutants);
+    // The mutants reach past the refusals: some are accepted and built.
+    assert!(s.accepted > 0, "no mutant was accepted");
+    let failures: Vec<String> = s
+        .failures
+        .iter()
+        .map(|f| {
+            format!(
+                "{} {} (case {}, from {}): {}",
+                f.target.name(),
+                f.kind,
+                f.case,
+                f.seed_file,
+                f.detail
+            )
+        })
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}
+
+#[test]
+fn scenario_mutants() {
+    bounded(Target::Scenario, 10_000, 11);
+}
+
+#[test]
+fn replay_mutants() {
+    bounded(Target::Replay, 10_000, 12);
+}
+
+/// Each corpus file (seeds and saved regressions) through its reader, as
+/// an ordinary test: no panic, within budget and allocation limit.
+#[test]
+fn the_corpus_runs_clean() {
+    let corpus = Corpus::shipped();
+    for target in [Target::Scenario, Target::Replay] {
+        for (name, bytes) in corpus.seeds(target) {
+            let (r, took, grew) = run_one(target, bytes);
+            assert!(r.is_ok(), "{name}: {r:?}");
+            assert!(took < BUDGET, "{name}: took {took:?}");
+            assert!(grew < ALLOC_LIMIT, "{name}: allocated {grew} bytes");
+        }
+    }
+}
+
+/// The counting allocator counts.
+#[test]
+fn the_allocator_counts() {
+    let before = alloc::live();
+    alloc::reset_peak();
+    let v = vec![0u8; 10 << 20];
+    assert!(alloc::peak() >= before + (10 << 20));
+    drop(v);
+    assert!(alloc::installed());
+}
