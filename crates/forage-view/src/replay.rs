@@ -721,10 +721,18 @@ impl Recorder {
             robots: w.robots.len(),
             frames: Some(self.frames),
         };
-        let json = serde_json::to_vec(&end).expect("an end record always encodes");
-        push_record(&mut self.bytes, TAG_END, &json);
+        self.bytes.extend_from_slice(&end_record(&end));
         self.bytes
     }
+}
+
+/// An end record (tag, length, JSON, checksum), e.g. to close a copy of a
+/// live recording taken before the mission ended.
+pub fn end_record(end: &EndInfo) -> Vec<u8> {
+    let json = serde_json::to_vec(end).expect("an end record always encodes");
+    let mut out = Vec::new();
+    push_record(&mut out, TAG_END, &json);
+    out
 }
 
 /// Records a whole mission: runs `sim` to its end.

@@ -56,6 +56,11 @@ impl Session {
         self.recorder.bytes()
     }
 
+    /// Frames recorded so far.
+    pub fn frames(&self) -> u32 {
+        self.recorder.frames()
+    }
+
     pub fn edits(&self) -> &[(f64, Edit)] {
         &self.edits
     }

@@ -3,7 +3,7 @@
 
 use forage_core::geom::{Obstacle, Vec2};
 use forage_core::Simulation;
-use forage_view::replay::{RecordOptions, Replay};
+use forage_view::replay::{self, RecordOptions, Replay};
 use forage_view::session::{rect_obstacle, Edit, Session};
 
 fn session(name: &str) -> Session {
@@ -154,10 +154,15 @@ fn the_live_recording_is_a_valid_replay_at_any_moment() {
     let r = Replay::from_bytes(
         {
             let mut b = bytes;
-            b.push(b'E');
-            let end = br#"{"steps":210,"time":21.0,"end_reason":"interrupted","delivered":0,"pucks":55,"robots":6}"#;
-            b.push(end.len() as u8);
-            b.extend_from_slice(end);
+            b.extend_from_slice(&replay::end_record(&replay::EndInfo {
+                steps: 210,
+                time: 21.0,
+                end_reason: "interrupted".into(),
+                delivered: 0,
+                pucks: 55,
+                robots: 6,
+                frames: Some(s.frames()),
+            }));
             b
         },
         "live",
