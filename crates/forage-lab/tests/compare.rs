@@ -168,6 +168,7 @@ fn a_small_comparison_runs_ranks_and_reports() {
             out: out.clone(),
             shard: None,
             resume: false,
+            force: false,
             progress: false,
             threads: Some(2),
         },
