@@ -683,12 +683,17 @@ pub fn robot_colour(h: &Header, speciality: Option<u32>) -> Rgba {
 }
 
 /// Pixels per metre for an image `width` pixels wide (with a margin).
+/// The most an image may be taller than it is wide: a tall, narrow arena
+/// is drawn narrower than `width` rather than as an unbounded image.
+pub const MAX_ASPECT: f64 = 4.0;
+
 fn scale_for(s: &Scene, width: u32) -> (f64, f64, u32) {
     let margin = 8.0;
     let w = s.max.0 - s.min.0;
     let h = s.max.1 - s.min.1;
-    let k = (width as f64 - 2.0 * margin) / w;
-    let height = (h * k + 2.0 * margin).round().max(1.0) as u32;
+    let max_height = width as f64 * MAX_ASPECT;
+    let k = ((width as f64 - 2.0 * margin) / w).min((max_height - 2.0 * margin) / h);
+    let height = (h * k + 2.0 * margin).round().clamp(1.0, max_height) as u32;
     (k, margin, height)
 }
 

@@ -334,3 +334,45 @@ fn png_and_gif_carry_the_legend_under_the_arena() {
         "the GIF has the legend too"
     );
 }
+
+/// A 6 m x 100 km arena (within the default limits) draws as an image at
+/// most four times taller than wide, with a few grid lines, not a 26
+/// million pixel column of 20,000 lines.
+#[test]
+fn a_tall_arena_draws_a_bounded_image() {
+    let text = r#"
+[arena]
+width = 6.0
+height = 100000.0
+start = [3.0, 10.0]
+[[kinds]]
+name = "red"
+[[homes]]
+position = [3.0, 3.0]
+[[pucks]]
+kind = "red"
+positions = [[3.0, 50000.0]]
+[robots]
+count = 1
+"#;
+    let sc = forage_scenario::parse_str(text, "tall.toml").unwrap();
+    let mut sim = forage_core::Simulation::new(sc).unwrap();
+    let f = Frames::run(&mut sim, 0.0);
+    let scene = f.scene(0);
+    let png = draw::to_png(&scene, 200).unwrap();
+    let img = image_size(&png);
+    // At most 4 x 200 px of arena, plus the legend strip under it.
+    assert!(img.1 <= 1200 && img.0 == 200, "{img:?}");
+    let svg = draw::to_svg(&scene, 200, "tall");
+    assert!(
+        svg.matches("<polyline").count() + svg.matches("<line").count() < 400,
+        "{} bytes of SVG",
+        svg.len()
+    );
+}
+
+/// (width, height) from a PNG's IHDR chunk.
+fn image_size(png: &[u8]) -> (u32, u32) {
+    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    (be(&png[16..20]), be(&png[20..24]))
+}
