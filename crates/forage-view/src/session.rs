@@ -7,6 +7,7 @@ use forage_core::geom::{Obstacle, Rect, Vec2};
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{defaults, EventAction, Placement, PuckGroup, Scenario, Shape};
 use forage_core::Simulation;
+use forage_scenario::limits::{Cost, Limits};
 
 /// The largest seed a session can be saved with: a scenario file's seed is
 /// a TOML integer, and TOML integers stop at `i64::MAX`.
@@ -45,6 +46,10 @@ pub struct Session {
     edits: Vec<(f64, Edit)>,
     /// Changes applied since the last recorded frame (shown by [`Session::flush`]).
     unshown: bool,
+    /// What the saved session will cost (see `forage_scenario::limits`),
+    /// kept up to date as changes are made: a change with which the saved
+    /// file would exceed a limit is refused, so the file always loads.
+    cost: Cost,
 }
 
 impl Session {
@@ -61,12 +66,13 @@ impl Session {
         Ok(Session {
             origin: origin.to_string(),
             text,
-            base: scenario,
             sim,
             recorder,
             opts,
             edits: Vec::new(),
             unshown: false,
+            cost: Cost::of(&scenario),
+            base: scenario,
         })
     }
 
@@ -119,8 +125,23 @@ impl Session {
                 e.name()
             ));
         }
+        let mut cost = self.cost;
+        match edit {
+            Edit::AddPuck { .. } => cost.pucks += 1.0,
+            Edit::AddObstacle(_) => cost.obstacles += 1.0,
+            Edit::FailRobot(_) => {}
+        }
+        let sc = self.sim.scenario();
+        if let Some((_, why)) = cost
+            .check(&Limits::current(), sc.tiles.count() > 1)
+            .into_iter()
+            .next()
+        {
+            return Err(format!("refused: the saved session would not load: {why}"));
+        }
         let action = self.action_of(&edit)?;
         self.sim.inject(action)?;
+        self.cost = cost;
         self.edits.push((self.sim.time(), edit));
         self.unshown = true;
         Ok(())

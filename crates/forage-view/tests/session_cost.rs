@@ -136,3 +136,27 @@ fn a_session_keeps_at_most_max_edits_changes() {
     })
     .expect("a restart clears them");
 }
+
+/// A saved session always loads: a change with which it would exceed a
+/// scenario size limit (here 10,000 obstacles) is refused, not saved.
+#[test]
+fn changes_beyond_a_scenario_limit_are_refused_so_the_saved_session_loads() {
+    use forage_core::geom::{Obstacle, Vec2};
+    let limit = forage_scenario::limits::Limits::DEFAULT.obstacles as usize;
+    let mut s = session();
+    let base = s.sim().world().obstacles.len();
+    let circle = |i: usize| {
+        Edit::AddObstacle(Obstacle::Circle {
+            centre: Vec2::new(3.0 + (i % 100) as f64 * 0.2, 8.0 + (i / 100 % 100) as f64 * 0.2),
+            radius: 0.01,
+        })
+    };
+    for i in 0..limit - base {
+        s.apply(circle(i)).unwrap();
+    }
+    let e = s.apply(circle(limit)).expect_err("one obstacle too many");
+    assert!(e.contains("would not load") && e.contains("obstacles"), "{e}");
+    let toml = s.scenario_toml().unwrap();
+    let sc = forage_scenario::parse_str(&toml, "session.toml").expect("the saved session loads");
+    assert_eq!(sc.events.len(), limit - base);
+}
