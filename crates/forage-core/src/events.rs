@@ -30,6 +30,12 @@ pub enum Action {
     FailRobot {
         robot: RobotId,
     },
+    /// See [`EventAction::SetKindFractions`]; the simulation keeps the
+    /// fractions for later respawns.
+    SetKindFractions {
+        fractions: Vec<f64>,
+        redraw: bool,
+    },
 }
 
 /// Sorts the events by time (stably, so same-time events keep file order)
@@ -91,6 +97,10 @@ pub fn schedule(sc: &Scenario, world: &World, rng: &mut SimRng) -> Result<Vec<Sc
                 near: *near,
             },
             EventAction::FailRobot { robot } => Action::FailRobot { robot: *robot },
+            EventAction::SetKindFractions { fractions, redraw } => Action::SetKindFractions {
+                fractions: fractions.clone(),
+                redraw: *redraw,
+            },
         };
         out.push(Scheduled { at: e.at, action });
     }
@@ -114,6 +124,12 @@ pub fn apply(
         }
         Action::AddRobots { count, near } => world.add_robots(sc, *count, Some(*near), now, rng).err(),
         Action::FailRobot { robot } => fail_robot(world, *robot, now, rng),
+        Action::SetKindFractions { fractions, redraw } => {
+            if *redraw {
+                crate::respawn::redraw(world, fractions, rng);
+            }
+            None
+        }
     }
 }
 

@@ -13,6 +13,7 @@ pub mod geom;
 pub mod grid;
 pub mod metrics;
 pub mod motion;
+pub mod respawn;
 pub mod rng;
 pub mod scenario;
 pub mod sensing;

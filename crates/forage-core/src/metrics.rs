@@ -100,8 +100,19 @@ pub struct Delivery {
     pub home: String,
 }
 
+/// Deliveries of one kind per simulated minute.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct KindThroughput {
+    pub kind: String,
+    pub delivered: usize,
+    pub per_min: f64,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MissionReport {
+    /// `complete` (forage every puck once) or `continuous` (delivered pucks
+    /// respawn; the mission runs to max_time).
+    pub mission: crate::scenario::Mission,
     /// Time of the last delivery when every puck was delivered; otherwise the end time.
     pub completion_time_s: f64,
     /// When the simulation stopped.
@@ -119,6 +130,13 @@ pub struct MissionReport {
     pub failed_robots: usize,
     pub steps: u64,
     pub end_reason: EndReason,
+    /// Delivered pucks that came back as new ones (continuous missions).
+    pub respawned: usize,
+    /// Deliveries per simulated minute over the whole mission (0 to
+    /// end_time_s): the main measure of a continuous mission.
+    pub throughput_per_min: f64,
+    /// The same per kind, in `[[kinds]]` order.
+    pub throughput_by_kind: Vec<KindThroughput>,
 }
 
 /// The full result of one mission, as `forage run --json` prints it.

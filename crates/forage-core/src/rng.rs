@@ -19,6 +19,8 @@ const ROBOT_STREAM_BASE: u64 = 1 << 32;
 pub const STREAM_PUCKS: u64 = 1;
 pub const STREAM_ROBOTS: u64 = 2;
 pub const STREAM_EVENTS: u64 = 3;
+/// Where delivered pucks respawn (continuous missions).
+pub const STREAM_RESPAWN: u64 = 4;
 
 /// The stream `stream` of the generator seeded with `seed`.
 pub fn stream(seed: u64, stream: u64) -> SimRng {

@@ -27,11 +27,37 @@ pub struct Scenario {
     pub robots: Team,
     pub allocation: AllocationSpec,
     pub events: Vec<Event>,
+    /// When the mission ends and what a delivered puck does.
+    pub mission: Mission,
     /// Copies of the world laid side by side (the scale generator): the
     /// arena, homes, obstacles, pucks and start point describe one tile;
     /// robots are dealt to the tiles' start points round-robin. Events use
     /// whole-arena coordinates and are not copied.
     pub tiles: Tiles,
+}
+
+/// The mission mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mission {
+    /// The dissertation's missions: the pucks are foraged once; the mission
+    /// ends when all are delivered and the robots have stopped (or at
+    /// `max_time`). Completion time is the measure.
+    Complete,
+    /// Continuous foraging (Lerman et al. 2006, ARGoS's foraging loop): a
+    /// delivered puck respawns at a random place in its group's region, so
+    /// the number of pucks in play stays fixed; the mission runs to
+    /// `max_time` and throughput (deliveries per minute) is the measure.
+    Continuous,
+}
+
+impl Mission {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mission::Complete => "complete",
+            Mission::Continuous => "continuous",
+        }
+    }
 }
 
 /// How many copies of the one-tile world, across and up.
@@ -322,6 +348,14 @@ pub enum EventAction {
     /// The robot stops where it is; its claimed or carried puck returns to the pool.
     FailRobot {
         robot: usize,
+    },
+    /// A step change in the mix of kinds (Lerman et al. 2006): from now on
+    /// the pucks in play are kept at these fractions (one per kind, summing
+    /// to 1): respawned pucks take the kind furthest below its share, and
+    /// with `redraw` the free (unclaimed) pucks are re-drawn at once.
+    SetKindFractions {
+        fractions: Vec<f64>,
+        redraw: bool,
     },
 }
 

@@ -13,13 +13,14 @@ use crate::fsa::CompiledFsa;
 use crate::geom::Vec2;
 use crate::geom::{Rect, Region};
 use crate::grid::Grid;
-use crate::metrics::{Delivery, EndReason, MissionReport, Report, RobotReport, StateTime};
+use crate::metrics::{Delivery, EndReason, KindThroughput, MissionReport, Report, RobotReport, StateTime};
 use crate::motion::{self, GoalKey, Seek};
+use crate::respawn;
 use crate::rng::{self, SimRng};
 use crate::scenario::MotionParams;
-use crate::scenario::{Claims, Contacts, EventAction, Placement, Scenario, Switch};
+use crate::scenario::{Claims, Contacts, EventAction, Mission, Placement, Scenario, Switch};
 use crate::sensing::{HomeGoal, View};
-use crate::world::{BuildError, PuckState, Robot, World};
+use crate::world::{BuildError, HomeIndex, Puck, PuckState, Robot, World};
 use rayon::prelude::*;
 
 /// What one robot wants this step, decided from the snapshot. One cache
@@ -119,6 +120,20 @@ pub struct Simulation {
     /// (kind, claimant) of every claimed puck.
     claimed: Vec<(usize, usize)>,
     intents: Vec<Intent>,
+    /// Continuous missions: the pucks delivered this step, to respawn.
+    to_respawn: Vec<usize>,
+    respawn_rng: SimRng,
+    respawned: usize,
+    /// The mix of kinds set by the last step change, if any.
+    kind_fractions: Option<Vec<f64>>,
+    /// Pucks in play (not delivered) per kind (recounted after events).
+    in_play: Vec<usize>,
+    /// Respawns added pucks the puck grid does not hold yet: rebuild it.
+    puck_grid_stale: bool,
+    /// The puck count when the puck grid was last rebuilt.
+    puck_grid_len: usize,
+    max_puck_radius: f64,
+    home_index: HomeIndex,
     /// One per block of robots (see [`block_size`]).
     blocks: Vec<Block>,
     neighbours: Vec<Vec2>,
@@ -152,6 +167,15 @@ impl Simulation {
             ),
             free_by_kind: vec![0; scenario.kinds.len()],
             pucks_dirty: true,
+            to_respawn: Vec::new(),
+            respawn_rng: rng::stream(scenario.seed, rng::STREAM_RESPAWN),
+            respawned: 0,
+            kind_fractions: None,
+            in_play: vec![0; scenario.kinds.len()],
+            puck_grid_stale: false,
+            puck_grid_len: 0,
+            max_puck_radius: 0.0,
+            home_index: HomeIndex::new(&world),
             claimed: Vec::new(),
             pool: None,
             max_home_radius: world.homes.iter().map(|h| h.region.extent()).fold(0.0, f64::max),
@@ -233,6 +257,10 @@ impl Simulation {
     pub fn warnings(&self) -> &[String] {
         &self.warnings
     }
+    /// Delivered pucks that came back as new ones (continuous missions).
+    pub fn respawned(&self) -> usize {
+        self.respawned
+    }
 
     /// Applies an event now, outside the scenario's schedule: live mode drops
     /// pucks, obstacles and robots into a running mission, or fails a robot.
@@ -275,7 +303,22 @@ impl Simulation {
             EventAction::AddObstacle(o) => events::Action::AddObstacle(o),
             EventAction::AddRobots { count, near } => events::Action::AddRobots { count, near },
             EventAction::FailRobot { robot } => events::Action::FailRobot { robot },
+            EventAction::SetKindFractions { fractions, redraw } => {
+                if fractions.len() != w.kinds.len()
+                    || fractions.iter().any(|f| !(0.0..=1.0).contains(f))
+                    || (fractions.iter().sum::<f64>() - 1.0).abs() > 1e-6
+                {
+                    return Err(format!(
+                        "kind fractions must be {} numbers in [0, 1] summing to 1",
+                        w.kinds.len()
+                    ));
+                }
+                events::Action::SetKindFractions { fractions, redraw }
+            }
         };
+        if let events::Action::SetKindFractions { fractions, .. } = &scheduled {
+            self.kind_fractions = Some(fractions.clone());
+        }
         if let Some(w) = events::apply(
             &scheduled,
             &self.scenario,
@@ -347,6 +390,9 @@ impl Simulation {
             if e.at > self.time + 1e-9 {
                 break;
             }
+            if let events::Action::SetKindFractions { fractions, .. } = &e.action {
+                self.kind_fractions = Some(fractions.clone());
+            }
             if let Some(w) = events::apply(
                 &e.action,
                 &self.scenario,
@@ -381,19 +427,23 @@ impl Simulation {
         // Pucks on the ground move only through events; grasped and delivered
         // ones are filtered out at query time, so the grid is rebuilt only
         // after events and now and then to drop stale entries.
-        if self.pucks_dirty || self.step.is_multiple_of(PUCK_GRID_REFRESH) {
+        if self.pucks_dirty || self.puck_grid_stale || self.step.is_multiple_of(PUCK_GRID_REFRESH) {
             self.puck_grid.rebuild(
                 w.pucks
                     .iter()
                     .filter(|p| p.state.on_ground())
                     .map(|p| (p.id, p.pos)),
             );
+            self.puck_grid_len = w.pucks.len();
+            self.puck_grid_stale = false;
         }
         if self.pucks_dirty {
             self.free_by_kind.iter_mut().for_each(|c| *c = 0);
             for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
                 self.free_by_kind[p.kind] += 1;
             }
+            self.in_play = respawn::in_play(&w.pucks, w.kinds.len());
+            self.max_puck_radius = w.pucks.iter().map(|p| p.radius).fold(0.0, f64::max);
             // Events may have moved pucks (pushed out of a new obstacle).
             let World { robots, pucks, .. } = &mut self.world;
             for r in robots.iter_mut() {
@@ -580,6 +630,7 @@ impl Simulation {
     /// Claims, grasps and deliveries, in robot-id order against the live pool.
     fn apply(&mut self) {
         let claims = self.scenario.allocation.claims;
+        let continuous = self.scenario.mission == Mission::Continuous;
         let World {
             robots,
             pucks,
@@ -649,6 +700,9 @@ impl Simulation {
                 r.carrying = None;
                 r.metrics.delivered += 1;
                 self.delivered += 1;
+                if continuous {
+                    self.to_respawn.push(c);
+                }
                 self.deliveries.push(Delivery {
                     time_s: self.time + self.scenario.dt,
                     robot: i,
@@ -658,6 +712,55 @@ impl Simulation {
                 });
             }
         }
+        if !self.to_respawn.is_empty() {
+            self.respawn_delivered();
+        }
+    }
+
+    /// Continuous missions: each puck delivered this step comes back as a
+    /// new puck, in delivery (robot-id) order, at a clear random spot of
+    /// its group's region, from the respawn stream (see `respawn`).
+    fn respawn_delivered(&mut self) {
+        let at = self.time + self.scenario.dt;
+        for i in 0..self.to_respawn.len() {
+            let old = self.to_respawn[i];
+            let (kind, spawn) = (self.world.pucks[old].kind, self.world.pucks[old].spawn);
+            self.in_play[kind] -= 1;
+            let kind = respawn::respawn_kind(kind, &self.in_play, self.kind_fractions.as_deref());
+            let ground = respawn::Ground {
+                grid: &self.puck_grid,
+                fresh_from: self.puck_grid_len,
+                max_radius: self.max_puck_radius,
+                homes: &self.home_index,
+            };
+            let w = &self.world;
+            let region = w.spawns[spawn as usize];
+            let radius = w.pucks[old].radius;
+            match respawn::spot(w, &region, radius, &ground, &mut self.respawn_rng) {
+                Some(pos) => {
+                    let id = self.world.pucks.len();
+                    let p = &self.world.pucks[old];
+                    let puck = Puck {
+                        id,
+                        kind,
+                        pos,
+                        state: PuckState::Free,
+                        appeared_at: at,
+                        ..p.clone()
+                    };
+                    self.world.pucks.push(puck);
+                    self.in_play[kind] += 1;
+                    self.free_by_kind[kind] += 1;
+                    self.respawned += 1;
+                    self.puck_grid_stale = true;
+                }
+                None => self.warnings.push(format!(
+                    "t = {at:.1} s: puck {old} was not respawned: no clear spot in {}",
+                    crate::world::describe(&region)
+                )),
+            }
+        }
+        self.to_respawn.clear();
     }
 
     fn end_reason(&self) -> Option<EndReason> {
@@ -740,7 +843,9 @@ impl Simulation {
             })
             .collect();
         let last_delivery = self.deliveries.last().map_or(0.0, |d| d.time_s);
+        let per_min = |n: usize| if end > 0.0 { n as f64 * 60.0 / end } else { 0.0 };
         let mission = MissionReport {
+            mission: self.scenario.mission,
             completion_time_s: if delivered == w.pucks.len() {
                 last_delivery
             } else {
@@ -759,6 +864,20 @@ impl Simulation {
             failed_robots: robots.iter().filter(|r| r.failed).count(),
             steps: self.step,
             end_reason: self.ended.unwrap_or(EndReason::MaxTime),
+            respawned: self.respawned,
+            throughput_per_min: per_min(self.deliveries.len()),
+            throughput_by_kind: w
+                .kinds
+                .iter()
+                .map(|k| {
+                    let n = self.deliveries.iter().filter(|d| &d.kind == k).count();
+                    KindThroughput {
+                        kind: k.clone(),
+                        delivered: n,
+                        per_min: per_min(n),
+                    }
+                })
+                .collect(),
         };
         Report {
             scenario: self.scenario.name.clone(),

@@ -501,6 +501,17 @@ impl World {
         self.spot_near(near, radius, rng, |_| true)
     }
 
+    /// [`World::spot_near`] for the rest of the crate (respawns).
+    pub(crate) fn spot_where(
+        &self,
+        near: Vec2,
+        radius: f64,
+        rng: &mut SimRng,
+        free: impl Fn(Vec2) -> bool,
+    ) -> Option<Vec2> {
+        self.spot_near(near, radius, rng, free)
+    }
+
     /// The nearest spot to `near` where a body of `radius` is inside the
     /// arena, outside obstacles and accepted by `free`: tried on rings of
     /// 0.1 m, 0.2 m, ... out, at random angles.

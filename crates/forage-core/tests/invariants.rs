@@ -14,8 +14,8 @@ use forage_core::fsa::Behaviour;
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{
-    defaults, Claims, Contacts, Event, EventAction, Kinematics, Placement, PuckGroup, Scenario, Shape,
-    Switch, TeamKind,
+    defaults, Claims, Contacts, Event, EventAction, Kinematics, Mission, Placement, PuckGroup, Scenario,
+    Shape, Switch, TeamKind,
 };
 use forage_core::Simulation;
 use proptest::prelude::*;
@@ -62,6 +62,10 @@ struct Params {
     rect_homes: bool,
     /// Random pucks in a disc in the middle instead of a rectangle.
     disc_region: bool,
+    /// A continuous mission (delivered pucks respawn).
+    continuous: bool,
+    /// (time, fraction of kind 0, redraw free pucks): a step change in the mix.
+    kind_step: Option<(f64, f64, bool)>,
 }
 
 fn obstacle() -> impl Strategy<Value = ObsSpec> {
@@ -103,6 +107,8 @@ fn params() -> impl Strategy<Value = Params> {
             prop::option::weighted(0.3, (0.0..100.0f64, obstacle())),
             any::<bool>(),
             any::<bool>(),
+            any::<bool>(),
+            prop::option::weighted(0.3, (0.0..200.0f64, 0.0..=1.0f64, any::<bool>())),
         ),
     )
         .prop_map(
@@ -118,6 +124,8 @@ fn params() -> impl Strategy<Value = Params> {
                     add_obstacle,
                     rect_homes,
                     disc_region,
+                    continuous,
+                    kind_step,
                 ),
             )| Params {
                 seed,
@@ -137,6 +145,8 @@ fn params() -> impl Strategy<Value = Params> {
                 add_obstacle,
                 rect_homes,
                 disc_region,
+                continuous,
+                kind_step,
             },
         )
 }
@@ -214,6 +224,22 @@ fn build(p: &Params) -> Scenario {
         // Keep the start point (where the team is placed) and the homes clear.
         .filter(|o| clear_of(o, start, 2.5) && homes.iter().all(|&(c, r)| clear_of(o, c, r + 1.0)))
         .collect();
+    if p.continuous {
+        sc.mission = Mission::Continuous;
+    }
+    if let Some((at, f0, redraw)) = p.kind_step {
+        // Kind 0 gets f0, the rest share what is left evenly.
+        let k = p.pucks.len();
+        let rest = if k > 1 { (1.0 - f0) / (k - 1) as f64 } else { 0.0 };
+        let mut fractions: Vec<f64> = (0..k).map(|i| if i == 0 { f0 } else { rest }).collect();
+        if k == 1 {
+            fractions[0] = 1.0;
+        }
+        sc.events.push(Event {
+            at,
+            action: EventAction::SetKindFractions { fractions, redraw },
+        });
+    }
     if let Some((at, robot)) = p.fail {
         sc.events.push(Event {
             at: (at * 10.0).round() / 10.0,
@@ -278,7 +304,31 @@ fn check_run(p: &Params) -> Result<(), TestCaseError> {
             + p.add_pucks
                 .filter(|&(at, _)| at <= step_start + 1e-9)
                 .map_or(0, |(_, n)| n);
-        prop_assert_eq!(w.pucks.len(), expected, "puck total at t = {}", sim.time());
+        // Respawns are counted: the world holds the initial, added and respawned pucks.
+        prop_assert_eq!(
+            w.pucks.len(),
+            expected + sim.respawned(),
+            "puck total at t = {}",
+            sim.time()
+        );
+        let (free, claimed, carried, delivered) = w.puck_counts();
+        if p.continuous {
+            // Every delivery respawns (or says why not): the pucks in play stay.
+            let failed = sim
+                .warnings()
+                .iter()
+                .filter(|m| m.contains("not respawned"))
+                .count();
+            prop_assert_eq!(sim.respawned() + failed, delivered);
+            prop_assert_eq!(
+                free + claimed + carried + failed,
+                expected,
+                "in play at t = {}",
+                sim.time()
+            );
+        } else {
+            prop_assert_eq!(sim.respawned(), 0);
+        }
     }
     if std::env::var("FORAGE_TEST_VERBOSE").is_ok() {
         eprintln!(
@@ -301,12 +351,24 @@ fn check_run(p: &Params) -> Result<(), TestCaseError> {
         rep.mission.delivered
     );
     prop_assert_eq!(rep.mission.wrong_home_deliveries, 0);
+    prop_assert_eq!(rep.mission.respawned, sim.respawned());
+    let by_kind: usize = rep.mission.throughput_by_kind.iter().map(|k| k.delivered).sum();
+    prop_assert_eq!(by_kind, rep.mission.delivered);
+    if rep.mission.end_time_s > 0.0 {
+        let want = rep.mission.delivered as f64 * 60.0 / rep.mission.end_time_s;
+        prop_assert!((rep.mission.throughput_per_min - want).abs() < 1e-9);
+    }
     if let Some(reason) = sim.ended() {
         prop_assert_eq!(rep.mission.end_reason, reason);
         let stopped = |r: &forage_core::world::Robot| w.fsa.behaviours[r.state] == Behaviour::Stop;
         let working: Vec<_> = w.robots.iter().filter(|r| r.alive).collect();
         match reason {
             EndReason::AllDelivered => {
+                // Unless it had no puck at all.
+                prop_assert!(
+                    !p.continuous || w.pucks.is_empty(),
+                    "a continuous mission never delivers everything"
+                );
                 prop_assert_eq!(rep.mission.undelivered, 0);
                 prop_assert!(working.iter().all(|r| stopped(r)));
             }

@@ -30,6 +30,9 @@ pub const RUN_METRICS: &[&str] = &[
     "robots",
     "failed_robots",
     "steps",
+    "mission",
+    "respawned",
+    "throughput_per_min",
 ];
 
 pub const ROBOT_COLUMNS: &[&str] = &[
@@ -224,6 +227,9 @@ pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
         m.robots.to_string(),
         m.failed_robots.to_string(),
         m.steps.to_string(),
+        m.mission.name().to_string(),
+        m.respawned.to_string(),
+        m.throughput_per_min.to_string(),
     ]);
     csv_line(f)
 }

@@ -46,6 +46,8 @@ pub struct ScenarioFile {
     pub dt: Option<f64>,
     pub max_time: Option<f64>,
     pub profile: Option<String>,
+    /// `"complete"` or `"continuous"`.
+    pub mission: Option<String>,
     pub arena: Option<ArenaFile>,
     pub physics: Option<PhysicsFile>,
     pub motion: Option<MotionFile>,
@@ -233,6 +235,10 @@ pub struct EventFile {
     pub add_obstacle: Option<ObstacleFile>,
     pub add_robots: Option<AddRobotsFile>,
     pub fail_robot: Option<i64>,
+    /// A step change in the mix of kinds: kind name -> fraction.
+    pub kind_fractions: Option<std::collections::BTreeMap<String, f64>>,
+    /// With `kind_fractions`: re-draw the free pucks at once (default true).
+    pub redraw_free: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]

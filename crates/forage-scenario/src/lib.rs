@@ -283,6 +283,10 @@ static BUILTINS: &[Builtin] = &[
         "scale-dense-10000",
         "E4 grown 420x with 4x the robots: 10000 robots, 22680 pucks on 651 x 600 m"
     ),
+    builtin!(
+        "argos-foraging",
+        "ARGoS's foraging example: 4 x 4 m, 20 robots, 15 respawning items, a nest strip (continuous)"
+    ),
 ];
 
 /// Every shipped scenario, in a stable order.

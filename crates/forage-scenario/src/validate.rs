@@ -212,6 +212,15 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
             format!("must not exceed max_time ({max_time} s), got {dt:?}"),
         );
     }
+    let mission = c.choice(
+        "mission",
+        f.mission.as_deref(),
+        Mission::Complete,
+        &[
+            ("complete", Mission::Complete),
+            ("continuous", Mission::Continuous),
+        ],
+    );
     let missionlab = c.choice(
         "profile",
         f.profile.as_deref(),
@@ -751,6 +760,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
             e.add_obstacle.is_some(),
             e.add_robots.is_some(),
             e.fail_robot.is_some(),
+            e.kind_fractions.is_some(),
         ]
         .iter()
         .filter(|b| **b)
@@ -759,7 +769,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
             c.err(
                 &p,
                 format!(
-                    "an event needs exactly one action (add_pucks, add_obstacle, add_robots or fail_robot), found {n}; split it into several [[events]]"
+                    "an event needs exactly one action (add_pucks, add_obstacle, add_robots, fail_robot or kind_fractions), found {n}; split it into several [[events]]"
                 ),
             );
         }
@@ -797,6 +807,8 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
             }
             robots_so_far += count;
             near.map(|near| EventAction::AddRobots { count, near })
+        } else if let Some(fr) = &e.kind_fractions {
+            kind_fractions(c, &p, fr, e.redraw_free, &ctx)
         } else if let Some(id) = e.fail_robot {
             let fp = format!("{p}.fail_robot");
             if id < 0 || id as u64 >= robots_so_far as u64 {
@@ -818,6 +830,12 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         } else {
             None
         };
+        if e.redraw_free.is_some() && e.kind_fractions.is_none() {
+            c.err(
+                format!("{p}.redraw_free"),
+                "only applies with `kind_fractions`; remove it",
+            );
+        }
         if let (Some(a), Some(t)) = (action, e.at) {
             built[i] = Some(Event { at: t, action: a });
         }
@@ -846,8 +864,54 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         },
         allocation,
         events,
+        mission,
         tiles,
     }
+}
+
+/// `kind_fractions = { red = 0.8, green = 0.2 }`: a fraction in [0, 1] per
+/// defined kind (missing kinds get 0), summing to 1.
+fn kind_fractions(
+    c: &mut Checker,
+    p: &str,
+    fr: &std::collections::BTreeMap<String, f64>,
+    redraw: Option<bool>,
+    ctx: &Ctx,
+) -> Option<EventAction> {
+    let fp = format!("{p}.kind_fractions");
+    let mut fractions = vec![0.0; ctx.kind_names.len()];
+    let mut ok = true;
+    for (name, &v) in fr {
+        let kp = format!("{fp}.{name}");
+        let Some(k) = ctx.kind(name) else {
+            c.err(
+                &kp,
+                format!("unknown kind `{name}`; valid kinds: {}", ctx.kinds_list()),
+            );
+            ok = false;
+            continue;
+        };
+        if !c.finite(&kp, v) {
+            ok = false;
+        } else if !(0.0..=1.0).contains(&v) {
+            c.err(&kp, format!("a fraction must be between 0 and 1, got {v:?}"));
+            ok = false;
+        } else {
+            fractions[k] = v;
+        }
+    }
+    let sum: f64 = fractions.iter().sum();
+    if ok && (sum - 1.0).abs() > 1e-6 {
+        c.err(
+            &fp,
+            format!("the fractions sum to {sum:?}; they must sum to 1 (kinds left out count as 0)"),
+        );
+        ok = false;
+    }
+    ok.then(|| EventAction::SetKindFractions {
+        fractions,
+        redraw: redraw.unwrap_or(true),
+    })
 }
 
 /// A home's area: `position` (+ `radius`) for a disc, or `rect` for a

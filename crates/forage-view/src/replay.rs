@@ -667,7 +667,14 @@ impl Recorder {
         let mut cur = self.seen.clone();
         cur.step = sim.steps();
         cur.events = std::mem::take(&mut self.pending);
-        let key = self.frames.is_multiple_of(KEYFRAME_EVERY);
+        // A puck's kind is written with it only once (a delta carries
+        // state and position), so a step change in the kinds (which
+        // re-draws pucks) is written as a keyframe.
+        let rekinded = self
+            .last
+            .as_ref()
+            .is_some_and(|l| l.pucks.iter().zip(&cur.pucks).any(|(a, b)| a.kind != b.kind));
+        let key = self.frames.is_multiple_of(KEYFRAME_EVERY) || rekinded;
         let mut body = Vec::new();
         encode_frame(
             &mut body,

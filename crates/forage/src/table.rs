@@ -2,6 +2,7 @@
 //! Table 4.9, then the mission summary.
 
 use forage_core::metrics::{EndReason, Report};
+use forage_core::scenario::Mission;
 use forage_core::Scenario;
 use std::fmt::Write;
 
@@ -9,6 +10,12 @@ use std::fmt::Write;
 /// the built world, so a `[scale]` scenario shows all its copies).
 pub fn header(r: &Report, homes: usize) -> String {
     let m = &r.mission;
+    if m.mission == Mission::Continuous {
+        return format!(
+            "Mission {} (seed {}, continuous): {} robots, {} pucks in play, {} homes\n\n",
+            r.scenario, r.seed, m.robots, m.undelivered, homes
+        );
+    }
     format!(
         "Mission {} (seed {}): {} robots, {} pucks, {} homes\n\n",
         r.scenario, r.seed, m.robots, m.pucks, homes
@@ -62,6 +69,36 @@ pub fn summary(sc: &Scenario, r: &Report) -> String {
         EndReason::NoRobotLeft => "no working robot left".to_string(),
         EndReason::Stalled => "stalled: the pucks left are of kinds no working robot may take".to_string(),
     };
+    if m.mission == Mission::Continuous {
+        // Delivered pucks respawn: throughput, not completion, is the measure.
+        let by_kind: Vec<String> = m
+            .throughput_by_kind
+            .iter()
+            .map(|k| format!("{} {:.2}", k.kind, k.per_min))
+            .collect();
+        let _ = writeln!(
+            s,
+            "Throughput:           {:.2} deliveries/min ({})",
+            m.throughput_per_min,
+            by_kind.join(", ")
+        );
+        let _ = writeln!(
+            s,
+            "Total foraging time:  {:.1} s (sum over robots)",
+            m.total_foraging_time_s
+        );
+        let _ = writeln!(
+            s,
+            "Delivered:            {} ({} respawned, {} in play at the end, {} to a wrong home)",
+            m.delivered, m.respawned, m.undelivered, m.wrong_home_deliveries
+        );
+        let _ = writeln!(
+            s,
+            "Ended:                {} at t = {:.1} s ({} steps of {} s); continuous mission",
+            outcome, m.end_time_s, m.steps, r.dt
+        );
+        return s;
+    }
     let _ = writeln!(
         s,
         "Completion time:      {:.1} s (last delivery)",

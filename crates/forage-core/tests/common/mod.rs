@@ -73,6 +73,7 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
             claims: Claims::Global,
         },
         events: vec![],
+        mission: Mission::Complete,
         tiles: Tiles::ONE,
     }
 }
