@@ -30,6 +30,7 @@ pub const RUN_METRICS: &[&str] = &[
     "robots",
     "failed_robots",
     "steps",
+    "messages",
     "mission",
     "respawned",
     "throughput_per_min",
@@ -46,6 +47,7 @@ pub const ROBOT_COLUMNS: &[&str] = &[
     "conflicts",
     "claims",
     "abandoned",
+    "messages",
     "failed",
     "time_in_state",
 ];
@@ -227,6 +229,7 @@ pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
         m.robots.to_string(),
         m.failed_robots.to_string(),
         m.steps.to_string(),
+        m.messages.to_string(),
         m.mission.name().to_string(),
         m.respawned.to_string(),
         m.throughput_per_min.to_string(),
@@ -254,6 +257,7 @@ pub fn robot_rows(run: &Run, r: &Report) -> String {
             rb.conflicts.to_string(),
             rb.claims.to_string(),
             rb.abandoned.to_string(),
+            rb.messages.to_string(),
             rb.failed.to_string(),
             states.join(";"),
         ]));
