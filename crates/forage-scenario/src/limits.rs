@@ -140,7 +140,8 @@ impl Cost {
                 EventAction::AddPucks(g) => pucks += placed(&g.placement),
                 EventAction::AddRobots { count, .. } => robots += *count as f64,
                 EventAction::AddObstacle(_) => obstacles += 1.0,
-                EventAction::FailRobot { .. } => {}
+                // A step change re-draws pucks' kinds: no new pucks.
+                EventAction::FailRobot { .. } | EventAction::SetKindFractions { .. } => {}
             }
         }
         let homes = sc.homes.len() as f64 * tiles;
