@@ -221,6 +221,13 @@ impl Simulation {
         Ok(())
     }
 
+    /// Replaces the allocator the scenario's `allocation.strategy` chose,
+    /// e.g. with one of your own (docs/allocation.md, "Adding a
+    /// strategy"). Call it before the first step.
+    pub fn set_allocator(&mut self, allocator: Box<dyn Allocator>) {
+        self.allocator = allocator;
+    }
+
     /// Moves every robot one at a time in id order (the reference the
     /// parallel contact pass is tested against); slower, same results.
     #[doc(hidden)]
