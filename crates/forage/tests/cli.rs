@@ -284,6 +284,35 @@ fn bench_reports_throughput_per_case_and_thread_count() {
         assert!(rate > 0.0 && (rate * ns / 1e9 - 1.0).abs() < 1e-6, "{row}");
         assert!(row["peak_rss_kib"].as_u64().unwrap_or(1) > 0);
     }
+    assert!(rows.iter().all(|r| r["strategy"] == "max_priority"), "{v}");
+    // A strategy column: one row per case x strategy x threads.
+    let v = json(&[
+        "bench",
+        "--cases",
+        "e4-homogeneous",
+        "--strategies",
+        "random,optimal",
+        "--steps",
+        "20",
+        "--threads",
+        "1",
+        "--json",
+    ]);
+    let strategies: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["strategy"].as_str().unwrap())
+        .collect();
+    assert_eq!(strategies, ["random", "optimal"], "{v}");
+    let bad = forage(&["bench", "--strategies", "fastest", "--steps", "1"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        stderr(&bad)
+            .contains("--strategies: unknown strategy `fastest`; expected one of max_priority, random"),
+        "{}",
+        stderr(&bad)
+    );
     let bad = forage(&["bench", "--cases", "nope", "--steps", "1"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(

@@ -2,6 +2,7 @@
 //! process per (scenario, threads) so each peak-memory figure is its own.
 
 use crate::Failure;
+use forage_core::scenario::Strategy;
 use serde::{Deserialize, Serialize};
 use std::process::Command;
 use std::time::Instant;
@@ -26,6 +27,10 @@ pub struct Args {
     /// Scenarios to run instead of the fixed scale set (names or paths)
     #[arg(long, value_delimiter = ',')]
     cases: Vec<String>,
+    /// Allocation strategies to time each case with (`allocation.strategy`
+    /// values, e.g. `max_priority,auction`; default: each case's own)
+    #[arg(long, value_delimiter = ',')]
+    strategies: Vec<String>,
     /// Print the results as JSON instead of a table
     #[arg(long)]
     json: bool,
@@ -37,6 +42,7 @@ pub struct Args {
 #[derive(Serialize, Deserialize)]
 struct Row {
     scenario: String,
+    strategy: String,
     robots: usize,
     pucks: usize,
     threads: usize,
@@ -53,13 +59,25 @@ struct Row {
 pub fn run(a: Args) -> Result<(), Failure> {
     if let Some(case) = &a.one {
         let threads = a.threads.first().copied().unwrap_or(1);
-        let row = one(case, threads, a.steps)?;
+        let row = one(case, a.strategies.first().map(String::as_str), threads, a.steps)?;
         let line = serde_json::to_string(&row).map_err(|e| Failure::runtime(e.to_string()))?;
         return outln!("{line}");
     }
     if a.threads.contains(&0) {
         return Err(Failure::input("--threads: thread counts must be at least 1"));
     }
+    if let Some(bad) = a.strategies.iter().find(|s| Strategy::from_name(s).is_none()) {
+        let names: Vec<&str> = Strategy::ALL.iter().map(|s| s.name()).collect();
+        return Err(Failure::input(format!(
+            "--strategies: unknown strategy `{bad}`; expected one of {}",
+            names.join(", ")
+        )));
+    }
+    // `None`: the case's own strategy.
+    let strategies: Vec<Option<&str>> = match a.strategies.is_empty() {
+        true => vec![None],
+        false => a.strategies.iter().map(|s| Some(s.as_str())).collect(),
+    };
     let cases: Vec<String> = if a.cases.is_empty() {
         CASES.iter().map(|s| s.to_string()).collect()
     } else {
@@ -71,23 +89,32 @@ pub fn run(a: Args) -> Result<(), Failure> {
     })?;
     let mut rows = Vec::new();
     for case in &cases {
-        for &t in &a.threads {
-            note!("bench: {case} on {t} thread(s), {} steps ...", a.steps);
-            let out = Command::new(&exe)
-                .args([
-                    "bench",
-                    "--one",
-                    case,
-                    "--threads",
-                    &t.to_string(),
-                    "--steps",
-                    &a.steps.to_string(),
-                ])
-                .output()
-                .map_err(|e| Failure {
-                    message: format!("cannot run {}: {e}", exe.display()),
-                    code: 1,
-                })?;
+        for (&strategy, &t) in strategies
+            .iter()
+            .flat_map(|s| a.threads.iter().map(move |t| (s, t)))
+        {
+            note!(
+                "bench: {case}{} on {t} thread(s), {} steps ...",
+                strategy.map_or(String::new(), |s| format!(" with {s}")),
+                a.steps
+            );
+            let mut cmd = Command::new(&exe);
+            cmd.args([
+                "bench",
+                "--one",
+                case,
+                "--threads",
+                &t.to_string(),
+                "--steps",
+                &a.steps.to_string(),
+            ]);
+            if let Some(s) = strategy {
+                cmd.args(["--strategies", s]);
+            }
+            let out = cmd.output().map_err(|e| Failure {
+                message: format!("cannot run {}: {e}", exe.display()),
+                code: 1,
+            })?;
             if !out.status.success() {
                 return Err(Failure {
                     message: format!(
@@ -115,8 +142,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
     }
 }
 
-fn one(case: &str, threads: usize, steps: u64) -> Result<Row, Failure> {
-    let sc = super::load(case)?;
+fn one(case: &str, strategy: Option<&str>, threads: usize, steps: u64) -> Result<Row, Failure> {
+    let mut sc = super::load(case)?;
+    if let Some(s) = strategy.and_then(Strategy::from_name) {
+        // Only the strategy changes: claims and parameters stay the case's.
+        sc.allocation.strategy = s;
+    }
+    let strategy = sc.allocation.strategy.name().to_string();
     let t0 = Instant::now();
     let mut sim = super::build(case, sc)?;
     sim.set_threads(threads)
@@ -130,6 +162,7 @@ fn one(case: &str, threads: usize, steps: u64) -> Result<Row, Failure> {
     let robot_steps = (robots as u64 * done) as f64;
     Ok(Row {
         scenario: case.to_string(),
+        strategy,
         robots,
         pucks,
         threads,
@@ -152,8 +185,9 @@ fn peak_rss_kib() -> Option<u64> {
 
 fn table(rows: &[Row]) -> String {
     let mut s = format!(
-        "{:<18} {:>7} {:>8} {:>7} {:>6} {:>14} {:>9} {:>9} {:>10} {:>9}\n",
+        "{:<18} {:<12} {:>7} {:>8} {:>7} {:>6} {:>14} {:>9} {:>9} {:>10} {:>9}\n",
         "scenario",
+        "strategy",
         "robots",
         "pucks",
         "threads",
@@ -166,8 +200,9 @@ fn table(rows: &[Row]) -> String {
     );
     for r in rows {
         s.push_str(&format!(
-            "{:<18} {:>7} {:>8} {:>7} {:>6} {:>14.3e} {:>9.1} {:>9.1} {:>10} {:>9.2}\n",
+            "{:<18} {:<12} {:>7} {:>8} {:>7} {:>6} {:>14.3e} {:>9.1} {:>9.1} {:>10} {:>9.2}\n",
             r.scenario,
+            r.strategy,
             r.robots,
             r.pucks,
             r.threads,
