@@ -623,13 +623,6 @@ fn groups(bids: &[Bid], team: &Teammates) -> Vec<Vec<Bid>> {
     }
     let r = team.comm_range;
     let mut parent: Vec<usize> = (0..robots.len()).collect();
-    fn find(p: &mut [usize], mut i: usize) -> usize {
-        while p[i] != i {
-            p[i] = p[p[i]];
-            i = p[i];
-        }
-        i
-    }
     if r.is_infinite() {
         parent.iter_mut().for_each(|p| *p = 0);
     } else if r > 0.0 {
@@ -644,6 +637,47 @@ fn groups(bids: &[Bid], team: &Teammates) -> Vec<Vec<Bid>> {
             });
         }
     }
+    collect_groups(bids, &robots, &mut parent)
+}
+
+/// Splits bids (robot-id order) into the components of the bid graph:
+/// robots linked by bidding on a common puck. Components share no robot
+/// and no puck, so solving each alone gives the same optimum (and the same
+/// greedy outcome) as solving them together, at a fraction of the cost.
+fn components(bids: &[Bid]) -> Vec<Vec<Bid>> {
+    let mut robots: Vec<u32> = bids.iter().map(|b| b.robot).collect();
+    robots.dedup();
+    let mut parent: Vec<usize> = (0..robots.len()).collect();
+    let mut by_puck: Vec<(u32, usize)> = Vec::with_capacity(bids.len());
+    let mut person = 0;
+    for b in bids {
+        if robots[person] != b.robot {
+            person += 1;
+        }
+        by_puck.push((b.puck, person));
+    }
+    by_puck.sort_unstable();
+    for w in by_puck.windows(2) {
+        if w[0].0 == w[1].0 {
+            let (x, y) = (find(&mut parent, w[0].1), find(&mut parent, w[1].1));
+            if x != y {
+                parent[x.max(y)] = x.min(y);
+            }
+        }
+    }
+    collect_groups(bids, &robots, &mut parent)
+}
+
+fn find(p: &mut [usize], mut i: usize) -> usize {
+    while p[i] != i {
+        p[i] = p[p[i]];
+        i = p[i];
+    }
+    i
+}
+
+/// The bids of each union-find root, groups in order of their first robot.
+fn collect_groups(bids: &[Bid], robots: &[u32], parent: &mut [usize]) -> Vec<Vec<Bid>> {
     let mut out: Vec<Vec<Bid>> = Vec::new();
     let mut slot = vec![usize::MAX; robots.len()];
     let mut person = 0;
@@ -651,7 +685,7 @@ fn groups(bids: &[Bid], team: &Teammates) -> Vec<Vec<Bid>> {
         if robots[person] != b.robot {
             person += 1;
         }
-        let root = find(&mut parent, person);
+        let root = find(parent, person);
         if slot[root] == usize::MAX {
             slot[root] = out.len();
             out.push(Vec::new());
@@ -676,7 +710,7 @@ impl Joint for Auction {
 
     fn assign(&self, bids: &[Bid], team: &Teammates, out: &mut Awards) {
         let (mut persons, mut objects) = (Vec::new(), Vec::new());
-        for group in groups(bids, team) {
+        for group in groups(bids, team).iter().flat_map(|g| components(g)) {
             let p = problem(&group, &mut persons, &mut objects);
             match self.0.kind {
                 AuctionKind::Greedy => {
@@ -708,8 +742,10 @@ impl Joint for Optimal {
 
     fn assign(&self, bids: &[Bid], _: &Teammates, out: &mut Awards) {
         let (mut persons, mut objects) = (Vec::new(), Vec::new());
-        let p = problem(bids, &mut persons, &mut objects);
-        award(&assignment::hungarian(&p), &persons, &objects, out);
+        for group in components(bids) {
+            let p = problem(&group, &mut persons, &mut objects);
+            award(&assignment::hungarian(&p), &persons, &objects, out);
+        }
     }
 }
 
@@ -836,6 +872,49 @@ mod tests {
             .count();
         // sd = sqrt(n * 0.1 * 0.9) ~ 42.
         assert!((engaged as f64 - 2000.0).abs() < 170.0, "{engaged}");
+    }
+
+    fn bid(robot: u32, puck: u32, benefit: f64) -> Bid {
+        Bid { robot, puck, benefit }
+    }
+
+    #[test]
+    fn bids_split_into_components_that_share_no_puck() {
+        // Robots 1 and 4 share puck 7; robot 2 is alone; robot 9 shares puck 3 with 4.
+        let bids = [
+            bid(1, 7, 5.0),
+            bid(2, 8, 1.0),
+            bid(4, 3, 2.0),
+            bid(4, 7, 1.0),
+            bid(9, 3, 4.0),
+        ];
+        let groups = components(&bids);
+        let robots: Vec<Vec<u32>> = groups
+            .iter()
+            .map(|g| g.iter().map(|b| b.robot).collect())
+            .collect();
+        assert_eq!(robots, vec![vec![1, 4, 4, 9], vec![2]]);
+        // Optimal over the components: 1 takes 7, 9 takes 3, 2 takes 8 (4 idle).
+        let grid = Grid::new(10.0, 10.0, 1.0);
+        let positions = vec![Vec2::ZERO; 10];
+        let team = Teammates {
+            grid: &grid,
+            positions: &positions,
+            shown: &[],
+            shown_by_kind: &[],
+            sensor_range: 1.0,
+            comm_range: f64::INFINITY,
+        };
+        let mut out = Awards::default();
+        Optimal(AuctionParams::default()).assign(&bids, &team, &mut out);
+        out.awards.sort();
+        assert_eq!(out.awards, vec![(1, 7), (2, 8), (9, 3)]);
+        let mut greedy = Awards::default();
+        Auction(AuctionParams::default()).assign(&bids, &team, &mut greedy);
+        greedy.awards.sort();
+        assert_eq!(greedy.awards, vec![(1, 7), (2, 8), (9, 3)]);
+        // One message per bid.
+        assert_eq!(greedy.messages.iter().map(|m| m.1).sum::<u64>(), 5);
     }
 
     #[test]
