@@ -107,11 +107,14 @@ pub fn parse_str(text: &str, origin: &str) -> Result<Scenario, Diagnostics> {
 /// [`parse_str`] against the given size limits instead of the process's
 /// (see [`limits`]).
 pub fn parse_str_with(text: &str, origin: &str, limits: &limits::Limits) -> Result<Scenario, Diagnostics> {
-    let doc = toml_edit::Document::parse(text).ok();
+    // The span-keeping document only locates errors: parsed only when there
+    // are some (it costs as much again as the parse itself, in time and memory).
+    let parse_doc = || toml_edit::Document::parse(text).ok();
     let at = |offset: usize| locate::line_col(text, offset);
     let file: file::ScenarioFile = match toml::from_str(text) {
         Ok(f) => f,
         Err(e) => {
+            let doc = parse_doc();
             let (line, column) = e.span().map_or((1, 1), |s| at(s.start));
             let field = match (&doc, e.span()) {
                 (Some(d), Some(s)) => locate::path_at(d, s.start).unwrap_or_default(),
@@ -133,6 +136,7 @@ pub fn parse_str_with(text: &str, origin: &str, limits: &limits::Limits) -> Resu
         }
     };
     validate::build_with(file, origin, limits).map_err(|errs| {
+        let doc = parse_doc();
         let mut ds: Vec<Diagnostic> = errs
             .into_iter()
             .map(|(field, message)| {
