@@ -31,6 +31,9 @@ pub const RUN_METRICS: &[&str] = &[
     "failed_robots",
     "steps",
     "messages",
+    "mission",
+    "respawned",
+    "throughput_per_min",
 ];
 
 pub const ROBOT_COLUMNS: &[&str] = &[
@@ -227,6 +230,9 @@ pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
         m.failed_robots.to_string(),
         m.steps.to_string(),
         m.messages.to_string(),
+        m.mission.name().to_string(),
+        m.respawned.to_string(),
+        m.throughput_per_min.to_string(),
     ]);
     csv_line(f)
 }
