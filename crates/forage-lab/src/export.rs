@@ -272,6 +272,7 @@ mod tests {
         let t = Table {
             header: vec!["c".into()],
             rows: v.iter().map(|s| vec![s.to_string()]).collect(),
+            ..Table::default()
         };
         Columns::from_table(&t).columns.remove(0)
     }

@@ -70,5 +70,6 @@ pub fn table(s: &Series) -> Columns {
     Columns::from_table(&Table {
         header: columns(&s.kinds, &s.states),
         rows: rows(s, &s.kinds, &s.states),
+        ..Table::default()
     })
 }

@@ -2,6 +2,7 @@
 //! every rule, and collect each problem with the dotted path of its field.
 
 use crate::file::*;
+use crate::limits::{Cost, Limits};
 use forage_core::fsa::{self, Behaviour, Condition, Fsa, FsaError, State, Transition, Trigger};
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::scenario::{defaults, *};
@@ -172,8 +173,13 @@ fn obstacle_name(i: usize, o: &Obstacle) -> String {
 }
 
 pub fn build(f: ScenarioFile, origin: &str) -> Result<Scenario, Vec<(String, String)>> {
+    build_with(f, origin, &Limits::current())
+}
+
+/// [`build`] against the given size limits instead of the process's.
+pub fn build_with(f: ScenarioFile, origin: &str, limits: &Limits) -> Result<Scenario, Vec<(String, String)>> {
     let mut c = Checker::default();
-    let s = build_inner(&mut c, f, origin);
+    let s = build_inner(&mut c, f, origin, limits);
     if c.errs.is_empty() {
         Ok(s)
     } else {
@@ -181,7 +187,7 @@ pub fn build(f: ScenarioFile, origin: &str) -> Result<Scenario, Vec<(String, Str
     }
 }
 
-fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
+fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) -> Scenario {
     // --- top level -----------------------------------------------------
     let name = match f.name {
         Some(n) if n.trim().is_empty() => {
@@ -212,6 +218,15 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
             format!("must not exceed max_time ({max_time} s), got {dt:?}"),
         );
     }
+    let mission = c.choice(
+        "mission",
+        f.mission.as_deref(),
+        Mission::Complete,
+        &[
+            ("complete", Mission::Complete),
+            ("continuous", Mission::Continuous),
+        ],
+    );
     let missionlab = c.choice(
         "profile",
         f.profile.as_deref(),
@@ -440,7 +455,19 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
     let tiles = scale_tiles(c, f.scale.as_ref());
     let robot_count = match f.scale.as_ref().and_then(|s| s.robots) {
         Some(n) => c.count("scale.robots", Some(n), per_tile * tiles.count(), 1),
-        None => per_tile.saturating_mul(tiles.count()).min(MAX_COUNT as usize),
+        None => match per_tile.checked_mul(tiles.count()) {
+            Some(n) if n as i64 <= MAX_COUNT => n,
+            _ => {
+                c.err(
+                    "robots.count",
+                    format!(
+                        "{per_tile} robots per tile x {} tiles is above the most robots forage can run ({MAX_COUNT}); use fewer tiles or set scale.robots",
+                        tiles.count()
+                    ),
+                );
+                1
+            }
+        },
     };
     let team_kind = c.choice(
         "robots.team",
@@ -724,6 +751,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
             e.add_obstacle.is_some(),
             e.add_robots.is_some(),
             e.fail_robot.is_some(),
+            e.kind_fractions.is_some(),
         ]
         .iter()
         .filter(|b| **b)
@@ -732,7 +760,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
             c.err(
                 &p,
                 format!(
-                    "an event needs exactly one action (add_pucks, add_obstacle, add_robots or fail_robot), found {n}; split it into several [[events]]"
+                    "an event needs exactly one action (add_pucks, add_obstacle, add_robots, fail_robot or kind_fractions), found {n}; split it into several [[events]]"
                 ),
             );
         }
@@ -770,6 +798,8 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
             }
             robots_so_far += count;
             near.map(|near| EventAction::AddRobots { count, near })
+        } else if let Some(fr) = &e.kind_fractions {
+            kind_fractions(c, &p, fr, e.redraw_free, &ctx)
         } else if let Some(id) = e.fail_robot {
             let fp = format!("{p}.fail_robot");
             if id < 0 || id as u64 >= robots_so_far as u64 {
@@ -791,13 +821,19 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         } else {
             None
         };
+        if e.redraw_free.is_some() && e.kind_fractions.is_none() {
+            c.err(
+                format!("{p}.redraw_free"),
+                "only applies with `kind_fractions`; remove it",
+            );
+        }
         if let (Some(a), Some(t)) = (action, e.at) {
             built[i] = Some(Event { at: t, action: a });
         }
     }
     let events: Vec<Event> = order.iter().filter_map(|&(_, i)| built[i].take()).collect();
 
-    Scenario {
+    let sc = Scenario {
         name,
         description: f.description.unwrap_or_default(),
         seed,
@@ -819,9 +855,69 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
         },
         allocation,
         events,
+        mission,
         tiles,
         output: output_section(c, f.output.as_ref(), dt),
+    };
+    size_limits(c, &sc, limits);
+    sc
+}
+
+/// What the mission would cost, against the limits in force (see
+/// [`crate::limits`]). Only a scenario with no other problem is costed: a
+/// field already reported has a default standing in for it.
+fn size_limits(c: &mut Checker, sc: &Scenario, limits: &Limits) {
+    if !c.errs.is_empty() {
+        return;
     }
+    for (path, msg) in Cost::of(sc).check(limits, sc.tiles.count() > 1) {
+        c.err(path, msg);
+    }
+}
+
+/// `kind_fractions = { red = 0.8, green = 0.2 }`: a fraction in [0, 1] per
+/// defined kind (missing kinds get 0), summing to 1.
+fn kind_fractions(
+    c: &mut Checker,
+    p: &str,
+    fr: &std::collections::BTreeMap<String, f64>,
+    redraw: Option<bool>,
+    ctx: &Ctx,
+) -> Option<EventAction> {
+    let fp = format!("{p}.kind_fractions");
+    let mut fractions = vec![0.0; ctx.kind_names.len()];
+    let mut ok = true;
+    for (name, &v) in fr {
+        let kp = format!("{fp}.{name}");
+        let Some(k) = ctx.kind(name) else {
+            c.err(
+                &kp,
+                format!("unknown kind `{name}`; valid kinds: {}", ctx.kinds_list()),
+            );
+            ok = false;
+            continue;
+        };
+        if !c.finite(&kp, v) {
+            ok = false;
+        } else if !(0.0..=1.0).contains(&v) {
+            c.err(&kp, format!("a fraction must be between 0 and 1, got {v:?}"));
+            ok = false;
+        } else {
+            fractions[k] = v;
+        }
+    }
+    let sum: f64 = fractions.iter().sum();
+    if ok && (sum - 1.0).abs() > 1e-6 {
+        c.err(
+            &fp,
+            format!("the fractions sum to {sum:?}; they must sum to 1 (kinds left out count as 0)"),
+        );
+        ok = false;
+    }
+    ok.then(|| EventAction::SetKindFractions {
+        fractions,
+        redraw: redraw.unwrap_or(true),
+    })
 }
 
 /// `[output]`: `every` (seconds between time-series samples) is at least one step.
