@@ -29,6 +29,7 @@ fn opts(out: &Path, shard: Option<Shard>) -> Options {
         resume: false,
         progress: false,
         threads: Some(2),
+        force: false,
     }
 }
 
