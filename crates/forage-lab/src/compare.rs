@@ -416,32 +416,56 @@ fn col(t: &Table, name: &str) -> Result<usize, LabError> {
 }
 
 /// The measure of a results table: throughput when every run is a
-/// continuous mission (it has a `throughput_per_min` column and a
-/// `mission` column saying `continuous`), else completion time.
+/// continuous mission (a `mission` column saying `continuous`), else
+/// completion time. A plan may choose per block instead, with a `measure`
+/// label column (`completion` or `throughput`).
 pub fn measure_of(t: &Table) -> Measure {
-    match (t.col("mission"), t.col(Measure::Throughput.column())) {
-        (Some(m), Some(_)) if !t.rows.is_empty() && t.rows.iter().all(|r| r[m] == "continuous") => {
-            Measure::Throughput
-        }
+    match t.col("mission") {
+        Some(m) if !t.rows.is_empty() && t.rows.iter().all(|r| r[m] == "continuous") => Measure::Throughput,
         _ => Measure::Completion,
     }
+}
+
+/// A run's throughput: the `throughput_per_min` column when the results
+/// have one, else deliveries per simulated minute from `delivered` and
+/// `end_time_s`.
+fn throughput(t: &Table, r: &[String]) -> Result<f64, LabError> {
+    let num = |c: &str| -> Result<f64, LabError> {
+        let i = col(t, c)?;
+        r[i].parse()
+            .map_err(|_| LabError::new(format!("runs.csv: `{}` is not a number in column `{c}`", r[i])))
+    };
+    if t.col(Measure::Throughput.column()).is_some() {
+        return num(Measure::Throughput.column());
+    }
+    let end = num("end_time_s")?;
+    Ok(if end > 0.0 {
+        num("delivered")? * 60.0 / end
+    } else {
+        0.0
+    })
 }
 
 /// Reads a comparison's runs into blocks (in plan order), ranks each and
 /// tests every pair of arms, with Holm's correction over all pairs of all
 /// blocks.
 pub fn analyse(runs: &Table) -> Result<Analysis, LabError> {
-    let measure = measure_of(runs);
+    let default_measure = measure_of(runs);
+    let cmeasure = runs.col("measure");
     let (cb, ca, crep, cend) = (
         col(runs, "block")?,
         col(runs, "arm")?,
         col(runs, "rep")?,
         col(runs, "end_reason")?,
     );
-    let cv = col(runs, measure.column())?;
     let crobots = runs.col("robots");
     let mut blocks: Vec<Block> = Vec::new();
     for r in &runs.rows {
+        let measure = match cmeasure.map(|c| r[c].as_str()) {
+            Some("throughput") => Measure::Throughput,
+            Some("completion") => Measure::Completion,
+            _ => default_measure,
+        };
         let bi = match blocks.iter().position(|b| b.name == r[cb]) {
             Some(i) => i,
             None => {
@@ -470,13 +494,19 @@ pub fn analyse(runs: &Table) -> Result<Analysis, LabError> {
                 b.arms.len() - 1
             }
         };
-        let value: f64 = r[cv].parse().map_err(|_| {
-            LabError::new(format!(
-                "runs.csv: `{}` is not a number in column `{}`",
-                r[cv],
-                measure.column()
-            ))
-        })?;
+        let value: f64 = match measure {
+            Measure::Throughput => throughput(runs, r)?,
+            Measure::Completion => {
+                let cv = col(runs, measure.column())?;
+                r[cv].parse().map_err(|_| {
+                    LabError::new(format!(
+                        "runs.csv: `{}` is not a number in column `{}`",
+                        r[cv],
+                        measure.column()
+                    ))
+                })?
+            }
+        };
         let rep: u64 = r[crep]
             .parse()
             .map_err(|_| LabError::new(format!("runs.csv: `{}` is not a replicate number", r[crep])))?;
@@ -486,6 +516,7 @@ pub fn analyse(runs: &Table) -> Result<Analysis, LabError> {
     }
     let mut all_p = Vec::new();
     for b in &mut blocks {
+        let measure = b.measure;
         let any_censored = b.arms.iter().any(|a| a.obs.iter().any(|o| !o.finished));
         b.tau = if any_censored {
             b.arms

@@ -12,6 +12,8 @@
 //!   report; [`report`] regenerates reports from a results folder;
 //! - [`compare`]: `forage compare`, strategies side by side on one
 //!   scenario, paired by replicate;
+//! - [`strategies`]: `forage experiment strategies`, every strategy on
+//!   E1-E5 and at scale, with the interference curve G(N);
 //! - [`plot`]: SVG and PNG charts.
 
 pub mod compare;
@@ -21,6 +23,7 @@ pub mod plot;
 pub mod report;
 pub mod results;
 pub mod stats;
+pub mod strategies;
 pub mod thesis;
 
 use std::fmt;

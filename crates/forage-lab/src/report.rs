@@ -17,7 +17,8 @@ pub fn regenerate(dir: &Path) -> Result<Vec<Finding>, LabError> {
     match m.kind {
         Kind::Thesis => thesis::write_report(dir),
         Kind::Sweep => sweep_report(dir, &m).map(|_| Vec::new()),
-        Kind::Compare | Kind::Strategies => crate::compare::write_report(dir).map(|_| Vec::new()),
+        Kind::Compare => crate::compare::write_report(dir).map(|_| Vec::new()),
+        Kind::Strategies => crate::strategies::write_report(dir).map(|_| Vec::new()),
     }
 }
 

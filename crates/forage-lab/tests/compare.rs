@@ -209,3 +209,93 @@ fn a_small_comparison_runs_ranks_and_reports() {
     );
     assert!(text.contains("claims=none") && text.contains("3/3"), "{text}");
 }
+
+/// The strategies experiment, tiny: every block of the plan comes back as
+/// a ranked block, seeds are shared within each replicate across
+/// strategies and team sizes, and the report has every section and plot.
+#[test]
+fn strategies_quick_plan_runs_and_reports() {
+    use forage_lab::strategies;
+    let opts = strategies::Options {
+        reps: 2,
+        scale_reps: 1,
+        strategies: Vec::new(),
+        quick: true,
+    };
+    let plan = strategies::plan(&opts).unwrap();
+    let s = compare::all_strategies().len();
+    // E1, E4 (homogeneous) + E5 at 1-3 robots, 2 reps; scale-100, 1 rep.
+    assert_eq!(plan.runs.len(), (2 + 3) * s * 2 + s);
+    for r in &plan.runs {
+        let same: Vec<_> = plan
+            .runs
+            .iter()
+            .filter(|q| q.rep == r.rep && plan.groups[q.group].scenario == plan.groups[r.group].scenario)
+            .collect();
+        assert!(same.iter().all(|q| q.seed == r.seed), "{}", r.key);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    exec::execute(
+        &plan,
+        &ExecOptions {
+            out: out.clone(),
+            shard: None,
+            resume: false,
+            progress: false,
+            threads: Some(2),
+        },
+    )
+    .unwrap();
+    let (an, lines) = strategies::write_report(&out).unwrap();
+    let names: Vec<&str> = an.blocks.iter().map(|b| b.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "E1 homogeneous",
+            "E4 homogeneous",
+            "E5, 1 robot",
+            "E5, 2 robots",
+            "E5, 3 robots",
+            "scale-100"
+        ]
+    );
+    let scale = an.blocks.last().unwrap();
+    assert_eq!(scale.measure, Measure::Throughput);
+    assert_eq!(scale.robots, Some(100));
+    // Throughput is deliveries per simulated minute: check one by hand.
+    let runs = forage_lab::results::read_table(&out.join("runs.csv"))
+        .unwrap()
+        .unwrap();
+    let (cd, ce, cb) = (
+        runs.col("delivered").unwrap(),
+        runs.col("end_time_s").unwrap(),
+        runs.col("block").unwrap(),
+    );
+    let row = runs.rows.iter().find(|r| r[cb] == "scale-100").unwrap();
+    let want = row[cd].parse::<f64>().unwrap() * 60.0 / row[ce].parse::<f64>().unwrap();
+    assert!((scale.arms[0].obs[0].value - want).abs() < 1e-9);
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("interference, max_priority: per-robot rate")),
+        "{lines:?}"
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for want in [
+        "## Summary: rankings",
+        "## Interference (Lerman & Galstyan 2002)",
+        "## Other measures",
+        "| E5, 3 robots |",
+    ] {
+        assert!(md.contains(want), "missing {want}");
+    }
+    for f in [
+        "strategies-e1-e4.svg",
+        "strategies-e5.svg",
+        "strategies-gn.svg",
+        "strategies-scale-100.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+}

@@ -1,20 +1,30 @@
-//! `forage experiment thesis`: the dissertation's chapter 4 with statistics.
+//! `forage experiment thesis`: the dissertation's chapter 4 with statistics;
+//! `forage experiment strategies`: every allocation strategy on E1-E5 and
+//! at scale.
 
 use crate::Failure;
+use forage_lab::strategies;
 use forage_lab::thesis::{self, Finding, Verdict};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The experiment: `thesis` (E1-E5 of the dissertation's chapter 4)
-    #[arg(value_parser = ["thesis"])]
+    /// The experiment: `thesis` (E1-E5 of the dissertation's chapter 4) or
+    /// `strategies` (every allocation strategy on E1-E5 and at scale)
+    #[arg(value_parser = ["thesis", "strategies"])]
     name: String,
-    /// Seeds per configuration
-    #[arg(long, default_value_t = 30)]
-    reps: u64,
-    /// Results folder
-    #[arg(long, default_value = "results/thesis")]
-    out: PathBuf,
+    /// Seeds per configuration (default: thesis 30, strategies 20)
+    #[arg(long)]
+    reps: Option<u64>,
+    /// strategies: seeds of the 1 000-robot scale mission
+    #[arg(long, default_value_t = 3)]
+    scale_reps: u64,
+    /// strategies: which strategies, comma-separated (default: every strategy)
+    #[arg(long, value_name = "A,B,...")]
+    strategies: Option<String>,
+    /// Results folder (default: results/NAME)
+    #[arg(long)]
+    out: Option<PathBuf>,
     #[command(flatten)]
     run: super::sweep::RunArgs,
     /// Testing: a shrunken configuration (max_time 300 s, E5 sizes 1, 3, 6)
@@ -35,27 +45,66 @@ pub fn print_findings(findings: &[Finding]) -> Result<(), Failure> {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    if a.name == "strategies" {
+        return run_strategies(a);
+    }
     let quick = a.quick || std::env::var_os("FORAGE_THESIS_QUICK").is_some_and(|v| v == "1");
-    let plan =
-        thesis::plan(thesis::Options { reps: a.reps, quick }).map_err(|e| Failure::input(e.to_string()))?;
+    let reps = a.reps.unwrap_or(30);
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("results/thesis"));
+    let plan = thesis::plan(thesis::Options { reps, quick }).map_err(|e| Failure::input(e.to_string()))?;
     let shard = a.run.shard()?;
     let fail = |e: forage_lab::LabError| Failure {
         message: e.to_string(),
         code: 1,
     };
-    let o = a.run.execute(&plan, &a.out)?;
+    let o = a.run.execute(&plan, &out)?;
     note!(
         "{}: {} runs ({} already done, {} run now in {:.1} s)",
-        a.out.display(),
+        out.display(),
         o.in_shard,
         o.already_done,
         o.ran,
         o.elapsed_s
     );
     if shard.is_none() {
-        let findings = forage_lab::report::regenerate(&a.out).map_err(fail)?;
+        let findings = forage_lab::report::regenerate(&out).map_err(fail)?;
         print_findings(&findings)?;
-        note!("{}", a.out.join("report.md").display());
+        note!("{}", out.join("report.md").display());
+    }
+    Ok(())
+}
+
+fn run_strategies(a: Args) -> Result<(), Failure> {
+    let quick = a.quick || std::env::var_os("FORAGE_STRATEGIES_QUICK").is_some_and(|v| v == "1");
+    let opts = strategies::Options {
+        reps: a.reps.unwrap_or(20),
+        scale_reps: a.scale_reps,
+        strategies: match &a.strategies {
+            Some(s) => forage_lab::compare::parse_strategies(s).map_err(Failure::input)?,
+            None => Vec::new(),
+        },
+        quick,
+    };
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results/strategies"));
+    let plan = strategies::plan(&opts).map_err(|e| Failure::input(e.to_string()))?;
+    let o = a.run.execute(&plan, &out)?;
+    note!(
+        "{}: {} runs ({} already done, {} run now in {:.1} s)",
+        out.display(),
+        o.in_shard,
+        o.already_done,
+        o.ran,
+        o.elapsed_s
+    );
+    if a.run.shard()?.is_none() {
+        let (_, lines) = strategies::write_report(&out).map_err(|e| Failure::runtime(e.to_string()))?;
+        for l in lines {
+            outln!("{l}")?;
+        }
+        note!("{}", out.join("report.md").display());
     }
     Ok(())
 }
