@@ -18,6 +18,7 @@
 
 pub mod compare;
 pub mod exec;
+pub mod lerman_model;
 pub mod plan;
 pub mod plot;
 pub mod report;

@@ -1,0 +1,227 @@
+//! The rate-equation model of Lerman, Jones, Galstyan & Mataric 2006
+//! (IJRR 25(3), "Analysis of dynamic task allocation in multi-robot
+//! systems"), for forage's `lerman` strategy with two kinds, integrated
+//! numerically.
+//!
+//! n(t) is the fraction of robots foraging kind 0 ("red"), mu(t) the
+//! fraction of red pucks in play. Every robot observes pucks at rate
+//! `rate_pucks` and teammates at rate `rate_robots` (per second) and keeps
+//! the last h of each, so its estimates are averages over the recent past:
+//! m(t) = the mean of mu over the last h / rate_pucks seconds, and
+//! r(t) = the mean of n over the last h / rate_robots seconds (the paper's
+//! time-delayed averages; before a window has filled, the mean of what was
+//! seen since the start). On each observation (rate rate_pucks +
+//! rate_robots) a robot switches towards the kind with a positive deficit
+//! d = m - r with probability |d|:
+//!
+//!   dn/dt = (rate_pucks + rate_robots) * ((1 - n) [d]+ - n [-d]+).
+//!
+//! Its fixed point is n = mu (the fraction of robots tracks the fraction of
+//! pucks); a longer history delays the estimates, so after a step change in
+//! mu the robots follow more slowly. The equations describe the mean; the
+//! simulation's fluctuations around it are measured, not modelled.
+
+/// The model's parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Model {
+    /// History length h (observations remembered of each stream).
+    pub history: f64,
+    /// Puck and teammate observations per robot per second.
+    pub rate_pucks: f64,
+    pub rate_robots: f64,
+    /// n at time 0.
+    pub n0: f64,
+}
+
+/// Integrates the model over `0..=t_end` with step `dt`, mu given as a
+/// function of time; returns n at every step (`t = i * dt`).
+pub fn integrate(m: &Model, mu: &dyn Fn(f64) -> f64, t_end: f64, dt: f64) -> Vec<f64> {
+    let steps = (t_end / dt).round().max(0.0) as usize;
+    let mut n = vec![m.n0; steps + 1];
+    // Prefix sums of mu and n (trapezoids) for the window means.
+    let mut mu_sum = vec![0.0; steps + 1];
+    let mut n_sum = vec![0.0; steps + 1];
+    let mus: Vec<f64> = (0..=steps).map(|i| mu(i as f64 * dt)).collect();
+    let tau_p = if m.rate_pucks > 0.0 {
+        m.history / m.rate_pucks
+    } else {
+        f64::INFINITY
+    };
+    let tau_r = if m.rate_robots > 0.0 {
+        m.history / m.rate_robots
+    } else {
+        f64::INFINITY
+    };
+    let rate = m.rate_pucks + m.rate_robots;
+    let window_mean = |sum: &[f64], vals: &[f64], i: usize, tau: f64| -> f64 {
+        // Mean over [t - tau, t] (or [0, t] while t < tau) of the sampled values.
+        let k = if tau.is_finite() {
+            (tau / dt).round().max(1.0) as usize
+        } else {
+            i
+        };
+        let k = k.min(i);
+        if k == 0 {
+            return vals[i];
+        }
+        (sum[i] - sum[i - k]) / (k as f64 * dt)
+    };
+    for i in 0..steps {
+        let mi = window_mean(&mu_sum, &mus, i, tau_p);
+        let ri = window_mean(&n_sum, &n, i, tau_r);
+        let d = mi - ri;
+        let dn = rate * ((1.0 - n[i]) * d.max(0.0) - n[i] * (-d).max(0.0));
+        n[i + 1] = (n[i] + dt * dn).clamp(0.0, 1.0);
+        mu_sum[i + 1] = mu_sum[i] + 0.5 * dt * (mus[i] + mus[i + 1]);
+        n_sum[i + 1] = n_sum[i] + 0.5 * dt * (n[i] + n[i + 1]);
+    }
+    n
+}
+
+/// The first time at or after `from` when `series` (sampled every `dt`
+/// from 0) has crossed `level` in the direction from `start` to `level`;
+/// None if it never does.
+pub fn crossing(series: &[f64], dt: f64, from: f64, start: f64, level: f64) -> Option<f64> {
+    let i0 = (from / dt).ceil().max(0.0) as usize;
+    let up = level >= start;
+    series
+        .iter()
+        .enumerate()
+        .skip(i0)
+        .find(|(_, &x)| if up { x >= level } else { x <= level })
+        .map(|(i, _)| i as f64 * dt)
+}
+
+/// Fits the two observation rates by least squares of the model's n(t)
+/// against observed mean curves, one per history length, all at once
+/// (a log-spaced grid search, then a pattern search from its best point).
+/// `curves`: (h, n0, samples of mean n every `dt` from 0). Returns
+/// (rate_pucks, rate_robots, sse).
+pub fn fit_rates(curves: &[(f64, f64, Vec<f64>)], mu: &dyn Fn(f64) -> f64, dt: f64) -> (f64, f64, f64) {
+    let sse = |rp: f64, rr: f64| -> f64 {
+        curves
+            .iter()
+            .map(|(h, n0, obs)| {
+                let t_end = (obs.len().saturating_sub(1)) as f64 * dt;
+                let model = Model {
+                    history: *h,
+                    rate_pucks: rp,
+                    rate_robots: rr,
+                    n0: *n0,
+                };
+                let sub = 5usize;
+                let pred = integrate(&model, mu, t_end, dt / sub as f64);
+                obs.iter()
+                    .enumerate()
+                    .filter(|(_, o)| o.is_finite())
+                    .map(|(i, o)| (pred[(i * sub).min(pred.len() - 1)] - o).powi(2))
+                    .sum::<f64>()
+            })
+            .sum()
+    };
+    let mut best = (f64::NAN, f64::NAN, f64::INFINITY);
+    let mut search = |lo: f64, hi: f64, k: usize, best: &mut (f64, f64, f64)| {
+        let (llo, lhi) = (lo.ln(), hi.ln());
+        for i in 0..k {
+            for j in 0..k {
+                let rp = (llo + (lhi - llo) * i as f64 / (k - 1) as f64).exp();
+                let rr = (llo + (lhi - llo) * j as f64 / (k - 1) as f64).exp();
+                let e = sse(rp, rr);
+                if e < best.2 {
+                    *best = (rp, rr, e);
+                }
+            }
+        }
+    };
+    search(0.005, 5.0, 16, &mut best);
+    // Then a pattern search in log space from the best grid point.
+    let (mut lp, mut lr) = (best.0.ln(), best.1.ln());
+    let mut step: f64 = 0.5;
+    while step > 1e-3 {
+        let mut moved = false;
+        for (dp, dr) in [(step, 0.0), (-step, 0.0), (0.0, step), (0.0, -step)] {
+            let e = sse((lp + dp).exp(), (lr + dr).exp());
+            if e < best.2 {
+                best = ((lp + dp).exp(), (lr + dr).exp(), e);
+                lp += dp;
+                lr += dr;
+                moved = true;
+            }
+        }
+        if !moved {
+            step /= 2.0;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With mu constant n relaxes to mu; with (almost) no history the
+    /// equation is dn/dt = rate (mu - n)(1 - n) for n < mu, integrated here
+    /// independently with a much finer step.
+    #[test]
+    fn relaxes_to_mu_and_matches_the_undelayed_ode() {
+        let m = Model {
+            history: 1e-9,
+            rate_pucks: 0.2,
+            rate_robots: 0.2,
+            n0: 0.5,
+        };
+        let n = integrate(&m, &|_| 0.8, 200.0, 0.01);
+        assert!((n.last().unwrap() - 0.8).abs() < 1e-3, "{}", n.last().unwrap());
+        // Undelayed: dn/dt = 0.4 (0.8 - n)(1 - n).
+        let mut x: f64 = 0.5;
+        let dt = 0.001;
+        for _ in 0..(20.0 / dt) as usize {
+            x += dt * 0.4 * (0.8 - x) * (1.0 - x);
+        }
+        assert!((n[2000] - x).abs() < 2e-3, "{} vs {x}", n[2000]);
+    }
+
+    /// A longer history delays the response to a step in mu.
+    #[test]
+    fn longer_history_adapts_later() {
+        let mu = |t: f64| if t < 100.0 { 0.3 } else { 0.7 };
+        let mut last = 0.0;
+        for h in [1.0, 5.0, 20.0, 50.0] {
+            let m = Model {
+                history: h,
+                rate_pucks: 0.3,
+                rate_robots: 0.3,
+                n0: 0.3,
+            };
+            let n = integrate(&m, &mu, 600.0, 0.05);
+            let t = crossing(&n, 0.05, 100.0, 0.3, 0.5).expect("crosses");
+            assert!(t > last, "h = {h}: {t} <= {last}");
+            last = t;
+        }
+    }
+
+    /// The fit recovers the rates that generated the curves.
+    #[test]
+    fn fit_recovers_the_generating_rates() {
+        let mu = |t: f64| if t < 150.0 { 0.3 } else { 0.7 };
+        let dt = 1.0;
+        let curves: Vec<(f64, f64, Vec<f64>)> = [2.0, 10.0, 30.0]
+            .iter()
+            .map(|&h| {
+                let m = Model {
+                    history: h,
+                    rate_pucks: 0.12,
+                    rate_robots: 0.4,
+                    n0: 0.5,
+                };
+                let fine = integrate(&m, &mu, 400.0, dt / 5.0);
+                (h, 0.5, fine.iter().step_by(5).copied().collect())
+            })
+            .collect();
+        let (rp, rr, sse) = fit_rates(&curves, &mu, dt);
+        assert!(
+            (rp / 0.12 - 1.0).abs() < 0.25 && (rr / 0.4 - 1.0).abs() < 0.25,
+            "{rp} {rr} {sse}"
+        );
+    }
+}
