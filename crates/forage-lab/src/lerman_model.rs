@@ -120,7 +120,7 @@ pub fn fit_rates(curves: &[(f64, f64, Vec<f64>)], mu: &dyn Fn(f64) -> f64, dt: f
             .sum()
     };
     let mut best = (f64::NAN, f64::NAN, f64::INFINITY);
-    let mut search = |lo: f64, hi: f64, k: usize, best: &mut (f64, f64, f64)| {
+    let search = |lo: f64, hi: f64, k: usize, best: &mut (f64, f64, f64)| {
         let (llo, lhi) = (lo.ln(), hi.ln());
         for i in 0..k {
             for j in 0..k {
