@@ -124,3 +124,34 @@ fn bad_compare_options_exit_2_with_a_message() {
         assert!(e.contains(want), "{args:?}: {e}");
     }
 }
+
+#[test]
+fn experiment_strategies_quick_prints_rankings_and_writes_the_report() {
+    let out = scratch("strategies");
+    let o = forage(&[
+        "experiment",
+        "strategies",
+        "--quick",
+        "--reps",
+        "2",
+        "--scale-reps",
+        "1",
+        "--strategies",
+        "max_priority",
+        "-q",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "E1 homogeneous: max_priority (",
+        "E5, 3 robots: ",
+        "scale-100: max_priority (",
+        "interference, max_priority: per-robot rate",
+    ] {
+        assert!(text.contains(want), "missing `{want}` in\n{text}");
+    }
+    assert!(out.join("report.md").is_file() && out.join("strategies-gn.svg").is_file());
+    let _ = std::fs::remove_dir_all(&out);
+}
