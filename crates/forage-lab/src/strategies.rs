@@ -54,10 +54,10 @@ pub fn e5_sizes(quick: bool) -> Vec<u64> {
     }
 }
 
-/// The scale scenario and how long it runs: 1 000 robots for 300 simulated
-/// seconds (it never finishes in that time, so it is ranked by throughput,
-/// deliveries per simulated minute).
-pub const SCALE: (&str, f64) = ("scale-1000", 300.0);
+/// The scale scenario and its time limit: 1 000 robots on E4's world grown
+/// 169 times, to completion (its own 3 000 s limit).
+pub const SCALE: (&str, f64) = ("scale-1000", 3000.0);
+/// In the quick configuration 100 robots for 20 s: every run is censored.
 const SCALE_QUICK: (&str, f64) = ("scale-100", 20.0);
 
 /// The plan of `forage experiment strategies`.
@@ -124,7 +124,7 @@ pub fn plan(opts: &Options) -> Result<Plan, LabError> {
         .iter()
         .map(|s| {
             let mut g = compare::group(scale, &origin, &text, scale, vec![strategy(s)], &set)?;
-            g.labels.push(("measure".into(), "throughput".into()));
+            g.labels.push(("measure".into(), "completion".into()));
             Ok(g)
         })
         .collect::<Result<_, LabError>>()?;
@@ -355,8 +355,8 @@ pub fn write_report(dir: &Path) -> Result<(Analysis, Vec<String>), LabError> {
     let _ = writeln!(
         md,
         "Missions: E1-E4 as the dissertation's built-in scenarios (homogeneous and heterogeneous teams), E5 (`e5-team-6`, \
-54 pucks, one home per colour) at every team size with a {E5_MAX_TIME} s limit, and `{}` (1 000 robots) for {} simulated \
-seconds, ranked by throughput since it cannot finish in that time. Strategies are described in docs/allocation.md.\n",
+54 pucks, one home per colour) at every team size with a {E5_MAX_TIME} s limit, and `{}` (1 000 robots, E4's world copied 169 times) with a limit of {} simulated \
+seconds (its completion time is its slowest copy's). Strategies are described in docs/allocation.md.\n",
         SCALE.0, SCALE.1
     );
     let _ = writeln!(md, "{}", compare::method_text(an.comparisons));
