@@ -30,6 +30,11 @@ pub struct Cli {
     quiet: bool,
     #[command(subcommand)]
     command: Command,
+    /// Lift the default size limits on scenarios (world size, robots, pucks,
+    /// steps, memory) for a machine that can take more; the hard limits stay
+    /// (docs/scenario-format.md, "Size limits")
+    #[arg(long, global = true)]
+    allow_large: bool,
 }
 
 #[derive(Subcommand)]
@@ -103,6 +108,7 @@ impl Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    forage_scenario::limits::set_allow_large(cli.allow_large);
     out::set_quiet(cli.quiet);
     let result = match cli.command {
         Command::Run(a) => cmd::run::run(a),
@@ -124,7 +130,11 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            for line in f.message.trim_end().lines() {
+            // Each source escapes the file text it quotes; this catches any
+            // control character that slipped through (never the line breaks
+            // between messages).
+            let msg = forage_core::text::escape_but(f.message.trim_end(), Some('\n'));
+            for line in msg.lines() {
                 out::err_line(&format!("error: {line}"));
             }
             ExitCode::from(f.code)
