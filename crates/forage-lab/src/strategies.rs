@@ -553,10 +553,13 @@ N_opt = ∞ means the fitted G(N) still rises at the largest team. *Falls* tests
     Ok((an, lines))
 }
 
-/// An optimum team size: infinite when the fitted G(N) never turns down.
+/// An optimum team size: infinite when the fitted G(N) never turns down,
+/// "> 1000" when it turns so late that only the order matters.
 fn n_fmt(x: f64) -> String {
     if x == f64::INFINITY {
         "∞".into()
+    } else if x > 1000.0 {
+        "> 1000".into()
     } else {
         f(x, 1)
     }

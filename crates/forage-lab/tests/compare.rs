@@ -245,6 +245,7 @@ fn strategies_quick_plan_runs_and_reports() {
             resume: false,
             progress: false,
             threads: Some(2),
+            force: false,
         },
     )
     .unwrap();
