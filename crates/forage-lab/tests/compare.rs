@@ -263,20 +263,16 @@ fn strategies_quick_plan_runs_and_reports() {
         ]
     );
     let scale = an.blocks.last().unwrap();
-    assert_eq!(scale.measure, Measure::Throughput);
+    assert_eq!(scale.measure, Measure::Completion);
     assert_eq!(scale.robots, Some(100));
-    // Throughput is deliveries per simulated minute: check one by hand.
-    let runs = forage_lab::results::read_table(&out.join("runs.csv"))
-        .unwrap()
-        .unwrap();
-    let (cd, ce, cb) = (
-        runs.col("delivered").unwrap(),
-        runs.col("end_time_s").unwrap(),
-        runs.col("block").unwrap(),
-    );
-    let row = runs.rows.iter().find(|r| r[cb] == "scale-100").unwrap();
-    let want = row[cd].parse::<f64>().unwrap() * 60.0 / row[ce].parse::<f64>().unwrap();
-    assert!((scale.arms[0].obs[0].value - want).abs() < 1e-9);
+    // 20 s cannot finish 864 pucks: every scale run is censored, none
+    // counted as finished, and no pair can be decided.
+    for a in &scale.arms {
+        assert_eq!(a.finished, 0, "{}", a.arm);
+    }
+    for p in &scale.pairs {
+        assert_eq!((p.a_better, p.b_better, p.p), (0, 0, 1.0));
+    }
     assert!(
         lines
             .iter()
