@@ -23,6 +23,7 @@ use std::path::Path;
 pub mod file;
 pub mod limits;
 mod locate;
+pub mod overlay;
 pub mod overrides;
 pub mod validate;
 

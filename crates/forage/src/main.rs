@@ -47,6 +47,8 @@ enum Command {
     List,
     /// Print a built-in scenario as TOML, to copy and edit
     Show(cmd::show::Args),
+    /// Turn a MissionLab overlay file (.ovl) into a scenario
+    Import(cmd::import::Args),
     /// Print the FSA of each robot group as Graphviz DOT
     Fsa(cmd::fsa::Args),
     /// Check a replay file (--record) and turn it into an HTML page (--html)
@@ -115,6 +117,7 @@ fn main() -> ExitCode {
         Command::Validate(a) => cmd::validate::run(a),
         Command::List => cmd::list::run(),
         Command::Show(a) => cmd::show::run(a),
+        Command::Import(a) => cmd::import::run(a),
         Command::Fsa(a) => cmd::fsa::run(a),
         Command::View(a) => cmd::view::run(a),
         Command::Serve(a) => cmd::serve::run(a),

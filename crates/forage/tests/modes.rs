@@ -53,3 +53,59 @@ fn a_continuous_mission_reports_throughput_in_the_summary_and_the_json() {
     );
     assert!(!out.contains("Completion time"), "{out}");
 }
+
+fn ovl(name: &str, body: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("forage-import-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p
+}
+
+#[test]
+fn a_missionlab_overlay_imports_as_a_scenario_that_runs() {
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/overlays/e1.ovl");
+    let out = std::env::temp_dir().join(format!("forage-import-{}-e1.toml", std::process::id()));
+    let o = forage(&["import", shipped, "--robots", "2", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (sc, _) = forage_scenario::load(out.to_str().unwrap()).unwrap();
+    assert_eq!((sc.arena.width, sc.arena.height), (31.0, 30.0));
+    assert_eq!((sc.arena.start.x, sc.arena.start.y), (2.5, 3.0));
+    assert_eq!(sc.robots.count, 2);
+    let kinds: Vec<&str> = sc.kinds.iter().map(|k| k.name.as_str()).collect();
+    assert_eq!(kinds, ["red", "green"]);
+    // The container: a home of diameter 3 at (15.5, 2.5); it also takes
+    // green, which has no container of its own.
+    assert_eq!(sc.homes.len(), 1);
+    assert_eq!(sc.homes[0].position(), forage_core::geom::Vec2::new(15.5, 2.5));
+    assert_eq!(sc.homes[0].region.extent(), 1.5);
+    assert_eq!(sc.homes[0].accepts, Some(vec![0, 1]));
+    assert_eq!(sc.pucks.iter().map(|g| g.count()).sum::<usize>(), 5);
+    assert!(sc.pucks.iter().all(|g| g.radius == 0.3));
+    assert_eq!(sc.obstacles.len(), 2);
+    let rep = forage_core::Simulation::new(sc).unwrap().run();
+    assert_eq!(
+        rep.mission.end_reason,
+        forage_core::metrics::EndReason::AllDelivered
+    );
+}
+
+#[test]
+fn an_unknown_overlay_line_is_an_error_with_its_file_and_line() {
+    let p = ovl(
+        "bad.ovl",
+        "MISSION-AREA 20 20\n// a comment\nObject 5 5 3 Container red\nRobot 1 1\nObject 3 x 0.6 Movable red\nWALL 1 1 4 4\nPP Goal 1 1\n",
+    );
+    let o = forage(&["import", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = text(&o.stderr);
+    let f = p.display().to_string();
+    for want in [
+        format!("{f}:4: unknown line `Robot`; an overlay line starts with MISSION-AREA, PP, Object, Obstacle or WALL"),
+        format!("{f}:5: `x` is not a number"),
+        format!("{f}:6: only horizontal or vertical walls can be imported"),
+        format!("{f}:7: only the `PP StartPlace X Y` passage point is imported"),
+    ] {
+        assert!(e.contains(&want), "missing `{want}` in:\n{e}");
+    }
+}

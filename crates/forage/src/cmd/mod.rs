@@ -5,6 +5,7 @@ pub mod compare;
 pub mod completions;
 pub mod experiment;
 pub mod fsa;
+pub mod import;
 pub mod list;
 pub mod merge;
 pub mod report;
