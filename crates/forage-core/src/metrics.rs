@@ -16,8 +16,13 @@ pub struct RobotMetrics {
     /// fails), so the step loop never touches this (see
     /// `Robot::time_in_state`).
     pub time_in_state: Vec<f64>,
-    /// Seconds spent avoiding or blocked by other robots (Balch's interference).
+    /// Robot-seconds lost to other robots: over the steps where another
+    /// robot deflected or blocked it, the shortfall of the step's progress
+    /// along the direction it would have driven alone, at full speed.
     pub interference: f64,
+    /// Seconds spent with another robot within avoidance range or blocking
+    /// it (Balch's proximity measure; forage's `interference` before 0.2).
+    pub proximity: f64,
     /// Times the target puck was grasped by another robot first.
     pub conflicts: usize,
     pub claims: usize,
@@ -35,6 +40,7 @@ impl RobotMetrics {
             distance: 0.0,
             time_in_state: vec![0.0; states],
             interference: 0.0,
+            proximity: 0.0,
             conflicts: 0,
             claims: 0,
             abandoned: 0,
@@ -82,7 +88,10 @@ pub struct RobotReport {
     pub foraging_time_s: f64,
     pub delivered: usize,
     pub distance_m: f64,
+    /// Time lost to other robots (see `RobotMetrics::interference`).
     pub interference_s: f64,
+    /// Time spent near other robots (see `RobotMetrics::proximity`).
+    pub proximity_s: f64,
     pub conflicts: usize,
     pub claims: usize,
     /// Targets given up as unreachable (their tasks went back to the pool).
@@ -113,7 +122,10 @@ pub struct MissionReport {
     pub undelivered: usize,
     pub wrong_home_deliveries: usize,
     pub conflicts: usize,
+    /// Robot-seconds lost to other robots, summed over the team.
     pub interference_s: f64,
+    /// Robot-seconds spent near other robots, summed over the team.
+    pub proximity_s: f64,
     pub distance_m: f64,
     pub robots: usize,
     pub failed_robots: usize,

@@ -426,6 +426,7 @@ impl Simulation {
         } = &mut self.world;
         let mover = Act {
             dt: sc.dt,
+            max_speed: sc.robots.body.max_speed,
             reach: contact_reach(sc),
             influence: motion::influence_radius(sc.robots.body.radius, &sc.motion),
             kinematics: sc.motion.kinematics,
@@ -538,6 +539,7 @@ impl Simulation {
     /// order. Then the next positions become the snapshot's.
     fn move_contested(&mut self) {
         let dt = self.scenario.dt;
+        let max_speed = self.scenario.robots.body.max_speed;
         let reach = contact_reach(&self.scenario);
         let World {
             robots,
@@ -562,7 +564,7 @@ impl Simulation {
                 obstacles,
                 &self.neighbours,
             );
-            finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt);
+            finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt, max_speed);
             self.next_positions[i] = m.pos;
         }
         std::mem::swap(&mut self.positions, &mut self.next_positions);
@@ -670,10 +672,18 @@ impl Simulation {
                 free[p.kind] += 1;
             }
             let any_free = free.iter().any(|&n| n > 0);
-            let anyone_can = w.robots.iter().filter(|r| r.alive).any(|r| match r.speciality {
-                None => any_free,
-                Some(s) => free[s] > 0 || (self.scenario.robots.switch == Switch::WhenExhausted && any_free),
-            });
+            // A robot stopped in a state with no way out (the local stop
+            // rule: stopped for good) will take nothing again.
+            let anyone_can = w
+                .robots
+                .iter()
+                .filter(|r| r.alive && !w.fsa.out[r.state].is_empty())
+                .any(|r| match r.speciality {
+                    None => any_free,
+                    Some(s) => {
+                        free[s] > 0 || (self.scenario.robots.switch == Switch::WhenExhausted && any_free)
+                    }
+                });
             if !anyone_can {
                 return Some(EndReason::Stalled);
             }
@@ -714,6 +724,7 @@ impl Simulation {
                     delivered: m.delivered,
                     distance_m: m.distance,
                     interference_s: m.interference,
+                    proximity_s: m.proximity,
                     conflicts: m.conflicts,
                     claims: m.claims,
                     abandoned: m.abandoned,
@@ -746,6 +757,7 @@ impl Simulation {
             wrong_home_deliveries: wrong,
             conflicts: robots.iter().map(|r| r.conflicts).sum(),
             interference_s: robots.iter().map(|r| r.interference_s).sum(),
+            proximity_s: robots.iter().map(|r| r.proximity_s).sum(),
             distance_m: robots.iter().map(|r| r.distance_m).sum(),
             robots: robots.len(),
             failed_robots: robots.iter().filter(|r| r.failed).count(),
@@ -802,6 +814,7 @@ fn contact_reach(sc: &Scenario) -> f64 {
 /// What moving one robot may read.
 struct Act<'a> {
     dt: f64,
+    max_speed: f64,
     /// Centre distance within which two robots' moves this step may touch.
     reach: f64,
     /// The radius avoidance searches (see `Intent::nearest_sq`).
@@ -881,18 +894,34 @@ fn move_free(
         }
         Contacts::None => ctx.room.closest_point(from + vel * ctx.dt),
     };
-    finish_move(r, to, intent.near_robot, ctx.dt);
+    finish_move(r, to, intent.near_robot, ctx.dt, ctx.max_speed);
     *pos = to;
     (1, stopped as usize)
 }
 
-/// Puts robot `r` at `to` and books the move's distance and interference.
-fn finish_move(r: &mut Robot, to: Vec2, interfered: bool, dt: f64) {
+/// Puts robot `r` at `to` and books the move's distance and, when another
+/// robot was within avoidance range or blocked it, the proximity time and
+/// the time lost.
+fn finish_move(r: &mut Robot, to: Vec2, interfered: bool, dt: f64, max_speed: f64) {
     r.metrics.distance += to.dist(r.pos);
-    r.pos = to;
     if interfered {
-        r.metrics.interference += dt;
+        r.metrics.proximity += dt;
+        r.metrics.interference += time_lost(r.free_velocity, to - r.pos, dt, max_speed);
     }
+    r.pos = to;
+}
+
+/// Seconds lost in one step: how far the step `moved` fell short of the
+/// unobstructed step `free * dt` along that step's direction, as time at
+/// full speed. Nothing is lost when the robot had nowhere to go; a step
+/// pushed backwards loses more than its own duration.
+pub fn time_lost(free: Vec2, moved: Vec2, dt: f64, max_speed: f64) -> f64 {
+    let speed = free.norm();
+    if speed < motion::STANDSTILL || max_speed <= 0.0 {
+        return 0.0;
+    }
+    let progress = moved.dot(free) / speed;
+    (speed * dt - progress).max(0.0) / max_speed
 }
 
 /// What deciding one robot may read.
@@ -944,6 +973,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
         intent.release = id32(r.target.take());
     }
     let mut v = Vec2::ZERO;
+    r.free_velocity = Vec2::ZERO;
     match behaviour {
         Behaviour::Start => {}
         // A parked robot stays put but makes way for others, so a crowd of
@@ -1022,6 +1052,7 @@ fn decide_robot(ctx: &Decide, r: &mut Robot, intent: &mut Intent, candidates: &m
     ) {
         let (avoid_r, seen) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
         let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
+        r.free_velocity = (v + avoid_s * mp.avoid_gain).clamp_len(sc.robots.body.max_speed);
         v += (avoid_r + avoid_s) * mp.avoid_gain;
         intent.near_robot = seen.near;
         intent.nearest_sq = seen.nearest_sq;
@@ -1044,4 +1075,117 @@ fn enter(r: &mut Robot, next: usize, behaviour: Behaviour, now: f64) {
     r.state = next;
     r.progress.reset();
     r.metrics.stopped_at = (behaviour == Behaviour::Stop).then_some(now);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fsa;
+    use crate::scenario::*;
+
+    /// Two robots and nothing to forage in an open 31 x 30 m arena, base at
+    /// (20, 15): robot 0 is put at `a` heading home (ReturnHome), robot 1
+    /// parked (Stop) at `b`.
+    fn two_robots(a: Vec2, b: Vec2) -> Simulation {
+        let sc = Scenario {
+            name: "two".into(),
+            description: String::new(),
+            seed: 1,
+            dt: 0.1,
+            max_time: 100.0,
+            arena: Arena {
+                width: 31.0,
+                height: 30.0,
+                start: Vec2::new(20.0, 15.0),
+            },
+            physics: defaults::physics(),
+            motion: defaults::motion(),
+            kinds: vec![KindSpec {
+                name: "red".into(),
+                colour: "#d62728".into(),
+            }],
+            homes: vec![HomeSpec {
+                name: "home".into(),
+                position: Vec2::new(28.0, 27.0),
+                radius: 1.5,
+                accepts: None,
+            }],
+            obstacles: vec![],
+            pucks: vec![],
+            robots: Team {
+                count: 2,
+                kind: TeamKind::Homogeneous,
+                body: defaults::body(),
+                switch: Switch::WhenExhausted,
+                fsa: fsa::builtin("table-4.5").unwrap(),
+            },
+            allocation: AllocationSpec {
+                strategy: Strategy::MaxPriority,
+                claims: Claims::Global,
+            },
+            events: vec![],
+            tiles: Tiles::ONE,
+        };
+        let mut sim = Simulation::new(sc).unwrap();
+        let names = &sim.world.fsa.state_names;
+        let home = names.iter().position(|n| n == "ReturnHome").unwrap();
+        let stop = names.iter().position(|n| n == "Stop").unwrap();
+        for (r, (pos, state)) in sim.world.robots.iter_mut().zip([(a, home), (b, stop)]) {
+            r.pos = pos;
+            r.state = state;
+            r.state_since = 0.0;
+        }
+        sim.robots_dirty = true;
+        sim
+    }
+
+    #[test]
+    fn interference_is_the_time_another_robot_cost_hand_worked() {
+        // Robot 0 at (10, 15) drives to the base 10 m east at 1 m/s. Robot 1
+        // stands 2.55 m ahead: surface gap 2.55 - 2 x 0.7 = 1.15 m, so its
+        // repulsion is (2.0 - 1.15) / (2.0 - 0.3) = 0.5 (sphere of influence
+        // 2 m, safety margin 0.3 m), straight back. Robot 0 drives
+        // (1 - 0.5) = 0.5 m/s and makes 0.05 m of the 0.1 m it would have made
+        // alone in the 0.1 s step: it lost 0.05 m at 1 m/s = 0.05 s, while
+        // the proximity measure books the whole step, 0.1 s. Robot 1 is
+        // parked and wanted to go nowhere: it lost nothing.
+        let mut sim = two_robots(Vec2::new(10.0, 15.0), Vec2::new(12.55, 15.0));
+        sim.step();
+        let w = sim.world();
+        assert!((w.robots[0].pos.x - 10.05).abs() < 1e-12, "{:?}", w.robots[0].pos);
+        let (m0, m1) = (&w.robots[0].metrics, &w.robots[1].metrics);
+        assert!((m0.interference - 0.05).abs() < 1e-12, "{}", m0.interference);
+        assert!((m0.proximity - 0.1).abs() < 1e-12, "{}", m0.proximity);
+        assert_eq!((m1.interference, m1.proximity), (0.0, 0.0));
+        let rep = sim.report();
+        assert!((rep.mission.interference_s - 0.05).abs() < 1e-12);
+        assert!((rep.mission.proximity_s - 0.1).abs() < 1e-12);
+
+        // Out of the sphere of influence (gap 2.1 m): the full 0.1 m, nothing lost.
+        let mut sim = two_robots(Vec2::new(10.0, 15.0), Vec2::new(13.5, 15.0));
+        sim.step();
+        let w = sim.world();
+        assert!((w.robots[0].pos.x - 10.1).abs() < 1e-12);
+        assert_eq!(
+            (w.robots[0].metrics.interference, w.robots[0].metrics.proximity),
+            (0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn time_lost_against_the_unobstructed_step() {
+        let free = Vec2::new(1.0, 0.0);
+        // Full step: nothing lost; half the step: half of dt; stopped: all of it.
+        assert_eq!(time_lost(free, Vec2::new(0.1, 0.0), 0.1, 1.0), 0.0);
+        assert!((time_lost(free, Vec2::new(0.05, 0.0), 0.1, 1.0) - 0.05).abs() < 1e-15);
+        assert!((time_lost(free, Vec2::ZERO, 0.1, 1.0) - 0.1).abs() < 1e-15);
+        // Deflected 90 degrees: no progress along the wished direction.
+        assert!((time_lost(free, Vec2::new(0.0, 0.1), 0.1, 1.0) - 0.1).abs() < 1e-15);
+        // Pushed back: more than the step itself.
+        assert!((time_lost(free, Vec2::new(-0.05, 0.0), 0.1, 1.0) - 0.15).abs() < 1e-15);
+        // Slower wish (0.5 m/s), at full speed 1 m/s: 0.05 m short = 0.05 s.
+        assert!((time_lost(free * 0.5, Vec2::ZERO, 0.1, 1.0) - 0.05).abs() < 1e-15);
+        // Nowhere to go: nothing to lose.
+        assert_eq!(time_lost(Vec2::ZERO, Vec2::new(0.3, 0.0), 0.1, 1.0), 0.0);
+    }
 }

@@ -99,6 +99,11 @@ pub struct Robot {
     pub ignoring: Option<(PuckId, f64)>,
     pub rng: rng::RobotRng,
     pub metrics: RobotMetrics,
+    /// The velocity it would have driven this step with no other robot
+    /// about (its behaviour plus wall and obstacle avoidance; zero when it
+    /// does not move on purpose): interference is the shortfall of the
+    /// step actually made against this one.
+    pub free_velocity: Vec2,
 }
 
 impl Robot {
@@ -395,6 +400,7 @@ impl World {
                 ignoring: None,
                 rng: rng::robot_stream(sc.seed, id),
                 metrics: RobotMetrics::new(self.fsa.state_names.len(), now),
+                free_velocity: Vec2::ZERO,
             });
         }
         Ok(())

@@ -171,6 +171,7 @@ pub struct RobotsFile {
     pub home_detection_range: Option<StrOrNum>,
     pub capacity: Option<f64>,
     pub switch: Option<String>,
+    pub stop_rule: Option<String>,
     pub fsa: Option<FsaSpec>,
 }
 

@@ -2,7 +2,7 @@
 //! every rule, and collect each problem with the dotted path of its field.
 
 use crate::file::*;
-use forage_core::fsa::{self, Behaviour, Condition, Fsa, FsaError, State, Transition, Trigger};
+use forage_core::fsa::{self, Behaviour, Condition, Fsa, FsaError, State, StopRule, Transition, Trigger};
 use forage_core::geom::{Obstacle, Rect, Vec2};
 use forage_core::scenario::{defaults, *};
 use std::collections::HashMap;
@@ -426,6 +426,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
                 home_detection_range: None,
                 capacity: None,
                 switch: None,
+                stop_rule: None,
                 fsa: None,
             }
         }
@@ -701,7 +702,8 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str) -> Scenario {
     }
 
     // --- FSA -----------------------------------------------------------------
-    let fsa = build_fsa(c, rf.fsa, &ctx, homes.len());
+    let stop_rule = stop_rule(c, rf.stop_rule.as_deref(), rf.fsa.as_ref());
+    let fsa = build_fsa(c, rf.fsa, &ctx, homes.len(), stop_rule);
 
     // --- heterogeneous coverage ------------------------------------------------
     if team_kind == TeamKind::Heterogeneous
@@ -1148,10 +1150,31 @@ fn puck_group(
     }
 }
 
-fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize) -> Fsa {
+/// `robots.stop_rule`: which variant of a built-in machine the robots run
+/// (see [`StopRule`]). An inline machine says when to stop in its own
+/// transitions, so the field would be ignored there: that is an error.
+fn stop_rule(c: &mut Checker, v: Option<&str>, spec: Option<&FsaSpec>) -> StopRule {
+    let rule = c.choice(
+        "robots.stop_rule",
+        v,
+        StopRule::Global,
+        &[("local", StopRule::Local), ("global", StopRule::Global)],
+    );
+    if v.is_some() && matches!(spec, Some(FsaSpec::Inline(_))) {
+        c.err(
+            "robots.stop_rule",
+            "applies to the built-in machines only; an inline [robots.fsa] stops where its own transitions say \
+             (for the local rule: PutIn -> ReturnHome when `!HoldingObject & !DetectObject`, and no transition out of Stop); \
+             remove stop_rule or use a built-in fsa",
+        );
+    }
+    rule
+}
+
+fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize, stop: StopRule) -> Fsa {
     let default_name = if n_homes == 1 { "table-4.4" } else { "table-4.5" };
     let fallback = || {
-        fsa::builtin(default_name).unwrap_or(Fsa {
+        fsa::builtin_with(default_name, stop).unwrap_or(Fsa {
             name: String::new(),
             states: vec![],
             transitions: vec![],
@@ -1160,7 +1183,7 @@ fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize) 
     let inline = match spec {
         None => return fallback(),
         Some(FsaSpec::Name(n)) => {
-            let Some(f) = fsa::builtin(&n) else {
+            let Some(f) = fsa::builtin_with(&n, stop) else {
                 let names: Vec<&str> = fsa::library().iter().map(|(n, _, _)| *n).collect();
                 c.err(
                     "robots.fsa",

@@ -279,3 +279,42 @@ fn fsa_as_arrays_of_tables() {
         "{e}"
     );
 }
+
+#[test]
+fn stop_rule_picks_the_builtin_variant_and_is_checked() {
+    use forage_core::fsa::{self, StopRule};
+    let s = parse_str(MINIMAL, "m.toml").unwrap();
+    assert_eq!(s.robots.fsa, fsa::builtin("table-4.4").unwrap());
+    let s = parse_str(&format!("{MINIMAL}stop_rule = \"local\"\n"), "m.toml").unwrap();
+    assert_eq!(
+        s.robots.fsa,
+        fsa::builtin_with("table-4.4", StopRule::Local).unwrap()
+    );
+    let s = parse_str(
+        &format!("{MINIMAL}stop_rule = \"global\"\nfsa = \"table-4.5\"\n"),
+        "m.toml",
+    )
+    .unwrap();
+    assert_eq!(s.robots.fsa, fsa::builtin("table-4.5").unwrap());
+
+    let e = parse_str(&format!("{MINIMAL}stop_rule = \"never\"\n"), "m.toml").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("m.toml:14:13: robots.stop_rule: unknown value `never`; expected one of"),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains("`local`") && e.to_string().contains("`global`"),
+        "{e}"
+    );
+
+    let inline = format!(
+        "{MINIMAL}stop_rule = \"local\"\n[robots.fsa]\nstates = [{{ name = \"Start\", behaviour = \"Start\" }}, {{ name = \"Stop\", behaviour = \"Stop\" }}]\ntransitions = [{{ from = \"Start\", to = \"Stop\", when = \"Always\" }}]\n"
+    );
+    let e = parse_str(&inline, "m.toml").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("robots.stop_rule: applies to the built-in machines only"),
+        "{e}"
+    );
+}
