@@ -28,6 +28,8 @@ pub struct RobotMetrics {
     pub claims: usize,
     /// Targets given up as unreachable.
     pub abandoned: usize,
+    /// Messages its allocation strategy sent (bids, broadcasts).
+    pub messages: u64,
 }
 
 impl RobotMetrics {
@@ -44,6 +46,7 @@ impl RobotMetrics {
             conflicts: 0,
             claims: 0,
             abandoned: 0,
+            messages: 0,
         }
     }
 }
@@ -96,6 +99,8 @@ pub struct RobotReport {
     pub claims: usize,
     /// Targets given up as unreachable (their tasks went back to the pool).
     pub abandoned: usize,
+    /// Messages its allocation strategy sent (bids, broadcasts; docs/allocation.md).
+    pub messages: u64,
     pub failed: bool,
     pub time_in_state_s: Vec<StateTime>,
 }
@@ -127,6 +132,8 @@ pub struct MissionReport {
     /// Robot-seconds spent near other robots, summed over the team.
     pub proximity_s: f64,
     pub distance_m: f64,
+    /// Messages the allocation strategy sent, team-wide.
+    pub messages: u64,
     pub robots: usize,
     pub failed_robots: usize,
     pub steps: u64,

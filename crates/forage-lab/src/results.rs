@@ -31,6 +31,7 @@ pub const RUN_METRICS: &[&str] = &[
     "robots",
     "failed_robots",
     "steps",
+    "messages",
 ];
 
 pub const ROBOT_COLUMNS: &[&str] = &[
@@ -45,6 +46,7 @@ pub const ROBOT_COLUMNS: &[&str] = &[
     "conflicts",
     "claims",
     "abandoned",
+    "messages",
     "failed",
     "time_in_state",
 ];
@@ -227,6 +229,7 @@ pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
         m.robots.to_string(),
         m.failed_robots.to_string(),
         m.steps.to_string(),
+        m.messages.to_string(),
     ]);
     csv_line(f)
 }
@@ -252,6 +255,7 @@ pub fn robot_rows(run: &Run, r: &Report) -> String {
             rb.conflicts.to_string(),
             rb.claims.to_string(),
             rb.abandoned.to_string(),
+            rb.messages.to_string(),
             rb.failed.to_string(),
             states.join(";"),
         ]));
