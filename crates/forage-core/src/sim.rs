@@ -1260,10 +1260,7 @@ mod tests {
                 switch: Switch::WhenExhausted,
                 fsa: fsa::builtin("table-4.5").unwrap(),
             },
-            allocation: AllocationSpec {
-                strategy: Strategy::MaxPriority,
-                claims: Claims::Global,
-            },
+            allocation: AllocationSpec::new(Strategy::MaxPriority, Claims::Global),
             events: vec![],
             tiles: Tiles::ONE,
         };
