@@ -162,17 +162,44 @@ fn thesis_quick_writes_every_file_and_valid_plots() {
     for f in ["runs.csv", "robots.csv", "manifest.json", "report.md"] {
         assert!(out.join(f).is_file(), "{f}");
     }
-    // 4 experiments x 2 teams + 3 E5 sizes, 2 seeds each.
-    assert_eq!(lines(&out.join("runs.csv")), 1 + 22);
+    // (4 experiments x 2 teams) x 2 factor cells + 3 E5 sizes, 2 seeds each.
+    assert_eq!(lines(&out.join("runs.csv")), 1 + 38);
+    // Common random numbers: one seed per experiment and replicate, whatever
+    // the team, factor cell or team size.
+    let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let head: Vec<&str> = runs.lines().next().unwrap().split(',').collect();
+    // Only the key (first) may hold commas: read the other fields from the right.
+    let rows = runs.lines().skip(1).map(|l| {
+        let f: Vec<&str> = l.split(',').collect();
+        let mut r = vec![""];
+        r.extend_from_slice(&f[f.len() - (head.len() - 1)..]);
+        r
+    });
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (ce, cr, cs, ct) = (col("experiment"), col("rep"), col("seed"), col("team"));
+    let mut seeds = std::collections::BTreeMap::new();
+    let mut teams = std::collections::BTreeSet::new();
+    for r in rows {
+        teams.insert((r[ce].to_string(), r[ct].to_string()));
+        let prev = seeds.insert((r[ce].to_string(), r[cr].to_string()), r[cs].to_string());
+        assert!(prev.is_none_or(|p| p == r[cs]), "{r:?}");
+    }
+    assert_eq!(seeds.len(), 5 * 2);
+    assert_eq!(teams.len(), 4 * 2 + 1);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     for s in [
         "## Summary",
         "## E1",
         "## E4",
         "## E5",
-        "Welch",
+        "Wilcoxon",
+        "Holm",
+        "over the unstated factors",
+        "On Total, ",
+        "N_opt",
+        "## Stability",
+        "## Time scale",
         "bootstrap",
-        "About the seconds",
         "129.34",
         "174.42",
     ] {
