@@ -9,15 +9,15 @@ pub struct Args {
     /// The experiment: `thesis` (E1-E5 of the dissertation's chapter 4)
     #[arg(value_parser = ["thesis"])]
     name: String,
-    /// Seeds per configuration
-    #[arg(long, default_value_t = 30)]
+    /// Seeds per configuration (the report checks its verdicts at half of them)
+    #[arg(long, default_value_t = thesis::DEFAULT_REPS)]
     reps: u64,
     /// Results folder
     #[arg(long, default_value = "results/thesis")]
     out: PathBuf,
     #[command(flatten)]
     run: super::sweep::RunArgs,
-    /// Testing: a shrunken configuration (max_time 300 s, E5 sizes 1, 3, 6)
+    /// Testing: a shrunken configuration (max_time 300 s, two factor cells, E5 sizes 1, 3, 6)
     #[arg(long, hide = true)]
     quick: bool,
 }
