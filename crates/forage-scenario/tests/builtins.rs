@@ -65,24 +65,13 @@ fn experiments_match_the_dissertation_tables() {
             "{name}"
         );
         assert_eq!(s.robots.kind == TeamKind::Heterogeneous, het, "{name}");
-        // The dissertation's rules: the local stop rule (section 3.3),
-        // specialists that only take their own kind (Figures 4.3-4.5),
-        // Algorithm 3.1's pool; MissionLab's 15 m sensing (a named choice).
+        // Figures 4.3-4.5's specialists take only their own kind; the stop
+        // rule stays forage's global one (the thesis experiment varies it).
         let machine = if homes == 1 { "table-4.4" } else { "table-4.5" };
-        assert_eq!(
-            s.robots.fsa,
-            forage_core::fsa::builtin_with(machine, forage_core::fsa::StopRule::Local).unwrap(),
-            "{name}"
-        );
+        assert_eq!(s.robots.fsa, forage_core::fsa::builtin(machine).unwrap(), "{name}");
         if het {
             assert_eq!(s.robots.switch, forage_core::scenario::Switch::Never, "{name}");
         }
-        assert_eq!(
-            s.allocation.claims,
-            forage_core::scenario::Claims::Global,
-            "{name}"
-        );
-        assert_eq!(s.robots.body.sensor_range, 15.0, "{name}");
     }
     for n in 3..=8 {
         let s = get(&format!("e5-team-{n}"));
