@@ -68,7 +68,11 @@ fn experiments_match_the_dissertation_tables() {
         // Figures 4.3-4.5's specialists take only their own kind; the stop
         // rule stays forage's global one (the thesis experiment varies it).
         let machine = if homes == 1 { "table-4.4" } else { "table-4.5" };
-        assert_eq!(s.robots.fsa, forage_core::fsa::builtin(machine).unwrap(), "{name}");
+        assert_eq!(
+            s.robots.fsa,
+            forage_core::fsa::builtin(machine).unwrap(),
+            "{name}"
+        );
         if het {
             assert_eq!(s.robots.switch, forage_core::scenario::Switch::Never, "{name}");
         }
