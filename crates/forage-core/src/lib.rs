@@ -14,10 +14,12 @@ pub mod geom;
 pub mod grid;
 pub mod metrics;
 pub mod motion;
+pub mod respawn;
 pub mod rng;
 pub mod scenario;
 pub mod sensing;
 pub mod sim;
+pub mod text;
 pub mod world;
 
 pub use metrics::Report;

@@ -10,7 +10,9 @@
 //!
 //! The [`Recorder`] observes a [`Simulation`] from outside (step, then read
 //! `sim.world()`); the [`Replay`] reader checks the magic, the version and
-//! every record's length, and decodes frames back into [`FrameState`]s.
+//! every record's length and checksum, that frames come in order (each
+//! numbered, keyframes where the header says, steps never going back), and
+//! decodes frames back into [`FrameState`]s.
 
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::scenario::Shape;
@@ -21,8 +23,12 @@ use std::fmt;
 
 /// The first bytes of every replay file.
 pub const MAGIC: &[u8; 8] = b"FORAGERP";
-/// The format version this crate writes and reads.
-pub const VERSION: u32 = 1;
+/// The format version this crate writes. Version 2 added a CRC-32 after
+/// every record and the frame's index at the start of every frame.
+pub const VERSION: u32 = 2;
+/// The oldest version this crate still reads (version 1: no checksums, no
+/// frame indices, so fewer kinds of damage are caught).
+pub const OLDEST_VERSION: u32 = 1;
 /// Metres per position unit.
 pub const QUANTUM: f64 = 0.01;
 /// Heading units per full turn.
@@ -107,6 +113,9 @@ pub struct EndInfo {
     pub delivered: usize,
     pub pucks: usize,
     pub robots: usize,
+    /// Frames written before the end record (version 2; absent in 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames: Option<u32>,
 }
 
 /// One robot in a frame, in file units.
@@ -455,10 +464,14 @@ fn encode_frame(out: &mut Vec<u8>, cur: &FrameState, prev: Option<&FrameState>, 
     }
 }
 
+/// A record: tag, body length, body, and the CRC-32 (IEEE) of all three.
 fn push_record(out: &mut Vec<u8>, tag: u8, body: &[u8]) {
+    let start = out.len();
     out.push(tag);
     put_u(out, body.len() as u64);
     out.extend_from_slice(body);
+    let crc = crc32fast::hash(&out[start..]);
+    out.extend_from_slice(&crc.to_le_bytes());
 }
 
 /// Options of a recording.
@@ -667,8 +680,16 @@ impl Recorder {
         let mut cur = self.seen.clone();
         cur.step = sim.steps();
         cur.events = std::mem::take(&mut self.pending);
-        let key = self.frames.is_multiple_of(KEYFRAME_EVERY);
+        // A puck's kind is written with it only once (a delta carries
+        // state and position), so a step change in the kinds (which
+        // re-draws pucks) is written as a keyframe.
+        let rekinded = self
+            .last
+            .as_ref()
+            .is_some_and(|l| l.pucks.iter().zip(&cur.pucks).any(|(a, b)| a.kind != b.kind));
+        let key = self.frames.is_multiple_of(KEYFRAME_EVERY) || rekinded;
         let mut body = Vec::new();
+        put_u(&mut body, self.frames as u64);
         encode_frame(
             &mut body,
             &cur,
@@ -705,11 +726,20 @@ impl Recorder {
                 .count(),
             pucks: w.pucks.len(),
             robots: w.robots.len(),
+            frames: Some(self.frames),
         };
-        let json = serde_json::to_vec(&end).expect("an end record always encodes");
-        push_record(&mut self.bytes, TAG_END, &json);
+        self.bytes.extend_from_slice(&end_record(&end));
         self.bytes
     }
+}
+
+/// An end record (tag, length, JSON, checksum), e.g. to close a copy of a
+/// live recording taken before the mission ended.
+pub fn end_record(end: &EndInfo) -> Vec<u8> {
+    let json = serde_json::to_vec(end).expect("an end record always encodes");
+    let mut out = Vec::new();
+    push_record(&mut out, TAG_END, &json);
+    out
 }
 
 /// Records a whole mission: runs `sim` to its end.
@@ -733,7 +763,8 @@ pub struct ReplayError {
 
 impl fmt::Display for ReplayError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.file, self.message)
+        use forage_core::text::escape;
+        write!(f, "{}: {}", escape(&self.file), escape(&self.message))
     }
 }
 
@@ -825,23 +856,47 @@ fn get_obstacle(c: &mut Cursor) -> Result<Obstacle, Bad> {
     let m = |v: i64| v as f64 * QUANTUM;
     Ok(match c.byte()? {
         0 => Obstacle::Circle {
-            centre: Vec2::new(m(c.i()?), m(c.i()?)),
-            radius: m(c.i()?),
+            centre: Vec2::new(m(c.pos(0)?), m(c.pos(0)?)),
+            radius: m(c.pos(0)?),
         },
         1 => Obstacle::Rect {
             rect: Rect {
-                min: Vec2::new(m(c.i()?), m(c.i()?)),
-                max: Vec2::new(m(c.i()?), m(c.i()?)),
+                min: Vec2::new(m(c.pos(0)?), m(c.pos(0)?)),
+                max: Vec2::new(m(c.pos(0)?), m(c.pos(0)?)),
             },
         },
         x => return Err(Bad(format!("unknown obstacle shape code {x}"))),
     })
 }
 
+/// The largest position (in quantum units, either sign) a frame may hold:
+/// 2.8 * 10^12 m, far beyond any world, small enough that adding a motion
+/// and a residual can never overflow.
+pub const MAX_POS: i64 = 1 << 48;
+
+impl Cursor<'_> {
+    /// A position, or a residual added to `base` (0 for a full position).
+    fn pos(&mut self, base: i64) -> Result<i64, Bad> {
+        let v = self.i()?;
+        base.checked_add(v)
+            .filter(|p| p.abs() <= MAX_POS)
+            .ok_or_else(|| Bad(format!("a position of {base} + {v} units, beyond any arena")))
+    }
+    /// A puck's size or radius: a finite number, not negative.
+    fn size(&mut self, what: &str) -> Result<f32, Bad> {
+        let v = self.f32()?;
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(Bad(format!("a puck {what} of {v}")))
+        }
+    }
+}
+
 fn get_robot_full(c: &mut Cursor) -> Result<RobotRec, Bad> {
     Ok(RobotRec {
-        x: c.i()?,
-        y: c.i()?,
+        x: c.pos(0)?,
+        y: c.pos(0)?,
         heading: c.byte()?,
         state: c.u32()?,
         alive: c.byte()? != 0,
@@ -904,12 +959,16 @@ fn decode_frame(
         for (i, r) in st.robots.iter_mut().enumerate() {
             let (vx, vy) = vel[i];
             let (px, py) = (r.x, r.y);
+            // Both within MAX_POS of zero, so no sum here can overflow.
             r.x += vx;
             r.y += vy;
             if bitmap[i / 8] & (1 << (i % 8)) != 0 {
-                r.x += c.i()?;
-                r.y += c.i()?;
-                r.heading = (r.heading as i64 + c.i()?).rem_euclid(256) as u8;
+                r.x = c.pos(r.x)?;
+                r.y = c.pos(r.y)?;
+                // Modulo 256: wrapping leaves the remainder as it is.
+                r.heading = (r.heading as i64).wrapping_add(c.i()?).rem_euclid(256) as u8;
+            } else if r.x.abs() > MAX_POS || r.y.abs() > MAX_POS {
+                return Err(Bad(format!("robot {i} predicted beyond any arena")));
             }
             vel[i] = (r.x - px, r.y - py);
         }
@@ -953,8 +1012,8 @@ fn decode_frame(
         st.pucks.push(PuckRec {
             kind,
             shape,
-            size: c.f32()?,
-            radius: c.f32()?,
+            size: c.size("size")?,
+            radius: c.size("radius")?,
             x: 0,
             y: 0,
             state: PuckState::Free,
@@ -963,15 +1022,15 @@ fn decode_frame(
     if key {
         for p in st.pucks.iter_mut() {
             p.state = get_puck_state(&mut c)?;
-            p.x = c.i()?;
-            p.y = c.i()?;
+            p.x = c.pos(0)?;
+            p.y = c.pos(0)?;
         }
     } else {
         let n = c.count("puck change")?;
         for _ in 0..n {
             let i = c.u()? as usize;
             let s = get_puck_state(&mut c)?;
-            let (x, y) = (c.i()?, c.i()?);
+            let (x, y) = (c.pos(0)?, c.pos(0)?);
             let p = st
                 .pucks
                 .get_mut(i)
@@ -1004,8 +1063,8 @@ fn decode_frame(
             if let Some(rb) = st.robots.get(r) {
                 let a = rb.heading as f64 / HEADING_STEPS * std::f64::consts::TAU;
                 let d = (header.robot_radius + p.radius as f64) / QUANTUM;
-                p.x = rb.x + (a.cos() * d).round() as i64;
-                p.y = rb.y + (a.sin() * d).round() as i64;
+                p.x = rb.x.saturating_add((a.cos() * d).round() as i64);
+                p.y = rb.y.saturating_add((a.sin() * d).round() as i64);
             }
         }
     }
@@ -1015,9 +1074,53 @@ fn decode_frame(
 /// Where one frame's record lies in the file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FrameIndex {
+    /// The record (tag, length, body, checksum).
     pub offset: usize,
     pub len: usize,
     pub key: bool,
+    /// The frame's state within it (after the frame index).
+    pub state_at: usize,
+    pub state_len: usize,
+}
+
+/// The header's numbers the reader relies on, checked before any frame is:
+/// a zero dt, record or keyframe interval would make times and seeking
+/// meaningless.
+fn check_header(h: &Header) -> Result<(), String> {
+    let positive = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(format!(
+                "the header's {name} is {v:?}, not a positive number; the file is damaged"
+            ))
+        }
+    };
+    positive("dt", h.dt)?;
+    positive("quantum", h.quantum)?;
+    positive("robot_radius", h.robot_radius)?;
+    if h.record_every == 0 {
+        return Err("the header's record_every is 0 (a frame every 0 steps); the file is damaged".into());
+    }
+    if h.keyframe_every == 0 {
+        return Err("the header's keyframe_every is 0; the file is damaged".into());
+    }
+    if h.heading_steps != HEADING_STEPS as u32 {
+        return Err(format!(
+            "the header's heading_steps is {}, this forage reads {}; the file is damaged",
+            h.heading_steps, HEADING_STEPS
+        ));
+    }
+    if !h.arena.iter().chain(h.start.iter()).all(|v| v.is_finite())
+        || h.arena[0] >= h.arena[2]
+        || h.arena[1] >= h.arena[3]
+    {
+        return Err(format!(
+            "the header's arena {:?} is not a finite rectangle; the file is damaged",
+            h.arena
+        ));
+    }
+    Ok(())
 }
 
 /// A replay read from bytes: the header, where every frame is, and the end.
@@ -1066,11 +1169,13 @@ impl Replay {
             ));
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != VERSION {
+        if !(OLDEST_VERSION..=VERSION).contains(&version) {
             return Err(err(format!(
-                "replay format version {version}, but this forage reads version {VERSION}; record it again with this forage (`forage run SCENARIO --record FILE`) or use the forage that wrote it"
+                "replay format version {version}, but this forage reads versions {OLDEST_VERSION} to {VERSION}; record it again with this forage (`forage run SCENARIO --record FILE`) or use the forage that wrote it"
             )));
         }
+        // Version 2 frames carry a checksum and their index.
+        let checked = version >= 2;
         let hlen = u32::from_le_bytes(bytes[12..16].try_into().expect("4 bytes")) as usize;
         if bytes.len() < 16 + hlen {
             return Err(err(format!(
@@ -1080,12 +1185,13 @@ impl Replay {
         }
         let header: Header = serde_json::from_slice(&bytes[16..16 + hlen])
             .map_err(|e| err(format!("the header is damaged: {e}")))?;
-        if header.version != VERSION {
+        if header.version != version {
             return Err(err(format!(
-                "the header says version {}, the preamble {VERSION}; the file is damaged",
+                "the header says version {}, the preamble {version}; the file is damaged",
                 header.version
             )));
         }
+        check_header(&header).map_err(err)?;
         let mut frames = Vec::new();
         let mut at = 16 + hlen;
         let mut end = None;
@@ -1113,31 +1219,86 @@ impl Replay {
                 )));
             }
             let body = &bytes[body_start..body_start + len];
+            let what = if tag == TAG_END {
+                "the end record".to_string()
+            } else {
+                format!("frame {} (byte {at})", frames.len())
+            };
+            let record_end = if checked {
+                let crc_at = body_start + len;
+                let Some(crc) = bytes.get(crc_at..crc_at + 4) else {
+                    return Err(err(format!(
+                        "truncated: {what} lacks its checksum; the recording was cut short"
+                    )));
+                };
+                let crc = u32::from_le_bytes(crc.try_into().expect("4 bytes"));
+                if crc != crc32fast::hash(&bytes[at..crc_at]) {
+                    return Err(err(format!("{what} fails its checksum; the file is damaged")));
+                }
+                crc_at + 4
+            } else {
+                body_start + len
+            };
             match tag {
                 TAG_KEY | TAG_DELTA => {
-                    if frames.is_empty() && tag != TAG_KEY {
+                    let n = frames.len();
+                    let key = tag == TAG_KEY;
+                    let mut bc = Cursor { b: body, at: 0 };
+                    if checked {
+                        let index = bc.u().map_err(|Bad(m)| err(format!("{what} is damaged: {m}")))?;
+                        if index != n as u64 {
+                            return Err(err(format!(
+                                "frame {n} (byte {at}) is numbered {index}: frames were deleted, duplicated or reordered; the file is damaged"
+                            )));
+                        }
+                        if key != n.is_multiple_of(header.keyframe_every as usize) {
+                            return Err(err(format!(
+                                "frame {n} (byte {at}) is {} keyframe, but keyframe_every = {} says it {}; the file is damaged",
+                                if key { "a" } else { "not a" },
+                                header.keyframe_every,
+                                if key { "is not" } else { "is" }
+                            )));
+                        }
+                    }
+                    if n == 0 && !key {
                         return Err(err(
                             "the first frame is not a keyframe; the file is damaged".into()
                         ));
                     }
-                    decode_frame(body, tag == TAG_KEY, &mut st, &mut vel, &header).map_err(|Bad(m)| {
-                        err(format!("frame {} (byte {at}) is damaged: {m}", frames.len()))
-                    })?;
+                    let prev_step = st.step;
+                    decode_frame(&body[bc.at..], key, &mut st, &mut vel, &header)
+                        .map_err(|Bad(m)| err(format!("{what} is damaged: {m}")))?;
+                    if n > 0 && st.step < prev_step {
+                        return Err(err(format!(
+                            "frame {n} (byte {at}) is at step {}, before frame {}'s step {prev_step}: frames are out of order; the file is damaged",
+                            st.step,
+                            n - 1
+                        )));
+                    }
                     last_time = st.step as f64 * header.dt;
                     frames.push(FrameIndex {
                         offset: at,
-                        len: body_start + len - at,
-                        key: tag == TAG_KEY,
+                        len: record_end - at,
+                        key,
+                        state_at: body_start + bc.at,
+                        state_len: len - bc.at,
                     });
                 }
                 TAG_END => {
                     let e: EndInfo = serde_json::from_slice(body)
                         .map_err(|e| err(format!("the end record is damaged: {e}")))?;
+                    if checked && e.frames != Some(frames.len() as u32) {
+                        return Err(err(format!(
+                            "the end record counts {} frames, the file holds {}: frames were deleted or duplicated; the file is damaged",
+                            e.frames.map_or("no".to_string(), |f| f.to_string()),
+                            frames.len()
+                        )));
+                    }
                     end = Some(e);
-                    if body_start + len != bytes.len() {
+                    if record_end != bytes.len() {
                         return Err(err(format!(
                             "{} bytes after the end record; the file is damaged",
-                            bytes.len() - body_start - len
+                            bytes.len() - record_end
                         )));
                     }
                 }
@@ -1147,7 +1308,7 @@ impl Replay {
                     )))
                 }
             }
-            at = body_start + len;
+            at = record_end;
         }
         let Some(end) = end else {
             return Err(err(format!(
@@ -1208,10 +1369,7 @@ impl States<'_> {
     /// The next frame, or `None` after the last.
     pub fn next_state(&mut self) -> Option<&FrameState> {
         let f = *self.replay.frames.get(self.next)?;
-        let b = &self.replay.bytes[f.offset..f.offset + f.len];
-        let mut c = Cursor { b, at: 1 };
-        let _ = c.u();
-        let body = &b[c.at..];
+        let body = &self.replay.bytes[f.state_at..f.state_at + f.state_len];
         // Checked when the replay was read.
         decode_frame(body, f.key, &mut self.st, &mut self.vel, &self.replay.header).ok()?;
         self.next += 1;

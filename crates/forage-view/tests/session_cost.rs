@@ -113,3 +113,50 @@ fn loading_a_saved_session_is_near_linear_in_its_events() {
         "4x the events cost {r:.1}x the work ({small} B vs {big} B)"
     );
 }
+
+#[test]
+fn a_session_keeps_at_most_max_edits_changes() {
+    use forage_view::session::MAX_EDITS;
+    let mut s = session();
+    add(&mut s, MAX_EDITS);
+    let e = s
+        .apply(Edit::AddPuck {
+            kind: 0,
+            x: 10.0,
+            y: 10.0,
+        })
+        .expect_err("one change too many");
+    assert!(e.contains(&format!("{MAX_EDITS} changes")), "{e}");
+    assert_eq!(s.edits().len(), MAX_EDITS);
+    s.restart(2).unwrap();
+    s.apply(Edit::AddPuck {
+        kind: 0,
+        x: 10.0,
+        y: 10.0,
+    })
+    .expect("a restart clears them");
+}
+
+/// A saved session always loads: a change with which it would exceed a
+/// scenario size limit (here 10,000 obstacles) is refused, not saved.
+#[test]
+fn changes_beyond_a_scenario_limit_are_refused_so_the_saved_session_loads() {
+    use forage_core::geom::{Obstacle, Vec2};
+    let limit = forage_scenario::limits::Limits::DEFAULT.obstacles as usize;
+    let mut s = session();
+    let base = s.sim().world().obstacles.len();
+    let circle = |i: usize| {
+        Edit::AddObstacle(Obstacle::Circle {
+            centre: Vec2::new(3.0 + (i % 100) as f64 * 0.2, 8.0 + (i / 100 % 100) as f64 * 0.2),
+            radius: 0.01,
+        })
+    };
+    for i in 0..limit - base {
+        s.apply(circle(i)).unwrap();
+    }
+    let e = s.apply(circle(limit)).expect_err("one obstacle too many");
+    assert!(e.contains("would not load") && e.contains("obstacles"), "{e}");
+    let toml = s.scenario_toml().unwrap();
+    let sc = forage_scenario::parse_str(&toml, "session.toml").expect("the saved session loads");
+    assert_eq!(sc.events.len(), limit - base);
+}

@@ -51,6 +51,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if recording && a.record_every == 0 {
         return Err(Failure::input("--record-every must be at least 1"));
     }
+    if recording {
+        forage_scenario::limits::Cost::of(sim.scenario())
+            .check_replay(a.record_every, &forage_scenario::limits::Limits::current())
+            .map_err(|m| Failure::input(format!("{}: {m}", a.scenario)))?;
+    }
     let mut recorder = recording.then(|| {
         Recorder::new(
             &sim,
