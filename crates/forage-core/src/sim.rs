@@ -1387,6 +1387,7 @@ mod tests {
                 fsa: fsa::builtin("table-4.5").unwrap(),
             },
             allocation: AllocationSpec::new(Strategy::MaxPriority, Claims::Global),
+            mission: Mission::Complete,
             events: vec![],
             tiles: Tiles::ONE,
         };
