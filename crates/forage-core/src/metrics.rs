@@ -16,8 +16,13 @@ pub struct RobotMetrics {
     /// fails), so the step loop never touches this (see
     /// `Robot::time_in_state`).
     pub time_in_state: Vec<f64>,
-    /// Seconds spent avoiding or blocked by other robots (Balch's interference).
+    /// Robot-seconds lost to other robots: over the steps where another
+    /// robot deflected or blocked it, the shortfall of the step's progress
+    /// along the direction it would have driven alone, at full speed.
     pub interference: f64,
+    /// Seconds spent with another robot within avoidance range or blocking
+    /// it (Balch's proximity measure; forage's `interference` before 0.2).
+    pub proximity: f64,
     /// Times the target puck was grasped by another robot first.
     pub conflicts: usize,
     pub claims: usize,
@@ -37,6 +42,7 @@ impl RobotMetrics {
             distance: 0.0,
             time_in_state: vec![0.0; states],
             interference: 0.0,
+            proximity: 0.0,
             conflicts: 0,
             claims: 0,
             abandoned: 0,
@@ -85,7 +91,10 @@ pub struct RobotReport {
     pub foraging_time_s: f64,
     pub delivered: usize,
     pub distance_m: f64,
+    /// Time lost to other robots (see `RobotMetrics::interference`).
     pub interference_s: f64,
+    /// Time spent near other robots (see `RobotMetrics::proximity`).
+    pub proximity_s: f64,
     pub conflicts: usize,
     pub claims: usize,
     /// Targets given up as unreachable (their tasks went back to the pool).
@@ -105,8 +114,19 @@ pub struct Delivery {
     pub home: String,
 }
 
+/// Deliveries of one kind per simulated minute.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct KindThroughput {
+    pub kind: String,
+    pub delivered: usize,
+    pub per_min: f64,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MissionReport {
+    /// `complete` (forage every puck once) or `continuous` (delivered pucks
+    /// respawn; the mission runs to max_time).
+    pub mission: crate::scenario::Mission,
     /// Time of the last delivery when every puck was delivered; otherwise the end time.
     pub completion_time_s: f64,
     /// When the simulation stopped.
@@ -118,7 +138,10 @@ pub struct MissionReport {
     pub undelivered: usize,
     pub wrong_home_deliveries: usize,
     pub conflicts: usize,
+    /// Robot-seconds lost to other robots, summed over the team.
     pub interference_s: f64,
+    /// Robot-seconds spent near other robots, summed over the team.
+    pub proximity_s: f64,
     pub distance_m: f64,
     /// Messages the allocation strategy sent, team-wide.
     pub messages: u64,
@@ -126,6 +149,13 @@ pub struct MissionReport {
     pub failed_robots: usize,
     pub steps: u64,
     pub end_reason: EndReason,
+    /// Delivered pucks that came back as new ones (continuous missions).
+    pub respawned: usize,
+    /// Deliveries per simulated minute over the whole mission (0 to
+    /// end_time_s): the main measure of a continuous mission.
+    pub throughput_per_min: f64,
+    /// The same per kind, in `[[kinds]]` order.
+    pub throughput_by_kind: Vec<KindThroughput>,
 }
 
 /// The full result of one mission, as `forage run --json` prints it.

@@ -13,13 +13,14 @@ use crate::fsa::CompiledFsa;
 use crate::geom::Vec2;
 use crate::geom::{Rect, Region};
 use crate::grid::Grid;
-use crate::metrics::{Delivery, EndReason, MissionReport, Report, RobotReport, StateTime};
+use crate::metrics::{Delivery, EndReason, KindThroughput, MissionReport, Report, RobotReport, StateTime};
 use crate::motion::{self, GoalKey, Seek};
+use crate::respawn;
 use crate::rng::{self, SimRng};
 use crate::scenario::MotionParams;
-use crate::scenario::{Claims, Contacts, EventAction, Placement, Scenario, Switch};
+use crate::scenario::{Claims, Contacts, EventAction, Mission, Placement, Scenario, Switch};
 use crate::sensing::{HomeGoal, View};
-use crate::world::{BuildError, PuckState, Robot, World};
+use crate::world::{BuildError, HomeIndex, Puck, PuckState, Robot, World};
 use rayon::prelude::*;
 
 /// What one robot wants this step, decided from the snapshot. One cache
@@ -119,6 +120,20 @@ pub struct Simulation {
     /// (kind, claimant) of every claimed puck.
     claimed: Vec<(usize, usize)>,
     intents: Vec<Intent>,
+    /// Continuous missions: the pucks delivered this step, to respawn.
+    to_respawn: Vec<usize>,
+    respawn_rng: SimRng,
+    respawned: usize,
+    /// The mix of kinds set by the last step change, if any.
+    kind_fractions: Option<Vec<f64>>,
+    /// Pucks in play (not delivered) per kind (recounted after events).
+    in_play: Vec<usize>,
+    /// Respawns added pucks the puck grid does not hold yet: rebuild it.
+    puck_grid_stale: bool,
+    /// The puck count when the puck grid was last rebuilt.
+    puck_grid_len: usize,
+    max_puck_radius: f64,
+    home_index: HomeIndex,
     /// Each robot's allocation memory, by id.
     memories: Vec<Memory>,
     /// The kind each robot shows (`allocation::SHOWS_NOTHING` if none) and
@@ -162,6 +177,15 @@ impl Simulation {
             ),
             free_by_kind: vec![0; scenario.kinds.len()],
             pucks_dirty: true,
+            to_respawn: Vec::new(),
+            respawn_rng: rng::stream(scenario.seed, rng::STREAM_RESPAWN),
+            respawned: 0,
+            kind_fractions: None,
+            in_play: vec![0; scenario.kinds.len()],
+            puck_grid_stale: false,
+            puck_grid_len: 0,
+            max_puck_radius: 0.0,
+            home_index: HomeIndex::new(&world),
             claimed: Vec::new(),
             pool: None,
             max_home_radius: world.homes.iter().map(|h| h.region.extent()).fold(0.0, f64::max),
@@ -221,6 +245,13 @@ impl Simulation {
         Ok(())
     }
 
+    /// Replaces the allocator the scenario's `allocation.strategy` chose,
+    /// e.g. with one of your own (docs/allocation.md, "Adding a
+    /// strategy"). Call it before the first step.
+    pub fn set_allocator(&mut self, allocator: Box<dyn Allocator>) {
+        self.allocator = allocator;
+    }
+
     /// Moves every robot one at a time in id order (the reference the
     /// parallel contact pass is tested against); slower, same results.
     #[doc(hidden)]
@@ -247,6 +278,10 @@ impl Simulation {
     /// Events that could not be carried out as written.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+    /// Delivered pucks that came back as new ones (continuous missions).
+    pub fn respawned(&self) -> usize {
+        self.respawned
     }
 
     /// Applies an event now, outside the scenario's schedule: live mode drops
@@ -290,7 +325,22 @@ impl Simulation {
             EventAction::AddObstacle(o) => events::Action::AddObstacle(o),
             EventAction::AddRobots { count, near } => events::Action::AddRobots { count, near },
             EventAction::FailRobot { robot } => events::Action::FailRobot { robot },
+            EventAction::SetKindFractions { fractions, redraw } => {
+                if fractions.len() != w.kinds.len()
+                    || fractions.iter().any(|f| !(0.0..=1.0).contains(f))
+                    || (fractions.iter().sum::<f64>() - 1.0).abs() > 1e-6
+                {
+                    return Err(format!(
+                        "kind fractions must be {} numbers in [0, 1] summing to 1",
+                        w.kinds.len()
+                    ));
+                }
+                events::Action::SetKindFractions { fractions, redraw }
+            }
         };
+        if let events::Action::SetKindFractions { fractions, .. } = &scheduled {
+            self.kind_fractions = Some(fractions.clone());
+        }
         if let Some(w) = events::apply(
             &scheduled,
             &self.scenario,
@@ -363,6 +413,9 @@ impl Simulation {
             if e.at > self.time + 1e-9 {
                 break;
             }
+            if let events::Action::SetKindFractions { fractions, .. } = &e.action {
+                self.kind_fractions = Some(fractions.clone());
+            }
             if let Some(w) = events::apply(
                 &e.action,
                 &self.scenario,
@@ -397,19 +450,23 @@ impl Simulation {
         // Pucks on the ground move only through events; grasped and delivered
         // ones are filtered out at query time, so the grid is rebuilt only
         // after events and now and then to drop stale entries.
-        if self.pucks_dirty || self.step.is_multiple_of(PUCK_GRID_REFRESH) {
+        if self.pucks_dirty || self.puck_grid_stale || self.step.is_multiple_of(PUCK_GRID_REFRESH) {
             self.puck_grid.rebuild(
                 w.pucks
                     .iter()
                     .filter(|p| p.state.on_ground())
                     .map(|p| (p.id, p.pos)),
             );
+            self.puck_grid_len = w.pucks.len();
+            self.puck_grid_stale = false;
         }
         if self.pucks_dirty {
             self.free_by_kind.iter_mut().for_each(|c| *c = 0);
             for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
                 self.free_by_kind[p.kind] += 1;
             }
+            self.in_play = respawn::in_play(&w.pucks, w.kinds.len());
+            self.max_puck_radius = w.pucks.iter().map(|p| p.radius).fold(0.0, f64::max);
             // Events may have moved pucks (pushed out of a new obstacle).
             let World { robots, pucks, .. } = &mut self.world;
             for r in robots.iter_mut() {
@@ -466,6 +523,7 @@ impl Simulation {
         } = &mut self.world;
         let mover = Act {
             dt: sc.dt,
+            max_speed: sc.robots.body.max_speed,
             reach: contact_reach(sc),
             influence: motion::influence_radius(sc.robots.body.radius, &sc.motion),
             kinematics: sc.motion.kinematics,
@@ -629,6 +687,7 @@ impl Simulation {
     /// order. Then the next positions become the snapshot's.
     fn move_contested(&mut self) {
         let dt = self.scenario.dt;
+        let max_speed = self.scenario.robots.body.max_speed;
         let reach = contact_reach(&self.scenario);
         let World {
             robots,
@@ -653,7 +712,7 @@ impl Simulation {
                 obstacles,
                 &self.neighbours,
             );
-            finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt);
+            finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt, max_speed);
             self.next_positions[i] = m.pos;
         }
         std::mem::swap(&mut self.positions, &mut self.next_positions);
@@ -663,6 +722,7 @@ impl Simulation {
     /// Claims, grasps and deliveries, in robot-id order against the live pool.
     fn apply(&mut self) {
         let claims = self.scenario.allocation.claims;
+        let continuous = self.scenario.mission == Mission::Continuous;
         let World {
             robots,
             pucks,
@@ -732,6 +792,9 @@ impl Simulation {
                 r.carrying = None;
                 r.metrics.delivered += 1;
                 self.delivered += 1;
+                if continuous {
+                    self.to_respawn.push(c);
+                }
                 self.deliveries.push(Delivery {
                     time_s: self.time + self.scenario.dt,
                     robot: i,
@@ -741,6 +804,55 @@ impl Simulation {
                 });
             }
         }
+        if !self.to_respawn.is_empty() {
+            self.respawn_delivered();
+        }
+    }
+
+    /// Continuous missions: each puck delivered this step comes back as a
+    /// new puck, in delivery (robot-id) order, at a clear random spot of
+    /// its group's region, from the respawn stream (see `respawn`).
+    fn respawn_delivered(&mut self) {
+        let at = self.time + self.scenario.dt;
+        for i in 0..self.to_respawn.len() {
+            let old = self.to_respawn[i];
+            let (kind, spawn) = (self.world.pucks[old].kind, self.world.pucks[old].spawn);
+            self.in_play[kind] -= 1;
+            let kind = respawn::respawn_kind(kind, &self.in_play, self.kind_fractions.as_deref());
+            let ground = respawn::Ground {
+                grid: &self.puck_grid,
+                fresh_from: self.puck_grid_len,
+                max_radius: self.max_puck_radius,
+                homes: &self.home_index,
+            };
+            let w = &self.world;
+            let region = w.spawns[spawn as usize];
+            let radius = w.pucks[old].radius;
+            match respawn::spot(w, &region, radius, &ground, &mut self.respawn_rng) {
+                Some(pos) => {
+                    let id = self.world.pucks.len();
+                    let p = &self.world.pucks[old];
+                    let puck = Puck {
+                        id,
+                        kind,
+                        pos,
+                        state: PuckState::Free,
+                        appeared_at: at,
+                        ..p.clone()
+                    };
+                    self.world.pucks.push(puck);
+                    self.in_play[kind] += 1;
+                    self.free_by_kind[kind] += 1;
+                    self.respawned += 1;
+                    self.puck_grid_stale = true;
+                }
+                None => self.warnings.push(format!(
+                    "t = {at:.1} s: puck {old} was not respawned: no clear spot in {}",
+                    crate::world::describe(&region)
+                )),
+            }
+        }
+        self.to_respawn.clear();
     }
 
     fn end_reason(&self) -> Option<EndReason> {
@@ -761,10 +873,18 @@ impl Simulation {
                 free[p.kind] += 1;
             }
             let any_free = free.iter().any(|&n| n > 0);
-            let anyone_can = w.robots.iter().filter(|r| r.alive).any(|r| match r.speciality {
-                None => any_free,
-                Some(s) => free[s] > 0 || (self.scenario.robots.switch == Switch::WhenExhausted && any_free),
-            });
+            // A robot stopped in a state with no way out (the local stop
+            // rule: stopped for good) will take nothing again.
+            let anyone_can = w
+                .robots
+                .iter()
+                .filter(|r| r.alive && !w.fsa.out[r.state].is_empty())
+                .any(|r| match r.speciality {
+                    None => any_free,
+                    Some(s) => {
+                        free[s] > 0 || (self.scenario.robots.switch == Switch::WhenExhausted && any_free)
+                    }
+                });
             if !anyone_can {
                 return Some(EndReason::Stalled);
             }
@@ -805,6 +925,7 @@ impl Simulation {
                     delivered: m.delivered,
                     distance_m: m.distance,
                     interference_s: m.interference,
+                    proximity_s: m.proximity,
                     conflicts: m.conflicts,
                     claims: m.claims,
                     abandoned: m.abandoned,
@@ -824,7 +945,9 @@ impl Simulation {
             })
             .collect();
         let last_delivery = self.deliveries.last().map_or(0.0, |d| d.time_s);
+        let per_min = |n: usize| if end > 0.0 { n as f64 * 60.0 / end } else { 0.0 };
         let mission = MissionReport {
+            mission: self.scenario.mission,
             completion_time_s: if delivered == w.pucks.len() {
                 last_delivery
             } else {
@@ -838,12 +961,27 @@ impl Simulation {
             wrong_home_deliveries: wrong,
             conflicts: robots.iter().map(|r| r.conflicts).sum(),
             interference_s: robots.iter().map(|r| r.interference_s).sum(),
+            proximity_s: robots.iter().map(|r| r.proximity_s).sum(),
             distance_m: robots.iter().map(|r| r.distance_m).sum(),
             messages: robots.iter().map(|r| r.messages).sum(),
             robots: robots.len(),
             failed_robots: robots.iter().filter(|r| r.failed).count(),
             steps: self.step,
             end_reason: self.ended.unwrap_or(EndReason::MaxTime),
+            respawned: self.respawned,
+            throughput_per_min: per_min(self.deliveries.len()),
+            throughput_by_kind: w
+                .kinds
+                .iter()
+                .map(|k| {
+                    let n = self.deliveries.iter().filter(|d| &d.kind == k).count();
+                    KindThroughput {
+                        kind: k.clone(),
+                        delivered: n,
+                        per_min: per_min(n),
+                    }
+                })
+                .collect(),
         };
         Report {
             scenario: self.scenario.name.clone(),
@@ -897,6 +1035,7 @@ fn contact_reach(sc: &Scenario) -> f64 {
 /// What moving one robot may read.
 struct Act<'a> {
     dt: f64,
+    max_speed: f64,
     /// Centre distance within which two robots' moves this step may touch.
     reach: f64,
     /// The radius avoidance searches (see `Intent::nearest_sq`).
@@ -976,18 +1115,34 @@ fn move_free(
         }
         Contacts::None => ctx.room.closest_point(from + vel * ctx.dt),
     };
-    finish_move(r, to, intent.near_robot, ctx.dt);
+    finish_move(r, to, intent.near_robot, ctx.dt, ctx.max_speed);
     *pos = to;
     (1, stopped as usize)
 }
 
-/// Puts robot `r` at `to` and books the move's distance and interference.
-fn finish_move(r: &mut Robot, to: Vec2, interfered: bool, dt: f64) {
+/// Puts robot `r` at `to` and books the move's distance and, when another
+/// robot was within avoidance range or blocked it, the proximity time and
+/// the time lost.
+fn finish_move(r: &mut Robot, to: Vec2, interfered: bool, dt: f64, max_speed: f64) {
     r.metrics.distance += to.dist(r.pos);
-    r.pos = to;
     if interfered {
-        r.metrics.interference += dt;
+        r.metrics.proximity += dt;
+        r.metrics.interference += time_lost(r.free_velocity, to - r.pos, dt, max_speed);
     }
+    r.pos = to;
+}
+
+/// Seconds lost in one step: how far the step `moved` fell short of the
+/// unobstructed step `free * dt` along that step's direction, as time at
+/// full speed. Nothing is lost when the robot had nowhere to go; a step
+/// pushed backwards loses more than its own duration.
+pub fn time_lost(free: Vec2, moved: Vec2, dt: f64, max_speed: f64) -> f64 {
+    let speed = free.norm();
+    if speed < motion::STANDSTILL || max_speed <= 0.0 {
+        return 0.0;
+    }
+    let progress = moved.dot(free) / speed;
+    (speed * dt - progress).max(0.0) / max_speed
 }
 
 /// What deciding one robot may read.
@@ -1070,6 +1225,7 @@ fn decide_robot(
         intent.release = id32(r.target.take());
     }
     let mut v = Vec2::ZERO;
+    r.free_velocity = Vec2::ZERO;
     match behaviour {
         Behaviour::Start => {}
         // A parked robot stays put but makes way for others, so a crowd of
@@ -1161,6 +1317,7 @@ fn decide_robot(
     ) {
         let (avoid_r, seen) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
         let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
+        r.free_velocity = (v + avoid_s * mp.avoid_gain).clamp_len(sc.robots.body.max_speed);
         v += (avoid_r + avoid_s) * mp.avoid_gain;
         intent.near_robot = seen.near;
         intent.nearest_sq = seen.nearest_sq;
@@ -1183,4 +1340,117 @@ fn enter(r: &mut Robot, next: usize, behaviour: Behaviour, now: f64) {
     r.state = next;
     r.progress.reset();
     r.metrics.stopped_at = (behaviour == Behaviour::Stop).then_some(now);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fsa;
+    use crate::scenario::*;
+
+    /// Two robots and nothing to forage in an open 31 x 30 m arena, base at
+    /// (20, 15): robot 0 is put at `a` heading home (ReturnHome), robot 1
+    /// parked (Stop) at `b`.
+    fn two_robots(a: Vec2, b: Vec2) -> Simulation {
+        let sc = Scenario {
+            name: "two".into(),
+            description: String::new(),
+            seed: 1,
+            dt: 0.1,
+            max_time: 100.0,
+            arena: Arena {
+                width: 31.0,
+                height: 30.0,
+                start: Vec2::new(20.0, 15.0),
+            },
+            physics: defaults::physics(),
+            motion: defaults::motion(),
+            kinds: vec![KindSpec {
+                name: "red".into(),
+                colour: "#d62728".into(),
+            }],
+            homes: vec![HomeSpec {
+                name: "home".into(),
+                region: crate::geom::Region::Disc {
+                    centre: Vec2::new(28.0, 27.0),
+                    radius: 1.5,
+                },
+                accepts: None,
+            }],
+            obstacles: vec![],
+            pucks: vec![],
+            robots: Team {
+                count: 2,
+                kind: TeamKind::Homogeneous,
+                body: defaults::body(),
+                switch: Switch::WhenExhausted,
+                fsa: fsa::builtin("table-4.5").unwrap(),
+            },
+            allocation: AllocationSpec::new(Strategy::MaxPriority, Claims::Global),
+            mission: Mission::Complete,
+            events: vec![],
+            tiles: Tiles::ONE,
+        };
+        let mut sim = Simulation::new(sc).unwrap();
+        let names = &sim.world.fsa.state_names;
+        let home = names.iter().position(|n| n == "ReturnHome").unwrap();
+        let stop = names.iter().position(|n| n == "Stop").unwrap();
+        for (r, (pos, state)) in sim.world.robots.iter_mut().zip([(a, home), (b, stop)]) {
+            r.pos = pos;
+            r.state = state;
+            r.state_since = 0.0;
+        }
+        sim.robots_dirty = true;
+        sim
+    }
+
+    #[test]
+    fn interference_is_the_time_another_robot_cost_hand_worked() {
+        // Robot 0 at (10, 15) drives to the base 10 m east at 1 m/s. Robot 1
+        // stands 2.55 m ahead: surface gap 2.55 - 2 x 0.7 = 1.15 m, so its
+        // repulsion is (2.0 - 1.15) / (2.0 - 0.3) = 0.5 (sphere of influence
+        // 2 m, safety margin 0.3 m), straight back. Robot 0 drives
+        // (1 - 0.5) = 0.5 m/s and makes 0.05 m of the 0.1 m it would have made
+        // alone in the 0.1 s step: it lost 0.05 m at 1 m/s = 0.05 s, while
+        // the proximity measure books the whole step, 0.1 s. Robot 1 is
+        // parked and wanted to go nowhere: it lost nothing.
+        let mut sim = two_robots(Vec2::new(10.0, 15.0), Vec2::new(12.55, 15.0));
+        sim.step();
+        let w = sim.world();
+        assert!((w.robots[0].pos.x - 10.05).abs() < 1e-12, "{:?}", w.robots[0].pos);
+        let (m0, m1) = (&w.robots[0].metrics, &w.robots[1].metrics);
+        assert!((m0.interference - 0.05).abs() < 1e-12, "{}", m0.interference);
+        assert!((m0.proximity - 0.1).abs() < 1e-12, "{}", m0.proximity);
+        assert_eq!((m1.interference, m1.proximity), (0.0, 0.0));
+        let rep = sim.report();
+        assert!((rep.mission.interference_s - 0.05).abs() < 1e-12);
+        assert!((rep.mission.proximity_s - 0.1).abs() < 1e-12);
+
+        // Out of the sphere of influence (gap 2.1 m): the full 0.1 m, nothing lost.
+        let mut sim = two_robots(Vec2::new(10.0, 15.0), Vec2::new(13.5, 15.0));
+        sim.step();
+        let w = sim.world();
+        assert!((w.robots[0].pos.x - 10.1).abs() < 1e-12);
+        assert_eq!(
+            (w.robots[0].metrics.interference, w.robots[0].metrics.proximity),
+            (0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn time_lost_against_the_unobstructed_step() {
+        let free = Vec2::new(1.0, 0.0);
+        // Full step: nothing lost; half the step: half of dt; stopped: all of it.
+        assert_eq!(time_lost(free, Vec2::new(0.1, 0.0), 0.1, 1.0), 0.0);
+        assert!((time_lost(free, Vec2::new(0.05, 0.0), 0.1, 1.0) - 0.05).abs() < 1e-15);
+        assert!((time_lost(free, Vec2::ZERO, 0.1, 1.0) - 0.1).abs() < 1e-15);
+        // Deflected 90 degrees: no progress along the wished direction.
+        assert!((time_lost(free, Vec2::new(0.0, 0.1), 0.1, 1.0) - 0.1).abs() < 1e-15);
+        // Pushed back: more than the step itself.
+        assert!((time_lost(free, Vec2::new(-0.05, 0.0), 0.1, 1.0) - 0.15).abs() < 1e-15);
+        // Slower wish (0.5 m/s), at full speed 1 m/s: 0.05 m short = 0.05 s.
+        assert!((time_lost(free * 0.5, Vec2::ZERO, 0.1, 1.0) - 0.05).abs() < 1e-15);
+        // Nowhere to go: nothing to lose.
+        assert_eq!(time_lost(Vec2::ZERO, Vec2::new(0.3, 0.0), 0.1, 1.0), 0.0);
+    }
 }

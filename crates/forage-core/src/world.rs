@@ -105,6 +105,11 @@ pub struct Robot {
     pub ignoring: Option<(PuckId, f64)>,
     pub rng: rng::RobotRng,
     pub metrics: RobotMetrics,
+    /// The velocity it would have driven this step with no other robot
+    /// about (its behaviour plus wall and obstacle avoidance; zero when it
+    /// does not move on purpose): interference is the shortfall of the
+    /// step actually made against this one.
+    pub free_velocity: Vec2,
 }
 
 impl Robot {
@@ -569,6 +574,7 @@ impl World {
                 ignoring: None,
                 rng: rng::robot_stream(sc.seed, id),
                 metrics: RobotMetrics::new(self.fsa.state_names.len(), now),
+                free_velocity: Vec2::ZERO,
             });
         }
         Ok(())
@@ -605,6 +611,17 @@ impl World {
     /// walls and obstacles (pucks may touch other pucks and robots).
     pub fn puck_spot_near(&self, near: Vec2, radius: f64, rng: &mut SimRng) -> Option<Vec2> {
         self.spot_near(near, radius, rng, |_| true)
+    }
+
+    /// [`World::spot_near`] for the rest of the crate (respawns).
+    pub(crate) fn spot_where(
+        &self,
+        near: Vec2,
+        radius: f64,
+        rng: &mut SimRng,
+        free: impl Fn(Vec2) -> bool,
+    ) -> Option<Vec2> {
+        self.spot_near(near, radius, rng, free)
     }
 
     /// The nearest spot to `near` where a body of `radius` is inside the

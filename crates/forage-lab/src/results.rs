@@ -26,11 +26,15 @@ pub const RUN_METRICS: &[&str] = &[
     "wrong_home_deliveries",
     "conflicts",
     "interference_s",
+    "proximity_s",
     "distance_m",
     "robots",
     "failed_robots",
     "steps",
     "messages",
+    "mission",
+    "respawned",
+    "throughput_per_min",
 ];
 
 pub const ROBOT_COLUMNS: &[&str] = &[
@@ -41,6 +45,7 @@ pub const ROBOT_COLUMNS: &[&str] = &[
     "delivered",
     "distance_m",
     "interference_s",
+    "proximity_s",
     "conflicts",
     "claims",
     "abandoned",
@@ -222,11 +227,15 @@ pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
         m.wrong_home_deliveries.to_string(),
         m.conflicts.to_string(),
         m.interference_s.to_string(),
+        m.proximity_s.to_string(),
         m.distance_m.to_string(),
         m.robots.to_string(),
         m.failed_robots.to_string(),
         m.steps.to_string(),
         m.messages.to_string(),
+        m.mission.name().to_string(),
+        m.respawned.to_string(),
+        m.throughput_per_min.to_string(),
     ]);
     csv_line(f)
 }
@@ -248,6 +257,7 @@ pub fn robot_rows(run: &Run, r: &Report) -> String {
             rb.delivered.to_string(),
             rb.distance_m.to_string(),
             rb.interference_s.to_string(),
+            rb.proximity_s.to_string(),
             rb.conflicts.to_string(),
             rb.claims.to_string(),
             rb.abandoned.to_string(),

@@ -3,7 +3,7 @@
 
 use crate::file::*;
 use crate::limits::{Cost, Limits};
-use forage_core::fsa::{self, Behaviour, Condition, Fsa, FsaError, State, Transition, Trigger};
+use forage_core::fsa::{self, Behaviour, Condition, Fsa, FsaError, State, StopRule, Transition, Trigger};
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::scenario::{defaults, *};
 use std::collections::HashMap;
@@ -218,6 +218,15 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
             format!("must not exceed max_time ({max_time} s), got {dt:?}"),
         );
     }
+    let mission = c.choice(
+        "mission",
+        f.mission.as_deref(),
+        Mission::Complete,
+        &[
+            ("complete", Mission::Complete),
+            ("continuous", Mission::Continuous),
+        ],
+    );
     let missionlab = c.choice(
         "profile",
         f.profile.as_deref(),
@@ -435,6 +444,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
                 home_detection_range: None,
                 capacity: None,
                 switch: None,
+                stop_rule: None,
                 fsa: None,
             }
         }
@@ -696,7 +706,8 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
     }
 
     // --- FSA -----------------------------------------------------------------
-    let fsa = build_fsa(c, rf.fsa, &ctx, homes.len());
+    let stop_rule = stop_rule(c, rf.stop_rule.as_deref(), rf.fsa.as_ref());
+    let fsa = build_fsa(c, rf.fsa, &ctx, homes.len(), stop_rule);
 
     // --- heterogeneous coverage ------------------------------------------------
     if team_kind == TeamKind::Heterogeneous
@@ -742,6 +753,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
             e.add_obstacle.is_some(),
             e.add_robots.is_some(),
             e.fail_robot.is_some(),
+            e.kind_fractions.is_some(),
         ]
         .iter()
         .filter(|b| **b)
@@ -750,7 +762,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
             c.err(
                 &p,
                 format!(
-                    "an event needs exactly one action (add_pucks, add_obstacle, add_robots or fail_robot), found {n}; split it into several [[events]]"
+                    "an event needs exactly one action (add_pucks, add_obstacle, add_robots, fail_robot or kind_fractions), found {n}; split it into several [[events]]"
                 ),
             );
         }
@@ -788,6 +800,8 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
             }
             robots_so_far += count;
             near.map(|near| EventAction::AddRobots { count, near })
+        } else if let Some(fr) = &e.kind_fractions {
+            kind_fractions(c, &p, fr, e.redraw_free, &ctx)
         } else if let Some(id) = e.fail_robot {
             let fp = format!("{p}.fail_robot");
             if id < 0 || id as u64 >= robots_so_far as u64 {
@@ -809,6 +823,12 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
         } else {
             None
         };
+        if e.redraw_free.is_some() && e.kind_fractions.is_none() {
+            c.err(
+                format!("{p}.redraw_free"),
+                "only applies with `kind_fractions`; remove it",
+            );
+        }
         if let (Some(a), Some(t)) = (action, e.at) {
             built[i] = Some(Event { at: t, action: a });
         }
@@ -837,6 +857,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
         },
         allocation,
         events,
+        mission,
         tiles,
     };
     size_limits(c, &sc, limits);
@@ -853,6 +874,51 @@ fn size_limits(c: &mut Checker, sc: &Scenario, limits: &Limits) {
     for (path, msg) in Cost::of(sc).check(limits, sc.tiles.count() > 1) {
         c.err(path, msg);
     }
+}
+
+/// `kind_fractions = { red = 0.8, green = 0.2 }`: a fraction in [0, 1] per
+/// defined kind (missing kinds get 0), summing to 1.
+fn kind_fractions(
+    c: &mut Checker,
+    p: &str,
+    fr: &std::collections::BTreeMap<String, f64>,
+    redraw: Option<bool>,
+    ctx: &Ctx,
+) -> Option<EventAction> {
+    let fp = format!("{p}.kind_fractions");
+    let mut fractions = vec![0.0; ctx.kind_names.len()];
+    let mut ok = true;
+    for (name, &v) in fr {
+        let kp = format!("{fp}.{name}");
+        let Some(k) = ctx.kind(name) else {
+            c.err(
+                &kp,
+                format!("unknown kind `{name}`; valid kinds: {}", ctx.kinds_list()),
+            );
+            ok = false;
+            continue;
+        };
+        if !c.finite(&kp, v) {
+            ok = false;
+        } else if !(0.0..=1.0).contains(&v) {
+            c.err(&kp, format!("a fraction must be between 0 and 1, got {v:?}"));
+            ok = false;
+        } else {
+            fractions[k] = v;
+        }
+    }
+    let sum: f64 = fractions.iter().sum();
+    if ok && (sum - 1.0).abs() > 1e-6 {
+        c.err(
+            &fp,
+            format!("the fractions sum to {sum:?}; they must sum to 1 (kinds left out count as 0)"),
+        );
+        ok = false;
+    }
+    ok.then(|| EventAction::SetKindFractions {
+        fractions,
+        redraw: redraw.unwrap_or(true),
+    })
 }
 
 /// A home's area: `position` (+ `radius`) for a disc, or `rect` for a
@@ -1467,10 +1533,31 @@ fn usable_area(region: &Region, arena: &Rect, hole: &Region) -> f64 {
     inside as f64 * dx * dy
 }
 
-fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize) -> Fsa {
+/// `robots.stop_rule`: which variant of a built-in machine the robots run
+/// (see [`StopRule`]). An inline machine says when to stop in its own
+/// transitions, so the field would be ignored there: that is an error.
+fn stop_rule(c: &mut Checker, v: Option<&str>, spec: Option<&FsaSpec>) -> StopRule {
+    let rule = c.choice(
+        "robots.stop_rule",
+        v,
+        StopRule::Global,
+        &[("local", StopRule::Local), ("global", StopRule::Global)],
+    );
+    if v.is_some() && matches!(spec, Some(FsaSpec::Inline(_))) {
+        c.err(
+            "robots.stop_rule",
+            "applies to the built-in machines only; an inline [robots.fsa] stops where its own transitions say \
+             (for the local rule: PutIn -> ReturnHome when `!HoldingObject & !DetectObject`, and no transition out of Stop); \
+             remove stop_rule or use a built-in fsa",
+        );
+    }
+    rule
+}
+
+fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize, stop: StopRule) -> Fsa {
     let default_name = if n_homes == 1 { "table-4.4" } else { "table-4.5" };
     let fallback = || {
-        fsa::builtin(default_name).unwrap_or(Fsa {
+        fsa::builtin_with(default_name, stop).unwrap_or(Fsa {
             name: String::new(),
             states: vec![],
             transitions: vec![],
@@ -1479,7 +1566,7 @@ fn build_fsa(c: &mut Checker, spec: Option<FsaSpec>, ctx: &Ctx, n_homes: usize) 
     let inline = match spec {
         None => return fallback(),
         Some(FsaSpec::Name(n)) => {
-            let Some(f) = fsa::builtin(&n) else {
+            let Some(f) = fsa::builtin_with(&n, stop) else {
                 let names: Vec<&str> = fsa::library().iter().map(|(n, _, _)| *n).collect();
                 c.err(
                     "robots.fsa",

@@ -70,6 +70,7 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
         },
         allocation: AllocationSpec::new(Strategy::MaxPriority, Claims::Global),
         events: vec![],
+        mission: Mission::Complete,
         tiles: Tiles::ONE,
     }
 }

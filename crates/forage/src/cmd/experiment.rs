@@ -13,7 +13,8 @@ pub struct Args {
     /// `strategies` (every allocation strategy on E1-E5 and at scale)
     #[arg(value_parser = ["thesis", "strategies"])]
     name: String,
-    /// Seeds per configuration (default: thesis 30, strategies 20)
+    /// Seeds per configuration (default: thesis 200, strategies 20;
+    /// the thesis report checks its verdicts at half of them)
     #[arg(long)]
     reps: Option<u64>,
     /// strategies: seeds of the 1 000-robot scale mission
@@ -27,7 +28,7 @@ pub struct Args {
     out: Option<PathBuf>,
     #[command(flatten)]
     run: super::sweep::RunArgs,
-    /// Testing: a shrunken configuration (max_time 300 s, E5 sizes 1, 3, 6)
+    /// Testing: a shrunken configuration (max_time 300 s, two factor cells, E5 sizes 1, 3, 6)
     #[arg(long, hide = true)]
     quick: bool,
 }
@@ -49,7 +50,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         return run_strategies(a);
     }
     let quick = a.quick || std::env::var_os("FORAGE_THESIS_QUICK").is_some_and(|v| v == "1");
-    let reps = a.reps.unwrap_or(30);
+    let reps = a.reps.unwrap_or(thesis::DEFAULT_REPS);
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("results/thesis"));
     let plan = thesis::plan(thesis::Options { reps, quick }).map_err(|e| Failure::input(e.to_string()))?;
     let shard = a.run.shard()?;
