@@ -1411,6 +1411,7 @@ mod tests {
             mission: Mission::Complete,
             events: vec![],
             tiles: Tiles::ONE,
+            output: Default::default(),
         };
         let mut sim = Simulation::new(sc).unwrap();
         let names = &sim.world.fsa.state_names;
