@@ -1,4 +1,4 @@
-//! What a mission measures (DESIGN.md section 5), and the report built from it.
+//! What a mission measures, and the report built from it.
 
 use serde::Serialize;
 

@@ -140,7 +140,7 @@ pub enum Kinematics {
     Unicycle { max_turn_rate: f64 },
 }
 
-/// Motor-schema gains and parameters (DESIGN.md section 2a).
+/// Motor-schema gains and parameters (docs/scenario-format.md, `[motion]`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MotionParams {
     pub kinematics: Kinematics,
@@ -536,7 +536,7 @@ pub enum EventAction {
     },
 }
 
-/// Defaults shared by the TOML layer and tests (DESIGN.md section 2a).
+/// Defaults shared by the TOML layer and tests (docs/scenario-format.md lists them).
 pub mod defaults {
     use super::*;
 

@@ -1,4 +1,4 @@
-//! A task a robot cannot finish goes back to the pool (DESIGN.md section 4):
+//! A task a robot cannot finish goes back to the pool:
 //! a robot that makes no progress towards its puck escapes, then gives the
 //! puck up and leaves it alone for a while.
 

@@ -64,8 +64,8 @@ pub fn summary(sc: &Scenario, r: &Report) -> String {
     let m = &r.mission;
     let mut s = String::new();
     let outcome = match m.end_reason {
-        EndReason::AllDelivered => "every puck delivered".to_string(),
-        EndReason::MaxTime => format!("mission expired at max_time = {} s", sc.max_time),
+        EndReason::AllDelivered => "every puck delivered and every robot stopped".to_string(),
+        EndReason::MaxTime => format!("mission expired (max_time = {} s)", sc.max_time),
         EndReason::NoRobotLeft => "no working robot left".to_string(),
         EndReason::Stalled => "stalled: the pucks left are of kinds no working robot may take".to_string(),
     };
@@ -99,11 +99,21 @@ pub fn summary(sc: &Scenario, r: &Report) -> String {
         );
         return s;
     }
-    let _ = writeln!(
-        s,
-        "Completion time:      {:.1} s (last delivery)",
-        m.completion_time_s
-    );
+    if m.end_reason == EndReason::AllDelivered {
+        let _ = writeln!(
+            s,
+            "Completion time:      {:.1} s (last delivery)",
+            m.completion_time_s
+        );
+    } else {
+        // A censored run: the mission was not completed, so there is no
+        // completion time to print (the last delivery would understate it).
+        let _ = writeln!(
+            s,
+            "Completion time:      not reached ({} of {} delivered; censored at {:.1} s)",
+            m.delivered, m.pucks, m.end_time_s
+        );
+    }
     let _ = writeln!(
         s,
         "Total foraging time:  {:.1} s (sum over robots)",

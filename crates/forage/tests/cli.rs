@@ -413,6 +413,29 @@ fn summary_prints_the_mission_lines_of_the_full_table() {
 }
 
 #[test]
+fn a_censored_run_prints_no_completion_time() {
+    // 50 s is far too short for 54 pucks: the mission expires, and the
+    // summary must not call its last delivery a completion time.
+    let o = forage(&["run", "--summary", "--set", "max_time=50"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let report = json(&["run", "--json", "--set", "max_time=50"]);
+    let delivered = report["mission"]["delivered"].as_u64().expect("delivered");
+    assert!(delivered < 54, "{out}");
+    assert!(
+        out.contains(&format!(
+            "Completion time:      not reached ({delivered} of 54 delivered; censored at 50.0 s)"
+        )),
+        "{out}"
+    );
+    assert!(
+        out.contains("mission expired (max_time = 50 s) at t = 50.0 s"),
+        "{out}"
+    );
+    assert!(!out.contains("(last delivery)"), "{out}");
+}
+
+#[test]
 fn quiet_silences_notes_on_every_command() {
     let d = std::env::temp_dir().join(format!("forage-cli-q-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
