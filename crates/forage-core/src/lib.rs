@@ -21,6 +21,7 @@ pub mod scenario;
 pub mod sensing;
 pub mod series;
 pub mod sim;
+pub mod step;
 pub mod text;
 pub mod world;
 

@@ -190,3 +190,105 @@ pub struct Report {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub series: Option<crate::series::Series>,
 }
+
+/// The report of `sim` as of now (final once the mission has ended):
+/// everything it says is computed here, from the world and the log.
+pub fn report(sim: &crate::sim::Simulation) -> Report {
+    let w = sim.world();
+    let end = sim.time();
+    let delivered = w
+        .pucks
+        .iter()
+        .filter(|p| matches!(p.state, crate::world::PuckState::Delivered(_)))
+        .count();
+    let wrong = sim
+        .deliveries()
+        .iter()
+        .filter(|d| {
+            let p = &w.pucks[d.puck];
+            w.homes.iter().any(|h| h.name == d.home && !h.accepts(p.kind))
+        })
+        .count();
+    let robots: Vec<RobotReport> = w
+        .robots
+        .iter()
+        .map(|r| {
+            let m = &r.metrics;
+            let until = m.failed_at.or(m.stopped_at).unwrap_or(end);
+            RobotReport {
+                id: r.id,
+                speciality: r.speciality.map_or("any".to_string(), |k| w.kinds[k].clone()),
+                foraging_time_s: until - m.joined_at,
+                delivered: m.delivered,
+                distance_m: m.distance,
+                interference_s: m.interference,
+                proximity_s: m.proximity,
+                conflicts: m.conflicts,
+                claims: m.claims,
+                abandoned: m.abandoned,
+                messages: m.messages,
+                failed: m.failed_at.is_some(),
+                time_in_state_s: w
+                    .fsa
+                    .state_names
+                    .iter()
+                    .zip(r.time_in_state(end))
+                    .map(|(s, t)| StateTime {
+                        state: s.clone(),
+                        seconds: t,
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let last_delivery = sim.deliveries().last().map_or(0.0, |d| d.time_s);
+    let per_min = |n: usize| if end > 0.0 { n as f64 * 60.0 / end } else { 0.0 };
+    let mission = MissionReport {
+        mission: sim.scenario().mission,
+        completion_time_s: if delivered == w.pucks.len() {
+            last_delivery
+        } else {
+            end
+        },
+        end_time_s: end,
+        total_foraging_time_s: robots.iter().map(|r| r.foraging_time_s).sum(),
+        pucks: w.pucks.len(),
+        delivered,
+        undelivered: w.pucks.len() - delivered,
+        wrong_home_deliveries: wrong,
+        conflicts: robots.iter().map(|r| r.conflicts).sum(),
+        interference_s: robots.iter().map(|r| r.interference_s).sum(),
+        proximity_s: robots.iter().map(|r| r.proximity_s).sum(),
+        distance_m: robots.iter().map(|r| r.distance_m).sum(),
+        messages: robots.iter().map(|r| r.messages).sum(),
+        robots: robots.len(),
+        failed_robots: robots.iter().filter(|r| r.failed).count(),
+        steps: sim.steps(),
+        end_reason: sim.ended().unwrap_or(EndReason::MaxTime),
+        respawned: sim.respawned(),
+        throughput_per_min: per_min(sim.deliveries().len()),
+        throughput_by_kind: w
+            .kinds
+            .iter()
+            .map(|k| {
+                let n = sim.deliveries().iter().filter(|d| &d.kind == k).count();
+                KindThroughput {
+                    kind: k.clone(),
+                    delivered: n,
+                    per_min: per_min(n),
+                }
+            })
+            .collect(),
+    };
+    Report {
+        schema_version: SCHEMA_VERSION,
+        scenario: sim.scenario().name.clone(),
+        seed: sim.scenario().seed,
+        dt: sim.scenario().dt,
+        mission,
+        robots,
+        deliveries: sim.deliveries().to_vec(),
+        warnings: sim.warnings().to_vec(),
+        series: sim.series().cloned(),
+    }
+}

@@ -1,0 +1,354 @@
+//! A running mission: the state that defines it and the calls that read,
+//! change and advance it. The step itself is the pipeline in [`crate::step`];
+//! its caches and buffers are [`scratch::StepScratch`]; the report is
+//! [`crate::metrics::report`].
+
+pub(crate) mod scratch;
+
+use crate::allocation::{self, Allocator, Candidate, Memory};
+use crate::events::{self, Scheduled};
+use crate::geom::Vec2;
+use crate::grid::Grid;
+use crate::metrics::{Delivery, EndReason, Report};
+use crate::rng::{self, SimRng};
+use crate::scenario::{EventAction, Placement, Scenario};
+use crate::sensing::View;
+use crate::series::{Recorder, Series};
+use crate::world::{BuildError, PuckState, World};
+use scratch::StepScratch;
+
+pub use crate::step::{time_lost, PARALLEL_MIN_ROBOTS};
+
+/// A running mission. It holds the mission's state -- the scenario, the
+/// world, the allocator and its memories, the clock, the event schedule
+/// and the log of what happened -- and the step pipeline's scratch, which
+/// can always be rebuilt from the world.
+pub struct Simulation {
+    pub(crate) scenario: Scenario,
+    pub(crate) world: World,
+    pub(crate) allocator: Box<dyn Allocator>,
+    /// Each robot's allocation memory, by id.
+    pub(crate) memories: Vec<Memory>,
+
+    // The clock.
+    pub(crate) step: u64,
+    pub(crate) time: f64,
+    pub(crate) ended: Option<EndReason>,
+
+    // The schedule: scenario events in time order, and the random streams
+    // of what events and respawns draw.
+    pub(crate) schedule: Vec<Scheduled>,
+    pub(crate) next_event: usize,
+    pub(crate) event_rng: SimRng,
+    /// The mix of kinds set by the last step change, if any.
+    pub(crate) kind_fractions: Option<Vec<f64>>,
+    pub(crate) respawn_rng: SimRng,
+    /// Delivered pucks that came back as new ones (continuous missions).
+    pub(crate) respawned: usize,
+
+    // The log.
+    pub(crate) deliveries: Vec<Delivery>,
+    pub(crate) warnings: Vec<String>,
+    /// The time series, when `output.every` asks for one.
+    pub(crate) series: Option<Recorder>,
+
+    // How to run the step.
+    /// Threads for the per-robot pass (`None` = this thread only).
+    pub(crate) pool: Option<rayon::ThreadPool>,
+    /// Move every robot in the sequential contact pass (the reference
+    /// algorithm the parallel pass must reproduce; for tests).
+    pub(crate) reference_contacts: bool,
+    pub(crate) scratch: StepScratch,
+}
+
+impl Simulation {
+    /// Builds the mission with the allocator its `allocation.strategy`
+    /// selects. A strategy the embedding program must supply (`python`) is
+    /// refused here: use [`Simulation::with_allocator`].
+    pub fn new(scenario: Scenario) -> Result<Simulation, BuildError> {
+        let Some(allocator) = allocation::allocator(&scenario.allocation) else {
+            return Err(BuildError::NoAllocator(format!(
+                "`{}` needs an allocator supplied by the program running the scenario (the Python module: forage.Simulation(scenario, allocator=...)); the forage command has none. Use a built-in strategy: {}",
+                scenario.allocation.strategy.name(),
+                crate::scenario::Strategy::ALL
+                    .iter()
+                    .map(|s| s.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        };
+        Simulation::with_allocator(scenario, allocator)
+    }
+
+    /// Builds the mission with `allocator` instead of the one its
+    /// `allocation.strategy` selects: the way a program embedding forage
+    /// supplies its own (docs/allocation.md, "Adding a strategy").
+    pub fn with_allocator(
+        scenario: Scenario,
+        allocator: Box<dyn Allocator>,
+    ) -> Result<Simulation, BuildError> {
+        let world = World::new(&scenario)?;
+        let mut event_rng = rng::stream(scenario.seed, rng::STREAM_EVENTS);
+        let schedule = events::schedule(&scenario, &world, &mut event_rng)?;
+        let series = scenario.output.every.map(|every| {
+            let mut rec = Recorder::new(every, &world);
+            rec.sample(0.0, &world, &[], None);
+            rec
+        });
+        Ok(Simulation {
+            allocator,
+            memories: Vec::new(),
+            step: 0,
+            time: 0.0,
+            ended: None,
+            schedule,
+            next_event: 0,
+            event_rng,
+            kind_fractions: None,
+            respawn_rng: rng::stream(scenario.seed, rng::STREAM_RESPAWN),
+            respawned: 0,
+            deliveries: Vec::new(),
+            warnings: Vec::new(),
+            series,
+            pool: None,
+            reference_contacts: false,
+            scratch: StepScratch::new(&scenario, &world),
+            world,
+            scenario,
+        })
+    }
+
+    /// Run the per-robot pass on `threads` threads (1 = this thread only). Results
+    /// are identical for any count; teams under [`PARALLEL_MIN_ROBOTS`]
+    /// always run on one thread.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), String> {
+        self.pool = if threads <= 1 {
+            None
+        } else {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| format!("cannot start {threads} threads: {e}"))?,
+            )
+        };
+        Ok(())
+    }
+
+    /// Replaces the allocator the scenario's `allocation.strategy` chose,
+    /// e.g. with one of your own (docs/allocation.md, "Adding a
+    /// strategy"). Call it before the first step.
+    pub fn set_allocator(&mut self, allocator: Box<dyn Allocator>) {
+        self.allocator = allocator;
+    }
+
+    /// Moves every robot one at a time in id order (the reference the
+    /// parallel contact pass is tested against); slower, same results.
+    #[doc(hidden)]
+    pub fn set_reference_contacts(&mut self, on: bool) {
+        self.reference_contacts = on;
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+    /// Each robot's allocation memory, by robot id (empty before the first
+    /// step): what its strategy remembers, e.g. the kind a `lerman` robot
+    /// forages and shows. Read by experiments that follow it over time.
+    pub fn memories(&self) -> &[crate::allocation::Memory] {
+        &self.memories
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    /// Simulated seconds elapsed.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    pub fn ended(&self) -> Option<EndReason> {
+        self.ended
+    }
+    /// Events that could not be carried out as written.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+    /// What each robot perceives now, by robot id: the pucks it senses and
+    /// may take (sensor range, field of view, occlusion, the claims it can
+    /// hear of, its speciality and switch rule), in puck-id order -- the
+    /// candidates the next step hands its allocator. Nothing for a failed
+    /// robot. Read-only, for observers (the Python module's environment);
+    /// builds its own puck grid: O(pucks + the pucks in the robots' view).
+    pub fn perceived(&self) -> Vec<Vec<Candidate>> {
+        let (w, sc) = (&self.world, &self.scenario);
+        let on_ground = || w.pucks.iter().filter(|p| p.state.on_ground());
+        let cell = (sc.robots.body.sensor_range / 2.0)
+            .max(1.0)
+            .max((w.arena.width() * w.arena.height() / w.pucks.len().max(1) as f64).sqrt());
+        let mut puck_grid = Grid::new(w.arena.width(), w.arena.height(), cell);
+        puck_grid.rebuild(on_ground().map(|p| (p.id, p.pos)));
+        let positions: Vec<Vec2> = w.robots.iter().map(|r| r.pos).collect();
+        let mut free_by_kind = vec![0; w.kinds.len()];
+        let mut claimed = Vec::new();
+        for p in &w.pucks {
+            match p.state {
+                PuckState::Free => free_by_kind[p.kind] += 1,
+                PuckState::Claimed(r) => claimed.push((p.kind, r)),
+                _ => {}
+            }
+        }
+        let view = View {
+            now: self.time,
+            kinds: &w.kinds,
+            homes: &w.homes,
+            home_grid: &self.scratch.home_grid,
+            max_home_radius: self.scratch.max_home_radius,
+            rect_homes: self.scratch.rect_homes,
+            obstacles: &w.obstacles,
+            pucks: &w.pucks,
+            puck_grid: &puck_grid,
+            positions: &positions,
+            body: &sc.robots.body,
+            physics: &sc.physics,
+            claims: sc.allocation.claims,
+            switch: sc.robots.switch,
+            free_by_kind: &free_by_kind,
+            claimed: &claimed,
+        };
+        w.robots
+            .iter()
+            .map(|r| {
+                let mut out = Vec::new();
+                if r.alive {
+                    view.candidates(r, &mut out);
+                }
+                out
+            })
+            .collect()
+    }
+
+    /// Delivered pucks that came back as new ones (continuous missions).
+    pub fn respawned(&self) -> usize {
+        self.respawned
+    }
+
+    /// Applies an event now, outside the scenario's schedule: live mode drops
+    /// pucks, obstacles and robots into a running mission, or fails a robot.
+    /// A mission that had ended with everything delivered (or stalled)
+    /// resumes. Bad requests are refused with a message, never clamped.
+    pub fn inject(&mut self, action: EventAction) -> Result<(), String> {
+        let sc = &self.scenario;
+        let w = &self.world;
+        if let EventAction::AddPucks(g) = &action {
+            if g.kind >= w.kinds.len() {
+                return Err(format!(
+                    "kind {} does not exist; kinds are 0..{}",
+                    g.kind,
+                    w.kinds.len()
+                ));
+            }
+            if !(g.radius > 0.0 && g.size > 0.0) {
+                return Err("puck radius and size must be greater than 0".into());
+            }
+            if g.size > sc.robots.body.capacity {
+                return Err(format!(
+                    "puck size {} exceeds the robots' capacity {}",
+                    g.size, sc.robots.body.capacity
+                ));
+            }
+            if let Placement::At(ps) = &g.placement {
+                if let Some(p) = ps.iter().find(|p| !w.arena.shrink(g.radius).contains(**p)) {
+                    return Err(format!("({:.2}, {:.2}) is outside the arena", p.x, p.y));
+                }
+                if let Some(p) = ps
+                    .iter()
+                    .find(|p| w.obstacles.iter().any(|o| o.surface(**p).0 < g.radius))
+                {
+                    return Err(format!("({:.2}, {:.2}) is inside an obstacle", p.x, p.y));
+                }
+            }
+        }
+        let scheduled = match action {
+            EventAction::AddPucks(group) => events::Action::AddPucks { group, spawn: None },
+            EventAction::AddObstacle(o) => events::Action::AddObstacle(o),
+            EventAction::AddRobots { count, near } => events::Action::AddRobots { count, near },
+            EventAction::FailRobot { robot } => events::Action::FailRobot { robot },
+            EventAction::SetKindFractions { fractions, redraw } => {
+                if fractions.len() != w.kinds.len()
+                    || fractions.iter().any(|f| !(0.0..=1.0).contains(f))
+                    || (fractions.iter().sum::<f64>() - 1.0).abs() > 1e-6
+                {
+                    return Err(format!(
+                        "kind fractions must be {} numbers in [0, 1] summing to 1",
+                        w.kinds.len()
+                    ));
+                }
+                events::Action::SetKindFractions { fractions, redraw }
+            }
+        };
+        if let events::Action::SetKindFractions { fractions, .. } = &scheduled {
+            self.kind_fractions = Some(fractions.clone());
+        }
+        if let Some(w) = events::apply(
+            &scheduled,
+            &self.scenario,
+            &mut self.world,
+            self.time,
+            &mut self.event_rng,
+        ) {
+            return Err(w);
+        }
+        self.scratch.touched();
+        if matches!(self.ended, Some(EndReason::AllDelivered | EndReason::Stalled)) {
+            self.ended = None;
+        }
+        Ok(())
+    }
+
+    /// Runs until the mission ends and returns the report.
+    pub fn run(&mut self) -> Report {
+        self.advance(u64::MAX);
+        self.report()
+    }
+
+    /// Steps until the mission ends or `max_steps` steps have run; returns
+    /// how many ran. With threads, the whole loop runs inside the pool, so
+    /// its workers stay awake between steps.
+    pub fn advance(&mut self, max_steps: u64) -> u64 {
+        let pool = self.pool.take();
+        let done = match &pool {
+            Some(p) if self.world.robots.len() >= PARALLEL_MIN_ROBOTS && self.allocator.parallel() => {
+                p.install(|| self.steps_here(max_steps, true))
+            }
+            _ => self.steps_here(max_steps, false),
+        };
+        self.pool = pool;
+        done
+    }
+
+    /// Advances the mission by one step of `dt`. Does nothing once it has ended.
+    pub fn step(&mut self) {
+        self.advance(1);
+    }
+
+    /// The report as of now (final once the mission has ended).
+    pub fn report(&self) -> Report {
+        crate::metrics::report(self)
+    }
+
+    /// Every delivery so far, in the order they happened.
+    pub fn deliveries(&self) -> &[Delivery] {
+        &self.deliveries
+    }
+
+    /// The time series recorded so far, when `output.every` asks for one.
+    pub fn series(&self) -> Option<&Series> {
+        self.series.as_ref().map(|r| r.series())
+    }
+}
+
+#[cfg(test)]
+mod tests;

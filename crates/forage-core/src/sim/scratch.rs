@@ -1,0 +1,208 @@
+//! What the step pipeline keeps between and within steps that is not the
+//! mission's state: spatial indexes, dense copies of positions, the
+//! robots' intents, per-thread blocks, running counts and the flags that
+//! say which of them events made stale. Everything here can be rebuilt
+//! from the [`World`]; dropping it would change no result, only the speed.
+
+use crate::allocation::{Awards, Bid, Candidate};
+use crate::geom::{Region, Vec2};
+use crate::grid::Grid;
+use crate::scenario::Scenario;
+use crate::world::{HomeIndex, PuckState, World};
+
+/// What one robot wants this step, decided from the snapshot. One cache
+/// line (ids as u32): the intents are a dense array written every step.
+#[derive(Clone, Copy, Debug)]
+#[repr(align(64))]
+pub(crate) struct Intent {
+    /// The motor schemas' wish; after driving, the velocity driven.
+    pub velocity: Vec2,
+    pub claim: Option<u32>,
+    pub release: Option<u32>,
+    pub grasp: Option<u32>,
+    pub deliver: Option<u32>,
+    pub near_robot: bool,
+    /// The smallest squared centre distance to another robot that
+    /// avoidance found within the influence radius (infinite if none; NaN
+    /// if avoidance did not run), so the move need not search again.
+    pub nearest_sq: f64,
+    /// Another robot is within contact reach: it moves in the
+    /// sequential pass instead of the parallel one.
+    pub contested: bool,
+}
+
+/// A puck or home id as stored in an [`Intent`] (the grid holds ids as
+/// u32 too; scenarios are far below 2^32 items).
+pub(crate) fn id32(id: Option<usize>) -> Option<u32> {
+    id.map(|i| i as u32)
+}
+
+impl Default for Intent {
+    fn default() -> Intent {
+        Intent {
+            velocity: Vec2::ZERO,
+            claim: None,
+            release: None,
+            grasp: None,
+            deliver: None,
+            near_robot: false,
+            nearest_sq: f64::NAN,
+            contested: false,
+        }
+    }
+}
+
+impl Intent {
+    /// Whether `apply` has anything to do for this robot.
+    pub fn has_task(&self) -> bool {
+        self.claim.is_some() || self.release.is_some() || self.grasp.is_some() || self.deliver.is_some()
+    }
+}
+
+/// A block's scratch space and what its robots leave for the sequential
+/// phases, in id order. Aligned to its own cache lines: the threads write
+/// their blocks' vector lengths constantly, and two blocks sharing a line
+/// would bounce it between the cores (false sharing).
+#[derive(Default)]
+#[repr(align(128))]
+pub(crate) struct Block {
+    pub candidates: Vec<Candidate>,
+    /// Bids of this block's idle robots (joint strategies), in id order.
+    pub bids: Vec<Bid>,
+    /// Robots with claims, releases, grasps or deliveries for `apply`.
+    pub tasks: Vec<u32>,
+    /// Robots that must move in the sequential contested pass.
+    pub contested: Vec<u32>,
+}
+
+/// The step pipeline's caches and buffers (see the module doc).
+pub(crate) struct StepScratch {
+    // Homes never move: indexed once.
+    pub home_grid: Grid,
+    pub home_index: HomeIndex,
+    /// The largest distance from a home's centre to its edge.
+    pub max_home_radius: f64,
+    /// Some home is a rectangle.
+    pub rect_homes: bool,
+
+    // The robots as of the start of the step.
+    pub robot_grid: Grid,
+    pub positions: Vec<Vec2>,
+    /// Which robots are parked (in a Stop state, or failed) at the start of the step.
+    pub parked: Vec<bool>,
+    /// Positions and parked flags being written by this step's moves
+    /// (swapped with `positions` and `parked` at its end).
+    pub next_positions: Vec<Vec2>,
+    pub next_parked: Vec<bool>,
+    /// Events or live changes touched the robots: `positions` and `parked`
+    /// must be read afresh from them (otherwise the move pass keeps both current).
+    pub robots_dirty: bool,
+
+    // The pucks.
+    pub puck_grid: Grid,
+    /// Events changed the pucks: rebuild the puck grid and recount.
+    pub pucks_dirty: bool,
+    /// Respawns added pucks the puck grid does not hold yet: rebuild it.
+    pub puck_grid_stale: bool,
+    /// The puck count when the puck grid was last rebuilt.
+    pub puck_grid_len: usize,
+    pub max_puck_radius: f64,
+    /// Free pucks per kind, kept up to date by `apply` (recounted after events).
+    pub free_by_kind: Vec<usize>,
+    /// Pucks in play (not delivered) per kind (recounted after events).
+    pub in_play: Vec<usize>,
+    /// Delivered pucks, kept up to date by `apply`.
+    pub delivered: usize,
+    /// (kind, claimant) of every claimed puck (range claims only).
+    pub claimed: Vec<(usize, usize)>,
+
+    // Allocation.
+    /// The kind each robot shows (`allocation::SHOWS_NOTHING` if none) and
+    /// how many show each kind, as of the start of the step; gathered only
+    /// for strategies that read them.
+    pub shown: Vec<u32>,
+    pub shown_by_kind: Vec<usize>,
+    /// A joint strategy's decision this step (reused).
+    pub awards: Awards,
+    pub bids: Vec<Bid>,
+
+    // The per-robot pass and what it leaves for the sequential phases.
+    pub intents: Vec<Intent>,
+    /// One per block of robots (see `step::block_size`).
+    pub blocks: Vec<Block>,
+    /// Robots alive, and alive in a Stop state, as of the last move pass.
+    pub working: usize,
+    pub stopped: usize,
+    /// The contested pass's neighbour positions (reused).
+    pub neighbours: Vec<Vec2>,
+    /// Continuous missions: the pucks delivered this step, to respawn.
+    pub to_respawn: Vec<usize>,
+}
+
+impl StepScratch {
+    /// Empty buffers and every cache marked stale, for `world`.
+    pub fn new(scenario: &Scenario, world: &World) -> StepScratch {
+        let (w, h) = (world.arena.width(), world.arena.height());
+        let body = &scenario.robots.body;
+        let mut home_grid = Grid::new(w, h, 8.0);
+        home_grid.rebuild(world.homes.iter().map(|h| (h.id, h.pos)));
+        let robot_cell = 2.0 * body.radius + scenario.motion.sphere_of_influence;
+        let puck_cell = (body.sensor_range / 2.0).max(1.0);
+        let kinds = scenario.kinds.len();
+        StepScratch {
+            home_index: HomeIndex::new(world),
+            max_home_radius: world.homes.iter().map(|h| h.region.extent()).fold(0.0, f64::max),
+            rect_homes: world
+                .homes
+                .iter()
+                .any(|h| matches!(h.region, Region::Rect { .. })),
+            home_grid,
+            // About one robot per cell (smaller cells cost more to rebuild
+            // than they save in queries, measured with callgrind), and never
+            // smaller than avoidance's reach.
+            robot_grid: Grid::new(
+                w,
+                h,
+                robot_cell.max((w * h / world.robots.len().max(1) as f64).sqrt()),
+            ),
+            positions: Vec::new(),
+            parked: Vec::new(),
+            next_positions: Vec::new(),
+            next_parked: Vec::new(),
+            robots_dirty: true,
+            puck_grid: Grid::new(
+                w,
+                h,
+                puck_cell.max((w * h / world.pucks.len().max(1) as f64).sqrt()),
+            ),
+            pucks_dirty: true,
+            puck_grid_stale: false,
+            puck_grid_len: 0,
+            max_puck_radius: 0.0,
+            free_by_kind: vec![0; kinds],
+            in_play: vec![0; kinds],
+            delivered: world
+                .pucks
+                .iter()
+                .filter(|p| matches!(p.state, PuckState::Delivered(_)))
+                .count(),
+            claimed: Vec::new(),
+            shown: Vec::new(),
+            shown_by_kind: vec![0; kinds],
+            awards: Awards::default(),
+            bids: Vec::new(),
+            intents: Vec::new(),
+            blocks: Vec::new(),
+            working: 0,
+            stopped: 0,
+            neighbours: Vec::new(),
+            to_respawn: Vec::new(),
+        }
+    }
+
+    /// Events or live changes touched the world: re-read robots and pucks.
+    pub fn touched(&mut self) {
+        self.pucks_dirty = true;
+        self.robots_dirty = true;
+    }
+}

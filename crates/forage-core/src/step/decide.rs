@@ -1,0 +1,209 @@
+//! Deciding one robot (phase 3): sense, fire at most one FSA transition,
+//! choose a task, sum the motor schemas.
+
+use crate::allocation::{self, Allocator, Bid, Candidate, Chooser, Memory, Observation, Teammates};
+use crate::fsa::{Behaviour, CompiledFsa};
+use crate::geom::{Rect, Vec2};
+use crate::grid::Grid;
+use crate::motion::{self, GoalKey, Seek};
+use crate::scenario::{MotionParams, Scenario};
+use crate::sensing::{HomeGoal, View};
+use crate::sim::scratch::{id32, Intent};
+use crate::world::Robot;
+
+/// What deciding one robot may read.
+pub(super) struct Decide<'a> {
+    pub view: View<'a>,
+    pub fsa: &'a CompiledFsa,
+    pub allocator: &'a dyn Allocator,
+    /// Whether the allocator observes every step (see `Allocator::observes`).
+    pub observes: bool,
+    pub joint: Option<&'a dyn allocation::Joint>,
+    pub team: Teammates<'a>,
+    pub robot_grid: &'a Grid,
+    pub parked: &'a [bool],
+    pub arena: &'a Rect,
+    pub sc: &'a Scenario,
+}
+
+/// One robot's sense -> FSA -> behaviour step; `candidates` is scratch space.
+pub(super) fn decide_robot(
+    ctx: &Decide,
+    r: &mut Robot,
+    memory: &mut Memory,
+    intent: &mut Intent,
+    candidates: &mut Vec<Candidate>,
+    bids: &mut Vec<Bid>,
+) {
+    let (view, fsa, sc) = (&ctx.view, ctx.fsa, ctx.sc);
+    let mp = &sc.motion;
+    let now = view.now;
+    let max_step = sc.robots.body.max_speed * sc.dt;
+    let per = view.perceive(r);
+    if per.target_lost {
+        r.metrics.conflicts += 1;
+    }
+    if !per.target_valid {
+        r.target = None;
+    }
+    r.home_goal = match (r.carrying, per.goal) {
+        (Some(_), Some(HomeGoal::Home(h))) => {
+            if r.home_goal != Some(h) {
+                r.home_area = per.home_area;
+            }
+            Some(h)
+        }
+        _ => None,
+    };
+    candidates.clear();
+    if r.carrying.is_none() && r.target.is_none() && fsa.looks_for_pucks[r.state] {
+        view.candidates(r, candidates);
+    }
+    if ctx.observes {
+        let pucks = view.pucks;
+        let obs = Observation {
+            robot: r.id,
+            pos: r.pos,
+            now,
+            dt: sc.dt,
+            kinds: view.kinds.len(),
+            candidates,
+            working_on: r.carrying.or(r.target).map(|p| pucks[p].kind),
+            delivered: r.metrics.delivered,
+            may_take: &|k| view.may_take(r, k),
+            team: &ctx.team,
+        };
+        // The robot is borrowed by `may_take`: draw from a copy of its RNG.
+        let mut rng = r.rng.clone();
+        let sent = ctx.allocator.observe(memory, &obs, &mut rng);
+        r.rng = rng;
+        r.metrics.messages += sent;
+    }
+    // One transition per step, the first whose condition holds.
+    if let Some(&(_, next)) = fsa.out[r.state]
+        .iter()
+        .find(|(cond, _)| cond.holds(|t| view.trigger(r, &per, t, candidates)))
+    {
+        enter(r, next, fsa.behaviours[next], now);
+    }
+    let behaviour = fsa.behaviours[r.state];
+    if r.target.is_some() && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp) {
+        intent.release = id32(r.target.take());
+    }
+    let mut v = Vec2::ZERO;
+    r.free_velocity = Vec2::ZERO;
+    match behaviour {
+        Behaviour::Start => {}
+        // A parked robot stays put but makes way for others, so a crowd of
+        // finished robots never walls anyone in.
+        Behaviour::Stop => {
+            let (way, seen) = motion::make_way(r.id, r.pos, r.radius, ctx.robot_grid, ctx.parked, mp);
+            v = way;
+            intent.nearest_sq = seen.nearest_sq;
+        }
+        Behaviour::WanderForObject | Behaviour::WanderForHome => {
+            v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp);
+        }
+        Behaviour::MoveToObject => {
+            if r.target.is_none() {
+                let chooser = Chooser {
+                    id: r.id,
+                    pos: r.pos,
+                    at_home: view.at_home(r),
+                    now,
+                };
+                if let Some(joint) = ctx.joint {
+                    // Bid now; the joint decision after this pass awards.
+                    let from = chooser.reference();
+                    bids.extend(candidates.iter().filter_map(|c| {
+                        let benefit = joint.benefit(c.pos.dist(from));
+                        (benefit > 0.0).then_some(Bid {
+                            robot: r.id as u32,
+                            puck: c.puck as u32,
+                            benefit,
+                        })
+                    }));
+                } else if let Some(p) = ctx.allocator.choose(&chooser, memory, candidates, &mut r.rng) {
+                    r.target = Some(p);
+                    r.target_disc = (view.pucks[p].pos, view.pucks[p].radius);
+                    intent.claim = id32(Some(p));
+                }
+            }
+            match r.target {
+                Some(t) => {
+                    let (at, radius) = r.target_disc;
+                    let gap = (at.dist(r.pos) - radius - r.radius).max(0.0);
+                    match r.progress.update(GoalKey::Puck(t), gap, now) {
+                        Seek::Goal => {
+                            v = motion::move_to(r.pos, at, mp.goal_gain, 0.0)
+                                .clamp_len(gap.max(0.5 * sc.physics.reach) / sc.dt)
+                        }
+                        Seek::Escape => v = escape(r, mp),
+                        Seek::GiveUp => {
+                            r.ignoring = Some((t, now + motion::IGNORE_S));
+                            r.metrics.abandoned += 1;
+                            intent.release = id32(r.target.take());
+                            intent.claim = None;
+                            v = escape(r, mp);
+                        }
+                    }
+                }
+                None => v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
+            }
+        }
+        Behaviour::PickUp => {
+            if per.near_object {
+                intent.grasp = id32(r.target);
+            }
+        }
+        Behaviour::MoveToHome => {
+            let goal = match per.goal {
+                Some(HomeGoal::Home(h)) => Some((GoalKey::Home(h), per.home_area.goal_from(r.pos, r.radius))),
+                Some(HomeGoal::Base) => Some((GoalKey::Base, r.base)),
+                None => None,
+            };
+            v = match goal {
+                Some((key, g)) => match r.progress.update(key, r.pos.dist(g), now) {
+                    Seek::Goal => motion::move_to(r.pos, g, mp.goal_gain, max_step),
+                    // A home is never given up: keep trying to get round.
+                    Seek::Escape | Seek::GiveUp => escape(r, mp),
+                },
+                None => motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
+            };
+        }
+        Behaviour::PutIn => {
+            if let (Some(HomeGoal::Home(h)), true, Some(_)) = (per.goal, per.near_home, r.carrying) {
+                intent.deliver = id32(Some(h));
+            }
+        }
+    }
+    if !matches!(
+        behaviour,
+        Behaviour::Start | Behaviour::Stop | Behaviour::PickUp | Behaviour::PutIn
+    ) {
+        let (avoid_r, seen) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
+        let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
+        r.free_velocity = (v + avoid_s * mp.avoid_gain).clamp_len(sc.robots.body.max_speed);
+        v += (avoid_r + avoid_s) * mp.avoid_gain;
+        intent.near_robot = seen.near;
+        intent.nearest_sq = seen.nearest_sq;
+    }
+    intent.velocity = v.clamp_len(sc.robots.body.max_speed);
+}
+
+/// Wander with a fresh direction on entering an escape, so a robot stuck
+/// behind an obstacle leaves the local minimum.
+fn escape(r: &mut Robot, mp: &MotionParams) -> Vec2 {
+    if r.progress.take_fresh() {
+        r.wander_left = 0;
+    }
+    motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp)
+}
+
+/// Moves a robot into FSA state `next`, keeping the Stop bookkeeping.
+fn enter(r: &mut Robot, next: usize, behaviour: Behaviour, now: f64) {
+    r.close_state(now);
+    r.state = next;
+    r.progress.reset();
+    r.metrics.stopped_at = (behaviour == Behaviour::Stop).then_some(now);
+}

@@ -1,0 +1,173 @@
+//! Driving and moving: the free move in the per-robot pass (phase 3) and
+//! the contested robots' moves, one at a time in id order (phase 6).
+
+use super::contact_reach;
+use crate::contacts;
+use crate::fsa::Behaviour;
+use crate::geom::{Rect, Vec2};
+use crate::grid::Grid;
+use crate::motion;
+use crate::scenario::Contacts;
+use crate::sim::scratch::Intent;
+use crate::sim::Simulation;
+use crate::world::{Robot, World};
+
+impl Simulation {
+    /// Moves the robots that were within contact reach of another, one at
+    /// a time in id order against the others' current positions. Contact
+    /// reach is symmetric, so none of them can touch a robot that already
+    /// moved in parallel: the result is that of moving every robot in id
+    /// order. Then the next positions become the snapshot's.
+    pub(super) fn move_contested(&mut self) {
+        let dt = self.scenario.dt;
+        let max_speed = self.scenario.robots.body.max_speed;
+        let reach = contact_reach(&self.scenario);
+        let World {
+            robots,
+            obstacles,
+            arena,
+            ..
+        } = &mut self.world;
+        for i in self
+            .scratch
+            .blocks
+            .iter()
+            .flat_map(|b| &b.contested)
+            .map(|&i| i as usize)
+        {
+            let (r, intent) = (&mut robots[i], &self.scratch.intents[i]);
+            self.scratch.neighbours.clear();
+            let next = &self.scratch.next_positions;
+            self.scratch.robot_grid.for_each_within(r.pos, reach, |j, _| {
+                if j != i {
+                    self.scratch.neighbours.push(next[j]);
+                }
+            });
+            let m = contacts::solid_move(
+                r.pos,
+                intent.velocity * dt,
+                r.radius,
+                arena,
+                obstacles,
+                &self.scratch.neighbours,
+            );
+            finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt, max_speed);
+            self.scratch.next_positions[i] = m.pos;
+        }
+        std::mem::swap(&mut self.scratch.positions, &mut self.scratch.next_positions);
+        std::mem::swap(&mut self.scratch.parked, &mut self.scratch.next_parked);
+    }
+}
+
+/// What moving one robot may read.
+pub(super) struct Act<'a> {
+    pub dt: f64,
+    pub max_speed: f64,
+    /// Centre distance within which two robots' moves this step may touch.
+    pub reach: f64,
+    /// The radius avoidance searches (see `Intent::nearest_sq`).
+    pub influence: f64,
+    pub kinematics: crate::scenario::Kinematics,
+    pub contacts: Contacts,
+    /// The arena less the wall clearance (for `Contacts::None`).
+    pub room: Rect,
+    pub arena: &'a Rect,
+    pub obstacles: &'a [crate::geom::Obstacle],
+    pub robot_grid: &'a Grid,
+    pub behaviours: &'a [Behaviour],
+    /// Defer every moving robot to the sequential pass (the reference).
+    pub all_contested: bool,
+}
+
+/// Drives robot `r` and, unless another robot is within contact reach
+/// (then it is marked contested and moved later, in id order), moves it.
+/// Writes its entries of the next `positions` and `parked` arrays and
+/// returns (1 if alive, 1 if alive and stopped) for the end-of-step counts.
+pub(super) fn move_free(
+    ctx: &Act,
+    r: &mut Robot,
+    intent: &mut Intent,
+    pos: &mut Vec2,
+    parked: &mut bool,
+) -> (usize, usize) {
+    *pos = r.pos;
+    if !r.alive {
+        *parked = true;
+        return (0, 0);
+    }
+    let stopped = ctx.behaviours[r.state] == Behaviour::Stop;
+    *parked = stopped;
+    let vel = match ctx.kinematics {
+        // Faces where it drives; the wish is driven as it is.
+        crate::scenario::Kinematics::Holonomic => {
+            let speed = intent.velocity.norm();
+            if speed < motion::STANDSTILL {
+                Vec2::ZERO
+            } else {
+                r.facing = intent.velocity * (1.0 / speed);
+                intent.velocity
+            }
+        }
+        k => {
+            let before = r.heading();
+            let (heading, vel) = motion::drive(before, intent.velocity, k, ctx.dt);
+            if heading != before {
+                r.facing = Vec2::from_angle(heading);
+            }
+            vel
+        }
+    };
+    intent.velocity = vel;
+    let from = r.pos;
+    let to = match ctx.contacts {
+        Contacts::Solid if vel == Vec2::ZERO => from,
+        Contacts::Solid => {
+            // Avoidance has usually searched a wider disc around the same
+            // snapshot position already; the test is the grid's own
+            // (squared distance within reach), so it stays symmetric.
+            let near = match intent.nearest_sq {
+                d2 if ctx.influence >= ctx.reach && !d2.is_nan() => d2 <= ctx.reach * ctx.reach,
+                _ => {
+                    let mut near = false;
+                    ctx.robot_grid
+                        .for_each_within(from, ctx.reach, |j, _| near |= j != r.id);
+                    near
+                }
+            };
+            if near || ctx.all_contested {
+                intent.contested = true;
+                return (1, stopped as usize);
+            }
+            contacts::solid_move(from, vel * ctx.dt, r.radius, ctx.arena, ctx.obstacles, &[]).pos
+        }
+        Contacts::None => ctx.room.closest_point(from + vel * ctx.dt),
+    };
+    finish_move(r, to, intent.near_robot, ctx.dt, ctx.max_speed);
+    *pos = to;
+    (1, stopped as usize)
+}
+
+/// Puts robot `r` at `to` and books the move's distance and, when another
+/// robot was within avoidance range or blocked it, the proximity time and
+/// the time lost.
+fn finish_move(r: &mut Robot, to: Vec2, interfered: bool, dt: f64, max_speed: f64) {
+    r.metrics.distance += to.dist(r.pos);
+    if interfered {
+        r.metrics.proximity += dt;
+        r.metrics.interference += time_lost(r.free_velocity, to - r.pos, dt, max_speed);
+    }
+    r.pos = to;
+}
+
+/// Seconds lost in one step: how far the step `moved` fell short of the
+/// unobstructed step `free * dt` along that step's direction, as time at
+/// full speed. Nothing is lost when the robot had nowhere to go; a step
+/// pushed backwards loses more than its own duration.
+pub fn time_lost(free: Vec2, moved: Vec2, dt: f64, max_speed: f64) -> f64 {
+    let speed = free.norm();
+    if speed < motion::STANDSTILL || max_speed <= 0.0 {
+        return 0.0;
+    }
+    let progress = moved.dot(free) / speed;
+    (speed * dt - progress).max(0.0) / max_speed
+}
