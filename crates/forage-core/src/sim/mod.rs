@@ -14,8 +14,12 @@ use crate::rng::{self, SimRng};
 use crate::scenario::{EventAction, Placement, Scenario};
 use crate::sensing::View;
 use crate::series::{Recorder, Series};
+use crate::step::workers::Workers;
 use crate::world::{BuildError, PuckState, World};
 use scratch::StepScratch;
+
+/// More threads than any machine this runs on has cores.
+pub const MAX_THREADS: usize = 1024;
 
 pub use crate::step::{time_lost, PARALLEL_MIN_ROBOTS};
 
@@ -53,8 +57,8 @@ pub struct Simulation {
     pub(crate) series: Option<Recorder>,
 
     // How to run the step.
-    /// Threads for the per-robot pass (`None` = this thread only).
-    pub(crate) pool: Option<rayon::ThreadPool>,
+    /// Threads for the parallel phases (1 = this thread only).
+    pub(crate) threads: usize,
     /// Move every robot in the sequential contact pass (the reference
     /// algorithm the parallel pass must reproduce; for tests).
     pub(crate) reference_contacts: bool,
@@ -110,7 +114,7 @@ impl Simulation {
             deliveries: Vec::new(),
             warnings: Vec::new(),
             series,
-            pool: None,
+            threads: 1,
             reference_contacts: false,
             scratch: StepScratch::new(&scenario, &world),
             world,
@@ -122,16 +126,10 @@ impl Simulation {
     /// are identical for any count; teams under [`PARALLEL_MIN_ROBOTS`]
     /// always run on one thread.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), String> {
-        self.pool = if threads <= 1 {
-            None
-        } else {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| format!("cannot start {threads} threads: {e}"))?,
-            )
-        };
+        if threads == 0 || threads > MAX_THREADS {
+            return Err(format!("threads must be 1 to {MAX_THREADS}, not {threads}"));
+        }
+        self.threads = threads;
         Ok(())
     }
 
@@ -315,18 +313,14 @@ impl Simulation {
     }
 
     /// Steps until the mission ends or `max_steps` steps have run; returns
-    /// how many ran. With threads, the whole loop runs inside the pool, so
-    /// its workers stay awake between steps.
+    /// how many ran. With threads, one team of worker threads serves every step
+    /// of this call (see `step::workers`): advance many steps per call.
     pub fn advance(&mut self, max_steps: u64) -> u64 {
-        let pool = self.pool.take();
-        let done = match &pool {
-            Some(p) if self.world.robots.len() >= PARALLEL_MIN_ROBOTS && self.allocator.parallel() => {
-                p.install(|| self.steps_here(max_steps, true))
-            }
-            _ => self.steps_here(max_steps, false),
-        };
-        self.pool = pool;
-        done
+        if self.threads > 1 && self.world.robots.len() >= PARALLEL_MIN_ROBOTS && self.allocator.parallel() {
+            Workers::with(self.threads, |workers| self.steps_here(max_steps, Some(workers)))
+        } else {
+            self.steps_here(max_steps, None)
+        }
     }
 
     /// Advances the mission by one step of `dt`. Does nothing once it has ended.

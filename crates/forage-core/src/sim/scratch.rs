@@ -73,6 +73,8 @@ pub(crate) struct Block {
     pub tasks: Vec<u32>,
     /// Robots that must move in the sequential contested pass.
     pub contested: Vec<u32>,
+    /// Its robots alive, and alive in a Stop state, after its pass.
+    pub counts: (usize, usize),
 }
 
 /// The step pipeline's caches and buffers (see the module doc).

@@ -22,9 +22,11 @@ mod events;
 mod moves;
 mod pass;
 mod snapshot;
+pub(crate) mod workers;
 
 use crate::scenario::Scenario;
 use crate::sim::Simulation;
+use workers::Workers;
 
 pub use moves::time_lost;
 
@@ -35,24 +37,24 @@ const PUCK_GRID_REFRESH: u64 = 64;
 pub const PARALLEL_MIN_ROBOTS: usize = 1024;
 
 impl Simulation {
-    /// Runs up to `max_steps` steps on this thread (`parallel`: the
-    /// per-robot pass spreads over the current rayon pool).
-    pub(crate) fn steps_here(&mut self, max_steps: u64, parallel: bool) -> u64 {
+    /// Runs up to `max_steps` steps on this thread, the parallel phases
+    /// shared with `workers` if there is one.
+    pub(crate) fn steps_here(&mut self, max_steps: u64, workers: Option<&Workers>) -> u64 {
         let mut done = 0;
         while done < max_steps && self.ended.is_none() {
-            self.step_here(parallel);
+            self.step_here(workers);
             done += 1;
         }
         done
     }
 
-    fn step_here(&mut self, parallel: bool) {
+    fn step_here(&mut self, workers: Option<&Workers>) {
         if self.ended.is_some() {
             return;
         }
         self.fire_events();
         self.snapshot();
-        self.decide_and_move(parallel);
+        self.decide_and_move(workers);
         self.assign_jointly();
         self.apply();
         self.move_contested();
@@ -65,11 +67,10 @@ impl Simulation {
 
 /// The robots are split into contiguous blocks of ids, one per thread, and
 /// each robot is touched once per step, in its block's pass, so its state
-/// stays in one core's cache (rayon hands a block to the same worker step
+/// stays in one core's cache (the same worker takes the same block step
 /// after step within one `advance`).
-pub(crate) fn block_size(robots: usize, parallel: bool) -> usize {
-    let blocks = if parallel { rayon::current_num_threads() } else { 1 };
-    robots.div_ceil(blocks).max(1)
+pub(crate) fn block_size(robots: usize, threads: usize) -> usize {
+    robots.div_ceil(threads.max(1)).max(1)
 }
 
 /// Centre distance within which two robots' moves in one step may touch:

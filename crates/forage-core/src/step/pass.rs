@@ -4,6 +4,7 @@
 
 use super::decide::{decide_robot, Decide};
 use super::moves::{move_free, Act};
+use super::workers::{Shards, Workers};
 use super::{block_size, contact_reach};
 use crate::allocation::{self, Memory, Teammates};
 use crate::geom::Vec2;
@@ -12,7 +13,6 @@ use crate::sensing::View;
 use crate::sim::scratch::{Block, Intent};
 use crate::sim::Simulation;
 use crate::world::{Robot, World};
-use rayon::prelude::*;
 
 impl Simulation {
     /// For every robot: sense, fire at most one FSA transition, choose a
@@ -21,7 +21,7 @@ impl Simulation {
     /// writes only itself, its intent and its entries of the next
     /// positions and parked flags, so blocks of robots run in parallel with
     /// identical results; a robot is touched once per step, on one core.
-    pub(super) fn decide_and_move(&mut self, parallel: bool) {
+    pub(super) fn decide_and_move(&mut self, workers: Option<&Workers>) {
         let sc = &self.scenario;
         let World {
             robots,
@@ -87,8 +87,9 @@ impl Simulation {
         self.scratch.intents.resize(n, Intent::default());
         self.scratch.next_positions.resize(n, Vec2::ZERO);
         self.scratch.next_parked.resize(n, true);
-        let size = block_size(n, parallel);
-        self.scratch.blocks.resize_with(n.div_ceil(size), Block::default);
+        let threads = workers.map_or(1, Workers::threads);
+        let size = block_size(n, threads);
+        self.scratch.blocks.resize_with(threads, Block::default);
         type Part<'p> = (
             (
                 ((&'p mut [Robot], &'p mut [Memory]), &'p mut [Intent]),
@@ -124,37 +125,46 @@ impl Simulation {
                     b.contested.push(r.id as u32);
                 }
             }
-            counts
+            b.counts = counts;
         };
-        let (working, stopped) = match parallel {
-            // Called inside the pool (see `advance`).
-            true => robots
-                .par_chunks_mut(size)
-                .zip(self.memories.par_chunks_mut(size))
-                .zip(self.scratch.intents.par_chunks_mut(size))
-                .zip(
-                    self.scratch
-                        .next_positions
-                        .par_chunks_mut(size)
-                        .zip(self.scratch.next_parked.par_chunks_mut(size)),
-                )
-                .zip(self.scratch.blocks.par_iter_mut())
-                .map(work)
-                .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1)),
-            false => robots
-                .chunks_mut(size)
-                .zip(self.memories.chunks_mut(size))
-                .zip(self.scratch.intents.chunks_mut(size))
-                .zip(
-                    self.scratch
-                        .next_positions
-                        .chunks_mut(size)
-                        .zip(self.scratch.next_parked.chunks_mut(size)),
-                )
-                .zip(self.scratch.blocks.iter_mut())
-                .map(work)
-                .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1)),
-        };
+        match workers {
+            Some(workers) => {
+                let robots = Shards::new(robots, size);
+                let memories = Shards::new(&mut self.memories, size);
+                let intents = Shards::new(&mut self.scratch.intents, size);
+                let positions = Shards::new(&mut self.scratch.next_positions, size);
+                let parked = Shards::new(&mut self.scratch.next_parked, size);
+                let blocks = Shards::new(&mut self.scratch.blocks, 1);
+                // SAFETY: thread t takes chunk t of each, once.
+                workers.run(&|t| unsafe {
+                    work((
+                        (
+                            ((robots.chunk(t), memories.chunk(t)), intents.chunk(t)),
+                            (positions.chunk(t), parked.chunk(t)),
+                        ),
+                        &mut blocks.chunk(t)[0],
+                    ))
+                });
+            }
+            None => work((
+                (
+                    (
+                        (&mut robots[..], &mut self.memories[..]),
+                        &mut self.scratch.intents[..],
+                    ),
+                    (
+                        &mut self.scratch.next_positions[..],
+                        &mut self.scratch.next_parked[..],
+                    ),
+                ),
+                &mut self.scratch.blocks[0],
+            )),
+        }
+        let (working, stopped) = self
+            .scratch
+            .blocks
+            .iter()
+            .fold((0, 0), |a, b| (a.0 + b.counts.0, a.1 + b.counts.1));
         self.scratch.working = working;
         self.scratch.stopped = stopped;
     }
