@@ -263,6 +263,31 @@ impl Buckets {
     }
 }
 
+/// What a rebuild split over several threads needs (see
+/// `step::snapshot`): the cell a point is filed in, and the arrays to fill
+/// once the cell starts are known. The result is the sequential
+/// [`Grid::rebuild`]'s, entry for entry, when each cell's entries are
+/// written in item order.
+impl Grid {
+    /// The cell `p` is filed in by a rebuild.
+    pub(crate) fn cell_index(&self, p: Vec2) -> u32 {
+        (self.row(p.y) * self.cols + self.col(p.x)) as u32
+    }
+
+    pub(crate) fn cell_count(&self) -> usize {
+        self.cols * self.rows
+    }
+
+    /// Sizes the grid for `len` items and hands out its cell starts
+    /// (`cell_count() + 1` of them, to be set) and its entries (to be
+    /// written, each exactly once).
+    pub(crate) fn refill(&mut self, len: usize) -> (&mut [u32], &mut [(u32, Vec2)]) {
+        self.entries.clear();
+        self.entries.resize(len, (0, Vec2::ZERO));
+        (&mut self.start, &mut self.entries)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -142,3 +142,33 @@ fn every_strategy_gives_identical_missions_on_one_and_two_threads() {
         );
     }
 }
+
+/// One team of workers serves every step of an `advance` call (the grid
+/// rebuild and the per-robot pass as team jobs, parked between phases);
+/// three threads split the robots unevenly. Stepping one at a time on one
+/// thread gives the same mission.
+#[test]
+fn one_worker_team_for_many_steps_equals_stepping_on_one_thread() {
+    let sc = large(TeamKind::Heterogeneous, Claims::Global, 21);
+    let one = run(&sc, 1, 160);
+    for threads in [2, 3] {
+        let mut sim = Simulation::new(sc.clone()).unwrap();
+        sim.set_threads(threads).unwrap();
+        assert_eq!(sim.advance(100), 100);
+        assert_eq!(sim.advance(60), 60);
+        let got = (serde_json::to_string(&sim.report()).unwrap(), state_hash(&sim));
+        assert_eq!(got.1, one.1, "{threads} threads: final states differ");
+        assert_eq!(got.0, one.0, "{threads} threads: reports differ");
+    }
+}
+
+#[test]
+fn a_thread_count_out_of_range_is_refused() {
+    let mut sim = Simulation::new(large(TeamKind::Homogeneous, Claims::Global, 1)).unwrap();
+    assert_eq!(
+        sim.set_threads(0).unwrap_err(),
+        "threads must be 1 to 1024, not 0"
+    );
+    assert!(sim.set_threads(5000).is_err());
+    assert!(sim.set_threads(2).is_ok());
+}

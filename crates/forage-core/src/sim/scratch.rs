@@ -96,6 +96,10 @@ pub(crate) struct StepScratch {
     /// (swapped with `positions` and `parked` at its end).
     pub next_positions: Vec<Vec2>,
     pub next_parked: Vec<bool>,
+    /// Each robot's cell in `robot_grid` and each thread's robots per
+    /// cell (the parallel rebuild's counting sort, see `step::snapshot`).
+    pub robot_cells: Vec<u32>,
+    pub cell_counts: Vec<Vec<u32>>,
     /// Events or live changes touched the robots: `positions` and `parked`
     /// must be read afresh from them (otherwise the move pass keeps both current).
     pub robots_dirty: bool,
@@ -171,6 +175,8 @@ impl StepScratch {
             parked: Vec::new(),
             next_positions: Vec::new(),
             next_parked: Vec::new(),
+            robot_cells: Vec::new(),
+            cell_counts: Vec::new(),
             robots_dirty: true,
             puck_grid: Grid::new(
                 w,

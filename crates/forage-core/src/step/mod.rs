@@ -53,7 +53,7 @@ impl Simulation {
             return;
         }
         self.fire_events();
-        self.snapshot();
+        self.snapshot(workers);
         self.decide_and_move(workers);
         self.assign_jointly();
         self.apply();

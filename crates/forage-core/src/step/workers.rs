@@ -174,6 +174,37 @@ impl<T> Shards<T> {
     }
 }
 
+/// A slice that several threads of one team job write at slots they own
+/// (e.g. a parallel counting sort: each thread writes the slots its own
+/// counts reserved).
+pub(crate) struct Scatter<T> {
+    ptr: *mut T,
+    len: usize,
+}
+
+// SAFETY: every slot is written by one thread only (the contract of `write`).
+unsafe impl<T: Send> Sync for Scatter<T> {}
+
+impl<T> Scatter<T> {
+    pub fn new(slice: &mut [T]) -> Scatter<T> {
+        Scatter {
+            ptr: slice.as_mut_ptr(),
+            len: slice.len(),
+        }
+    }
+
+    /// Writes `value` at `slot`.
+    ///
+    /// # Safety
+    /// Within one job no other thread writes or reads `slot`, and the slice
+    /// given to `new` is not otherwise used until the job is over.
+    pub unsafe fn write(&self, slot: usize, value: T) {
+        assert!(slot < self.len, "slot {slot} outside 0..{}", self.len);
+        // SAFETY: in bounds (checked); owned by this thread by the contract.
+        unsafe { self.ptr.add(slot).write(value) }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
