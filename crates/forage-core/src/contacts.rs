@@ -47,6 +47,7 @@ pub struct Moved {
 /// along it. `others` are the current centres of the robots that could be
 /// touched. A body that starts overlapping (it should not) may still move
 /// as long as the overlap does not deepen.
+#[inline]
 pub fn solid_move(
     from: Vec2,
     step: Vec2,
@@ -55,17 +56,17 @@ pub fn solid_move(
     obstacles: &[Obstacle],
     others: &[Vec2],
 ) -> Moved {
-    let pen = |q: Vec2| penetration(q, radius, arena, obstacles, others, radius);
     if step == Vec2::ZERO {
         return Moved {
             pos: from,
             blocked_by_robot: false,
         };
     }
-    // The common case first: the whole move is free (one penetration test).
+    // The common case first, inlined into the caller: the whole move is
+    // free, and only the walls are about (the four depths `penetration`
+    // would take).
     let tolerance = crate::world::OVERLAP_TOLERANCE * 0.5;
     if obstacles.is_empty() && others.is_empty() {
-        // Only the walls: the same four depths `penetration` would take.
         let q = from + step;
         if radius - (q.x - arena.min.x) <= tolerance
             && radius - (arena.max.x - q.x) <= tolerance
@@ -78,6 +79,21 @@ pub fn solid_move(
             };
         }
     }
+    contact_move(from, step, radius, arena, obstacles, others)
+}
+
+/// [`solid_move`] against obstacles, other robots or a wall within reach.
+#[inline(never)]
+fn contact_move(
+    from: Vec2,
+    step: Vec2,
+    radius: f64,
+    arena: &Rect,
+    obstacles: &[Obstacle],
+    others: &[Vec2],
+) -> Moved {
+    let pen = |q: Vec2| penetration(q, radius, arena, obstacles, others, radius);
+    let tolerance = crate::world::OVERLAP_TOLERANCE * 0.5;
     let end = pen(from + step);
     if end.0 <= tolerance {
         return Moved {
