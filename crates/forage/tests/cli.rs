@@ -349,6 +349,32 @@ fn bench_reports_throughput_per_case_and_thread_count() {
         "{}",
         stderr(&bad)
     );
+    // --concurrent: one row per copy, all marked with how many ran at once.
+    let v = json(&[
+        "bench",
+        "--cases",
+        "e4-homogeneous",
+        "--threads",
+        "1",
+        "--concurrent",
+        "2",
+        "--steps",
+        "20",
+        "--json",
+    ]);
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 2, "{v}");
+    assert!(
+        rows.iter().all(|r| r["concurrent"] == 2 && r["steps"] == 20),
+        "{v}"
+    );
+    let bad = forage(&["bench", "--concurrent", "0", "--steps", "1"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        stderr(&bad).contains("--concurrent: must be 1 to 64 copies at once, not 0"),
+        "{}",
+        stderr(&bad)
+    );
     let bad = forage(&["bench", "--cases", "nope", "--steps", "1"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(

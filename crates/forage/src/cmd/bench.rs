@@ -4,7 +4,7 @@
 use crate::Failure;
 use forage_core::scenario::{AuctionKind, Strategy};
 use serde::{Deserialize, Serialize};
-use std::process::Command;
+use std::process::{Command, Stdio};
 use std::time::Instant;
 
 /// The fixed set, smallest first.
@@ -36,6 +36,12 @@ pub struct Args {
     /// auction (the strategy column then reads `auction-bertsekas`)
     #[arg(long = "set", value_name = "FIELD=VALUE")]
     set: Vec<String>,
+    /// Run this many copies of each case at the same time, each in its own
+    /// process (one row each). `--threads 1 --concurrent 2` runs two
+    /// single-thread missions side by side: what they lose against one
+    /// alone is the machine's limit (shared cores, caches, memory), not the code's
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    concurrent: usize,
     /// Print the results as JSON instead of a table
     #[arg(long)]
     json: bool,
@@ -59,6 +65,13 @@ struct Row {
     ns_per_robot_step: f64,
     /// Peak resident memory of the process (VmHWM), KiB.
     peak_rss_kib: Option<u64>,
+    /// How many copies of the case ran at the same time (`--concurrent`).
+    #[serde(default = "one_at_a_time")]
+    concurrent: usize,
+}
+
+fn one_at_a_time() -> usize {
+    1
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
@@ -76,6 +89,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
     }
     if a.threads.contains(&0) {
         return Err(Failure::input("--threads: thread counts must be at least 1"));
+    }
+    if !(1..=64).contains(&a.concurrent) {
+        return Err(Failure::input(format!(
+            "--concurrent: must be 1 to 64 copies at once, not {}",
+            a.concurrent
+        )));
     }
     if let Some(bad) = a.strategies.iter().find(|s| Strategy::from_name(s).is_none()) {
         let names: Vec<&str> = Strategy::ALL.iter().map(|s| s.name()).collect();
@@ -109,9 +128,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
             .flat_map(|s| a.threads.iter().map(move |t| (s, t)))
         {
             note!(
-                "bench: {case}{} on {t} thread(s), {} steps ...",
+                "bench: {case}{} on {t} thread(s), {} steps{} ...",
                 strategy.map_or(String::new(), |s| format!(" with {s}")),
-                a.steps
+                a.steps,
+                match a.concurrent {
+                    1 => String::new(),
+                    k => format!(", {k} copies at once"),
+                }
             );
             let mut cmd = Command::new(&exe);
             cmd.args([
@@ -129,27 +152,39 @@ pub fn run(a: Args) -> Result<(), Failure> {
             for s in &a.set {
                 cmd.args(["--set", s]);
             }
-            let out = cmd.output().map_err(|e| Failure {
-                message: format!("cannot run {}: {e}", exe.display()),
-                code: 1,
-            })?;
-            if !out.status.success() {
-                // The child's own `error: ` prefixes go: ours is added once.
-                let child = String::from_utf8_lossy(&out.stderr);
-                let child: Vec<&str> = child
-                    .lines()
-                    .map(|l| l.strip_prefix("error: ").unwrap_or(l))
-                    .collect();
-                return Err(Failure {
-                    message: format!("bench case {case} failed:\n{}", child.join("\n")),
-                    code: out.status.code().unwrap_or(1).clamp(1, 255) as u8,
-                });
+            cmd.stdout(Stdio::piped()).stderr(Stdio::piped());
+            // Start every copy, then wait for each in turn.
+            let children = (0..a.concurrent)
+                .map(|_| cmd.spawn())
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| Failure {
+                    message: format!("cannot run {}: {e}", exe.display()),
+                    code: 1,
+                })?;
+            for child in children {
+                let out = child.wait_with_output().map_err(|e| Failure {
+                    message: format!("cannot run {}: {e}", exe.display()),
+                    code: 1,
+                })?;
+                if !out.status.success() {
+                    // The child's own `error: ` prefixes go: ours is added once.
+                    let child = String::from_utf8_lossy(&out.stderr);
+                    let child: Vec<&str> = child
+                        .lines()
+                        .map(|l| l.strip_prefix("error: ").unwrap_or(l))
+                        .collect();
+                    return Err(Failure {
+                        message: format!("bench case {case} failed:\n{}", child.join("\n")),
+                        code: out.status.code().unwrap_or(1).clamp(1, 255) as u8,
+                    });
+                }
+                let mut row: Row = serde_json::from_slice(&out.stdout).map_err(|e| Failure {
+                    message: format!("bench case {case}: bad child output: {e}"),
+                    code: 1,
+                })?;
+                row.concurrent = a.concurrent;
+                rows.push(row);
             }
-            let row: Row = serde_json::from_slice(&out.stdout).map_err(|e| Failure {
-                message: format!("bench case {case}: bad child output: {e}"),
-                code: 1,
-            })?;
-            rows.push(row);
         }
     }
     if a.json {
@@ -200,6 +235,7 @@ fn one(
         steps_per_s: done as f64 / step_s,
         ns_per_robot_step: step_s * 1e9 / robot_steps.max(1.0),
         peak_rss_kib: peak_rss_kib(),
+        concurrent: 1,
     })
 }
 
@@ -221,12 +257,13 @@ fn peak_rss_kib() -> Option<u64> {
 
 fn table(rows: &[Row]) -> String {
     let mut s = format!(
-        "{:<18} {:<17} {:>7} {:>8} {:>7} {:>6} {:>14} {:>9} {:>9} {:>10} {:>9}\n",
+        "{:<18} {:<17} {:>7} {:>8} {:>7} {:>7} {:>6} {:>14} {:>9} {:>9} {:>10} {:>9}\n",
         "scenario",
         "strategy",
         "robots",
         "pucks",
         "threads",
+        "at once",
         "steps",
         "robot-steps/s",
         "steps/s",
@@ -236,12 +273,13 @@ fn table(rows: &[Row]) -> String {
     );
     for r in rows {
         s.push_str(&format!(
-            "{:<18} {:<17} {:>7} {:>8} {:>7} {:>6} {:>14.3e} {:>9.1} {:>9.1} {:>10} {:>9.2}\n",
+            "{:<18} {:<17} {:>7} {:>8} {:>7} {:>7} {:>6} {:>14.3e} {:>9.1} {:>9.1} {:>10} {:>9.2}\n",
             r.scenario,
             r.strategy,
             r.robots,
             r.pucks,
             r.threads,
+            r.concurrent,
             r.steps,
             r.robot_steps_per_s,
             r.steps_per_s,
