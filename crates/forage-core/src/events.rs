@@ -3,6 +3,8 @@
 //! is built, so a scenario whose events cannot be placed fails up front.
 
 use crate::geom::{Obstacle, Region, Vec2};
+use crate::id;
+use crate::log;
 use crate::rng::SimRng;
 use crate::scenario::{Event, EventAction, Placement, PuckGroup, Scenario};
 use crate::world::{BuildError, PuckState, RobotId, World};
@@ -107,27 +109,56 @@ pub fn schedule(sc: &Scenario, world: &World, rng: &mut SimRng) -> Result<Vec<Sc
     Ok(out)
 }
 
-/// Applies one event to the world at time `now`. Returns a warning when the
-/// event could not be carried out as written (it is also reported).
+/// Applies one event to the world at time `now`, telling `publish` what
+/// happened (see [`crate::log`]). Returns a warning when the event could
+/// not be carried out as written (it is also reported).
 pub fn apply(
     action: &Action,
     sc: &Scenario,
     world: &mut World,
     now: f64,
     rng: &mut SimRng,
+    publish: &mut impl FnMut(log::Event),
 ) -> Option<String> {
     match action {
-        Action::AddPucks { group, spawn } => world.add_pucks(group, spawn.as_ref(), now, rng).err(),
+        Action::AddPucks { group, spawn } => {
+            let first = world.pucks.len();
+            let warning = world.add_pucks(group, spawn.as_ref(), now, rng).err();
+            if world.pucks.len() > first {
+                publish(log::Event::PucksAdded {
+                    first: id::PuckId::new(first),
+                    count: (world.pucks.len() - first) as u32,
+                });
+            }
+            warning
+        }
         Action::AddObstacle(o) => {
             world.obstacles.push(*o);
+            publish(log::Event::ObstacleAdded {
+                index: (world.obstacles.len() - 1) as u32,
+            });
             displace_from_obstacle(world, o, rng)
         }
-        Action::AddRobots { count, near } => world.add_robots(sc, *count, Some(*near), now, rng).err(),
-        Action::FailRobot { robot } => fail_robot(world, *robot, now, rng),
-        Action::SetKindFractions { fractions, redraw } => {
-            if *redraw {
-                crate::respawn::redraw(world, fractions, rng);
+        Action::AddRobots { count, near } => {
+            let first = world.robots.len();
+            let warning = world.add_robots(sc, *count, Some(*near), now, rng).err();
+            if world.robots.len() > first {
+                publish(log::Event::RobotsAdded {
+                    first: id::RobotId::new(first),
+                    count: (world.robots.len() - first) as u32,
+                });
             }
+            warning
+        }
+        Action::FailRobot { robot } => fail_robot(world, *robot, now, rng, publish),
+        Action::SetKindFractions { fractions, redraw } => {
+            let redrawn = match *redraw {
+                true => crate::respawn::redraw(world, fractions, rng),
+                false => 0,
+            };
+            publish(log::Event::KindFractionsChanged {
+                redrawn: redrawn as u32,
+            });
             None
         }
     }
@@ -162,7 +193,13 @@ fn displace_from_obstacle(world: &mut World, o: &Obstacle, rng: &mut SimRng) -> 
 /// The robot stops for good where it is; its claim is released and the puck
 /// it carried is put down at its gripper (just in front of it, or the
 /// nearest clear spot around it) for another robot to deliver.
-fn fail_robot(world: &mut World, id: RobotId, now: f64, rng: &mut SimRng) -> Option<String> {
+fn fail_robot(
+    world: &mut World,
+    id: RobotId,
+    now: f64,
+    rng: &mut SimRng,
+    publish: &mut impl FnMut(log::Event),
+) -> Option<String> {
     let Some(r) = world.robots.get_mut(id) else {
         return Some(format!("fail_robot: there is no robot {id} at t = {now}"));
     };
@@ -175,12 +212,23 @@ fn fail_robot(world: &mut World, id: RobotId, now: f64, rng: &mut SimRng) -> Opt
     let (pos, heading, radius) = (r.pos, r.heading(), r.radius);
     let target = r.target.take();
     let carried = r.carrying.take();
+    publish(log::Event::RobotFailed {
+        robot: id::RobotId::new(id),
+    });
     if let Some(t) = target {
         if world.pucks[t].state == PuckState::Claimed(id) {
             world.pucks[t].state = PuckState::Free;
+            publish(log::Event::Released {
+                robot: id::RobotId::new(id),
+                puck: id::PuckId::new(t),
+            });
         }
     }
     if let Some(c) = carried {
+        publish(log::Event::Dropped {
+            robot: id::RobotId::new(id),
+            puck: id::PuckId::new(c),
+        });
         let pr = world.pucks[c].radius;
         let d = radius + pr + 0.05;
         let spot = (0..16)

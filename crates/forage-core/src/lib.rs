@@ -13,6 +13,8 @@ pub mod events;
 pub mod fsa;
 pub mod geom;
 pub mod grid;
+pub mod id;
+pub mod log;
 pub mod metrics;
 pub mod motion;
 pub mod respawn;

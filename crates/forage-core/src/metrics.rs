@@ -201,8 +201,20 @@ pub fn report(sim: &crate::sim::Simulation) -> Report {
         .iter()
         .filter(|p| matches!(p.state, crate::world::PuckState::Delivered(_)))
         .count();
-    let wrong = sim
+    // The delivery curve, from the log (which keeps ids, not names).
+    let deliveries: Vec<Delivery> = sim
+        .log()
         .deliveries()
+        .iter()
+        .map(|d| Delivery {
+            time_s: d.time,
+            robot: d.robot.index(),
+            puck: d.puck.index(),
+            kind: w.kinds[d.kind.index()].clone(),
+            home: w.homes[d.home.index()].name.clone(),
+        })
+        .collect();
+    let wrong = deliveries
         .iter()
         .filter(|d| {
             let p = &w.pucks[d.puck];
@@ -241,7 +253,7 @@ pub fn report(sim: &crate::sim::Simulation) -> Report {
             }
         })
         .collect();
-    let last_delivery = sim.deliveries().last().map_or(0.0, |d| d.time_s);
+    let last_delivery = deliveries.last().map_or(0.0, |d| d.time_s);
     let per_min = |n: usize| if end > 0.0 { n as f64 * 60.0 / end } else { 0.0 };
     let mission = MissionReport {
         mission: sim.scenario().mission,
@@ -266,12 +278,12 @@ pub fn report(sim: &crate::sim::Simulation) -> Report {
         steps: sim.steps(),
         end_reason: sim.ended().unwrap_or(EndReason::MaxTime),
         respawned: sim.respawned(),
-        throughput_per_min: per_min(sim.deliveries().len()),
+        throughput_per_min: per_min(deliveries.len()),
         throughput_by_kind: w
             .kinds
             .iter()
             .map(|k| {
-                let n = sim.deliveries().iter().filter(|d| &d.kind == k).count();
+                let n = deliveries.iter().filter(|d| &d.kind == k).count();
                 KindThroughput {
                     kind: k.clone(),
                     delivered: n,
@@ -287,7 +299,7 @@ pub fn report(sim: &crate::sim::Simulation) -> Report {
         dt: sim.scenario().dt,
         mission,
         robots,
-        deliveries: sim.deliveries().to_vec(),
+        deliveries,
         warnings: sim.warnings().to_vec(),
         series: sim.series().cloned(),
     }

@@ -7,7 +7,7 @@
 //! made since the last sample. It does no I/O: the CLI and the lab write
 //! the samples out.
 
-use crate::metrics::Delivery;
+use crate::log::Delivered;
 use crate::world::{PuckState, World};
 use serde::Serialize;
 
@@ -82,9 +82,15 @@ impl Recorder {
     /// Records the mission at `t`. `free_by_kind` is the simulation's
     /// running count, or `None` when it is stale (before the first step,
     /// after an event) and the pucks must be counted.
-    pub fn sample(&mut self, t: f64, world: &World, deliveries: &[Delivery], free_by_kind: Option<&[usize]>) {
+    pub fn sample(
+        &mut self,
+        t: f64,
+        world: &World,
+        deliveries: &[Delivered],
+        free_by_kind: Option<&[usize]>,
+    ) {
         for d in &deliveries[self.seen..] {
-            self.delivered_by_kind[world.pucks[d.puck].kind] += 1;
+            self.delivered_by_kind[d.kind.index()] += 1;
         }
         self.seen = deliveries.len();
         let free = match free_by_kind {

@@ -9,7 +9,8 @@ use crate::allocation::{self, Allocator, Candidate, Memory};
 use crate::events::{self, Scheduled};
 use crate::geom::Vec2;
 use crate::grid::Grid;
-use crate::metrics::{Delivery, EndReason, Report};
+use crate::log::EventLog;
+use crate::metrics::{EndReason, Report};
 use crate::rng::{self, SimRng};
 use crate::scenario::{EventAction, Placement, Scenario};
 use crate::sensing::View;
@@ -47,7 +48,8 @@ pub struct Simulation {
     pub(crate) respawned: usize,
 
     // The log.
-    pub(crate) deliveries: Vec<Delivery>,
+    /// What happened, step by step (see [`crate::log`]).
+    pub(crate) log: EventLog,
     pub(crate) warnings: Vec<String>,
     /// The time series, when `output.every` asks for one.
     pub(crate) series: Option<Recorder>,
@@ -107,7 +109,7 @@ impl Simulation {
             kind_fractions: None,
             respawn_rng: rng::stream(scenario.seed, rng::STREAM_RESPAWN),
             respawned: 0,
-            deliveries: Vec::new(),
+            log: EventLog::new(),
             warnings: Vec::new(),
             series,
             pool: None,
@@ -292,12 +294,15 @@ impl Simulation {
         if let events::Action::SetKindFractions { fractions, .. } = &scheduled {
             self.kind_fractions = Some(fractions.clone());
         }
+        // A change between steps belongs to the step that runs next.
+        let (log, step, time) = (&mut self.log, self.step, self.time);
         if let Some(w) = events::apply(
             &scheduled,
             &self.scenario,
             &mut self.world,
             self.time,
             &mut self.event_rng,
+            &mut |e| log.push(step, time, e),
         ) {
             return Err(w);
         }
@@ -339,9 +344,18 @@ impl Simulation {
         crate::metrics::report(self)
     }
 
-    /// Every delivery so far, in the order they happened.
-    pub fn deliveries(&self) -> &[Delivery] {
-        &self.deliveries
+    /// What happened in the mission, step by step: the last step's events
+    /// (and live changes made since), every delivery, and every event if
+    /// [`Simulation::keep_log`] asked for them (see [`crate::log`]).
+    pub fn log(&self) -> &EventLog {
+        &self.log
+    }
+
+    /// Keep every event from now on (`true`), not only the last step's:
+    /// for a reader that does not look after every step. The log then
+    /// grows with the mission.
+    pub fn keep_log(&mut self, on: bool) {
+        self.log.keep_all(on);
     }
 
     /// The time series recorded so far, when `output.every` asks for one.

@@ -1,7 +1,8 @@
 //! Phase 5: claims, grasps and deliveries, in robot-id order against the
 //! live task pool; continuous missions respawn what was delivered.
 
-use crate::metrics::Delivery;
+use crate::id::{HomeId, KindId, PuckId, RobotId};
+use crate::log::{Delivered, Event};
 use crate::respawn;
 use crate::scenario::{Claims, Mission};
 use crate::sim::Simulation;
@@ -12,14 +13,10 @@ impl Simulation {
     pub(super) fn apply(&mut self) {
         let claims = self.scenario.allocation.claims;
         let continuous = self.scenario.mission == Mission::Continuous;
-        let World {
-            robots,
-            pucks,
-            homes,
-            kinds,
-            ..
-        } = &mut self.world;
+        let World { robots, pucks, .. } = &mut self.world;
         let free = &mut self.scratch.free_by_kind;
+        // What happens here takes effect at the end of the step.
+        let (log, step, at) = (&mut self.log, self.step, self.time + self.scenario.dt);
         // Only robots with something to apply, listed per block by `decide`
         // (blocks in order, so in id order).
         for i in self
@@ -31,35 +28,46 @@ impl Simulation {
         {
             let intent = &self.scratch.intents[i];
             let r = &mut robots[i];
+            let robot = RobotId::new(i);
             if let Some(p) = intent.release.map(|p| p as usize) {
                 if pucks[p].state == PuckState::Claimed(i) {
                     pucks[p].state = PuckState::Free;
                     free[pucks[p].kind] += 1;
+                    let puck = PuckId::new(p);
+                    log.push(step, at, Event::Released { robot, puck });
                 }
             }
             if let Some(p) = intent.claim.map(|p| p as usize) {
                 r.metrics.claims += 1;
-                match (pucks[p].state, claims) {
+                let puck = PuckId::new(p);
+                let event = match (pucks[p].state, claims) {
                     (PuckState::Free, Claims::Global | Claims::Range(_)) => {
                         pucks[p].state = PuckState::Claimed(i);
                         free[pucks[p].kind] -= 1;
+                        Event::Claimed { robot, puck }
                     }
                     // Someone earlier in this step's order claimed it first.
-                    (PuckState::Claimed(_), Claims::Global) => r.target = None,
+                    (PuckState::Claimed(_), Claims::Global) => {
+                        r.target = None;
+                        Event::ClaimRefused { robot, puck }
+                    }
                     // Or grasped it: lost, as perceive would find next step.
                     (PuckState::Carried(_) | PuckState::Delivered(_), Claims::Global) => {
                         r.target = None;
                         r.metrics.conflicts += 1;
+                        Event::Conflict { robot, puck }
                     }
                     // Positions as of the start of the step, when it decided.
                     (PuckState::Claimed(x), Claims::Range(range))
                         if self.scratch.positions[x].dist(self.scratch.positions[i]) <= range =>
                     {
-                        r.target = None
+                        r.target = None;
+                        Event::ClaimRefused { robot, puck }
                     }
                     // No claims, or a claim it cannot hear about: chase it privately.
-                    _ => {}
-                }
+                    _ => Event::Chasing { robot, puck },
+                };
+                log.push(step, at, event);
             }
             if let Some(p) = intent.grasp.map(|p| p as usize) {
                 let takeable = match pucks[p].state {
@@ -74,9 +82,25 @@ impl Simulation {
                     }
                     pucks[p].state = PuckState::Carried(i);
                     r.carrying = Some(p);
+                    log.push(
+                        step,
+                        at,
+                        Event::Grasped {
+                            robot,
+                            puck: PuckId::new(p),
+                        },
+                    );
                 } else {
                     // Another robot grasped it first this step.
                     r.metrics.conflicts += 1;
+                    log.push(
+                        step,
+                        at,
+                        Event::Conflict {
+                            robot,
+                            puck: PuckId::new(p),
+                        },
+                    );
                 }
             }
             if let (Some(h), Some(c)) = (intent.deliver.map(|h| h as usize), r.carrying) {
@@ -90,12 +114,13 @@ impl Simulation {
                 if continuous {
                     self.scratch.to_respawn.push(c);
                 }
-                self.deliveries.push(Delivery {
-                    time_s: self.time + self.scenario.dt,
-                    robot: i,
-                    puck: c,
-                    kind: kinds[pucks[c].kind].clone(),
-                    home: homes[h].name.clone(),
+                log.deliver(Delivered {
+                    step,
+                    time: at,
+                    robot,
+                    puck: PuckId::new(c),
+                    kind: KindId::new(pucks[c].kind),
+                    home: HomeId::new(h),
                 });
             }
         }
@@ -136,6 +161,12 @@ impl Simulation {
                         ..p.clone()
                     };
                     self.world.pucks.push(puck);
+                    let event = Event::Respawned {
+                        delivered: PuckId::new(old),
+                        new: PuckId::new(id),
+                        kind: KindId::new(kind),
+                    };
+                    self.log.push(self.step, at, event);
                     self.scratch.in_play[kind] += 1;
                     self.scratch.free_by_kind[kind] += 1;
                     self.respawned += 1;

@@ -53,7 +53,7 @@ impl Simulation {
         let Some(rec) = &mut self.series else { return };
         if rec.due(self.time) || (self.ended.is_some() && rec.last_t() != Some(self.time)) {
             let free = (!self.scratch.pucks_dirty).then_some(&self.scratch.free_by_kind[..]);
-            rec.sample(self.time, &self.world, &self.deliveries, free);
+            rec.sample(self.time, &self.world, self.log.deliveries(), free);
         }
     }
 }

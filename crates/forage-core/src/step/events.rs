@@ -12,12 +12,14 @@ impl Simulation {
             if let events::Action::SetKindFractions { fractions, .. } = &e.action {
                 self.kind_fractions = Some(fractions.clone());
             }
+            let (log, step, time) = (&mut self.log, self.step, self.time);
             if let Some(w) = events::apply(
                 &e.action,
                 &self.scenario,
                 &mut self.world,
                 self.time,
                 &mut self.event_rng,
+                &mut |e| log.push(step, time, e),
             ) {
                 self.warnings.push(format!("t = {:.1} s: {w}", self.time));
             }

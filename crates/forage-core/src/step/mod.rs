@@ -50,6 +50,7 @@ impl Simulation {
         if self.ended.is_some() {
             return;
         }
+        self.log.begin_step();
         self.fire_events();
         self.snapshot();
         self.decide_and_move(parallel);
@@ -59,6 +60,7 @@ impl Simulation {
         self.step += 1;
         self.time = self.step as f64 * self.scenario.dt;
         self.ended = self.end_reason();
+        self.log.end_step();
         self.record();
     }
 }

@@ -250,6 +250,7 @@ pub struct Checker {
     obstacles: usize,
     delivered: usize,
     pub steps: usize,
+    log: LogModel,
 }
 
 impl Checker {
@@ -262,6 +263,7 @@ impl Checker {
             obstacles: sim.world().obstacles.len(),
             delivered: 0,
             steps: 0,
+            log: LogModel::new(sim),
         }
     }
 
@@ -269,6 +271,7 @@ impl Checker {
     pub fn check(&mut self, sim: &Simulation) -> Vec<String> {
         let w = sim.world();
         let mut errs = world_errors(w, self.solid, self.clearance);
+        errs.extend(self.log.follow(sim));
         let t = sim.time();
         if w.pucks.len() < self.prev.len() {
             errs.push(format!(
@@ -302,6 +305,174 @@ impl Checker {
         self.prev.extend(w.pucks.iter().map(|p| (p.state, p.pos)));
         self.steps += 1;
         errs.into_iter().map(|e| format!("t = {t:.1} s: {e}")).collect()
+    }
+}
+
+/// The world as the event log tells it: every puck's state, what each
+/// robot carries, which robots work, how many obstacles -- changed only by
+/// the events `sim.log()` publishes, and compared with the world itself, so
+/// a change the log does not tell of (or tells wrongly) is found.
+struct LogModel {
+    cursor: u64,
+    pucks: Vec<PuckState>,
+    carrying: Vec<Option<usize>>,
+    alive: Vec<bool>,
+    obstacles: usize,
+    deliveries: usize,
+}
+
+impl LogModel {
+    fn new(sim: &Simulation) -> LogModel {
+        let w = sim.world();
+        LogModel {
+            cursor: sim.log().cursor(),
+            pucks: w.pucks.iter().map(|p| p.state).collect(),
+            carrying: w.robots.iter().map(|r| r.carrying).collect(),
+            alive: w.robots.iter().map(|r| r.alive).collect(),
+            obstacles: w.obstacles.len(),
+            deliveries: sim.log().deliveries().len(),
+        }
+    }
+
+    /// Applies the events published since the last call; errors where the
+    /// log and the world disagree.
+    fn follow(&mut self, sim: &Simulation) -> Vec<String> {
+        use forage_core::log::Event;
+        let w = sim.world();
+        let (events, missed) = sim.log().since(self.cursor);
+        self.cursor = sim.log().cursor();
+        let mut errs = Vec::new();
+        if missed > 0 {
+            errs.push(format!("the log dropped {missed} events before they were read"));
+        }
+        let mut want = |ok: bool, what: String| {
+            if !ok {
+                errs.push(what);
+            }
+        };
+        for e in events {
+            let ev = e.event;
+            let msg = |m: &str| format!("{ev:?} at step {}: {m}", e.step);
+            match ev {
+                Event::Claimed { robot, puck } => {
+                    let s = &mut self.pucks[puck.index()];
+                    want(*s == PuckState::Free, msg(&format!("claimed a {s:?} puck")));
+                    *s = PuckState::Claimed(robot.index());
+                }
+                Event::Released { robot, puck } => {
+                    let s = &mut self.pucks[puck.index()];
+                    want(
+                        *s == PuckState::Claimed(robot.index()),
+                        msg(&format!("released a {s:?} puck")),
+                    );
+                    *s = PuckState::Free;
+                }
+                Event::Grasped { robot, puck } => {
+                    let s = &mut self.pucks[puck.index()];
+                    want(s.on_ground(), msg(&format!("grasped a {s:?} puck")));
+                    *s = PuckState::Carried(robot.index());
+                    self.carrying[robot.index()] = Some(puck.index());
+                }
+                Event::Delivered {
+                    robot,
+                    puck,
+                    kind,
+                    home,
+                } => {
+                    let s = &mut self.pucks[puck.index()];
+                    want(
+                        *s == PuckState::Carried(robot.index()),
+                        msg(&format!("delivered a {s:?} puck")),
+                    );
+                    want(w.pucks[puck.index()].kind == kind.index(), msg("of another kind"));
+                    *s = PuckState::Delivered(home.index());
+                    self.carrying[robot.index()] = None;
+                    self.deliveries += 1;
+                }
+                Event::Dropped { robot, puck } => {
+                    let s = &mut self.pucks[puck.index()];
+                    want(
+                        *s == PuckState::Carried(robot.index()),
+                        msg(&format!("dropped a {s:?} puck")),
+                    );
+                    *s = PuckState::Free;
+                    self.carrying[robot.index()] = None;
+                }
+                Event::RobotFailed { robot } => {
+                    want(self.alive[robot.index()], msg("failed twice"));
+                    self.alive[robot.index()] = false;
+                }
+                Event::RobotsAdded { first, count } => {
+                    want(first.index() == self.alive.len(), msg("not the next robot ids"));
+                    for r in &w.robots[first.index()..first.index() + count as usize] {
+                        self.alive.push(true);
+                        self.carrying.push(r.carrying);
+                    }
+                }
+                Event::PucksAdded { first, count } => {
+                    want(first.index() == self.pucks.len(), msg("not the next puck ids"));
+                    self.pucks.extend((0..count).map(|_| PuckState::Free));
+                }
+                Event::Respawned { delivered, new, kind } => {
+                    let was = self.pucks[delivered.index()];
+                    want(
+                        matches!(was, PuckState::Delivered(_)),
+                        msg("respawned an undelivered puck"),
+                    );
+                    want(new.index() == self.pucks.len(), msg("not the next puck id"));
+                    want(w.pucks[new.index()].kind == kind.index(), msg("of another kind"));
+                    self.pucks.push(PuckState::Free);
+                }
+                Event::ObstacleAdded { index } => {
+                    want(index as usize == self.obstacles, msg("not the next obstacle"));
+                    self.obstacles += 1;
+                }
+                Event::Chasing { .. }
+                | Event::ClaimRefused { .. }
+                | Event::Conflict { .. }
+                | Event::KindFractionsChanged { .. } => {}
+            }
+        }
+        let states: Vec<PuckState> = w.pucks.iter().map(|p| p.state).collect();
+        if states != self.pucks {
+            let i = (0..states.len().max(self.pucks.len()))
+                .find(|&i| states.get(i) != self.pucks.get(i))
+                .unwrap_or(0);
+            errs.push(format!(
+                "the log says puck {i} is {:?}, the world {:?}",
+                self.pucks.get(i),
+                states.get(i)
+            ));
+        }
+        let carrying: Vec<Option<usize>> = w.robots.iter().map(|r| r.carrying).collect();
+        if carrying != self.carrying {
+            errs.push(format!(
+                "the log's carried pucks {:?} differ from the world's {carrying:?}",
+                self.carrying
+            ));
+        }
+        let alive: Vec<bool> = w.robots.iter().map(|r| r.alive).collect();
+        if alive != self.alive {
+            errs.push(format!(
+                "the log's working robots {:?} differ from the world's {alive:?}",
+                self.alive
+            ));
+        }
+        if w.obstacles.len() != self.obstacles {
+            errs.push(format!(
+                "the log tells of {} obstacles, the world has {}",
+                self.obstacles,
+                w.obstacles.len()
+            ));
+        }
+        if sim.log().deliveries().len() != self.deliveries {
+            errs.push(format!(
+                "{} deliveries kept, {} published",
+                sim.log().deliveries().len(),
+                self.deliveries
+            ));
+        }
+        errs
     }
 }
 
