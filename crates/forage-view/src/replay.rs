@@ -9,12 +9,14 @@
 //! signed ones zig-zag encoded.
 //!
 //! The [`Recorder`] observes a [`Simulation`] from outside (step, then read
-//! `sim.world()`); the [`Replay`] reader checks the magic, the version and
+//! the world from `sim.world()` and what happened from the event log,
+//! `sim.log()`); the [`Replay`] reader checks the magic, the version and
 //! every record's length and checksum, that frames come in order (each
 //! numbered, keyframes where the header says, steps never going back), and
 //! decodes frames back into [`FrameState`]s.
 
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
+use forage_core::log;
 use forage_core::scenario::Shape;
 use forage_core::world::PuckState;
 use forage_core::Simulation;
@@ -42,7 +44,8 @@ const TAG_END: u8 = b'E';
 
 /// Event codes in a frame's event list.
 pub mod event {
-    /// `puck, robot + 1 (0 = unknown), home`
+    /// `puck, robot + 1, home` (0 = unknown: files written before the
+    /// recorder read the event log may have it)
     pub const DELIVERED: u8 = 1;
     /// `robot`
     pub const FAILED: u8 = 2;
@@ -496,9 +499,10 @@ pub struct Recorder {
     last: Option<FrameState>,
     last_step: Option<u64>,
     vel: Vec<(i64, i64)>,
-    /// The world as of the last observation, for the events between frames.
-    seen: FrameState,
-    delivered_by: Vec<usize>,
+    /// The event log's cursor as of the last observation: what follows it
+    /// is new.
+    cursor: u64,
+    /// The events since the last frame, for the next one.
     pending: Vec<Event>,
     /// Where the header ends (a restarted live session starts again here).
     header_len: usize,
@@ -561,7 +565,6 @@ impl Recorder {
         bytes.extend_from_slice(&(json.len() as u32).to_le_bytes());
         bytes.extend_from_slice(&json);
         let header_len = bytes.len();
-        let seen = state_of(w);
         let mut rec = Recorder {
             bytes,
             every: opts.every.max(1),
@@ -569,8 +572,7 @@ impl Recorder {
             last: None,
             last_step: None,
             vel: Vec::new(),
-            delivered_by: w.robots.iter().map(|r| r.metrics.delivered).collect(),
-            seen,
+            cursor: sim.log().cursor(),
             pending: Vec::new(),
             header_len,
         };
@@ -593,7 +595,8 @@ impl Recorder {
         self.frames
     }
 
-    /// Call after every step: collects events, and writes a frame every
+    /// Call after every step (the event log holds only the last step's
+    /// events): collects events, and writes a frame every
     /// `every` steps. Returns the range of bytes written, if any.
     pub fn observe(&mut self, sim: &Simulation) -> Option<std::ops::Range<usize>> {
         self.collect_events(sim);
@@ -613,71 +616,65 @@ impl Recorder {
         self.write_frame(sim)
     }
 
+    /// Takes the events published since the last observation from the
+    /// simulation's log, in the order a frame lists them: robots added,
+    /// pucks added (placed or respawned; one range each), obstacles added,
+    /// robots failed by robot id, deliveries by puck id.
     fn collect_events(&mut self, sim: &Simulation) {
-        let w = sim.world();
-        let cur = state_of(w);
-        let prev = &self.seen;
-        if cur.robots.len() > prev.robots.len() {
+        let (events, missed) = sim.log().since(self.cursor);
+        debug_assert_eq!(
+            missed, 0,
+            "the recorder must observe the simulation after every step"
+        );
+        self.cursor = sim.log().cursor();
+        // [first, end) of the robots and of the pucks added.
+        let widen = |range: &mut Option<(u32, u32)>, first: u32, count: u32| {
+            let (a, b) = range.get_or_insert((first, first + count));
+            *a = (*a).min(first);
+            *b = (*b).max(first + count);
+        };
+        let (mut robots, mut pucks) = (None, None);
+        let (mut obstacles, mut failed, mut delivered) = (Vec::new(), Vec::new(), Vec::new());
+        for e in events {
+            match e.event {
+                log::Event::RobotsAdded { first, count } => widen(&mut robots, first.0, count),
+                log::Event::PucksAdded { first, count } => widen(&mut pucks, first.0, count),
+                log::Event::Respawned { new, .. } => widen(&mut pucks, new.0, 1),
+                log::Event::ObstacleAdded { index } => obstacles.push(Event::ObstacleAdded { index }),
+                log::Event::RobotFailed { robot } => failed.push(robot.0),
+                log::Event::Delivered {
+                    robot, puck, home, ..
+                } => delivered.push((puck.0, robot.0, home.0)),
+                _ => {}
+            }
+        }
+        if let Some((first, end)) = robots {
             self.pending.push(Event::RobotsAdded {
-                first: prev.robots.len() as u32,
-                count: (cur.robots.len() - prev.robots.len()) as u32,
+                first,
+                count: end - first,
             });
         }
-        if cur.pucks.len() > prev.pucks.len() {
+        if let Some((first, end)) = pucks {
             self.pending.push(Event::PucksAdded {
-                first: prev.pucks.len() as u32,
-                count: (cur.pucks.len() - prev.pucks.len()) as u32,
+                first,
+                count: end - first,
             });
         }
-        for i in prev.obstacles.len()..cur.obstacles.len() {
-            self.pending.push(Event::ObstacleAdded { index: i as u32 });
-        }
-        for (i, r) in cur.robots.iter().enumerate() {
-            if !r.alive && prev.robots.get(i).is_some_and(|p| p.alive) {
-                self.pending.push(Event::Failed { robot: i as u32 });
-            }
-        }
-        // Deliveries: match each newly delivered puck with a robot whose
-        // delivered count went up, preferring the one that held it.
-        self.delivered_by.resize(w.robots.len(), 0);
-        let mut credit: Vec<usize> = w
-            .robots
-            .iter()
-            .map(|r| r.metrics.delivered.saturating_sub(self.delivered_by[r.id]))
-            .collect();
-        for (i, p) in cur.pucks.iter().enumerate() {
-            let PuckState::Delivered(h) = p.state else {
-                continue;
-            };
-            let before = prev.pucks.get(i).map(|q| q.state);
-            if matches!(before, Some(PuckState::Delivered(_))) {
-                continue;
-            }
-            let holder = match before {
-                Some(PuckState::Carried(r) | PuckState::Claimed(r))
-                    if credit.get(r).is_some_and(|c| *c > 0) =>
-                {
-                    Some(r)
-                }
-                _ => credit.iter().position(|c| *c > 0),
-            };
-            if let Some(r) = holder {
-                credit[r] -= 1;
-            }
-            self.pending.push(Event::Delivered {
-                puck: i as u32,
-                robot: holder.map(|r| r as u32),
-                home: h as u32,
-            });
-        }
-        for r in &w.robots {
-            self.delivered_by[r.id] = r.metrics.delivered;
-        }
-        self.seen = cur;
+        self.pending.extend(obstacles);
+        failed.sort_unstable();
+        self.pending
+            .extend(failed.into_iter().map(|robot| Event::Failed { robot }));
+        delivered.sort_unstable();
+        self.pending
+            .extend(delivered.into_iter().map(|(puck, robot, home)| Event::Delivered {
+                puck,
+                robot: Some(robot),
+                home,
+            }));
     }
 
     fn write_frame(&mut self, sim: &Simulation) -> std::ops::Range<usize> {
-        let mut cur = self.seen.clone();
+        let mut cur = state_of(sim.world());
         cur.step = sim.steps();
         cur.events = std::mem::take(&mut self.pending);
         // A puck's kind is written with it only once (a delta carries

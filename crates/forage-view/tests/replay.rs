@@ -428,3 +428,36 @@ fn version_1_recordings_still_read() {
         2
     );
 }
+
+#[test]
+fn a_delivery_names_the_robot_that_carried_the_puck() {
+    // Recorded every step: in the frame before a delivery the puck was
+    // carried by the robot the delivery names, and the home is the one the
+    // puck lies in after it.
+    for name in ["e4-heterogeneous", "example-events"] {
+        let mut s = sim(name);
+        let bytes = replay::record_run(&mut s, RecordOptions { every: 1 });
+        let r = Replay::from_bytes(bytes, "d.frg").unwrap();
+        let mut it = r.states();
+        let mut prev = it.next_state().unwrap().clone();
+        let mut n = 0;
+        while let Some(f) = it.next_state() {
+            for e in &f.events {
+                if let replay::Event::Delivered { puck, robot, home } = *e {
+                    let robot = robot.expect("the recorder knows who delivered");
+                    assert_eq!(
+                        prev.pucks[puck as usize].state,
+                        PuckState::Carried(robot as usize),
+                        "{name} step {}: puck {puck}",
+                        f.step
+                    );
+                    assert_eq!(f.pucks[puck as usize].state, PuckState::Delivered(home as usize));
+                    n += 1;
+                }
+            }
+            prev = f.clone();
+        }
+        let report = s.report();
+        assert_eq!(n, report.mission.delivered, "{name}");
+    }
+}
