@@ -10,11 +10,13 @@
 //! which thread ran first, so any thread count gives the same mission.
 
 use std::cell::UnsafeCell;
+use std::panic::{self, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::thread::{self, Thread};
 
-/// Spins of the wait loop before a waiting thread parks (a few
-/// microseconds: about one sequential phase of a large team of robots).
+/// Spins of the wait loop before a waiting thread parks: 40-70 us on the
+/// project's machine, about the sequential phases between two jobs at
+/// 10^4 robots (apply, contested moves, end check, the grid's prefix pass).
 const SPINS: u32 = 1 << 12;
 
 type Job<'j> = &'j (dyn Fn(usize) + Sync);
@@ -27,6 +29,8 @@ struct Shared {
     /// Workers that finished the current phase.
     done: AtomicUsize,
     stop: AtomicBool,
+    /// A worker's share of the current job panicked.
+    panicked: AtomicBool,
     /// The current phase's job, valid while the lead waits in `run`.
     job: UnsafeCell<Option<Job<'static>>>,
     lead: Thread,
@@ -52,6 +56,7 @@ impl Workers<'_> {
             generation: AtomicU64::new(0),
             done: AtomicUsize::new(0),
             stop: AtomicBool::new(false),
+            panicked: AtomicBool::new(false),
             job: UnsafeCell::new(None),
             lead: thread::current(),
         };
@@ -71,11 +76,9 @@ impl Workers<'_> {
                 shared: &shared,
                 workers,
             };
-            let out = body(&team);
-            shared.stop.store(true, Ordering::SeqCst);
-            shared.generation.fetch_add(1, Ordering::SeqCst);
-            team.workers.iter().for_each(Thread::unpark);
-            out
+            // Dropping the team stops the workers, also when `body` panics
+            // (the scope then joins them instead of waiting forever).
+            body(&team)
         })
     }
 
@@ -100,10 +103,27 @@ impl Workers<'_> {
         s.done.store(0, Ordering::Relaxed);
         s.generation.fetch_add(1, Ordering::SeqCst);
         self.workers.iter().for_each(Thread::unpark);
-        job(0);
+        // Even if this thread's share panics, the workers must be done with
+        // `job` before the panic leaves this call.
+        let lead = panic::catch_unwind(AssertUnwindSafe(|| job(0)));
         wait_until(|| s.done.load(Ordering::Acquire) == self.workers.len());
         // SAFETY: as above; every worker has finished the job.
         unsafe { *s.job.get() = None };
+        if let Err(p) = lead {
+            panic::resume_unwind(p);
+        }
+        if s.panicked.swap(false, Ordering::SeqCst) {
+            panic!("a worker thread of the step panicked (its message is above)");
+        }
+    }
+}
+
+impl Drop for Workers<'_> {
+    fn drop(&mut self) {
+        let s = self.shared;
+        s.stop.store(true, Ordering::SeqCst);
+        s.generation.fetch_add(1, Ordering::SeqCst);
+        self.workers.iter().for_each(Thread::unpark);
     }
 }
 
@@ -118,7 +138,11 @@ fn work(s: &Shared, t: usize) {
         }
         // SAFETY: the lead wrote the job before bumping the generation we saw.
         if let Some(job) = unsafe { *s.job.get() } {
-            job(t);
+            // A panic is reported to the lead, which re-raises it; the
+            // worker stays to finish the team's protocol.
+            if panic::catch_unwind(AssertUnwindSafe(|| job(t))).is_err() {
+                s.panicked.store(true, Ordering::SeqCst);
+            }
         }
         if s.done.fetch_add(1, Ordering::AcqRel) + 1 == s.workers.load(Ordering::Relaxed) {
             s.lead.unpark();
@@ -223,5 +247,22 @@ mod tests {
             });
             assert!(data.iter().all(|&x| x == 200 * 201 / 2), "{threads} threads");
         }
+    }
+
+    /// A panic in any thread's share reaches the caller (and the team
+    /// stops) instead of leaving the others waiting forever.
+    #[test]
+    fn a_panicking_share_is_raised_in_the_caller() {
+        for bad in 0..3 {
+            let caught = panic::catch_unwind(|| {
+                Workers::with(3, |team| {
+                    team.run(&|t| assert!(t != bad, "share {t} fails"));
+                })
+            });
+            assert!(caught.is_err(), "share {bad}");
+        }
+        // And a panic outside any job still stops the workers.
+        let caught = panic::catch_unwind(|| Workers::with(2, |_| panic!("body fails")));
+        assert!(caught.is_err());
     }
 }
