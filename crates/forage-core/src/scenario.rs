@@ -451,15 +451,7 @@ pub struct ThresholdParams {
 
 impl Default for ThresholdParams {
     fn default() -> Self {
-        ThresholdParams {
-            theta: 2.0,
-            spread: 0.5,
-            adaptive: false,
-            learning: 0.1,
-            forgetting: 0.01,
-            min: 0.1,
-            max: 10.0,
-        }
+        defaults::threshold()
     }
 }
 
@@ -505,13 +497,7 @@ pub enum LermanRule {
 
 impl Default for LermanParams {
     fn default() -> Self {
-        LermanParams {
-            history: 10,
-            observe_s: 1.0,
-            rule: LermanRule::Linear,
-            epsilon: 0.0,
-            alpha: 1.0,
-        }
+        defaults::lerman()
     }
 }
 
@@ -532,13 +518,7 @@ pub struct AllianceParams {
 
 impl Default for AllianceParams {
     fn default() -> Self {
-        AllianceParams {
-            fast_rate: 1.0,
-            slow_rate: 0.1,
-            threshold: 1.0,
-            acquiescence_s: 120.0,
-            broadcast_s: 1.0,
-        }
+        defaults::alliance()
     }
 }
 
@@ -565,12 +545,7 @@ pub struct AuctionParams {
 
 impl Default for AuctionParams {
     fn default() -> Self {
-        AuctionParams {
-            kind: AuctionKind::Greedy,
-            value: 100.0,
-            distance_cost: 1.0,
-            epsilon: 0.01,
-        }
+        defaults::auction()
     }
 }
 
@@ -604,69 +579,8 @@ pub enum EventAction {
     },
 }
 
-/// Defaults shared by the TOML layer and tests (docs/scenario-format.md lists them).
-pub mod defaults {
-    use super::*;
-
-    pub const DT: f64 = 0.1;
-    pub const ARENA: (f64, f64) = (31.0, 30.0);
-    pub const START: Vec2 = Vec2::new(2.5, 3.0);
-    pub const EDGE_MARGIN: f64 = 5.0;
-    pub const PUCK_RADIUS: f64 = 0.3;
-    pub const PUCK_SIZE: f64 = 1.0;
-    pub const HOME_RADIUS: f64 = 1.5;
-
-    /// forage's own physics.
-    pub fn physics() -> Physics {
-        Physics {
-            contacts: Contacts::Solid,
-            near_test: NearTest::Gripper,
-            reach: 0.1,
-            wall_clearance: 0.0,
-            occlusion: true,
-            base_radius: 3.0,
-        }
-    }
-
-    /// MissionLab 7.0's choices.
-    pub fn physics_missionlab() -> Physics {
-        Physics {
-            contacts: Contacts::None,
-            near_test: NearTest::Edge,
-            reach: 0.1,
-            wall_clearance: 0.5,
-            occlusion: true,
-            base_radius: 3.0,
-        }
-    }
-
-    /// Wander persistence is 100 steps = 10 s: MissionLab's NOISE persistence
-    /// of 10 counts cycles, and one MissionLab cycle moves velocity x 1.0 s.
-    /// At 10 steps (1 s) a wandering robot diffuses so slowly that the last
-    /// pucks of E1 are often not found within an hour.
-    pub fn motion() -> MotionParams {
-        MotionParams {
-            kinematics: Kinematics::Holonomic,
-            goal_gain: 1.0,
-            avoid_gain: 1.0,
-            sphere_of_influence: 2.0,
-            safety_margin: 0.3,
-            wander_gain: 0.8,
-            wander_persistence: 100,
-        }
-    }
-
-    pub fn body() -> RobotBody {
-        RobotBody {
-            radius: 0.7,
-            max_speed: 1.0,
-            sensor_range: 8.0,
-            field_of_view: std::f64::consts::TAU,
-            home_detection_range: f64::INFINITY,
-            capacity: 1.0,
-        }
-    }
-
-    /// MissionLab's AuRA library sees 15 m.
-    pub const MISSIONLAB_SENSOR_RANGE: f64 = 15.0;
-}
+/// Every default of the scenario format, in one table: the TOML layer fills
+/// absent fields from it, tests and tools build scenarios from it, and
+/// docs/scenario-format.md states the same values (a test in forage-scenario
+/// checks the document against the behaviour).
+pub mod defaults;

@@ -1,0 +1,76 @@
+//! `[[obstacles]]`: circles and rectangles inside the arena (also the
+//! `add_obstacle` of an event).
+
+use super::checker::{pt, rect, Checker, Ctx};
+use crate::file::ObstacleFile;
+use forage_core::geom::Obstacle;
+
+/// The obstacles that are sound, with their index in the file.
+pub(super) fn check(c: &mut Checker, obstacles: &[ObstacleFile], ctx: &Ctx) -> Vec<(usize, Obstacle)> {
+    let mut out = Vec::new();
+    for (i, o) in obstacles.iter().enumerate() {
+        if let Some(o) = obstacle(c, &format!("obstacles[{i}]"), o, ctx) {
+            out.push((i, o));
+        }
+    }
+    out
+}
+
+pub(super) fn obstacle(c: &mut Checker, p: &str, o: &ObstacleFile, ctx: &Ctx) -> Option<Obstacle> {
+    let ob = match (&o.circle, &o.rect) {
+        (Some(_), Some(_)) | (None, None) => {
+            c.err(p, "an obstacle needs exactly one of `circle = { centre = [x, y], radius = r }` or `rect = { min = [x, y], max = [x, y] }`");
+            return None;
+        }
+        (Some(ci), None) => {
+            let centre = c.point(&format!("{p}.circle.centre"), ci.centre)?;
+            let rp = format!("{p}.circle.radius");
+            if !c.finite(&rp, ci.radius) {
+                return None;
+            }
+            if ci.radius <= 0.0 {
+                c.err(rp, format!("must be greater than 0, got {:?}", ci.radius));
+                return None;
+            }
+            if !ctx.circle_inside(centre, ci.radius) {
+                c.err(
+                    format!("{p}.circle.centre"),
+                    format!(
+                        "circle at {} with radius {} does not lie inside the {}",
+                        pt(centre),
+                        ci.radius,
+                        ctx.size()
+                    ),
+                );
+            }
+            Obstacle::Circle {
+                centre,
+                radius: ci.radius,
+            }
+        }
+        (None, Some(r)) => {
+            let rect = rect(c, &format!("{p}.rect"), r)?;
+            if !ctx.rect_inside(&rect) {
+                c.err(
+                    format!("{p}.rect"),
+                    format!(
+                        "rect {} .. {} does not lie inside the {}",
+                        pt(rect.min),
+                        pt(rect.max),
+                        ctx.size()
+                    ),
+                );
+            }
+            Obstacle::Rect { rect }
+        }
+    };
+    Some(ob)
+}
+
+/// How a message names obstacle `i`.
+pub(super) fn obstacle_name(i: usize, o: &Obstacle) -> String {
+    match o {
+        Obstacle::Circle { .. } => format!("obstacles[{i}] (circle)"),
+        Obstacle::Rect { .. } => format!("obstacles[{i}] (rect)"),
+    }
+}
