@@ -1,11 +1,13 @@
 //! Changes made by hand while a mission runs -- the viewer's live mode and
-//! the Python module's `Simulation.inject` -- checked once, here, and turned
-//! into the event they become ([`Simulation::inject`] applies it).
+//! the Python module's `Simulation.inject` -- and the one check every
+//! change goes through: [`check`], which [`Simulation::inject`] runs before
+//! it applies anything, so a refused change leaves the mission as it was.
 
 use crate::geom::{Obstacle, Rect, Vec2};
 use crate::metrics::EndReason;
 use crate::scenario::{defaults, EventAction, Placement, PuckGroup, Scenario, Shape};
 use crate::sim::Simulation;
+use std::fmt;
 
 /// A change made while the mission runs.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,39 +41,170 @@ pub fn rect_obstacle(a: Vec2, b: Vec2) -> Obstacle {
     }
 }
 
-impl Simulation {
-    /// Why the mission takes no more changes, if it does not. A change
-    /// resumes a mission that had delivered everything (or stalled); one
-    /// that ran out of time or robots has ended for good, and a saved
-    /// change after its end would, as a pending event, keep the saved
-    /// mission running.
-    pub fn accepts_edits(&self) -> Result<(), String> {
-        match self.ended() {
-            Some(e @ (EndReason::MaxTime | EndReason::NoRobotLeft)) => Err(format!(
-                "the mission has ended ({}); restart to run it again",
-                e.name()
-            )),
-            _ => Ok(()),
+/// Why a change to a running mission was refused (nothing changed), or, for
+/// [`EditError::NotCarriedOut`], could not be carried out as asked.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EditError {
+    /// The mission ran out of time or robots: it has ended for good, and a
+    /// saved change after its end would, as a pending event, keep the saved
+    /// mission running. (One that delivered everything, or stalled, resumes.)
+    Ended(EndReason),
+    UnknownKind {
+        kind: usize,
+        kinds: usize,
+    },
+    PositionNotANumber,
+    PuckNotPositive,
+    TooHeavy {
+        size: f64,
+        capacity: f64,
+    },
+    OutsideArena(Vec2),
+    InsideObstacle(Vec2),
+    /// An obstacle of no size, or not wholly inside the arena.
+    BadObstacle,
+    ObstacleOverHome,
+    NoRobot {
+        robot: usize,
+        time: f64,
+    },
+    RobotFailed(usize),
+    KindFractions {
+        kinds: usize,
+    },
+    /// The event itself failed (random pucks or robots found no room).
+    NotCarriedOut(String),
+}
+
+impl fmt::Display for EditError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            EditError::Ended(e) => write!(f, "the mission has ended ({}); restart to run it again", e.name()),
+            EditError::UnknownKind { kind, kinds } => {
+                write!(f, "there is no kind {kind}; kinds are 0..{kinds}")
+            }
+            EditError::PositionNotANumber => write!(f, "the puck position is not a number"),
+            EditError::PuckNotPositive => write!(f, "puck radius and size must be greater than 0"),
+            EditError::TooHeavy { size, capacity } => {
+                write!(f, "puck size {size} exceeds the robots' capacity {capacity}")
+            }
+            EditError::OutsideArena(p) => write!(f, "({:.2}, {:.2}) is outside the arena", p.x, p.y),
+            EditError::InsideObstacle(p) => write!(f, "({:.2}, {:.2}) is inside an obstacle", p.x, p.y),
+            EditError::BadObstacle => write!(
+                f,
+                "an obstacle must have a positive size and lie inside the arena"
+            ),
+            EditError::ObstacleOverHome => write!(f, "an obstacle must not cover a home"),
+            EditError::NoRobot { robot, time } => {
+                write!(f, "fail_robot: there is no robot {robot} at t = {time}")
+            }
+            EditError::RobotFailed(robot) => write!(f, "fail_robot: robot {robot} has already failed"),
+            EditError::KindFractions { kinds } => {
+                write!(f, "kind fractions must be {kinds} numbers in [0, 1] summing to 1")
+            }
+            EditError::NotCarriedOut(why) => f.write_str(why),
         }
     }
+}
 
-    /// The event `edit` becomes, or why it is refused (a kind that does not
-    /// exist, a position that is not a number, an obstacle outside the
-    /// arena or over a home). [`Simulation::inject`] checks the rest.
-    pub fn edit_action(&self, edit: &Edit) -> Result<EventAction, String> {
-        let sc = self.scenario();
-        Ok(match *edit {
+impl std::error::Error for EditError {}
+
+/// Whether `sim` takes `action` now: the mission has not ended for good,
+/// a puck is of a kind that exists, liftable, inside the arena and clear of
+/// obstacles, an obstacle has a size, lies inside the arena and covers no
+/// home, a failed robot exists and works, kind fractions sum to 1. A
+/// scenario file's events are checked when the file is read, with the
+/// file's positions (forage-scenario); this is the check for changes made
+/// while the mission runs.
+pub fn check(sim: &Simulation, action: &EventAction) -> Result<(), EditError> {
+    if let Some(e @ (EndReason::MaxTime | EndReason::NoRobotLeft)) = sim.ended() {
+        return Err(EditError::Ended(e));
+    }
+    let sc = sim.scenario();
+    let w = sim.world();
+    match action {
+        EventAction::AddPucks(g) => {
+            if g.kind >= w.kinds.len() {
+                return Err(EditError::UnknownKind {
+                    kind: g.kind,
+                    kinds: w.kinds.len(),
+                });
+            }
+            if let Placement::At(ps) = &g.placement {
+                if ps.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
+                    return Err(EditError::PositionNotANumber);
+                }
+            }
+            if !(g.radius > 0.0 && g.size > 0.0) {
+                return Err(EditError::PuckNotPositive);
+            }
+            let capacity = sc.robots.body.capacity;
+            if g.size > capacity {
+                return Err(EditError::TooHeavy {
+                    size: g.size,
+                    capacity,
+                });
+            }
+            if let Placement::At(ps) = &g.placement {
+                if let Some(p) = ps.iter().find(|p| !w.arena.shrink(g.radius).contains(**p)) {
+                    return Err(EditError::OutsideArena(*p));
+                }
+                if let Some(p) = ps
+                    .iter()
+                    .find(|p| w.obstacles.iter().any(|o| o.surface(**p).0 < g.radius))
+                {
+                    return Err(EditError::InsideObstacle(*p));
+                }
+            }
+        }
+        EventAction::AddObstacle(o) => {
+            let ok = match *o {
+                Obstacle::Circle { centre, radius } => {
+                    radius > 0.0 && radius.is_finite() && w.arena.shrink(radius).contains(centre)
+                }
+                Obstacle::Rect { rect } => {
+                    rect.min.x < rect.max.x
+                        && rect.min.y < rect.max.y
+                        && w.arena.contains(rect.min)
+                        && w.arena.contains(rect.max)
+                }
+            };
+            if !ok {
+                return Err(EditError::BadObstacle);
+            }
+            if w.homes.iter().any(|h| h.region.overlaps_obstacle(o)) {
+                return Err(EditError::ObstacleOverHome);
+            }
+        }
+        EventAction::FailRobot { robot } => match w.robots.get(*robot) {
+            None => {
+                return Err(EditError::NoRobot {
+                    robot: *robot,
+                    time: sim.time(),
+                })
+            }
+            Some(r) if !r.alive => return Err(EditError::RobotFailed(*robot)),
+            Some(_) => {}
+        },
+        EventAction::SetKindFractions { fractions, .. } => {
+            if fractions.len() != w.kinds.len()
+                || fractions.iter().any(|f| !(0.0..=1.0).contains(f))
+                || (fractions.iter().sum::<f64>() - 1.0).abs() > 1e-6
+            {
+                return Err(EditError::KindFractions { kinds: w.kinds.len() });
+            }
+        }
+        EventAction::AddRobots { .. } => {}
+    }
+    Ok(())
+}
+
+impl Simulation {
+    /// The event `edit` becomes ([`Simulation::inject`] checks it).
+    pub fn edit_action(&self, edit: &Edit) -> EventAction {
+        match *edit {
             Edit::AddPuck { kind, x, y } => {
-                if kind >= sc.kinds.len() {
-                    return Err(format!(
-                        "there is no kind {kind}; kinds are 0..{}",
-                        sc.kinds.len()
-                    ));
-                }
-                if !(x.is_finite() && y.is_finite()) {
-                    return Err("the puck position is not a number".into());
-                }
-                let (shape, size, radius) = puck_look(sc, kind);
+                let (shape, size, radius) = puck_look(self.scenario(), kind);
                 EventAction::AddPucks(PuckGroup {
                     kind,
                     shape,
@@ -80,37 +213,16 @@ impl Simulation {
                     placement: Placement::At(vec![Vec2::new(x, y)]),
                 })
             }
-            Edit::AddObstacle(o) => {
-                let w = self.world();
-                let ok = match o {
-                    Obstacle::Circle { centre, radius } => {
-                        radius > 0.0 && radius.is_finite() && w.arena.shrink(radius).contains(centre)
-                    }
-                    Obstacle::Rect { rect } => {
-                        rect.min.x < rect.max.x
-                            && rect.min.y < rect.max.y
-                            && w.arena.contains(rect.min)
-                            && w.arena.contains(rect.max)
-                    }
-                };
-                if !ok {
-                    return Err("an obstacle must have a positive size and lie inside the arena".into());
-                }
-                if w.homes.iter().any(|h| h.region.overlaps_obstacle(&o)) {
-                    return Err("an obstacle must not cover a home".into());
-                }
-                EventAction::AddObstacle(o)
-            }
+            Edit::AddObstacle(o) => EventAction::AddObstacle(o),
             Edit::FailRobot(robot) => EventAction::FailRobot { robot },
-        })
+        }
     }
 
-    /// Checks `edit` and applies it now ([`Simulation::accepts_edits`],
-    /// [`Simulation::edit_action`], [`Simulation::inject`]); nothing changes
-    /// when it is refused.
-    pub fn apply_edit(&mut self, edit: &Edit) -> Result<(), String> {
-        self.accepts_edits()?;
-        let action = self.edit_action(edit)?;
+    /// Checks `edit` and applies it now ([`Simulation::inject`]); nothing
+    /// changes when it is refused. `Ok(Some(warning))`: applied, but a robot
+    /// or puck the new obstacle covers found no free place nearby.
+    pub fn apply_edit(&mut self, edit: &Edit) -> Result<Option<String>, EditError> {
+        let action = self.edit_action(edit);
         self.inject(action)
     }
 }

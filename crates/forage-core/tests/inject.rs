@@ -3,6 +3,8 @@
 mod common;
 
 use common::{mission, pucks_at};
+use forage_core::edit::EditError;
+use forage_core::geom::Vec2;
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{EventAction, TeamKind};
 use forage_core::Simulation;
@@ -30,18 +32,125 @@ fn bad_injections_are_refused_and_change_nothing() {
     let mut sim = Simulation::new(mission(2, &[3], false, TeamKind::Homogeneous, 4)).unwrap();
     let before = sim.world().pucks.len();
     let outside = sim.inject(EventAction::AddPucks(pucks_at(0, &[(40.0, 12.0)])));
-    assert!(outside.unwrap_err().contains("outside the arena"));
+    assert_eq!(outside, Err(EditError::OutsideArena(Vec2::new(40.0, 12.0))));
+    assert_eq!(
+        outside.unwrap_err().to_string(),
+        "(40.00, 12.00) is outside the arena"
+    );
     let kind = sim.inject(EventAction::AddPucks(pucks_at(5, &[(10.0, 12.0)])));
-    assert!(kind.unwrap_err().contains("kind 5 does not exist"));
+    assert_eq!(
+        kind.unwrap_err().to_string(),
+        "there is no kind 5; kinds are 0..1"
+    );
     let mut heavy = pucks_at(0, &[(10.0, 12.0)]);
     heavy.size = 9.0;
     assert!(sim
         .inject(EventAction::AddPucks(heavy))
         .unwrap_err()
+        .to_string()
         .contains("capacity"));
     assert!(sim
         .inject(EventAction::FailRobot { robot: 9 })
         .unwrap_err()
+        .to_string()
         .contains("no robot 9"));
     assert_eq!(sim.world().pucks.len(), before);
+}
+
+/// `Simulation::inject` is the one check of a live change: each refusal is
+/// its own `EditError`, with the message the viewer and Python show, and
+/// leaves the mission exactly as it was.
+#[test]
+fn every_refusal_is_typed_and_changes_nothing() {
+    use forage_core::geom::{Obstacle, Rect};
+    let mut sim = Simulation::new(mission(2, &[3], false, TeamKind::Homogeneous, 4)).unwrap();
+    for _ in 0..20 {
+        sim.step();
+    }
+    let wall = Obstacle::Rect {
+        rect: Rect {
+            min: Vec2::new(20.0, 20.0),
+            max: Vec2::new(22.0, 22.0),
+        },
+    };
+    assert_eq!(sim.inject(EventAction::AddObstacle(wall)), Ok(None));
+    assert_eq!(sim.inject(EventAction::FailRobot { robot: 1 }), Ok(None));
+    let before = format!("{:?}", sim.world());
+    let puck = |x: f64, y: f64| EventAction::AddPucks(pucks_at(0, &[(x, y)]));
+    let mut flat = pucks_at(0, &[(10.0, 10.0)]);
+    flat.radius = 0.0;
+    let circle = |x: f64, y: f64, radius: f64| {
+        EventAction::AddObstacle(Obstacle::Circle {
+            centre: Vec2::new(x, y),
+            radius,
+        })
+    };
+    let cases = [
+        (
+            puck(f64::NAN, 3.0),
+            EditError::PositionNotANumber,
+            "the puck position is not a number",
+        ),
+        (
+            EventAction::AddPucks(flat),
+            EditError::PuckNotPositive,
+            "puck radius and size must be greater than 0",
+        ),
+        (
+            puck(21.0, 21.0),
+            EditError::InsideObstacle(Vec2::new(21.0, 21.0)),
+            "(21.00, 21.00) is inside an obstacle",
+        ),
+        (
+            circle(30.5, 15.0, 1.0),
+            EditError::BadObstacle,
+            "an obstacle must have a positive size and lie inside the arena",
+        ),
+        (
+            circle(10.0, 15.0, 0.0),
+            EditError::BadObstacle,
+            "an obstacle must have a positive size and lie inside the arena",
+        ),
+        (
+            circle(15.5, 3.0, 1.0),
+            EditError::ObstacleOverHome,
+            "an obstacle must not cover a home",
+        ),
+        (
+            EventAction::FailRobot { robot: 1 },
+            EditError::RobotFailed(1),
+            "fail_robot: robot 1 has already failed",
+        ),
+        (
+            EventAction::SetKindFractions {
+                fractions: vec![0.5],
+                redraw: true,
+            },
+            EditError::KindFractions { kinds: 1 },
+            "kind fractions must be 1 numbers in [0, 1] summing to 1",
+        ),
+    ];
+    for (action, want, message) in cases {
+        let got = sim
+            .inject(action.clone())
+            .expect_err(&format!("{action:?} was accepted"));
+        assert_eq!(got, want);
+        assert_eq!(got.to_string(), message);
+        assert_eq!(
+            format!("{:?}", sim.world()),
+            before,
+            "{action:?} changed the world"
+        );
+    }
+    // A mission that ran out of time takes no more changes.
+    let mut sc = mission(2, &[3], false, TeamKind::Homogeneous, 4);
+    sc.max_time = 2.0;
+    let mut sim = Simulation::new(sc).unwrap();
+    assert_eq!(sim.run().mission.end_reason, EndReason::MaxTime);
+    let e = sim.inject(puck(10.0, 10.0)).unwrap_err();
+    assert_eq!(e, EditError::Ended(EndReason::MaxTime));
+    assert_eq!(
+        e.to_string(),
+        "the mission has ended (max_time); restart to run it again"
+    );
 }

@@ -348,9 +348,10 @@ impl Simulation {
     /// `inject("add_obstacle", min=(x, y), max=(x, y))` or
     /// `inject("add_obstacle", centre=(x, y), radius=R)`,
     /// `inject("fail_robot", robot=ID)`. Refused changes raise ValueError
-    /// with the viewer's message and change nothing.
+    /// with the viewer's message and change nothing; an obstacle that traps
+    /// a robot or puck (no free place nearby) is added with a UserWarning.
     #[pyo3(signature = (event, **fields))]
-    fn inject(&mut self, event: &str, fields: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    fn inject(&mut self, py: Python<'_>, event: &str, fields: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
         let get = |k: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
             match fields {
                 Some(f) => f.get_item(k),
@@ -431,7 +432,16 @@ impl Simulation {
                 )
             }
         };
-        self.sim.apply_edit(&edit).map_err(PyValueError::new_err)
+        match self.sim.apply_edit(&edit) {
+            Ok(None) => Ok(()),
+            // Applied: a warning, not an error (the change was made).
+            Ok(Some(warning)) => {
+                let message = std::ffi::CString::new(warning.replace('\0', " "))
+                    .map_err(|e| PyValueError::new_err(e.to_string()))?;
+                PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &message, 1)
+            }
+            Err(e) => Err(PyValueError::new_err(e.to_string())),
+        }
     }
 
     /// The report as `forage run --json` prints it, parsed by `json.loads`.

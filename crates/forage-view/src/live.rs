@@ -697,10 +697,14 @@ fn command(shared: &Shared, text: &str) -> Option<String> {
         Edit::FailRobot(r) => format!("robot {r} failed"),
     };
     match s.apply(edit) {
-        Ok(()) => {
+        Ok(warning) => {
             // The run loop shows the change at its next tick (within 25 ms).
             shared.send_status(&s);
-            ok(format!("t = {:.1} s: {what}", s.sim().time()))
+            let t = s.sim().time();
+            match warning {
+                None => ok(format!("t = {t:.1} s: {what}")),
+                Some(w) => ok(format!("t = {t:.1} s: {what}; {w}")),
+            }
         }
         Err(e) => error(e),
     }

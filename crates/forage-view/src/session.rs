@@ -101,14 +101,17 @@ impl Session {
     /// Applies a change now; [`Session::flush`] (or the next recorded step)
     /// records a frame showing it. Recording a frame costs as much as the
     /// world is large, so a burst of changes is shown in one frame rather
-    /// than one frame each.
-    pub fn apply(&mut self, edit: Edit) -> Result<(), String> {
+    /// than one frame each. The change itself is checked by
+    /// `Simulation::inject` (see `forage_core::edit::check`); the session
+    /// adds its own limits: how many changes it keeps and what the saved file
+    /// may cost. `Ok(Some(warning))`: applied (and kept), but something a new
+    /// obstacle covers found no free place nearby.
+    pub fn apply(&mut self, edit: Edit) -> Result<Option<String>, String> {
         if self.edits.len() >= MAX_EDITS {
             return Err(format!(
                 "this session already holds {MAX_EDITS} changes, the most it keeps; save it and run the saved scenario, or restart"
             ));
         }
-        self.sim.accepts_edits()?;
         let mut cost = self.cost;
         match edit {
             Edit::AddPuck { .. } => cost.pucks += 1.0,
@@ -123,12 +126,11 @@ impl Session {
         {
             return Err(format!("refused: the saved session would not load: {why}"));
         }
-        let action = self.sim.edit_action(&edit)?;
-        self.sim.inject(action)?;
+        let warning = self.sim.apply_edit(&edit).map_err(|e| e.to_string())?;
         self.cost = cost;
         self.edits.push((self.sim.time(), edit));
         self.unshown = true;
-        Ok(())
+        Ok(warning)
     }
 
     /// Records a frame showing the changes applied since the last frame, if

@@ -232,7 +232,7 @@ mod edit_sequences {
                     Op::Edit(e) => {
                         let before = s.edits().len();
                         match s.apply(e) {
-                            Ok(()) => prop_assert_eq!(s.edits().len(), before + 1),
+                            Ok(_) => prop_assert_eq!(s.edits().len(), before + 1),
                             Err(_) => prop_assert_eq!(s.edits().len(), before),
                         }
                         s.flush();

@@ -6,12 +6,13 @@
 pub(crate) mod scratch;
 
 use crate::allocation::{self, Allocator, Candidate, Memory};
+use crate::edit::EditError;
 use crate::events::{self, Scheduled};
 use crate::geom::Vec2;
 use crate::grid::Grid;
 use crate::metrics::{Delivery, EndReason, Report};
 use crate::rng::{self, SimRng};
-use crate::scenario::{EventAction, Placement, Scenario};
+use crate::scenario::{EventAction, Scenario};
 use crate::sensing::View;
 use crate::series::{Recorder, Series};
 use crate::world::{BuildError, PuckState, World};
@@ -238,74 +239,43 @@ impl Simulation {
     /// Applies an event now, outside the scenario's schedule: live mode drops
     /// pucks, obstacles and robots into a running mission, or fails a robot.
     /// A mission that had ended with everything delivered (or stalled)
-    /// resumes. Bad requests are refused with a message, never clamped.
-    pub fn inject(&mut self, action: EventAction) -> Result<(), String> {
-        let sc = &self.scenario;
-        let w = &self.world;
-        if let EventAction::AddPucks(g) = &action {
-            if g.kind >= w.kinds.len() {
-                return Err(format!(
-                    "kind {} does not exist; kinds are 0..{}",
-                    g.kind,
-                    w.kinds.len()
-                ));
-            }
-            if !(g.radius > 0.0 && g.size > 0.0) {
-                return Err("puck radius and size must be greater than 0".into());
-            }
-            if g.size > sc.robots.body.capacity {
-                return Err(format!(
-                    "puck size {} exceeds the robots' capacity {}",
-                    g.size, sc.robots.body.capacity
-                ));
-            }
-            if let Placement::At(ps) = &g.placement {
-                if let Some(p) = ps.iter().find(|p| !w.arena.shrink(g.radius).contains(**p)) {
-                    return Err(format!("({:.2}, {:.2}) is outside the arena", p.x, p.y));
-                }
-                if let Some(p) = ps
-                    .iter()
-                    .find(|p| w.obstacles.iter().any(|o| o.surface(**p).0 < g.radius))
-                {
-                    return Err(format!("({:.2}, {:.2}) is inside an obstacle", p.x, p.y));
-                }
-            }
-        }
+    /// resumes. Bad requests are refused by [`crate::edit::check`] -- the one
+    /// check of a live change -- and change nothing; never clamped.
+    /// `Ok(Some(warning))`: applied, but a robot or puck a new obstacle
+    /// covers found no free place nearby.
+    pub fn inject(&mut self, action: EventAction) -> Result<Option<String>, EditError> {
+        crate::edit::check(self, &action)?;
         let scheduled = match action {
             EventAction::AddPucks(group) => events::Action::AddPucks { group, spawn: None },
             EventAction::AddObstacle(o) => events::Action::AddObstacle(o),
             EventAction::AddRobots { count, near } => events::Action::AddRobots { count, near },
             EventAction::FailRobot { robot } => events::Action::FailRobot { robot },
             EventAction::SetKindFractions { fractions, redraw } => {
-                if fractions.len() != w.kinds.len()
-                    || fractions.iter().any(|f| !(0.0..=1.0).contains(f))
-                    || (fractions.iter().sum::<f64>() - 1.0).abs() > 1e-6
-                {
-                    return Err(format!(
-                        "kind fractions must be {} numbers in [0, 1] summing to 1",
-                        w.kinds.len()
-                    ));
-                }
                 events::Action::SetKindFractions { fractions, redraw }
             }
         };
         if let events::Action::SetKindFractions { fractions, .. } = &scheduled {
             self.kind_fractions = Some(fractions.clone());
         }
-        if let Some(w) = events::apply(
+        let warning = events::apply(
             &scheduled,
             &self.scenario,
             &mut self.world,
             self.time,
             &mut self.event_rng,
-        ) {
-            return Err(w);
-        }
+        );
         self.scratch.touched();
+        match warning {
+            // The obstacle stands; what it covers stayed where it was.
+            Some(w) if !matches!(scheduled, events::Action::AddObstacle(_)) => {
+                return Err(EditError::NotCarriedOut(w))
+            }
+            _ => {}
+        }
         if matches!(self.ended, Some(EndReason::AllDelivered | EndReason::Stalled)) {
             self.ended = None;
         }
-        Ok(())
+        Ok(warning)
     }
 
     /// Runs until the mission ends and returns the report.
