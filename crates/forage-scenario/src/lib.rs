@@ -25,6 +25,7 @@ pub mod limits;
 mod locate;
 pub mod overlay;
 pub mod overrides;
+pub mod save;
 pub mod validate;
 
 pub use overrides::{apply_overrides, parse_with_overrides};

@@ -3,28 +3,17 @@
 //! saved as a scenario file that reproduces it.
 
 use crate::replay::{RecordOptions, Recorder};
-use forage_core::geom::Obstacle;
 use forage_core::scenario::Scenario;
 use forage_core::Simulation;
 use forage_scenario::limits::{Cost, Limits};
 
-/// The largest seed a session can be saved with: a scenario file's seed is
-/// a TOML integer, and TOML integers stop at `i64::MAX`.
-pub const MAX_SEED: u64 = i64::MAX as u64;
+/// The largest seed a session can be saved with, and the check: the saved
+/// file's seed is a TOML integer.
+pub use forage_scenario::save::{check_seed, MAX_SEED};
 
 /// The most changes one session keeps. Each one stays in memory (and in the
 /// saved scenario) for the rest of the session; a restart clears them.
 pub const MAX_EDITS: usize = 100_000;
-
-/// Why `seed` cannot start a session, if it cannot.
-pub fn check_seed(seed: u64) -> Result<(), String> {
-    if seed > MAX_SEED {
-        return Err(format!(
-            "seed {seed} is too large to save in a scenario file; use a seed from 0 to {MAX_SEED}"
-        ));
-    }
-    Ok(())
-}
 
 pub use forage_core::edit::{puck_look, rect_obstacle, Edit};
 
@@ -154,96 +143,9 @@ impl Session {
     }
 
     /// A scenario file that reproduces this session: the original text
-    /// with its seed set and every change appended as an `[[events]]` entry.
+    /// with its seed set and every change appended as an `[[events]]` entry
+    /// (see `forage_scenario::save`).
     pub fn scenario_toml(&self) -> Result<String, String> {
-        let mut doc: toml_edit::DocumentMut = self
-            .text
-            .parse()
-            .map_err(|e| format!("{}: cannot edit the scenario: {e}", self.origin))?;
-        let seed = self.sim.scenario().seed;
-        check_seed(seed)?;
-        doc["seed"] = toml_edit::value(seed as i64); // at most MAX_SEED: checked
-        let sc = self.sim.scenario();
-        let mut added = Vec::new();
-        for (at, edit) in &self.edits {
-            let action = match *edit {
-                Edit::AddPuck { kind, x, y } => {
-                    let (shape, size, radius) = puck_look(sc, kind);
-                    format!(
-                        "add_pucks = {{ kind = \"{}\", shape = \"{}\", size = {}, radius = {}, positions = [[{}, {}]] }}",
-                        sc.kinds[kind].name,
-                        shape.name(),
-                        num(size),
-                        num(radius),
-                        num(x),
-                        num(y)
-                    )
-                }
-                Edit::AddObstacle(Obstacle::Circle { centre, radius }) => format!(
-                    "add_obstacle = {{ circle = {{ centre = [{}, {}], radius = {} }} }}",
-                    num(centre.x),
-                    num(centre.y),
-                    num(radius)
-                ),
-                Edit::AddObstacle(Obstacle::Rect { rect }) => format!(
-                    "add_obstacle = {{ rect = {{ min = [{}, {}], max = [{}, {}] }} }}",
-                    num(rect.min.x),
-                    num(rect.min.y),
-                    num(rect.max.x),
-                    num(rect.max.y)
-                ),
-                Edit::FailRobot(r) => format!("fail_robot = {r}"),
-            };
-            let snippet: toml_edit::DocumentMut = format!("at = {}\n{action}\n", num(*at))
-                .parse()
-                .map_err(|e| format!("cannot write an event: {e}"))?;
-            added.push(snippet.as_table().clone());
-        }
-        // The changes go first: an event at the same time as one of the
-        // scenario's fires in file order, and a live change was made before
-        // the scenario's events due at that time fired.
-        if !added.is_empty() {
-            match doc.get_mut("events") {
-                None => {
-                    let mut a = toml_edit::ArrayOfTables::new();
-                    for t in added {
-                        a.push(t);
-                    }
-                    doc["events"] = toml_edit::Item::ArrayOfTables(a);
-                }
-                Some(toml_edit::Item::ArrayOfTables(a)) => {
-                    let old: Vec<toml_edit::Table> = a.iter().cloned().collect();
-                    a.clear();
-                    for mut t in added.into_iter().chain(old) {
-                        t.set_position(None);
-                        a.push(t);
-                    }
-                }
-                Some(item) => match item.as_array_mut() {
-                    Some(a) => {
-                        for (i, t) in added.into_iter().enumerate() {
-                            a.insert_formatted(i, toml_edit::Value::InlineTable(t.into_inline_table()));
-                        }
-                    }
-                    None => return Err(format!("{}: `events` is not a list", self.origin)),
-                },
-            }
-        }
-        let mut out = format!(
-            "# Saved by `forage serve` from {}: the live session's changes are the\n# [[events]] at the end, at the simulated times they were made.\n",
-            self.origin
-        );
-        out += &doc.to_string();
-        Ok(out)
-    }
-}
-
-/// A number as TOML: always with a decimal point, shortest round-trip digits.
-fn num(v: f64) -> String {
-    let s = format!("{v:?}");
-    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
-        s
-    } else {
-        format!("{s}.0")
+        forage_scenario::save::session_toml(&self.text, &self.origin, self.sim.scenario(), &self.edits)
     }
 }
