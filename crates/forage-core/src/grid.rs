@@ -3,6 +3,9 @@
 
 use crate::geom::Vec2;
 
+/// Entries are kept as two parallel arrays sorted by cell (structure of
+/// arrays): a query scans the positions, 16 bytes each, and reads an
+/// entry's id only when the entry is within range.
 #[derive(Clone, Debug, Default)]
 pub struct Grid {
     cell: f64,
@@ -10,10 +13,16 @@ pub struct Grid {
     per_cell: f64,
     cols: usize,
     rows: usize,
-    /// `start[c]..start[c + 1]` indexes `entries` for cell `c`.
+    /// The last column and row as `i32`: a cell index is one saturating
+    /// f64-to-i32 conversion and a clamp (cheaper than to `usize`).
+    last_col: i32,
+    last_row: i32,
+    /// `start[c]..start[c + 1]` indexes `ids` and `positions` for cell `c`.
     start: Vec<u32>,
-    /// (item index, position) sorted by cell.
-    entries: Vec<(u32, Vec2)>,
+    /// Item indices, sorted by cell.
+    ids: Vec<u32>,
+    /// Item positions, in the same order as `ids`.
+    positions: Vec<Vec2>,
     cell_of: Vec<u32>,
     /// Scratch for `rebuild`: each cell's next free slot.
     cursor: Vec<u32>,
@@ -32,19 +41,26 @@ impl Grid {
             per_cell: 1.0 / cell,
             cols,
             rows,
+            last_col: cols as i32 - 1,
+            last_row: rows as i32 - 1,
             start: vec![0; cols * rows + 1],
-            entries: Vec::new(),
+            ids: Vec::new(),
+            positions: Vec::new(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
         }
     }
 
+    // `as i32` truncates (= floor for x >= 0) and saturates NaN to 0 and
+    // huge values to i32::MAX; the clamp then gives exactly the cell the
+    // former `usize` conversion did (negatives to 0, beyond to the last).
+    #[inline]
     fn col(&self, x: f64) -> usize {
-        // `as` truncates (= floor for x >= 0) and saturates negatives and NaN to 0.
-        ((x * self.per_cell) as usize).min(self.cols - 1)
+        ((x * self.per_cell) as i32).clamp(0, self.last_col) as usize
     }
+    #[inline]
     fn row(&self, y: f64) -> usize {
-        ((y * self.per_cell) as usize).min(self.rows - 1)
+        ((y * self.per_cell) as i32).clamp(0, self.last_row) as usize
     }
 
     /// Rebuilds the grid from `(index, position)` items. Points outside the
@@ -67,22 +83,37 @@ impl Grid {
         }
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.start);
-        self.entries.clear();
-        self.entries.resize(self.cell_of.len(), (0, Vec2::ZERO));
+        let n = self.cell_of.len();
+        self.ids.clear();
+        self.ids.resize(n, 0);
+        self.positions.clear();
+        self.positions.resize(n, Vec2::ZERO);
         for ((i, p), &c) in items.zip(&self.cell_of) {
             let slot = &mut self.cursor[c as usize];
-            self.entries[*slot as usize] = (i as u32, p);
+            self.ids[*slot as usize] = i as u32;
+            self.positions[*slot as usize] = p;
             *slot += 1;
         }
     }
 
     /// Calls `f(index, position)` for every item within `radius` of `centre`
     /// (positions as stored at the last rebuild), in a fixed order.
+    #[inline]
     pub fn for_each_within(&self, centre: Vec2, radius: f64, mut f: impl FnMut(usize, Vec2)) {
+        self.for_each_within_sq(centre, radius, |i, p, _| f(i, p));
+    }
+
+    /// [`Grid::for_each_within`], also handing `f` the squared distance
+    /// `p.dist_sq(centre)` it tested, so the caller need not recompute it.
+    #[inline]
+    pub fn for_each_within_sq(&self, centre: Vec2, radius: f64, mut f: impl FnMut(usize, Vec2, f64)) {
         let r2 = radius * radius;
-        self.for_each_near(centre, radius, |i, p| {
-            if p.dist_sq(centre) <= r2 {
-                f(i, p)
+        self.for_each_run(centre, radius, |lo, hi| {
+            for (&i, &p) in self.ids[lo..hi].iter().zip(&self.positions[lo..hi]) {
+                let d2 = p.dist_sq(centre);
+                if d2 <= r2 {
+                    f(i as usize, p, d2)
+                }
             }
         });
     }
@@ -90,22 +121,31 @@ impl Grid {
     /// Calls `f` for every item in the cells overlapping the square of
     /// half-side `radius` around `centre` (a superset of the disc).
     pub fn for_each_near(&self, centre: Vec2, radius: f64, mut f: impl FnMut(usize, Vec2)) {
+        self.for_each_run(centre, radius, |lo, hi| {
+            for (&i, &p) in self.ids[lo..hi].iter().zip(&self.positions[lo..hi]) {
+                f(i as usize, p);
+            }
+        });
+    }
+
+    /// Calls `f(lo, hi)` for each row of cells overlapping the square of
+    /// half-side `radius` around `centre`: entries `lo..hi` of that row's
+    /// run of cells, rows in order.
+    #[inline]
+    fn for_each_run(&self, centre: Vec2, radius: f64, mut f: impl FnMut(usize, usize)) {
         let (c0, c1) = (self.col(centre.x - radius), self.col(centre.x + radius));
         let (r0, r1) = (self.row(centre.y - radius), self.row(centre.y + radius));
         for r in r0..=r1 {
             let base = r * self.cols;
-            let (a, b) = (self.start[base + c0] as usize, self.start[base + c1 + 1] as usize);
-            for &(i, p) in &self.entries[a..b] {
-                f(i as usize, p);
-            }
+            f(self.start[base + c0] as usize, self.start[base + c1 + 1] as usize);
         }
     }
 
     pub fn len(&self) -> usize {
-        self.entries.len()
+        self.ids.len()
     }
     pub fn is_empty(&self) -> bool {
-        self.entries.is_empty()
+        self.ids.is_empty()
     }
 }
 
@@ -320,7 +360,31 @@ mod tests {
                 got.sort_unstable();
                 let want: Vec<usize> = items.iter().filter(|(_, p)| p.dist_sq(c) <= r * r).map(|(i, _)| *i).collect();
                 prop_assert_eq!(got, want);
+                // The squared-distance variant visits the same items in the
+                // same order, handing over exactly the distance it tested.
+                let mut plain = Vec::new();
+                g.for_each_within(c, r, |i, p| plain.push((i, p)));
+                let mut with_d2 = Vec::new();
+                g.for_each_within_sq(c, r, |i, p, d2| {
+                    assert_eq!(d2.to_bits(), p.dist_sq(c).to_bits());
+                    with_d2.push((i, p));
+                });
+                prop_assert_eq!(plain, with_d2);
             }
+        }
+
+        /// A cell index is the one the former saturating f64-to-usize
+        /// conversion gave, for any coordinate (NaN, infinities, negative
+        /// and far outside the grid included).
+        #[test]
+        fn cells_match_the_usize_conversion(
+            x in proptest::num::f64::ANY,
+            cell in 0.001f64..100.0,
+            width in 0.5f64..1e6,
+        ) {
+            let g = Grid::new(width, width / 2.0, cell);
+            prop_assert_eq!(g.col(x), ((x * g.per_cell) as usize).min(g.cols - 1));
+            prop_assert_eq!(g.row(x), ((x * g.per_cell) as usize).min(g.rows - 1));
         }
     }
 }

@@ -101,21 +101,18 @@ pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionPa
     let mut any = false;
     let reach = influence_radius(radius, p);
     let mut nearest_sq = f64::INFINITY;
-    grid.for_each_within(pos, reach, |j, q| {
+    // `d2` is `q.dist_sq(pos)`, so `dist` is `pos.dist(q)` and the norm
+    // `(pos - q).normalized()` would take: one square root per neighbour.
+    grid.for_each_within_sq(pos, reach, |j, q, d2| {
         if j == id {
             return;
         }
-        nearest_sq = nearest_sq.min(q.dist_sq(pos));
-        let d = pos.dist(q) - 2.0 * radius;
-        let m = repulsion(d, p);
+        nearest_sq = nearest_sq.min(d2);
+        let dist = d2.sqrt();
+        let m = repulsion(dist - 2.0 * radius, p);
         if m > 0.0 {
             any = true;
-            let mut dir = (pos - q).normalized();
-            if dir == Vec2::ZERO {
-                // Coincident centres (possible without contacts): split by id.
-                dir = Vec2::from_angle(if id < j { 0.0 } else { std::f64::consts::PI });
-            }
-            v += dir * m;
+            v += away(pos, q, dist, id, j) * m;
         }
     });
     (
@@ -125,6 +122,18 @@ pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionPa
             nearest_sq,
         },
     )
+}
+
+/// The unit vector from `q` to `pos`, `dist` apart (what
+/// `(pos - q).normalized()` gives); for coincident centres (possible
+/// without contacts) a direction split by id, so the two robots part.
+#[inline]
+fn away(pos: Vec2, q: Vec2, dist: f64, id: usize, j: usize) -> Vec2 {
+    if dist > 1e-12 {
+        (pos - q) * (1.0 / dist)
+    } else {
+        Vec2::from_angle(if id < j { 0.0 } else { std::f64::consts::PI })
+    }
 }
 
 /// Make way, for a robot otherwise standing still: the unit push away from
@@ -142,23 +151,19 @@ pub fn make_way(
     let mut v = Vec2::ZERO;
     let reach = influence_radius(radius, p);
     let mut nearest_sq = f64::INFINITY;
-    grid.for_each_within(pos, reach, |j, q| {
-        if j != id {
-            nearest_sq = nearest_sq.min(q.dist_sq(pos));
+    grid.for_each_within_sq(pos, reach, |j, q, d2| {
+        if j == id {
+            return;
         }
-        let gap = pos.dist(q) - 2.0 * radius;
+        nearest_sq = nearest_sq.min(d2);
+        let dist = d2.sqrt();
         let limit = if parked[j] {
             p.safety_margin
         } else {
             p.sphere_of_influence
         };
-        if j != id && gap <= limit {
-            let dir = (pos - q).normalized();
-            v += if dir == Vec2::ZERO {
-                Vec2::from_angle(if id < j { 0.0 } else { std::f64::consts::PI })
-            } else {
-                dir
-            };
+        if dist - 2.0 * radius <= limit {
+            v += away(pos, q, dist, id, j);
         }
     });
     (

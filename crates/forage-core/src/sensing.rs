@@ -125,6 +125,7 @@ impl View<'_> {
         out.sort_unstable_by_key(|c| c.puck);
     }
 
+    #[inline]
     pub fn perceive(&self, r: &Robot) -> Perception {
         let (target_valid, target_lost) = match r.target {
             None => (false, false),
