@@ -13,10 +13,11 @@ pub struct Grid {
     per_cell: f64,
     cols: usize,
     rows: usize,
-    /// The last column and row as `i32`: a cell index is one saturating
-    /// f64-to-i32 conversion and a clamp (cheaper than to `usize`).
-    last_col: i32,
-    last_row: i32,
+    /// The last column and row as `u32`: a cell index is one saturating
+    /// f64-to-u32 conversion and a `min` (8 instructions on x86-64, a
+    /// third of the f64-to-`usize` one).
+    last_col: u32,
+    last_row: u32,
     /// `start[c]..start[c + 1]` indexes `ids` and `positions` for cell `c`.
     start: Vec<u32>,
     /// Item indices, sorted by cell.
@@ -41,8 +42,8 @@ impl Grid {
             per_cell: 1.0 / cell,
             cols,
             rows,
-            last_col: cols as i32 - 1,
-            last_row: rows as i32 - 1,
+            last_col: cols as u32 - 1,
+            last_row: rows as u32 - 1,
             start: vec![0; cols * rows + 1],
             ids: Vec::new(),
             positions: Vec::new(),
@@ -51,16 +52,16 @@ impl Grid {
         }
     }
 
-    // `as i32` truncates (= floor for x >= 0) and saturates NaN to 0 and
-    // huge values to i32::MAX; the clamp then gives exactly the cell the
-    // former `usize` conversion did (negatives to 0, beyond to the last).
+    // `as u32` truncates (= floor for x >= 0) and saturates negatives and
+    // NaN to 0 and huge values to u32::MAX, so after the `min` the cell is
+    // exactly the one a conversion to `usize` gives.
     #[inline]
     fn col(&self, x: f64) -> usize {
-        ((x * self.per_cell) as i32).clamp(0, self.last_col) as usize
+        ((x * self.per_cell) as u32).min(self.last_col) as usize
     }
     #[inline]
     fn row(&self, y: f64) -> usize {
-        ((y * self.per_cell) as i32).clamp(0, self.last_row) as usize
+        ((y * self.per_cell) as u32).min(self.last_row) as usize
     }
 
     /// Rebuilds the grid from `(index, position)` items. Points outside the
@@ -83,10 +84,9 @@ impl Grid {
         }
         self.cursor.clear();
         self.cursor.extend_from_slice(&self.start);
+        // Every slot is written below: only a change of length needs a fill.
         let n = self.cell_of.len();
-        self.ids.clear();
         self.ids.resize(n, 0);
-        self.positions.clear();
         self.positions.resize(n, Vec2::ZERO);
         for ((i, p), &c) in items.zip(&self.cell_of) {
             let slot = &mut self.cursor[c as usize];
