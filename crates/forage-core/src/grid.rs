@@ -319,12 +319,12 @@ impl Grid {
     }
 
     /// Sizes the grid for `len` items and hands out its cell starts
-    /// (`cell_count() + 1` of them, to be set) and its entries (to be
-    /// written, each exactly once).
-    pub(crate) fn refill(&mut self, len: usize) -> (&mut [u32], &mut [(u32, Vec2)]) {
-        self.entries.clear();
-        self.entries.resize(len, (0, Vec2::ZERO));
-        (&mut self.start, &mut self.entries)
+    /// (`cell_count() + 1` of them, to be set) and its entries' ids and
+    /// positions (to be written, each slot exactly once).
+    pub(crate) fn refill(&mut self, len: usize) -> (&mut [u32], &mut [u32], &mut [Vec2]) {
+        self.ids.resize(len, 0);
+        self.positions.resize(len, Vec2::ZERO);
+        (&mut self.start, &mut self.ids, &mut self.positions)
     }
 }
 

@@ -145,7 +145,7 @@ fn rebuild_on(
             }
         });
     }
-    let (start, entries) = grid.refill(n);
+    let (start, ids, grid_positions) = grid.refill(n);
     let mut at = 0;
     for (c, s) in start.iter_mut().enumerate().take(cells) {
         *s = at;
@@ -156,7 +156,7 @@ fn rebuild_on(
         }
     }
     start[cells] = at;
-    let entries = Scatter::new(entries);
+    let (ids, grid_positions) = (Scatter::new(ids), Scatter::new(grid_positions));
     let robot_cells = &*robot_cells;
     let counts = Shards::new(cell_counts, 1);
     team.run(&|t| {
@@ -166,7 +166,10 @@ fn rebuild_on(
         let first = (t * size).min(n);
         for i in first..(first + size).min(n) {
             let slot = &mut next[robot_cells[i] as usize];
-            unsafe { entries.write(*slot as usize, (i as u32, positions[i])) };
+            unsafe {
+                ids.write(*slot as usize, i as u32);
+                grid_positions.write(*slot as usize, positions[i]);
+            }
             *slot += 1;
         }
     });
