@@ -154,3 +154,36 @@ fn every_refusal_is_typed_and_changes_nothing() {
         "the mission has ended (max_time); restart to run it again"
     );
 }
+
+/// An obstacle over a robot that finds no free place anywhere is added all
+/// the same, with a warning (not refused: the world has changed, so a
+/// session keeps it and its saved file reproduces the run).
+#[test]
+fn an_obstacle_that_traps_a_robot_is_added_with_a_warning() {
+    use forage_core::geom::{Obstacle, Rect};
+    use forage_core::scenario::{Arena, HomeSpec};
+    let mut sc = mission(1, &[1], false, TeamKind::Homogeneous, 4);
+    sc.arena = Arena {
+        width: 4.0,
+        height: 4.0,
+        start: Vec2::new(2.0, 1.5),
+    };
+    sc.homes = vec![HomeSpec::disc("home", Vec2::new(0.5, 3.5), 0.5)];
+    sc.pucks = vec![pucks_at(0, &[(3.0, 1.0)])];
+    let mut sim = Simulation::new(sc).unwrap();
+    // Leaves a strip 1.1 m high along the north wall: room for the puck,
+    // none for the robot (0.7 m radius).
+    let slab = Obstacle::Rect {
+        rect: Rect {
+            min: Vec2::new(0.01, 0.01),
+            max: Vec2::new(3.99, 2.9),
+        },
+    };
+    let warning = sim.inject(EventAction::AddObstacle(slab)).unwrap();
+    assert_eq!(warning.as_deref(), Some("robot 0 is trapped by the new obstacle"));
+    assert_eq!(sim.world().obstacles, vec![slab]);
+    assert!(
+        sim.world().pucks[0].pos.y >= 2.9 + 0.3 - 1e-9,
+        "the puck moved out from under it"
+    );
+}
