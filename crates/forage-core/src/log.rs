@@ -38,8 +38,13 @@ pub enum Event {
     /// chase, gave the puck up as unreachable, or failed): it is free again.
     Released { robot: RobotId, puck: PuckId },
     /// The robot's target was grasped by another robot first: a
-    /// *conflict* (the report's `conflicts`).
+    /// *conflict* (the report's `conflicts`), found as it claimed or
+    /// grasped it, or when it perceived it gone.
     Conflict { robot: RobotId, puck: PuckId },
+    /// The robot gave its target up as unreachable (the report's
+    /// `abandoned`): it ignores it for a while, and its claim is
+    /// `Released`.
+    Abandoned { robot: RobotId, puck: PuckId },
     /// The robot picked the puck up.
     Grasped { robot: RobotId, puck: PuckId },
     /// The robot put the puck, of `kind`, into `home`.
@@ -82,6 +87,7 @@ impl Event {
             | Event::ClaimRefused { robot, .. }
             | Event::Released { robot, .. }
             | Event::Conflict { robot, .. }
+            | Event::Abandoned { robot, .. }
             | Event::Grasped { robot, .. }
             | Event::Delivered { robot, .. }
             | Event::Dropped { robot, .. }

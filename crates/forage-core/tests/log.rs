@@ -29,6 +29,7 @@ fn count(log: &[Logged], robot: usize, pick: impl Fn(&Event) -> bool) -> usize {
 
 #[test]
 fn each_robots_events_add_up_to_its_counters() {
+    let (mut conflicts_seen, mut abandons_seen) = (0, 0);
     for (claims, seed) in [(Claims::Global, 3), (Claims::Range(4.0), 5), (Claims::None, 7)] {
         let mut sc = mission(6, &[10, 8], true, TeamKind::Heterogeneous, seed);
         sc.allocation.claims = claims;
@@ -55,7 +56,11 @@ fn each_robots_events_add_up_to_its_counters() {
                 "{claims:?} robot {}",
                 r.id
             );
-            assert!(conflicts <= r.conflicts, "{claims:?} robot {}", r.id);
+            assert_eq!(conflicts, r.conflicts, "{claims:?} robot {}: conflicts", r.id);
+            let abandoned = count(&log, r.id, |e| matches!(e, Event::Abandoned { .. }));
+            assert_eq!(abandoned, r.abandoned, "{claims:?} robot {}: abandoned", r.id);
+            conflicts_seen += conflicts;
+            abandons_seen += abandoned;
             let failed = count(&log, r.id, |e| matches!(e, Event::RobotFailed { .. }));
             assert_eq!(failed == 1, r.failed, "{claims:?} robot {}", r.id);
             if claims == Claims::None {
@@ -80,6 +85,8 @@ fn each_robots_events_add_up_to_its_counters() {
             assert_eq!(e.time, e.step as f64 * 0.1 + 0.1);
         }
     }
+    eprintln!("{conflicts_seen} conflicts, {abandons_seen} abandoned");
+    assert!(conflicts_seen > 0, "the missions had no conflict to count");
 }
 
 #[test]

@@ -73,6 +73,9 @@ pub(crate) struct Block {
     pub tasks: Vec<u32>,
     /// Robots that must move in the sequential contested pass.
     pub contested: Vec<u32>,
+    /// What its robots' pass did that the event log tells (targets found
+    /// taken, targets given up), in id order; `apply` publishes it.
+    pub events: Vec<crate::log::Event>,
     /// Its robots alive, and alive in a Stop state, after its pass.
     pub counts: (usize, usize),
 }

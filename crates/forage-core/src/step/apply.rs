@@ -15,8 +15,13 @@ impl Simulation {
         let continuous = self.scenario.mission == Mission::Continuous;
         let World { robots, pucks, .. } = &mut self.world;
         let free = &mut self.scratch.free_by_kind;
-        // What happens here takes effect at the end of the step.
+        // What the per-robot pass found (as of the start of the step), in
+        // block order, so in id order; what happens here takes effect at
+        // the end of the step.
         let (log, step, at) = (&mut self.log, self.step, self.time + self.scenario.dt);
+        for e in self.scratch.blocks.iter().flat_map(|b| &b.events) {
+            log.push(step, self.time, *e);
+        }
         // Only robots with something to apply, listed per block by `decide`
         // (blocks in order, so in id order).
         for i in self

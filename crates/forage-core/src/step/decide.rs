@@ -5,6 +5,8 @@ use crate::allocation::{self, Allocator, Bid, Candidate, Chooser, Memory, Observ
 use crate::fsa::{Behaviour, CompiledFsa};
 use crate::geom::{Rect, Vec2};
 use crate::grid::Grid;
+use crate::id::{PuckId, RobotId};
+use crate::log::Event;
 use crate::motion::{self, GoalKey, Seek};
 use crate::scenario::{MotionParams, Scenario};
 use crate::sensing::{HomeGoal, View};
@@ -26,7 +28,8 @@ pub(super) struct Decide<'a> {
     pub sc: &'a Scenario,
 }
 
-/// One robot's sense -> FSA -> behaviour step; `candidates` is scratch space.
+/// One robot's sense -> FSA -> behaviour step; `candidates` is scratch
+/// space; what the event log tells of goes to `events`.
 pub(super) fn decide_robot(
     ctx: &Decide,
     r: &mut Robot,
@@ -34,6 +37,7 @@ pub(super) fn decide_robot(
     intent: &mut Intent,
     candidates: &mut Vec<Candidate>,
     bids: &mut Vec<Bid>,
+    events: &mut Vec<Event>,
 ) {
     let (view, fsa, sc) = (&ctx.view, ctx.fsa, ctx.sc);
     let mp = &sc.motion;
@@ -42,6 +46,12 @@ pub(super) fn decide_robot(
     let per = view.perceive(r);
     if per.target_lost {
         r.metrics.conflicts += 1;
+        if let Some(t) = r.target {
+            events.push(Event::Conflict {
+                robot: RobotId::new(r.id),
+                puck: PuckId::new(t),
+            });
+        }
     }
     if !per.target_valid {
         r.target = None;
@@ -142,6 +152,10 @@ pub(super) fn decide_robot(
                         Seek::GiveUp => {
                             r.ignoring = Some((t, now + motion::IGNORE_S));
                             r.metrics.abandoned += 1;
+                            events.push(Event::Abandoned {
+                                robot: RobotId::new(r.id),
+                                puck: PuckId::new(t),
+                            });
                             intent.release = id32(r.target.take());
                             intent.claim = None;
                             v = escape(r, mp);

@@ -101,6 +101,7 @@ impl Simulation {
             b.tasks.clear();
             b.contested.clear();
             b.bids.clear();
+            b.events.clear();
             let mut counts = (0, 0);
             for ((((r, memory), intent), pos), parked) in rs
                 .iter_mut()
@@ -114,7 +115,15 @@ impl Simulation {
                 *intent = Intent::default();
                 if r.alive {
                     let bids = b.bids.len();
-                    decide_robot(&ctx, r, memory, intent, &mut b.candidates, &mut b.bids);
+                    decide_robot(
+                        &ctx,
+                        r,
+                        memory,
+                        intent,
+                        &mut b.candidates,
+                        &mut b.bids,
+                        &mut b.events,
+                    );
                     if intent.has_task() || b.bids.len() > bids {
                         b.tasks.push(r.id as u32);
                     }

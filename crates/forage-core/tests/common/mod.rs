@@ -309,14 +309,18 @@ impl Checker {
 }
 
 /// The world as the event log tells it: every puck's state, what each
-/// robot carries, which robots work, how many obstacles -- changed only by
-/// the events `sim.log()` publishes, and compared with the world itself, so
-/// a change the log does not tell of (or tells wrongly) is found.
+/// robot carries, which robots work, how many obstacles, and each robot's
+/// deliveries, conflicts and abandoned targets -- changed only by the
+/// events `sim.log()` publishes, and compared with the world and the
+/// robots' own counters, so a change the log does not tell of (or tells
+/// wrongly) is found.
 struct LogModel {
     cursor: u64,
     pucks: Vec<PuckState>,
     carrying: Vec<Option<usize>>,
     alive: Vec<bool>,
+    /// (delivered, conflicts, abandoned) per robot.
+    counts: Vec<(usize, usize, usize)>,
     obstacles: usize,
     deliveries: usize,
 }
@@ -329,6 +333,7 @@ impl LogModel {
             pucks: w.pucks.iter().map(|p| p.state).collect(),
             carrying: w.robots.iter().map(|r| r.carrying).collect(),
             alive: w.robots.iter().map(|r| r.alive).collect(),
+            counts: w.robots.iter().map(counts).collect(),
             obstacles: w.obstacles.len(),
             deliveries: sim.log().deliveries().len(),
         }
@@ -388,6 +393,7 @@ impl LogModel {
                     *s = PuckState::Delivered(home.index());
                     self.carrying[robot.index()] = None;
                     self.deliveries += 1;
+                    self.counts[robot.index()].0 += 1;
                 }
                 Event::Dropped { robot, puck } => {
                     let s = &mut self.pucks[puck.index()];
@@ -407,6 +413,7 @@ impl LogModel {
                     for r in &w.robots[first.index()..first.index() + count as usize] {
                         self.alive.push(true);
                         self.carrying.push(r.carrying);
+                        self.counts.push((0, 0, 0));
                     }
                 }
                 Event::PucksAdded { first, count } => {
@@ -427,10 +434,9 @@ impl LogModel {
                     want(index as usize == self.obstacles, msg("not the next obstacle"));
                     self.obstacles += 1;
                 }
-                Event::Chasing { .. }
-                | Event::ClaimRefused { .. }
-                | Event::Conflict { .. }
-                | Event::KindFractionsChanged { .. } => {}
+                Event::Conflict { robot, .. } => self.counts[robot.index()].1 += 1,
+                Event::Abandoned { robot, .. } => self.counts[robot.index()].2 += 1,
+                Event::Chasing { .. } | Event::ClaimRefused { .. } | Event::KindFractionsChanged { .. } => {}
             }
         }
         let states: Vec<PuckState> = w.pucks.iter().map(|p| p.state).collect();
@@ -449,6 +455,17 @@ impl LogModel {
             errs.push(format!(
                 "the log's carried pucks {:?} differ from the world's {carrying:?}",
                 self.carrying
+            ));
+        }
+        let have: Vec<(usize, usize, usize)> = w.robots.iter().map(counts).collect();
+        if have != self.counts {
+            let i = (0..have.len())
+                .find(|&i| have.get(i) != self.counts.get(i))
+                .unwrap_or(0);
+            errs.push(format!(
+                "robot {i}: the log tells of (delivered, conflicts, abandoned) {:?}, its counters say {:?}",
+                self.counts.get(i),
+                have.get(i)
             ));
         }
         let alive: Vec<bool> = w.robots.iter().map(|r| r.alive).collect();
@@ -474,6 +491,11 @@ impl LogModel {
         }
         errs
     }
+}
+
+/// A robot's (delivered, conflicts, abandoned) counters.
+fn counts(r: &forage_core::world::Robot) -> (usize, usize, usize) {
+    (r.metrics.delivered, r.metrics.conflicts, r.metrics.abandoned)
 }
 
 /// Runs `sim` for at most `max_steps` steps (or to its end), checking every
