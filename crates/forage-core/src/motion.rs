@@ -51,8 +51,8 @@ fn repulsion(d: f64, p: &MotionParams) -> f64 {
 }
 
 /// Avoid walls and obstacles. Returns the summed (un-gained) vector.
+#[inline]
 pub fn avoid_static(pos: Vec2, radius: f64, arena: &Rect, obstacles: &[Obstacle], p: &MotionParams) -> Vec2 {
-    let mut v = Vec2::ZERO;
     // Far from every wall and no obstacles: every repulsion is zero.
     if obstacles.is_empty()
         && pos.x - arena.min.x - radius >= p.sphere_of_influence
@@ -60,8 +60,21 @@ pub fn avoid_static(pos: Vec2, radius: f64, arena: &Rect, obstacles: &[Obstacle]
         && pos.y - arena.min.y - radius >= p.sphere_of_influence
         && arena.max.y - pos.y - radius >= p.sphere_of_influence
     {
-        return v;
+        return Vec2::ZERO;
     }
+    avoid_walls_and_obstacles(pos, radius, arena, obstacles, p)
+}
+
+/// [`avoid_static`] near a wall or with obstacles about.
+#[inline(never)]
+fn avoid_walls_and_obstacles(
+    pos: Vec2,
+    radius: f64,
+    arena: &Rect,
+    obstacles: &[Obstacle],
+    p: &MotionParams,
+) -> Vec2 {
+    let mut v = Vec2::ZERO;
     let walls = [
         (pos.x - arena.min.x, Vec2::new(1.0, 0.0)),
         (arena.max.x - pos.x, Vec2::new(-1.0, 0.0)),

@@ -3,11 +3,11 @@
 //! every trigger. Reads an immutable view of the world.
 
 use crate::allocation::Candidate;
-use crate::fsa::Trigger;
+use crate::fsa::{fact, CompiledFsa, Facts, Lazy};
 use crate::geom::{wrap_angle, Obstacle, Region, Vec2};
 use crate::grid::Grid;
 use crate::scenario::{Claims, NearTest, Physics, RobotBody, Switch};
-use crate::world::{Home, HomeId, Puck, PuckId, PuckState, Robot};
+use crate::world::{Home, HomeId, Puck, PuckState, Robot};
 
 /// The parts of the world a robot may look at while deciding.
 pub struct View<'a> {
@@ -255,28 +255,48 @@ impl View<'_> {
         }
     }
 
-    /// The truth of one trigger for robot `r`. `detect_any(kind)` answers
-    /// whether a candidate (of that kind) is in view.
+    /// The bits of robot `r`'s perception the FSA's conditions test (see
+    /// [`fact`]), gathered once per step.
     #[inline]
-    pub fn trigger(&self, r: &Robot, per: &Perception, t: &Trigger, candidates: &[Candidate]) -> bool {
+    pub fn facts(&self, r: &Robot, per: &Perception) -> Facts {
+        let bit = |on: bool, b: Facts| if on { b } else { 0 };
+        fact::ALWAYS
+            | bit(per.near_object, fact::NEAR_OBJECT)
+            | bit(r.carrying.is_some(), fact::HOLDING_OBJECT)
+            | bit(per.goal.is_some(), fact::DETECT_HOME)
+            | bit(per.near_home, fact::NEAR_HOME)
+            | bit(per.no_task_left, fact::NO_TASK_LEFT)
+    }
+
+    /// The truth of a lazy trigger for robot `r`: `DetectObject` is its
+    /// target (when still valid) or, carrying nothing, one of the
+    /// `candidates` in view, of the kind if one is given.
+    #[inline]
+    pub fn lazy(&self, r: &Robot, per: &Perception, t: Lazy, candidates: &[Candidate]) -> bool {
         match t {
-            Trigger::Always => true,
-            Trigger::DetectObject(kind) => {
-                let kind_id = kind.as_ref().map(|k| self.kinds.iter().position(|n| n == k));
-                let matches = |p: PuckId| match kind_id {
-                    None => true,
-                    Some(id) => Some(self.pucks[p].kind) == id,
-                };
-                (per.target_valid && r.target.is_some_and(matches))
-                    || (r.carrying.is_none() && candidates.iter().any(|c| matches(c.puck)))
+            Lazy::DetectObject(kind) => {
+                let of_kind = |k: usize| kind.is_none_or(|want| k == want);
+                (per.target_valid && r.target.is_some_and(|p| of_kind(self.pucks[p].kind)))
+                    || (r.carrying.is_none() && candidates.iter().any(|c| of_kind(c.kind)))
             }
-            Trigger::NearObject => per.near_object,
-            Trigger::HoldingObject => r.carrying.is_some(),
-            Trigger::DetectHome => per.goal.is_some(),
-            Trigger::NearHome => per.near_home,
-            Trigger::NoTaskLeft => per.no_task_left,
-            Trigger::TaskAvailable => !per.no_task_left,
-            Trigger::Timer(s) => self.now - r.state_since >= *s - 1e-9,
+            Lazy::Timer(s) => self.now - r.state_since >= s - 1e-9,
         }
+    }
+
+    /// The state robot `r` moves to this step: the target of the first
+    /// transition out of its state whose condition holds, if any.
+    #[inline]
+    pub fn next_state(
+        &self,
+        fsa: &CompiledFsa,
+        r: &Robot,
+        per: &Perception,
+        candidates: &[Candidate],
+    ) -> Option<usize> {
+        let facts = self.facts(r, per);
+        fsa.out[r.state]
+            .iter()
+            .find(|(cond, _)| cond.holds(facts, |t| self.lazy(r, per, t, candidates)))
+            .map(|&(_, next)| next)
     }
 }

@@ -265,8 +265,9 @@ impl World {
     /// tile (random pucks drawn from the scenario seed's puck stream), then
     /// the team dealt round-robin to the tiles' start points.
     pub fn new(sc: &Scenario) -> Result<World, BuildError> {
+        let kinds: Vec<String> = sc.kinds.iter().map(|k| k.name.clone()).collect();
         let fsa =
-            sc.robots.fsa.compile().map_err(|e| {
+            sc.robots.fsa.compile(&kinds).map_err(|e| {
                 BuildError::Fsa(e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
             })?;
         let tile = Vec2::new(sc.arena.width, sc.arena.height);
@@ -308,7 +309,7 @@ impl World {
             },
             start: sc.arena.start,
             bases: offsets.iter().map(|&o| sc.arena.start + o).collect(),
-            kinds: sc.kinds.iter().map(|k| k.name.clone()).collect(),
+            kinds,
             homes,
             obstacles: offsets
                 .iter()

@@ -80,10 +80,7 @@ pub(super) fn decide_robot(
         r.metrics.messages += sent;
     }
     // One transition per step, the first whose condition holds.
-    if let Some(&(_, next)) = fsa.out[r.state]
-        .iter()
-        .find(|(cond, _)| cond.holds(|t| view.trigger(r, &per, t, candidates)))
-    {
+    if let Some(next) = view.next_state(fsa, r, &per, candidates) {
         enter(r, next, fsa.behaviours[next], now);
     }
     let behaviour = fsa.behaviours[r.state];
