@@ -383,6 +383,12 @@ pub fn segment_point_dist(a: Vec2, b: Vec2, p: Vec2) -> f64 {
 
 /// Liang-Barsky clipping: does the segment enter the rectangle's interior?
 fn segment_hits_rect(a: Vec2, b: Vec2, r: &Rect) -> bool {
+    clip_segment(a, b, r).is_some_and(|(t0, t1)| t1 - t0 > 1e-9)
+}
+
+/// Liang-Barsky clipping: the part of the segment `a`-`b` inside the
+/// rectangle (edges included), as parameters `t0 <= t1` in [0, 1] along it.
+pub fn clip_segment(a: Vec2, b: Vec2, r: &Rect) -> Option<(f64, f64)> {
     let d = b - a;
     let mut t0: f64 = 0.0;
     let mut t1: f64 = 1.0;
@@ -394,7 +400,7 @@ fn segment_hits_rect(a: Vec2, b: Vec2, r: &Rect) -> bool {
     ] {
         if p == 0.0 {
             if q < 0.0 {
-                return false;
+                return None;
             }
         } else {
             let t = q / p;
@@ -404,11 +410,11 @@ fn segment_hits_rect(a: Vec2, b: Vec2, r: &Rect) -> bool {
                 t1 = t1.min(t);
             }
             if t0 > t1 {
-                return false;
+                return None;
             }
         }
     }
-    t1 - t0 > 1e-9
+    Some((t0, t1))
 }
 
 /// Wrap an angle to (-pi, pi].

@@ -68,6 +68,13 @@ fn a_missionlab_overlay_imports_as_a_scenario_that_runs() {
     let out = std::env::temp_dir().join(format!("forage-import-{}-e1.toml", std::process::id()));
     let o = forage(&["import", shipped, "--robots", "2", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o.stderr));
+    // The note names the file written (and -q silences it).
+    let err = text(&o.stderr);
+    assert!(
+        err.starts_with(&format!("wrote {} (", out.display()))
+            && err.ends_with("; 0 warnings covering 0 constructs)\n"),
+        "{err}"
+    );
     let (sc, _) = forage_scenario::load(out.to_str().unwrap()).unwrap();
     assert_eq!((sc.arena.width, sc.arena.height), (31.0, 30.0));
     assert_eq!((sc.arena.start.x, sc.arena.start.y), (2.5, 3.0));
@@ -88,24 +95,64 @@ fn a_missionlab_overlay_imports_as_a_scenario_that_runs() {
         rep.mission.end_reason,
         forage_core::metrics::EndReason::AllDelivered
     );
+    // `forage validate` takes what was written.
+    let v = forage(&["validate", out.to_str().unwrap()]);
+    assert!(v.status.success(), "{}", text(&v.stderr));
+    let q = forage(&["-q", "import", shipped, "--out", out.to_str().unwrap()]);
+    assert!(q.status.success() && q.stderr.is_empty(), "{}", text(&q.stderr));
+    let _ = std::fs::remove_file(&out);
 }
 
 #[test]
-fn an_unknown_overlay_line_is_an_error_with_its_file_and_line() {
+fn an_overlay_with_rooms_imports_with_warnings_and_its_robots_finish() {
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/overlays/rooms.ovl");
+    let o = forage(&["import", shipped]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    // Printed when there is no --out; warnings on stderr, even with -q.
+    let toml = text(&o.stdout);
+    let err = text(&o.stderr);
+    for want in [
+        format!(
+            "warning: {shipped}:26:1: `ROOM` (a labelled region for MissionLab's room and hallway perception"
+        ),
+        format!("warning: {shipped}:30:14: slanted `WALL`: imported as a staircase"),
+    ] {
+        assert!(err.contains(&want), "missing `{want}` in:\n{err}");
+    }
+    assert_eq!(err.lines().count(), 2, "{err}");
+    let q = forage(&["-q", "import", shipped]);
+    assert_eq!(text(&q.stderr), err);
+    let sc = forage_scenario::parse_str(&toml, "rooms.toml").unwrap();
+    assert_eq!(sc.homes.len(), 2);
+    assert_eq!(sc.pucks.iter().map(|g| g.count()).sum::<usize>(), 6);
+    // The robots get through the doors and deliver everything.
+    let rep = forage_core::Simulation::new(sc).unwrap().run();
+    assert_eq!(
+        rep.mission.end_reason,
+        forage_core::metrics::EndReason::AllDelivered
+    );
+}
+
+#[test]
+fn a_malformed_overlay_is_refused_with_its_line_and_column_and_nothing_written() {
     let p = ovl(
         "bad.ovl",
-        "MISSION-AREA 20 20\n// a comment\nObject 5 5 3 Container red\nRobot 1 1\nObject 3 x 0.6 Movable red\nWALL 1 1 4 4\nPP Goal 1 1\n",
+        "MISSION-AREA 20 20\n// a comment\nCONTROL MEASURES:\nOBJECT 5 5 3 Container red\nOBSTACLE 3 x 0.6\nGap Door 1 1 2 2\n",
     );
-    let o = forage(&["import", p.to_str().unwrap()]);
+    let out = p.with_extension("toml");
+    let o = forage(&["import", p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let e = text(&o.stderr);
     let f = p.display().to_string();
     for want in [
-        format!("{f}:4: unknown line `Robot`; an overlay line starts with MISSION-AREA, PP, Object, Obstacle or WALL"),
-        format!("{f}:5: `x` is not a number"),
-        format!("{f}:6: only horizontal or vertical walls can be imported"),
-        format!("{f}:7: only the `PP StartPlace X Y` passage point is imported"),
+        format!("error: {f}:2:4: the word `a` where a statement should begin"),
+        format!("{f}:5:12: `OBSTACLE` needs a y coordinate in metres (coordinates come in pairs) (a number), got the word `x`"),
+        format!("{f}:6:5: `GAP` needs a name"),
     ] {
         assert!(e.contains(&want), "missing `{want}` in:\n{e}");
     }
+    assert!(!out.exists());
+    let o = forage(&["import", p.to_str().unwrap(), "--robot-radius", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--robot-radius must be a number of metres greater than 0, got 0"));
 }
