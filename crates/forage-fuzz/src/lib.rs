@@ -1,7 +1,8 @@
-//! A fuzzer for forage's two file formats that runs on stable Rust: proptest
-//! strategies mutate the shipped scenarios and recorded replays (bytes and
-//! structure: values, lines, tables, records, header fields), and each
-//! mutant goes through the same code `forage validate` / `forage view` run.
+//! A fuzzer for forage's input formats that runs on stable Rust: proptest
+//! strategies mutate the shipped scenarios, recorded replays and MissionLab
+//! overlays (bytes and structure: values, lines, tables, records, header
+//! fields, statements), and each mutant goes through the same code
+//! `forage validate` / `forage view` / `forage import` run.
 //!
 //! A mutant *fails* when it
 //! - panics (anywhere: loader, validator, world building, a few steps, the
@@ -34,6 +35,9 @@ pub enum Target {
     Scenario,
     /// Read a replay; if readable, decode every frame and draw one.
     Replay,
+    /// Import a MissionLab overlay; if imported, load the scenario, build
+    /// it and run a few steps.
+    Overlay,
 }
 
 impl Target {
@@ -41,6 +45,7 @@ impl Target {
         match self {
             Target::Scenario => "scenario",
             Target::Replay => "replay",
+            Target::Overlay => "overlay",
         }
     }
 }
@@ -133,17 +138,56 @@ pub fn replay_target(bytes: &[u8]) -> bool {
     }
 }
 
+/// Feeds one input to the overlay importer, as `forage import` would
+/// (bytes that are not UTF-8 read lossily), then loads what it wrote,
+/// builds it and runs [`STEPS`] steps; whether it was accepted (imported).
+/// Panics on a broken promise: a refusal or warning that is not one safe
+/// line naming the file, or an imported scenario that does not load.
+pub fn overlay_target(bytes: &[u8]) -> bool {
+    let text = String::from_utf8_lossy(bytes);
+    let opts = forage_scenario::overlay::ImportOptions::new("fuzz", 3);
+    let one_line = |l: &str| {
+        assert!(
+            l.starts_with("fuzz.ovl:") && !l.contains('\n') && !l.chars().any(forage_core::text::is_unsafe),
+            "an overlay message that is not one safe line naming the file: {l:?}"
+        );
+    };
+    match forage_scenario::overlay::import_with(&text, "fuzz.ovl", &opts, &fuzz_limits()) {
+        Err(es) => {
+            assert!(!es.is_empty(), "a refusal without a message");
+            es.iter().for_each(|e| one_line(e));
+            false
+        }
+        Ok(i) => {
+            i.warnings.iter().for_each(|w| one_line(w));
+            let sc = forage_scenario::parse_str_with(&i.toml, "fuzz.toml", &fuzz_limits())
+                .unwrap_or_else(|d| panic!("an imported scenario that does not load: {d}"));
+            let mut sim = forage_scenario::build_simulation(sc, &i.toml, "fuzz.toml")
+                .unwrap_or_else(|d| panic!("an imported scenario that does not build: {d}"));
+            for _ in 0..STEPS {
+                if sim.ended().is_some() {
+                    break;
+                }
+                sim.step();
+            }
+            true
+        }
+    }
+}
+
 /// The seeds mutants are made from.
 pub struct Corpus {
     pub scenarios: Vec<(String, Vec<u8>)>,
     pub replays: Vec<(String, Vec<u8>)>,
+    pub overlays: Vec<(String, Vec<u8>)>,
 }
 
 impl Corpus {
     /// Every shipped scenario, the deliberately bad scenarios of the
-    /// scenario crate's tests, this crate's regression inputs, and replays:
-    /// short recordings made now (version 2) and the committed version-1
-    /// references.
+    /// scenario crate's tests, this crate's regression inputs, replays
+    /// (short recordings made now, version 2, and the committed version-1
+    /// references), and overlays: the shipped ones, the scenario crate's
+    /// test overlays and this crate's.
     pub fn shipped() -> Corpus {
         let mut scenarios: Vec<(String, Vec<u8>)> = forage_scenario::builtins()
             .iter()
@@ -160,13 +204,21 @@ impl Corpus {
             read_dir(&root.join("../forage-view/tests/reference")).filter(|(n, _)| n.ends_with(".frg")),
         );
         replays.extend(read_dir(&root.join("corpus/replay")));
-        Corpus { scenarios, replays }
+        let mut overlays: Vec<(String, Vec<u8>)> = read_dir(&root.join("../../scenarios/overlays")).collect();
+        overlays.extend(read_dir(&root.join("../forage-scenario/tests/overlays")));
+        overlays.extend(read_dir(&root.join("corpus/overlay")));
+        Corpus {
+            scenarios,
+            replays,
+            overlays,
+        }
     }
 
     pub fn seeds(&self, t: Target) -> &[(String, Vec<u8>)] {
         match t {
             Target::Scenario => &self.scenarios,
             Target::Replay => &self.replays,
+            Target::Overlay => &self.overlays,
         }
     }
 }
@@ -249,6 +301,7 @@ pub fn run_one(target: Target, input: &[u8]) -> (Result<bool, String>, Duration,
     let r = panic::catch_unwind(AssertUnwindSafe(|| match target {
         Target::Scenario => scenario_target(input),
         Target::Replay => replay_target(input),
+        Target::Overlay => overlay_target(input),
     }));
     let took = t.elapsed();
     let grew = alloc::peak().saturating_sub(before);
@@ -312,6 +365,7 @@ pub fn run(cfg: &Config, corpus: &Corpus) -> Stats {
     alloc::set_running(match cfg.target {
         Target::Scenario => "a scenario mutant",
         Target::Replay => "a replay mutant",
+        Target::Overlay => "an overlay mutant",
     });
 
     let quiet = panic::take_hook();
@@ -390,6 +444,7 @@ pub fn save(dir: &Path, target: Target, kind: &str, case: u64, input: &[u8]) -> 
     let ext = match target {
         Target::Scenario => "toml",
         Target::Replay => "frg",
+        Target::Overlay => "ovl",
     };
     let p = dir.join(format!("{}-{kind}-{case}.{ext}", target.name()));
     std::fs::write(&p, input)?;

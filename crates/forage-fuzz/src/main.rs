@@ -28,7 +28,7 @@ struct Args {
     /// Mutants to run per target
     #[arg(long, default_value_t = 100_000)]
     mutants: u64,
-    /// `scenario`, `replay` or `all`
+    /// `scenario`, `replay`, `overlay` or `all`
     #[arg(long, default_value = "all")]
     target: String,
     /// Seed of the mutation stream (the same seed makes the same mutants)
@@ -51,9 +51,10 @@ fn main() -> ExitCode {
     let targets = match a.target.as_str() {
         "scenario" => vec![Target::Scenario],
         "replay" => vec![Target::Replay],
-        "all" => vec![Target::Scenario, Target::Replay],
+        "overlay" => vec![Target::Overlay],
+        "all" => vec![Target::Scenario, Target::Replay, Target::Overlay],
         other => {
-            eprintln!("error: --target {other:?}: expected scenario, replay or all");
+            eprintln!("error: --target {other:?}: expected scenario, replay, overlay or all");
             return ExitCode::from(2);
         }
     };

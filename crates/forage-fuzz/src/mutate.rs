@@ -78,6 +78,56 @@ pub const SNIPPETS: &[&str] = &[
     "name = \"a\\nerror: forged.toml:1:1: forged\"\n",
 ];
 
+/// Words an overlay statement's number or name may become.
+pub const OVERLAY_VALUES: &[&str] = &[
+    "0",
+    "-1",
+    "1e308",
+    "-1e308",
+    "5e-324",
+    "1e999",
+    "nan",
+    "1.2.3",
+    "5a",
+    "-",
+    "\"",
+    "\"\u{1b}[2J\"",
+    "--",
+    "Door",
+    "Movable",
+    "UTM",
+    "LAT",
+    "*",
+    "StartPlace",
+    "all",
+];
+
+/// Statements an overlay may gain.
+pub const OVERLAY_SNIPPETS: &[&str] = &[
+    "CONTROL MEASURES:\n",
+    "MISSION-AREA 1e308 1e308\n",
+    "MISSION-AREA 0.001 0.001\n",
+    "ORIGIN 1e300 -1e300\n",
+    "ORIGIN UTM LAT 84 LON 180\n",
+    "PP StartPlace -1e9 1e9\n",
+    "PP StartPlace UTM LAT -84 LON -180 1\n",
+    "OBSTACLE 5 5 1e308\n",
+    "OBJECT 3 3 1e-300 Movable red\n",
+    "OBJECT 3 3 50 Container red\n",
+    "OBJECT 3 3 -1 Movable \"\u{202e}\"\n",
+    "WALL w 0 0 1e6 1e6\n",
+    "WALL w 0 0 20000 1 0 2 20000 3 0 4\n",
+    "BOUNDARY b -1e9 -1e9 1e9 1e9\n",
+    "BOUNDARY b 0 0 0 0\n",
+    "DOOR d 0 0 1e9 0\n",
+    "GAP g 5 5 5 5 1e308\n",
+    "GAP g 1 1 2 2 -5\n",
+    "HALLWAY h CENTERLINE 1 1 WIDTH 1e308 EXTENTS 1 1\n",
+    "Basket 1 1 0\n",
+    "Attractor 1e9 1e9\n",
+    "SITE \"unterminated\n",
+];
+
 /// Replay header fields, and values they may be set to.
 pub const HEADER_FIELDS: &[&str] = &[
     "dt",
@@ -134,6 +184,10 @@ pub enum Op {
     DuplicateLine(usize),
     SwapLines(usize, usize),
     InsertSnippet(usize, usize),
+    /// Overlays: the `w`-th word of line `l` becomes `OVERLAY_VALUES[v]`.
+    ReplaceWord(usize, usize, usize),
+    /// Overlays: `OVERLAY_SNIPPETS[s]` inserted before line `l`.
+    InsertStatement(usize, usize),
     // Replay structure: records after the header.
     SwapRecords(usize, usize),
     DeleteRecord(usize),
@@ -186,6 +240,17 @@ fn scenario_op() -> impl Strategy<Value = Op> {
     ]
 }
 
+fn overlay_op() -> impl Strategy<Value = Op> {
+    prop_oneof![
+        2 => byte_op(),
+        4 => (any::<usize>(), any::<usize>(), 0..OVERLAY_VALUES.len()).prop_map(|(l, w, v)| Op::ReplaceWord(l, w, v)),
+        1 => any::<usize>().prop_map(Op::DeleteLine),
+        1 => any::<usize>().prop_map(Op::DuplicateLine),
+        1 => (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Op::SwapLines(a, b)),
+        2 => (any::<usize>(), 0..OVERLAY_SNIPPETS.len()).prop_map(|(l, s)| Op::InsertStatement(l, s)),
+    ]
+}
+
 fn replay_op() -> impl Strategy<Value = Op> {
     prop_oneof![
         4 => byte_op(),
@@ -202,6 +267,7 @@ pub fn strategy(target: Target, seeds: usize) -> BoxedStrategy<Mutant> {
     let ops = match target {
         Target::Scenario => proptest::collection::vec(scenario_op(), 1..=3).boxed(),
         Target::Replay => proptest::collection::vec(replay_op(), 1..=4).boxed(),
+        Target::Overlay => proptest::collection::vec(overlay_op(), 1..=3).boxed(),
     };
     (0..seeds, ops, any::<bool>())
         .prop_map(|(seed, ops, fix_checksums)| Mutant {
@@ -334,6 +400,27 @@ fn edit(b: &mut Vec<u8>, op: &Op, plans: &Plans) {
             }
             b.splice(at..at, piece);
         }
+        Op::ReplaceWord(l, wi, v) => {
+            let lines = line_ranges(b);
+            if let Some(&(s, e)) = lines.get(l % lines.len().max(1)) {
+                let words: Vec<(usize, usize)> = word_ranges(&b[s..e]);
+                if let Some(&(ws, we)) = words.get(wi % words.len().max(1)) {
+                    b.splice(s + ws..s + we, OVERLAY_VALUES[*v].bytes());
+                }
+            }
+        }
+        Op::InsertStatement(l, st) => {
+            let lines = line_ranges(b);
+            let at = match lines.get(l % (lines.len() + 1)) {
+                Some(&(start, _)) => start,
+                None => b.len(),
+            };
+            let mut piece = OVERLAY_SNIPPETS[*st].as_bytes().to_vec();
+            if at == b.len() && !b.ends_with(b"\n") {
+                piece.insert(0, b'\n');
+            }
+            b.splice(at..at, piece);
+        }
         Op::SwapRecords(x, y) => {
             let (_, recs) = records(b);
             if recs.len() >= 2 {
@@ -386,6 +473,26 @@ fn edit(b: &mut Vec<u8>, op: &Op, plans: &Plans) {
             *b = out;
         }
     }
+}
+
+/// Byte ranges of the words (runs of non-blank bytes) of a line.
+fn word_ranges(line: &[u8]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, &c) in line.iter().enumerate() {
+        match (c == b' ' || c == b'\t', start) {
+            (false, None) => start = Some(i),
+            (true, Some(s)) => {
+                out.push((s, i));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push((s, line.len()));
+    }
+    out
 }
 
 /// Byte ranges of the lines (without their newline).

@@ -1,6 +1,6 @@
-//! The fuzzer as part of the test suite: every corpus file through both
-//! readers, then a bounded run of mutants (10,000 per reader) with the
-//! counting allocator installed. The long run is
+//! The fuzzer as part of the test suite: every corpus file through its
+//! reader, then a bounded run of mutants (10,000 scenarios and replays,
+//! 5,000 overlays) with the counting allocator installed. The long run is
 //! `cargo run --release -p forage-fuzz -- --mutants 1000000`.
 
 use forage_fuzz::{alloc, run_one, Config, Corpus, Target};
@@ -70,12 +70,17 @@ fn replay_mutants() {
     bounded(Target::Replay, 10_000, 12);
 }
 
+#[test]
+fn overlay_mutants() {
+    bounded(Target::Overlay, 5_000, 13);
+}
+
 /// Each corpus file (seeds and saved regressions) through its reader, as
 /// an ordinary test: no panic, within budget and allocation limit.
 #[test]
 fn the_corpus_runs_clean() {
     let corpus = Corpus::shipped();
-    for target in [Target::Scenario, Target::Replay] {
+    for target in [Target::Scenario, Target::Replay, Target::Overlay] {
         for (name, bytes) in corpus.seeds(target) {
             let (r, took, grew) = run_one(target, bytes);
             assert!(r.is_ok(), "{name}: {r:?}");

@@ -374,6 +374,7 @@ fn malformed_overlays_are_refused_at_their_line_and_column() {
         ("MISSION-AREA 10 10\nCONTROL MEASURES:\n", "t.ovl:2:1: nothing after `CONTROL MEASURES:`"),
         ("CONTROL MEASURES:\nPP StartPlace 1 1\n", "t.ovl:1:1: `CONTROL MEASURES:` before any header statement"),
         ("MISSION-AREA 0 10\nCONTROL MEASURES:\nPP StartPlace 1 1\n", "t.ovl:1:14: `MISSION-AREA`: the width must be greater than 0 m, got 0"),
+        ("MISSION-AREA 1e6 10\nCONTROL MEASURES:\nPP StartPlace 1 1\n", "t.ovl:1:14: `MISSION-AREA`: the width, 1000000.0 m, is above forage's limit of 100000 m for the arena's side"),
         ("MISSION-AREA 10\nCONTROL MEASURES:\nPP StartPlace 1 1\n", "t.ovl:2:1: `MISSION-AREA` needs a height in metres (a number), got the keyword `CONTROL MEASURES:`"),
     ] {
         let errs = refused(text);

@@ -99,7 +99,7 @@ pub fn import_with(
             .map(|(p, m)| at(*p, &format!("{m}{}", hint(text, *p))))
             .collect::<Vec<_>>()
     })?;
-    let mut w = world::build(&statements, opts, limits.obstacles)
+    let mut w = world::build(&statements, opts, limits)
         .map_err(|es| es.iter().map(|(p, m)| at(*p, m)).collect::<Vec<_>>())?;
     for s in skipped {
         w.warnings.push(world::Warning {

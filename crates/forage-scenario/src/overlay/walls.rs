@@ -160,7 +160,8 @@ pub fn add(
             .sum::<f64>()
     };
     let mut step = FINE_STEP;
-    while total(step) > budget && step < 1e4 {
+    // (A step as long as the arena makes one rectangle a piece.)
+    while total(step) > budget && step < w.width.max(w.height) {
         step *= 2.0;
     }
     let mut slanted = vec![false; segments.len()];

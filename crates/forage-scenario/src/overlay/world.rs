@@ -6,6 +6,7 @@ use super::lex::{Key, Pos};
 use super::parse::{Body, Num, Pt, Statement};
 use super::walls::{self, Segment, Source};
 use super::{Boundaries, ImportOptions};
+use crate::limits::Limits;
 use forage_core::scenario::defaults;
 
 /// MissionLab's mission area when an overlay gives none (its console's
@@ -76,8 +77,8 @@ pub struct World {
     pub homes: Vec<Disc>,
     pub pucks: Vec<Disc>,
     pub obstacles: Vec<Obstacle>,
-    /// Homes made up because the overlay has no container: the home's
-    /// index and why.
+    /// Whether the one home was made up (at the start: the overlay has no
+    /// container).
     pub made_up_home: bool,
     pub warnings: Vec<Warning>,
 }
@@ -85,14 +86,10 @@ pub struct World {
 /// A refusal at a position.
 pub type Error = (Pos, String);
 
-/// What `statements` become under `opts`; the errors are the overlay's
-/// values forage cannot take (a zero radius, a colour that cannot name a
-/// kind).
-pub fn build(
-    statements: &[Statement],
-    opts: &ImportOptions,
-    max_obstacles: f64,
-) -> Result<World, Vec<Error>> {
+/// What `statements` become under `opts` (slanted walls coarse enough for
+/// `limits`); the errors are the overlay's values forage cannot take (a
+/// zero radius, a colour that cannot name a kind, an arena over the limit).
+pub fn build(statements: &[Statement], opts: &ImportOptions, limits: &Limits) -> Result<World, Vec<Error>> {
     let mut w = World {
         width: DEFAULT_AREA,
         height: DEFAULT_AREA,
@@ -108,7 +105,17 @@ pub fn build(
             (Body::MissionArea(width, height), _) => {
                 for (v, what) in [(width, "width"), (height, "height")] {
                     if v.v <= 0.0 {
-                        errs.push((v.at, format!("`MISSION-AREA`: the {what} must be greater than 0 m, got {}", v.v)));
+                        errs.push((v.at, format!("`MISSION-AREA`: the {what} must be greater than 0 m, got {:?}", v.v)));
+                    }
+                    // Refused here, before any wall is laid across it.
+                    if v.v > limits.side {
+                        errs.push((
+                            v.at,
+                            format!(
+                                "`MISSION-AREA`: the {what}, {:?} m, is above forage's limit of {} m for the arena's side; make it smaller, or pass --allow-large if this machine can take it",
+                                v.v, limits.side
+                            ),
+                        ));
                     }
                 }
                 if w.area_line > 0 {
@@ -216,7 +223,7 @@ pub fn build(
             }
             (Body::Obstacle { at, radius, height }, _) => {
                 if radius.v <= 0.0 {
-                    errs.push((radius.at, format!("`OBSTACLE`: the radius must be greater than 0 m, got {}", radius.v)));
+                    errs.push((radius.at, format!("`OBSTACLE`: the radius must be greater than 0 m, got {:?}", radius.v)));
                     continue;
                 }
                 if let Some(h) = height {
@@ -273,7 +280,7 @@ pub fn build(
         .map_or((defaults::START.x, defaults::START.y), |(x, y, _)| (x, y));
     let mut clear: Vec<(f64, f64, f64)> = vec![(start.0, start.1, r)];
     clear.extend(w.homes.iter().chain(&w.pucks).map(|d| (d.x, d.y, d.r)));
-    walls::add(&mut w, &segments, &openings, &clear, opts, max_obstacles);
+    walls::add(&mut w, &segments, &openings, &clear, opts, limits.obstacles);
     finish(&mut w, opts);
     Ok(w)
 }
