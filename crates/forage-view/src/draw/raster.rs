@@ -1,0 +1,151 @@
+//! A scene rasterised with tiny-skia: a pixmap, PNG bytes or RGBA pixels.
+
+use super::legend::{legend_layout, legend_pixmap};
+use super::{scale_for, style, Legend, Prim, Rgba, Scene};
+
+/// The scene rasterised, `width` pixels wide.
+pub fn to_pixmap(s: &Scene, width: u32) -> Result<tiny_skia::Pixmap, String> {
+    render(s, width, s.legend.as_ref())
+}
+
+/// The scene rasterised with `legend` (a GIF keeps one legend for all its
+/// frames, so they share one size).
+pub(super) fn render(s: &Scene, width: u32, legend: Option<&Legend>) -> Result<tiny_skia::Pixmap, String> {
+    use tiny_skia::{
+        Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform,
+    };
+    let (k, mg, arena_height) = scale_for(s, width);
+    // The legend goes in a strip under the arena, as in the SVG.
+    let legend_h = legend.map_or(0.0, |lg| legend_layout(lg, width, arena_height as f64, 8.0).1);
+    let height = arena_height + legend_h.ceil() as u32;
+    let mut pm =
+        Pixmap::new(width, height).ok_or_else(|| format!("cannot make a {width} x {height} image"))?;
+    let bg = Rgba::hex(style::BACKGROUND);
+    pm.fill(Color::from_rgba8(bg.0, bg.1, bg.2, 255));
+    let tx = |x: f64| ((x - s.min.0) * k + mg) as f32;
+    let ty = |y: f64| ((s.max.1 - y) * k + mg) as f32;
+    let paint_of = |c: Rgba| {
+        let mut p = Paint::default();
+        p.set_color_rgba8(c.0, c.1, c.2, (c.3 * 255.0).round() as u8);
+        p.anti_alias = true;
+        p
+    };
+    let draw = |pm: &mut Pixmap,
+                path: tiny_skia::Path,
+                fill: Option<Rgba>,
+                stroke: Option<(Rgba, f64)>,
+                dashed: bool| {
+        if let Some(c) = fill {
+            pm.fill_path(
+                &path,
+                &paint_of(c),
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
+        }
+        if let Some((c, w)) = stroke {
+            let mut st = Stroke {
+                width: (w * k) as f32,
+                line_cap: LineCap::Round,
+                line_join: LineJoin::Round,
+                ..Stroke::default()
+            };
+            if dashed {
+                st.dash = StrokeDash::new(vec![(0.3 * k) as f32, (0.2 * k) as f32], 0.0);
+                st.line_cap = LineCap::Butt;
+            }
+            pm.stroke_path(&path, &paint_of(c), &st, Transform::identity(), None);
+        }
+    };
+    for p in &s.prims {
+        match p {
+            Prim::Rect {
+                x,
+                y,
+                w,
+                h,
+                fill,
+                stroke,
+            } => {
+                let r = tiny_skia::Rect::from_xywh(tx(*x), ty(y + h), (w * k) as f32, (h * k) as f32);
+                if let Some(r) = r {
+                    draw(&mut pm, PathBuilder::from_rect(r), *fill, *stroke, false);
+                }
+            }
+            Prim::Circle {
+                x,
+                y,
+                r,
+                fill,
+                stroke,
+                dashed,
+            } => {
+                if let Some(path) = PathBuilder::from_circle(tx(*x), ty(*y), (r * k) as f32) {
+                    draw(&mut pm, path, *fill, *stroke, *dashed);
+                }
+            }
+            Prim::Poly {
+                pts,
+                closed,
+                fill,
+                stroke,
+            } => {
+                let mut b = PathBuilder::new();
+                for (i, (x, y)) in pts.iter().enumerate() {
+                    if i == 0 {
+                        b.move_to(tx(*x), ty(*y));
+                    } else {
+                        b.line_to(tx(*x), ty(*y));
+                    }
+                }
+                if *closed {
+                    b.close();
+                }
+                if let Some(path) = b.finish() {
+                    draw(&mut pm, path, if *closed { *fill } else { None }, *stroke, false);
+                }
+            }
+            Prim::Ring {
+                x,
+                y,
+                r,
+                width,
+                colour,
+                dash,
+            } => {
+                if let Some(path) = PathBuilder::from_circle(tx(*x), ty(*y), (r * k) as f32) {
+                    let mut st = Stroke {
+                        width: (width * k) as f32,
+                        ..Stroke::default()
+                    };
+                    if let Some((a, b)) = dash {
+                        st.dash = StrokeDash::new(vec![(a * k) as f32, (b * k) as f32], 0.0);
+                    }
+                    pm.stroke_path(&path, &paint_of(*colour), &st, Transform::identity(), None);
+                }
+            }
+        }
+    }
+    if let Some(lg) = legend {
+        legend_pixmap(&mut pm, lg, arena_height as f64);
+    }
+    Ok(pm)
+}
+
+/// The scene as PNG bytes.
+pub fn to_png(s: &Scene, width: u32) -> Result<Vec<u8>, String> {
+    to_pixmap(s, width)?
+        .encode_png()
+        .map_err(|e| format!("cannot encode the PNG: {e}"))
+}
+
+/// Un-premultiplied RGBA bytes of a pixmap.
+pub fn rgba(pm: &tiny_skia::Pixmap) -> Vec<u8> {
+    let mut out = Vec::with_capacity(pm.data().len());
+    for p in pm.pixels() {
+        let c = p.demultiply();
+        out.extend_from_slice(&[c.red(), c.green(), c.blue(), c.alpha()]);
+    }
+    out
+}

@@ -1,0 +1,125 @@
+//! A scene as an SVG document.
+
+use super::legend::legend_svg;
+use super::{scale_for, style, Prim, Rgba, Scene};
+
+/// The scene as an SVG document `width` pixels wide.
+pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
+    let (k, mg, arena_height) = scale_for(s, width);
+    let tx = |x: f64| (x - s.min.0) * k + mg;
+    let ty = |y: f64| (s.max.1 - y) * k + mg;
+    // The legend goes in a strip under the arena.
+    let (legend, legend_h) = s.legend.as_ref().map_or((String::new(), 0.0), |lg| {
+        legend_svg(lg, width, arena_height as f64)
+    });
+    let height = arena_height + legend_h.ceil() as u32;
+    let mut o = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n<title>{}</title>\n<rect width=\"100%\" height=\"100%\" fill=\"{}\"/>\n",
+        xml_escape(title),
+        style::BACKGROUND
+    );
+    let paint = |fill: Option<Rgba>, stroke: Option<(Rgba, f64)>, dashed: bool| {
+        let mut a = String::new();
+        match fill {
+            Some(c) => {
+                a += &format!(" fill=\"{}\"", c.css());
+                if c.3 < 1.0 {
+                    a += &format!(" fill-opacity=\"{:.3}\"", c.3);
+                }
+            }
+            None => a += " fill=\"none\"",
+        }
+        if let Some((c, w)) = stroke {
+            a += &format!(" stroke=\"{}\" stroke-width=\"{:.2}\"", c.css(), w * k);
+            if c.3 < 1.0 {
+                a += &format!(" stroke-opacity=\"{:.3}\"", c.3);
+            }
+            a += " stroke-linecap=\"round\" stroke-linejoin=\"round\"";
+            if dashed {
+                a += &format!(" stroke-dasharray=\"{:.2} {:.2}\"", 0.3 * k, 0.2 * k);
+            }
+        }
+        a
+    };
+    for p in &s.prims {
+        match p {
+            Prim::Rect {
+                x,
+                y,
+                w,
+                h,
+                fill,
+                stroke,
+            } => {
+                o += &format!(
+                    "<rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\"{}/>\n",
+                    tx(*x),
+                    ty(y + h),
+                    w * k,
+                    h * k,
+                    paint(*fill, *stroke, false)
+                )
+            }
+            Prim::Circle {
+                x,
+                y,
+                r,
+                fill,
+                stroke,
+                dashed,
+            } => {
+                o += &format!(
+                    "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\"{}/>\n",
+                    tx(*x),
+                    ty(*y),
+                    r * k,
+                    paint(*fill, *stroke, *dashed)
+                )
+            }
+            Prim::Poly {
+                pts,
+                closed,
+                fill,
+                stroke,
+            } => {
+                let d: Vec<String> = pts
+                    .iter()
+                    .map(|(x, y)| format!("{:.2},{:.2}", tx(*x), ty(*y)))
+                    .collect();
+                let tag = if *closed { "polygon" } else { "polyline" };
+                o += &format!(
+                    "<{tag} points=\"{}\"{}/>\n",
+                    d.join(" "),
+                    paint(if *closed { *fill } else { None }, *stroke, false)
+                )
+            }
+            Prim::Ring {
+                x,
+                y,
+                r,
+                width,
+                colour,
+                dash,
+            } => {
+                let dash = dash.map_or(String::new(), |(a, b)| {
+                    format!(" stroke-dasharray=\"{:.2} {:.2}\"", a * k, b * k)
+                });
+                o += &format!(
+                    "<circle class=\"ring\" cx=\"{:.2}\" cy=\"{:.2}\" r=\"{:.2}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{:.2}\"{dash}/>\n",
+                    tx(*x),
+                    ty(*y),
+                    r * k,
+                    colour.css(),
+                    width * k
+                )
+            }
+        }
+    }
+    o += &legend;
+    o += "</svg>\n";
+    o
+}
+
+pub(super) fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
