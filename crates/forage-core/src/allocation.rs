@@ -14,12 +14,12 @@
 use crate::assignment::{self, Arc, Problem};
 use crate::geom::Vec2;
 use crate::grid::Grid;
+use crate::id::{IdVec, KindId, PuckId, RobotId};
 use crate::rng::RobotRng;
 use crate::scenario::{
-    AllianceParams, AllocationSpec, AuctionKind, AuctionParams, Claims, KindId, LermanParams, Strategy,
+    AllianceParams, AllocationSpec, AuctionKind, AuctionParams, Claims, LermanParams, Strategy,
     ThresholdParams,
 };
-use crate::world::{PuckId, RobotId};
 use rand::RngExt;
 
 /// A puck the robot may take, as it perceives it.
@@ -110,16 +110,18 @@ impl Window {
     }
 }
 
-/// A robot id in [`Teammates::shown`] showing no kind.
-pub const SHOWS_NOTHING: u32 = u32::MAX;
+/// What [`Teammates::shown`] holds for a robot showing no kind.
+pub const SHOWS_NOTHING: KindId = KindId(u32::MAX);
 
 /// What a robot can see and hear of its teammates this step, as of the
 /// start of the step.
 pub struct Teammates<'a> {
-    pub grid: &'a Grid,
-    pub positions: &'a [Vec2],
-    /// The kind each robot shows ([`Memory::kind`]), or [`SHOWS_NOTHING`].
-    pub shown: &'a [u32],
+    pub grid: &'a Grid<RobotId>,
+    /// Every robot's position, by robot id.
+    pub positions: &'a IdVec<RobotId, Vec2>,
+    /// The kind each robot shows ([`Memory::kind`]), or [`SHOWS_NOTHING`],
+    /// by robot id.
+    pub shown: &'a IdVec<RobotId, KindId>,
     /// Robots showing each kind, team-wide (what a global broadcast tells).
     pub shown_by_kind: &'a [usize],
     /// How far robots see each other (the sensor range).
@@ -137,7 +139,7 @@ impl Teammates<'_> {
                 j != me && self.shown[j] != SHOWS_NOTHING
             })
             .filter(|&(_, d)| d <= self.sensor_range)
-            .map(|(j, _)| (j, self.shown[j] as KindId))
+            .map(|(j, _)| (j, self.shown[j]))
     }
 
     /// Sets `heard[k]` if a teammate within communication range shows kind k.
@@ -148,13 +150,14 @@ impl Teammates<'_> {
         }
         if self.comm_range.is_infinite() {
             for (k, h) in heard.iter_mut().enumerate() {
-                *h = self.shown_by_kind.get(k).copied().unwrap_or(0) > usize::from(my_kind == Some(k));
+                *h = self.shown_by_kind.get(k).copied().unwrap_or(0)
+                    > usize::from(my_kind == Some(KindId::new(k)));
             }
             return;
         }
         self.grid.for_each_within(pos, self.comm_range, |j, _| {
             if j != me {
-                if let Some(h) = heard.get_mut(self.shown[j] as usize) {
+                if let Some(h) = heard.get_mut(self.shown[j].index()) {
                     *h = true;
                 }
             }
@@ -183,8 +186,8 @@ pub struct Observation<'a> {
 /// A bid of an idle robot for a puck it sees: value - distance cost.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bid {
-    pub robot: u32,
-    pub puck: u32,
+    pub robot: RobotId,
+    pub puck: PuckId,
     pub benefit: f64,
 }
 
@@ -349,18 +352,18 @@ impl Allocator for Threshold {
         candidates: &[Candidate],
         rng: &mut RobotRng,
     ) -> Option<PuckId> {
-        let kinds = candidates.iter().map(|c| c.kind + 1).max()?;
+        let kinds = candidates.iter().map(|c| c.kind.index() + 1).max()?;
         self.init(memory, kinds, rng);
         let mut stimulus = vec![0usize; kinds];
         for c in candidates {
-            stimulus[c.kind] += 1;
+            stimulus[c.kind.index()] += 1;
         }
         let engaged: Vec<bool> = stimulus
             .iter()
             .enumerate()
             .map(|(k, &s)| s > 0 && rng.random::<f64>() < Threshold::response(s as f64, memory.levels[k]))
             .collect();
-        nearest(robot, candidates, |c| engaged[c.kind])
+        nearest(robot, candidates, |c| engaged[c.kind.index()])
     }
 
     fn observes(&self) -> bool {
@@ -371,7 +374,7 @@ impl Allocator for Threshold {
         self.init(memory, obs.kinds, rng);
         let p = &self.0;
         for (k, theta) in memory.levels.iter_mut().enumerate() {
-            let d = match obs.working_on == Some(k) {
+            let d = match obs.working_on == Some(KindId::new(k)) {
                 true => -p.learning,
                 false => p.forgetting,
             };
@@ -420,7 +423,7 @@ impl Allocator for Lerman {
         if m.kind.is_none_or(|k| !(obs.may_take)(k)) {
             // Start on (or fall back to) a kind it may take, spread by id.
             m.kind = (0..obs.kinds)
-                .map(|i| (obs.robot + i) % obs.kinds)
+                .map(|i| KindId::new((obs.robot.index() + i) % obs.kinds))
                 .find(|&k| (obs.may_take)(k));
         }
         let mut fresh = false;
@@ -453,6 +456,7 @@ impl Allocator for Lerman {
         if fresh && !m.pucks_seen.is_empty() {
             let deficit = |k: KindId| m.pucks_seen.fraction(k) - m.robots_seen.fraction(k);
             let best = (0..obs.kinds)
+                .map(KindId::new)
                 .filter(|&k| Some(k) != m.kind && (obs.may_take)(k))
                 .map(|k| (k, deficit(k)))
                 .fold(None, |b: Option<(KindId, f64)>, (k, d)| match b {
@@ -512,7 +516,7 @@ impl Allocator for Alliance {
         if let Some(k) = m.kind {
             let gave_up = obs.now - m.since >= p.acquiescence_s - 1e-9 && obs.working_on != Some(k);
             if gave_up || !(obs.may_take)(k) {
-                m.levels[k] = 0.0;
+                m.levels[k.index()] = 0.0;
                 m.kind = None;
             } else if obs.now >= m.next_message - 1e-9 && obs.team.comm_range > 0.0 {
                 m.next_message = obs.now + p.broadcast_s;
@@ -525,7 +529,7 @@ impl Allocator for Alliance {
         let before = heard.clone();
         obs.team.heard(obs.robot, obs.pos, None, &mut heard);
         for k in 0..obs.kinds {
-            if !(obs.may_take)(k) {
+            if !(obs.may_take)(KindId::new(k)) {
                 continue;
             }
             m.levels[k] = match (heard[k], before[k]) {
@@ -537,9 +541,10 @@ impl Allocator for Alliance {
         }
         m.flags = heard;
         let best = (0..obs.kinds)
-            .filter(|&k| (obs.may_take)(k) && m.levels[k] >= p.threshold)
+            .map(KindId::new)
+            .filter(|&k| (obs.may_take)(k) && m.levels[k.index()] >= p.threshold)
             .fold(None, |b: Option<KindId>, k| match b {
-                Some(bk) if m.levels[bk] >= m.levels[k] => b,
+                Some(bk) if m.levels[bk.index()] >= m.levels[k.index()] => b,
                 _ => Some(k),
             });
         if let Some(k) = best {
@@ -593,11 +598,11 @@ joint_allocator!(Auction, Optimal);
 
 /// The bids as an assignment problem: persons are the bidding robots in
 /// order, objects the pucks they bid on, in order of first appearance.
-fn problem(bids: &[Bid], persons: &mut Vec<u32>, objects: &mut Vec<u32>) -> Problem {
+fn problem(bids: &[Bid], persons: &mut Vec<RobotId>, objects: &mut Vec<PuckId>) -> Problem {
     persons.clear();
     objects.clear();
     let mut arcs = Vec::with_capacity(bids.len());
-    let mut sorted: Vec<u32> = bids.iter().map(|b| b.puck).collect();
+    let mut sorted: Vec<PuckId> = bids.iter().map(|b| b.puck).collect();
     sorted.sort_unstable();
     sorted.dedup();
     for b in bids {
@@ -622,7 +627,7 @@ fn problem(bids: &[Bid], persons: &mut Vec<u32>, objects: &mut Vec<u32>) -> Prob
 /// Splits bids (robot-id order) into groups of robots connected by
 /// messages: within `team.comm_range` of each other, transitively.
 fn groups(bids: &[Bid], team: &Teammates) -> Vec<Vec<Bid>> {
-    let mut robots: Vec<u32> = bids.iter().map(|b| b.robot).collect();
+    let mut robots: Vec<RobotId> = bids.iter().map(|b| b.robot).collect();
     robots.dedup();
     if robots.is_empty() {
         return Vec::new();
@@ -633,8 +638,8 @@ fn groups(bids: &[Bid], team: &Teammates) -> Vec<Vec<Bid>> {
         parent.iter_mut().for_each(|p| *p = 0);
     } else if r > 0.0 {
         for (a, &ra) in robots.iter().enumerate() {
-            team.grid.for_each_within(team.positions[ra as usize], r, |j, _| {
-                if let Ok(b) = robots.binary_search(&(j as u32)) {
+            team.grid.for_each_within(team.positions[ra], r, |j, _| {
+                if let Ok(b) = robots.binary_search(&j) {
                     let (x, y) = (find(&mut parent, a), find(&mut parent, b));
                     if x != y {
                         parent[x.max(y)] = x.min(y);
@@ -651,10 +656,10 @@ fn groups(bids: &[Bid], team: &Teammates) -> Vec<Vec<Bid>> {
 /// and no puck, so solving each alone gives the same optimum (and the same
 /// greedy outcome) as solving them together, at a fraction of the cost.
 fn components(bids: &[Bid]) -> Vec<Vec<Bid>> {
-    let mut robots: Vec<u32> = bids.iter().map(|b| b.robot).collect();
+    let mut robots: Vec<RobotId> = bids.iter().map(|b| b.robot).collect();
     robots.dedup();
     let mut parent: Vec<usize> = (0..robots.len()).collect();
-    let mut by_puck: Vec<(u32, usize)> = Vec::with_capacity(bids.len());
+    let mut by_puck: Vec<(PuckId, usize)> = Vec::with_capacity(bids.len());
     let mut person = 0;
     for b in bids {
         if robots[person] != b.robot {
@@ -683,7 +688,7 @@ fn find(p: &mut [usize], mut i: usize) -> usize {
 }
 
 /// The bids of each union-find root, groups in order of their first robot.
-fn collect_groups(bids: &[Bid], robots: &[u32], parent: &mut [usize]) -> Vec<Vec<Bid>> {
+fn collect_groups(bids: &[Bid], robots: &[RobotId], parent: &mut [usize]) -> Vec<Vec<Bid>> {
     let mut out: Vec<Vec<Bid>> = Vec::new();
     let mut slot = vec![usize::MAX; robots.len()];
     let mut person = 0;
@@ -701,10 +706,10 @@ fn collect_groups(bids: &[Bid], robots: &[u32], parent: &mut [usize]) -> Vec<Vec
     out
 }
 
-fn award(solution: &[Option<usize>], persons: &[u32], objects: &[u32], out: &mut Awards) {
+fn award(solution: &[Option<usize>], persons: &[RobotId], objects: &[PuckId], out: &mut Awards) {
     for (i, o) in solution.iter().enumerate() {
         if let Some(j) = o {
-            out.awards.push((persons[i] as RobotId, objects[*j] as PuckId));
+            out.awards.push((persons[i], objects[*j]));
         }
     }
 }
@@ -726,7 +731,7 @@ impl Joint for Auction {
                     while i < group.len() {
                         let r = group[i].robot;
                         let n = group[i..].iter().take_while(|b| b.robot == r).count();
-                        out.messages.push((r as RobotId, n as u64));
+                        out.messages.push((r, n as u64));
                         i += n;
                     }
                 }
@@ -734,7 +739,7 @@ impl Joint for Auction {
                     let (sol, rounds) = assignment::bertsekas(&p, self.0.epsilon);
                     award(&sol, &persons, &objects, out);
                     out.messages
-                        .extend(persons.iter().zip(rounds).map(|(&r, n)| (r as RobotId, n)));
+                        .extend(persons.iter().zip(rounds).map(|(&r, n)| (r, n)));
                 }
             }
         }
@@ -784,17 +789,17 @@ mod tests {
     use super::*;
     use crate::scenario::LermanRule;
 
-    fn c(puck: PuckId, x: f64, y: f64) -> Candidate {
+    fn c(puck: u32, x: f64, y: f64) -> Candidate {
         Candidate {
-            puck,
+            puck: PuckId(puck),
             pos: Vec2::new(x, y),
-            kind: 0,
+            kind: KindId(0),
         }
     }
 
     fn at(pos: Vec2, at_home: Option<Vec2>) -> Chooser {
         Chooser {
-            id: 0,
+            id: RobotId(0),
             pos,
             at_home,
             now: 0.0,
@@ -833,7 +838,10 @@ mod tests {
         // Robot at (10, 10); home at (0, 0). Puck 1 is nearest the robot,
         // puck 0 nearest the home.
         let cands = [c(0, 2.0, 2.0), c(1, 11.0, 10.5), c(2, 14.0, 14.0)];
-        assert_eq!(max_priority(&at(Vec2::new(10.0, 10.0), None), &cands), Some(1));
+        assert_eq!(
+            max_priority(&at(Vec2::new(10.0, 10.0), None), &cands),
+            Some(PuckId(1))
+        );
     }
 
     #[test]
@@ -843,17 +851,20 @@ mod tests {
         let cands = [c(0, 3.0, 1.0), c(1, 0.5, 3.5), c(2, 14.0, 14.0)];
         // |(3,1)| = 3.162, |(0.5,3.5)| = 3.536 from the home centre;
         // from the robot at (0.4, 1.0): 2.6 vs 2.51 -> rule I would pick 1.
-        assert_eq!(max_priority(&at(Vec2::new(0.4, 1.0), None), &cands), Some(1));
+        assert_eq!(
+            max_priority(&at(Vec2::new(0.4, 1.0), None), &cands),
+            Some(PuckId(1))
+        );
         assert_eq!(
             max_priority(&at(Vec2::new(0.4, 1.0), Some(Vec2::ZERO)), &cands),
-            Some(0)
+            Some(PuckId(0))
         );
     }
 
     #[test]
     fn ties_go_to_the_lower_id_and_empty_gives_none() {
         let cands = [c(5, 1.0, 0.0), c(3, -1.0, 0.0)];
-        assert_eq!(max_priority(&at(Vec2::ZERO, None), &cands), Some(3));
+        assert_eq!(max_priority(&at(Vec2::ZERO, None), &cands), Some(PuckId(3)));
         assert_eq!(max_priority(&at(Vec2::ZERO, None), &[]), None);
     }
 
@@ -865,7 +876,7 @@ mod tests {
         let n = 30_000;
         for _ in 0..n {
             let p = RandomChoice.choose(&at(Vec2::ZERO, None), &mut Memory::default(), &cands, &mut rng);
-            counts[p.unwrap()] += 1;
+            counts[p.unwrap().index()] += 1;
         }
         // Each third within 4 standard deviations (sd = sqrt(n * 1/3 * 2/3) ~ 82).
         for p in [0, 4, 9] {
@@ -906,7 +917,11 @@ mod tests {
     }
 
     fn bid(robot: u32, puck: u32, benefit: f64) -> Bid {
-        Bid { robot, puck, benefit }
+        Bid {
+            robot: RobotId(robot),
+            puck: PuckId(puck),
+            benefit,
+        }
     }
 
     #[test]
@@ -922,16 +937,16 @@ mod tests {
         let groups = components(&bids);
         let robots: Vec<Vec<u32>> = groups
             .iter()
-            .map(|g| g.iter().map(|b| b.robot).collect())
+            .map(|g| g.iter().map(|b| b.robot.0).collect())
             .collect();
         assert_eq!(robots, vec![vec![1, 4, 4, 9], vec![2]]);
         // Optimal over the components: 1 takes 7, 9 takes 3, 2 takes 8 (4 idle).
         let grid = Grid::new(10.0, 10.0, 1.0);
-        let positions = vec![Vec2::ZERO; 10];
+        let positions = IdVec::from(vec![Vec2::ZERO; 10]);
         let team = Teammates {
             grid: &grid,
             positions: &positions,
-            shown: &[],
+            shown: &IdVec::new(),
             shown_by_kind: &[],
             sensor_range: 1.0,
             comm_range: f64::INFINITY,
@@ -939,11 +954,12 @@ mod tests {
         let mut out = Awards::default();
         Optimal(AuctionParams::default()).assign(&bids, &team, &mut out);
         out.awards.sort();
-        assert_eq!(out.awards, vec![(1, 7), (2, 8), (9, 3)]);
+        let award = |r, p| (RobotId(r), PuckId(p));
+        assert_eq!(out.awards, vec![award(1, 7), award(2, 8), award(9, 3)]);
         let mut greedy = Awards::default();
         Auction(AuctionParams::default()).assign(&bids, &team, &mut greedy);
         greedy.awards.sort();
-        assert_eq!(greedy.awards, vec![(1, 7), (2, 8), (9, 3)]);
+        assert_eq!(greedy.awards, vec![award(1, 7), award(2, 8), award(9, 3)]);
         // One message per bid.
         assert_eq!(greedy.messages.iter().map(|m| m.1).sum::<u64>(), 5);
     }
@@ -952,15 +968,15 @@ mod tests {
     fn window_keeps_the_last_h_observations() {
         let mut w = Window::default();
         for k in [0, 0, 1, 1, 1] {
-            w.push(k, 4);
+            w.push(KindId(k), 4);
         }
         // Holds 0, 1, 1, 1.
         assert_eq!(w.len(), 4);
-        assert!((w.fraction(1) - 0.75).abs() < 1e-12);
-        w.push(2, 4);
-        w.push(2, 4);
+        assert!((w.fraction(KindId(1)) - 0.75).abs() < 1e-12);
+        w.push(KindId(2), 4);
+        w.push(KindId(2), 4);
         // Holds 1, 1, 2, 2.
-        assert!((w.fraction(2) - 0.5).abs() < 1e-12);
-        assert_eq!(w.fraction(0), 0.0);
+        assert!((w.fraction(KindId(2)) - 0.5).abs() < 1e-12);
+        assert_eq!(w.fraction(KindId(0)), 0.0);
     }
 }

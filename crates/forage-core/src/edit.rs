@@ -4,6 +4,7 @@
 //! it applies anything, so a refused change leaves the mission as it was.
 
 use crate::geom::{Obstacle, Rect, Vec2};
+use crate::id::{KindId, RobotId};
 use crate::metrics::EndReason;
 use crate::scenario::{defaults, EventAction, Placement, PuckGroup, Scenario, Shape};
 use crate::sim::Simulation;
@@ -19,7 +20,7 @@ pub enum Edit {
 
 /// The shape, size and radius of an added puck of `kind`: those of the
 /// scenario's first group of that kind, else the defaults.
-pub fn puck_look(sc: &Scenario, kind: usize) -> (Shape, f64, f64) {
+pub fn puck_look(sc: &Scenario, kind: KindId) -> (Shape, f64, f64) {
     sc.pucks
         .iter()
         .find(|g| g.kind == kind)
@@ -29,6 +30,12 @@ pub fn puck_look(sc: &Scenario, kind: usize) -> (Shape, f64, f64) {
             defaults::PUCK_SIZE.min(sc.robots.body.capacity),
             defaults::PUCK_RADIUS,
         ))
+}
+
+/// A number typed by a user as an id: past any id there can be, it names
+/// none (the check refuses it) instead of wrapping round to a small one.
+fn saturating_u32(n: usize) -> u32 {
+    u32::try_from(n).unwrap_or(u32::MAX)
 }
 
 /// A rectangle obstacle from two corners in any order.
@@ -50,7 +57,7 @@ pub enum EditError {
     /// mission running. (One that delivered everything, or stalled, resumes.)
     Ended(EndReason),
     UnknownKind {
-        kind: usize,
+        kind: KindId,
         kinds: usize,
     },
     PositionNotANumber,
@@ -65,10 +72,10 @@ pub enum EditError {
     BadObstacle,
     ObstacleOverHome,
     NoRobot {
-        robot: usize,
+        robot: RobotId,
         time: f64,
     },
-    RobotFailed(usize),
+    RobotFailed(RobotId),
     KindFractions {
         kinds: usize,
     },
@@ -124,7 +131,7 @@ pub fn check(sim: &Simulation, action: &EventAction) -> Result<(), EditError> {
     let w = sim.world();
     match action {
         EventAction::AddPucks(g) => {
-            if g.kind >= w.kinds.len() {
+            if w.kinds.get(g.kind).is_none() {
                 return Err(EditError::UnknownKind {
                     kind: g.kind,
                     kinds: w.kinds.len(),
@@ -204,6 +211,7 @@ impl Simulation {
     pub fn edit_action(&self, edit: &Edit) -> EventAction {
         match *edit {
             Edit::AddPuck { kind, x, y } => {
+                let kind = KindId(saturating_u32(kind));
                 let (shape, size, radius) = puck_look(self.scenario(), kind);
                 EventAction::AddPucks(PuckGroup {
                     kind,
@@ -214,7 +222,9 @@ impl Simulation {
                 })
             }
             Edit::AddObstacle(o) => EventAction::AddObstacle(o),
-            Edit::FailRobot(robot) => EventAction::FailRobot { robot },
+            Edit::FailRobot(robot) => EventAction::FailRobot {
+                robot: RobotId(saturating_u32(robot)),
+            },
         }
     }
 

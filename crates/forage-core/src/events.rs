@@ -3,11 +3,11 @@
 //! is built, so a scenario whose events cannot be placed fails up front.
 
 use crate::geom::{Obstacle, Region, Vec2};
-use crate::id;
+use crate::id::{IdVec, RobotId};
 use crate::log;
 use crate::rng::SimRng;
 use crate::scenario::{Event, EventAction, Placement, PuckGroup, Scenario};
-use crate::world::{BuildError, PuckState, RobotId, World};
+use crate::world::{BuildError, PuckState, World};
 
 /// An event ready to fire: puck placements already resolved.
 #[derive(Clone, Debug, PartialEq)]
@@ -55,9 +55,9 @@ pub fn schedule(sc: &Scenario, world: &World, rng: &mut SimRng) -> Result<Vec<Sc
         pucks: if adds_pucks {
             world.pucks.clone()
         } else {
-            Vec::new()
+            IdVec::new()
         },
-        robots: Vec::new(),
+        robots: IdVec::new(),
         homes: world.homes.clone(),
         obstacles: world.obstacles.clone(),
         bases: world.bases.clone(),
@@ -70,7 +70,7 @@ pub fn schedule(sc: &Scenario, world: &World, rng: &mut SimRng) -> Result<Vec<Sc
     for (i, e) in order {
         let action = match &e.action {
             EventAction::AddPucks(g) => {
-                let first = trial.pucks.len();
+                let first = trial.pucks.next_id();
                 trial
                     .add_pucks(g, None, e.at, rng)
                     .map_err(|detail| BuildError::NoRoom {
@@ -122,30 +122,28 @@ pub fn apply(
 ) -> Option<String> {
     match action {
         Action::AddPucks { group, spawn } => {
-            let first = world.pucks.len();
+            let first = world.pucks.next_id();
             let warning = world.add_pucks(group, spawn.as_ref(), now, rng).err();
-            if world.pucks.len() > first {
+            if world.pucks.next_id() > first {
                 publish(log::Event::PucksAdded {
-                    first: id::PuckId::new(first),
-                    count: (world.pucks.len() - first) as u32,
+                    first,
+                    count: world.pucks[first..].len() as u32,
                 });
             }
             warning
         }
         Action::AddObstacle(o) => {
-            world.obstacles.push(*o);
-            publish(log::Event::ObstacleAdded {
-                index: (world.obstacles.len() - 1) as u32,
-            });
+            let obstacle = world.obstacles.push(*o);
+            publish(log::Event::ObstacleAdded { obstacle });
             displace_from_obstacle(world, o, rng)
         }
         Action::AddRobots { count, near } => {
-            let first = world.robots.len();
+            let first = world.robots.next_id();
             let warning = world.add_robots(sc, *count, Some(*near), now, rng).err();
-            if world.robots.len() > first {
+            if world.robots.next_id() > first {
                 publish(log::Event::RobotsAdded {
-                    first: id::RobotId::new(first),
-                    count: (world.robots.len() - first) as u32,
+                    first,
+                    count: world.robots[first..].len() as u32,
                 });
             }
             warning
@@ -168,7 +166,7 @@ pub fn apply(
 /// nearest free place, so nothing is trapped inside it.
 fn displace_from_obstacle(world: &mut World, o: &Obstacle, rng: &mut SimRng) -> Option<String> {
     let mut warnings = Vec::new();
-    for i in 0..world.robots.len() {
+    for i in world.robots.ids() {
         let (pos, radius) = (world.robots[i].pos, world.robots[i].radius);
         if o.surface(pos).0 < radius {
             match world.free_spot_near(pos, radius, Some(i), rng) {
@@ -177,7 +175,7 @@ fn displace_from_obstacle(world: &mut World, o: &Obstacle, rng: &mut SimRng) -> 
             }
         }
     }
-    for i in 0..world.pucks.len() {
+    for i in world.pucks.ids() {
         let p = &world.pucks[i];
         if p.state.on_ground() && o.surface(p.pos).0 < p.radius {
             let (pos, radius) = (p.pos, p.radius);
@@ -212,23 +210,15 @@ fn fail_robot(
     let (pos, heading, radius) = (r.pos, r.heading(), r.radius);
     let target = r.target.take();
     let carried = r.carrying.take();
-    publish(log::Event::RobotFailed {
-        robot: id::RobotId::new(id),
-    });
+    publish(log::Event::RobotFailed { robot: id });
     if let Some(t) = target {
         if world.pucks[t].state == PuckState::Claimed(id) {
             world.pucks[t].state = PuckState::Free;
-            publish(log::Event::Released {
-                robot: id::RobotId::new(id),
-                puck: id::PuckId::new(t),
-            });
+            publish(log::Event::Released { robot: id, puck: t });
         }
     }
     if let Some(c) = carried {
-        publish(log::Event::Dropped {
-            robot: id::RobotId::new(id),
-            puck: id::PuckId::new(c),
-        });
+        publish(log::Event::Dropped { robot: id, puck: c });
         let pr = world.pucks[c].radius;
         let d = radius + pr + 0.05;
         let spot = (0..16)

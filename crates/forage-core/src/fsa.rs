@@ -2,6 +2,7 @@
 //! behaviours and whose transitions fire on triggers (MissionLab's CDL
 //! missions; the dissertation's Figures 4.1-4.5 and Tables 4.4-4.5).
 
+use crate::id::KindId;
 use std::fmt;
 
 /// What a robot does while in a state. Obstacle and robot avoidance is blended
@@ -279,7 +280,7 @@ pub enum Lazy {
     /// `DetectObject`: of any kind (`None`) or of the kind with this index
     /// (the name resolved when the machine is compiled, so the step
     /// compares no strings).
-    DetectObject(Option<usize>),
+    DetectObject(Option<KindId>),
     Timer(f64),
 }
 
@@ -312,7 +313,7 @@ impl CompiledCondition {
                 Trigger::DetectObject(kind) => {
                     match kind.as_ref().map(|k| kinds.iter().position(|n| n == k)) {
                         None => lazy.push((Lazy::DetectObject(None), l.negated)),
-                        Some(Some(k)) => lazy.push((Lazy::DetectObject(Some(k)), l.negated)),
+                        Some(Some(k)) => lazy.push((Lazy::DetectObject(Some(KindId::new(k))), l.negated)),
                         // An unknown kind: the literal is constant.
                         Some(None) => never |= !l.negated,
                     }
@@ -845,8 +846,8 @@ mod tests {
                     };
                     let lazy = |t: Lazy| match t {
                         Lazy::DetectObject(None) => on(0),
-                        Lazy::DetectObject(Some(0)) => on(1),
-                        Lazy::DetectObject(Some(1)) => on(2),
+                        Lazy::DetectObject(Some(KindId(0))) => on(1),
+                        Lazy::DetectObject(Some(KindId(1))) => on(2),
                         Lazy::DetectObject(Some(k)) => panic!("kind {k} does not exist"),
                         Lazy::Timer(s) => {
                             assert_eq!(s, 5.0);

@@ -2,12 +2,15 @@
 //! counting sort into cells: O(n) to build, no allocation once warmed up.
 
 use crate::geom::Vec2;
+use crate::id::Id;
+use std::marker::PhantomData;
 
 /// Entries are kept as two parallel arrays sorted by cell (structure of
 /// arrays): a query scans the positions, 16 bytes each, and reads an
-/// entry's id only when the entry is within range.
-#[derive(Clone, Debug, Default)]
-pub struct Grid {
+/// entry's id only when the entry is within range. `I` is the items' id
+/// type ([`crate::id::RobotId`] for the robot grid, ...), stored as u32.
+#[derive(Clone, Debug)]
+pub struct Grid<I = usize> {
     cell: f64,
     /// 1 / `cell`: cells are found by a multiplication, not a division.
     per_cell: f64,
@@ -27,13 +30,33 @@ pub struct Grid {
     cell_of: Vec<u32>,
     /// Scratch for `rebuild`: each cell's next free slot.
     cursor: Vec<u32>,
+    id: PhantomData<fn(I) -> I>,
 }
 
-impl Grid {
+impl<I: Id> Default for Grid<I> {
+    fn default() -> Grid<I> {
+        Grid {
+            cell: 0.0,
+            per_cell: 0.0,
+            cols: 0,
+            rows: 0,
+            last_col: 0,
+            last_row: 0,
+            start: Vec::new(),
+            ids: Vec::new(),
+            positions: Vec::new(),
+            cell_of: Vec::new(),
+            cursor: Vec::new(),
+            id: PhantomData,
+        }
+    }
+}
+
+impl<I: Id> Grid<I> {
     /// A grid covering `width` x `height` with square cells of side `cell`,
     /// or larger ones if that would be more than [`MAX_CELLS`] cells (a huge
     /// world; queries stay exact, only slower).
-    pub fn new(width: f64, height: f64, cell: f64) -> Grid {
+    pub fn new(width: f64, height: f64, cell: f64) -> Grid<I> {
         let cell = cell.max(1e-3).max(min_cell(width, height));
         let cols = ((width / cell).ceil() as usize).clamp(1, 1 << 15);
         let rows = ((height / cell).ceil() as usize).clamp(1, 1 << 15);
@@ -49,6 +72,7 @@ impl Grid {
             positions: Vec::new(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
+            id: PhantomData,
         }
     }
 
@@ -66,7 +90,7 @@ impl Grid {
 
     /// Rebuilds the grid from `(index, position)` items. Points outside the
     /// covered area go to the nearest border cell, so queries stay exact.
-    pub fn rebuild(&mut self, items: impl Iterator<Item = (usize, Vec2)> + Clone) {
+    pub fn rebuild(&mut self, items: impl Iterator<Item = (I, Vec2)> + Clone) {
         // Count per cell, turn the counts into cell starts (exclusive
         // prefix sum), then place each item at its cell's moving cursor.
         self.start.fill(0);
@@ -90,7 +114,7 @@ impl Grid {
         self.positions.resize(n, Vec2::ZERO);
         for ((i, p), &c) in items.zip(&self.cell_of) {
             let slot = &mut self.cursor[c as usize];
-            self.ids[*slot as usize] = i as u32;
+            self.ids[*slot as usize] = i.index() as u32;
             self.positions[*slot as usize] = p;
             *slot += 1;
         }
@@ -99,20 +123,20 @@ impl Grid {
     /// Calls `f(index, position)` for every item within `radius` of `centre`
     /// (positions as stored at the last rebuild), in a fixed order.
     #[inline]
-    pub fn for_each_within(&self, centre: Vec2, radius: f64, mut f: impl FnMut(usize, Vec2)) {
+    pub fn for_each_within(&self, centre: Vec2, radius: f64, mut f: impl FnMut(I, Vec2)) {
         self.for_each_within_sq(centre, radius, |i, p, _| f(i, p));
     }
 
     /// [`Grid::for_each_within`], also handing `f` the squared distance
     /// `p.dist_sq(centre)` it tested, so the caller need not recompute it.
     #[inline]
-    pub fn for_each_within_sq(&self, centre: Vec2, radius: f64, mut f: impl FnMut(usize, Vec2, f64)) {
+    pub fn for_each_within_sq(&self, centre: Vec2, radius: f64, mut f: impl FnMut(I, Vec2, f64)) {
         let r2 = radius * radius;
         self.for_each_run(centre, radius, |lo, hi| {
             for (&i, &p) in self.ids[lo..hi].iter().zip(&self.positions[lo..hi]) {
                 let d2 = p.dist_sq(centre);
                 if d2 <= r2 {
-                    f(i as usize, p, d2)
+                    f(I::new(i as usize), p, d2)
                 }
             }
         });
@@ -120,10 +144,10 @@ impl Grid {
 
     /// Calls `f` for every item in the cells overlapping the square of
     /// half-side `radius` around `centre` (a superset of the disc).
-    pub fn for_each_near(&self, centre: Vec2, radius: f64, mut f: impl FnMut(usize, Vec2)) {
+    pub fn for_each_near(&self, centre: Vec2, radius: f64, mut f: impl FnMut(I, Vec2)) {
         self.for_each_run(centre, radius, |lo, hi| {
             for (&i, &p) in self.ids[lo..hi].iter().zip(&self.positions[lo..hi]) {
-                f(i as usize, p);
+                f(I::new(i as usize), p);
             }
         });
     }
@@ -149,21 +173,21 @@ impl Grid {
     }
 }
 
-impl Grid {
+impl<I: Id> Grid<I> {
     /// The nearest item to `centre` accepted by `accept`, searching outwards
     /// (doubling the radius) up to `max_radius`. Ties go to the lower index.
     pub fn nearest(
         &self,
         centre: Vec2,
         max_radius: f64,
-        mut accept: impl FnMut(usize) -> bool,
-    ) -> Option<(usize, f64)> {
+        mut accept: impl FnMut(I) -> bool,
+    ) -> Option<(I, f64)> {
         let mut r = self.cell;
         // Beyond the diagonal every item has been seen.
         let span = self.cell * ((self.cols * self.cols + self.rows * self.rows) as f64).sqrt() + self.cell;
         let max_radius = max_radius.min(span);
         loop {
-            let mut best: Option<(usize, f64)> = None;
+            let mut best: Option<(I, f64)> = None;
             self.for_each_within(centre, r.min(max_radius), |i, p| {
                 if accept(i) {
                     let d = p.dist(centre);
@@ -195,17 +219,18 @@ fn min_cell(width: f64, height: f64) -> f64 {
 /// A grid that grows one item at a time, for building a world (placing
 /// robots and pucks without overlap); the step loop uses [`Grid`].
 #[derive(Clone, Debug)]
-pub struct Buckets {
+pub struct Buckets<I = usize> {
     cell: f64,
     cols: usize,
     rows: usize,
     cells: Vec<Vec<(u32, Vec2, f64)>>,
+    id: PhantomData<fn(I) -> I>,
 }
 
-impl Buckets {
+impl<I: Id> Buckets<I> {
     /// Cells at least `cell` wide, and no more of them than about
     /// `expected` items (so a huge sparse world stays small).
-    pub fn new(width: f64, height: f64, cell: f64, expected: usize) -> Buckets {
+    pub fn new(width: f64, height: f64, cell: f64, expected: usize) -> Buckets<I> {
         let cell = cell
             .max(0.1)
             .max((width * height / expected.max(1) as f64).sqrt())
@@ -217,6 +242,7 @@ impl Buckets {
             cols,
             rows,
             cells: vec![Vec::new(); cols * rows],
+            id: PhantomData,
         }
     }
     fn index(&self, p: Vec2) -> (usize, usize) {
@@ -225,9 +251,9 @@ impl Buckets {
         (c, r)
     }
     /// Adds item `i`, a disc at `p` of `radius`.
-    pub fn insert(&mut self, i: usize, p: Vec2, radius: f64) {
+    pub fn insert(&mut self, i: I, p: Vec2, radius: f64) {
         let (c, r) = self.index(p);
-        self.cells[r * self.cols + c].push((i as u32, p, radius));
+        self.cells[r * self.cols + c].push((i.index() as u32, p, radius));
     }
     /// Calls `f(position, radius)` for every item in the cells that meet
     /// the annulus of radii `ring - width` .. `ring + width` around `c`
@@ -286,14 +312,14 @@ impl Buckets {
 
     /// Whether any item other than `except` overlaps a disc at `p` of
     /// `radius` (beyond `tolerance`); `reach` bounds the largest item radius.
-    pub fn overlaps(&self, p: Vec2, radius: f64, reach: f64, except: Option<usize>, tolerance: f64) -> bool {
+    pub fn overlaps(&self, p: Vec2, radius: f64, reach: f64, except: Option<I>, tolerance: f64) -> bool {
         let span = radius + reach;
         let (c0, r0) = self.index(p - Vec2::new(span, span));
         let (c1, r1) = self.index(p + Vec2::new(span, span));
         for r in r0..=r1 {
             for c in c0..=c1 {
                 for &(i, q, rq) in &self.cells[r * self.cols + c] {
-                    if Some(i as usize) != except && q.dist(p) < radius + rq - tolerance {
+                    if except.is_none_or(|e| e.index() != i as usize) && q.dist(p) < radius + rq - tolerance {
                         return true;
                     }
                 }
@@ -308,7 +334,7 @@ impl Buckets {
 /// once the cell starts are known. The result is the sequential
 /// [`Grid::rebuild`]'s, entry for entry, when each cell's entries are
 /// written in item order.
-impl Grid {
+impl<I: Id> Grid<I> {
     /// The cell `p` is filed in by a rebuild.
     pub(crate) fn cell_index(&self, p: Vec2) -> u32 {
         (self.row(p.y) * self.cols + self.col(p.x)) as u32
@@ -407,7 +433,7 @@ mod tests {
             cell in 0.001f64..100.0,
             width in 0.5f64..1e6,
         ) {
-            let g = Grid::new(width, width / 2.0, cell);
+            let g: Grid = Grid::new(width, width / 2.0, cell);
             prop_assert_eq!(g.col(x), ((x * g.per_cell) as usize).min(g.cols - 1));
             prop_assert_eq!(g.row(x), ((x * g.per_cell) as usize).min(g.rows - 1));
         }

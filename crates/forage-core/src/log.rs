@@ -18,7 +18,7 @@
 //! after every step (or after every live change) take each event exactly
 //! once.
 
-use crate::id::{HomeId, KindId, PuckId, RobotId};
+use crate::id::{HomeId, KindId, ObstacleId, PuckId, RobotId};
 
 /// Something that happened to the robots, the pucks or the arena.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -63,9 +63,9 @@ pub enum Event {
     RobotsAdded { first: RobotId, count: u32 },
     /// Pucks `first .. first + count` were placed.
     PucksAdded { first: PuckId, count: u32 },
-    /// Obstacle `index` (of `World::obstacles`) appeared; robots and pucks
-    /// it covered were moved out of it.
-    ObstacleAdded { index: u32 },
+    /// The obstacle appeared; robots and pucks it covered were moved out
+    /// of it.
+    ObstacleAdded { obstacle: ObstacleId },
     /// A continuous mission brought the `delivered` puck back as a new
     /// puck `new`, of `kind` (see `respawn`).
     Respawned {

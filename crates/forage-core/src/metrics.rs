@@ -1,5 +1,6 @@
 //! What a mission measures, and the report built from it.
 
+use crate::id::PuckId;
 use serde::Serialize;
 
 /// Running figures for one robot, updated by the step loop.
@@ -210,14 +211,14 @@ pub fn report(sim: &crate::sim::Simulation) -> Report {
             time_s: d.time,
             robot: d.robot.index(),
             puck: d.puck.index(),
-            kind: w.kinds[d.kind.index()].clone(),
-            home: w.homes[d.home.index()].name.clone(),
+            kind: w.kinds[d.kind].clone(),
+            home: w.homes[d.home].name.clone(),
         })
         .collect();
     let wrong = deliveries
         .iter()
         .filter(|d| {
-            let p = &w.pucks[d.puck];
+            let p = &w.pucks[PuckId::new(d.puck)];
             w.homes.iter().any(|h| h.name == d.home && !h.accepts(p.kind))
         })
         .count();
@@ -228,7 +229,7 @@ pub fn report(sim: &crate::sim::Simulation) -> Report {
             let m = &r.metrics;
             let until = m.failed_at.or(m.stopped_at).unwrap_or(end);
             RobotReport {
-                id: r.id,
+                id: r.id.index(),
                 speciality: r.speciality.map_or("any".to_string(), |k| w.kinds[k].clone()),
                 foraging_time_s: until - m.joined_at,
                 delivered: m.delivered,

@@ -4,6 +4,7 @@
 
 use crate::geom::{wrap_angle, Obstacle, Rect, Vec2};
 use crate::grid::Grid;
+use crate::id::{HomeId, IdVec, PuckId, RobotId};
 use crate::rng::RobotRng;
 use crate::scenario::{Kinematics, MotionParams};
 use rand::RngExt;
@@ -109,7 +110,13 @@ pub fn influence_radius(radius: f64, p: &MotionParams) -> f64 {
 
 /// Avoid other robots found in `grid` (positions from the step's snapshot).
 /// Returns the vector and what it saw of its neighbours.
-pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionParams) -> (Vec2, Neighbours) {
+pub fn avoid_robots(
+    id: RobotId,
+    pos: Vec2,
+    radius: f64,
+    grid: &Grid<RobotId>,
+    p: &MotionParams,
+) -> (Vec2, Neighbours) {
     let mut v = Vec2::ZERO;
     let mut any = false;
     let reach = influence_radius(radius, p);
@@ -141,7 +148,7 @@ pub fn avoid_robots(id: usize, pos: Vec2, radius: f64, grid: &Grid, p: &MotionPa
 /// `(pos - q).normalized()` gives); for coincident centres (possible
 /// without contacts) a direction split by id, so the two robots part.
 #[inline]
-fn away(pos: Vec2, q: Vec2, dist: f64, id: usize, j: usize) -> Vec2 {
+fn away(pos: Vec2, q: Vec2, dist: f64, id: RobotId, j: RobotId) -> Vec2 {
     if dist > 1e-12 {
         (pos - q) * (1.0 / dist)
     } else {
@@ -154,11 +161,11 @@ fn away(pos: Vec2, q: Vec2, dist: f64, id: usize, j: usize) -> Vec2 {
 /// within the safety margin (surface to surface). `parked[j]` says which
 /// robots are parked.
 pub fn make_way(
-    id: usize,
+    id: RobotId,
     pos: Vec2,
     radius: f64,
-    grid: &Grid,
-    parked: &[bool],
+    grid: &Grid<RobotId>,
+    parked: &IdVec<RobotId, bool>,
     p: &MotionParams,
 ) -> (Vec2, Neighbours) {
     let mut v = Vec2::ZERO;
@@ -273,8 +280,8 @@ pub enum Seek {
 /// The goal a robot is seeking, to notice when it changes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GoalKey {
-    Puck(usize),
-    Home(usize),
+    Puck(PuckId),
+    Home(HomeId),
     Base,
 }
 

@@ -9,8 +9,8 @@
 
 use crate::geom::{Region, Vec2};
 use crate::grid::Grid;
+use crate::id::{IdVec, KindId, PuckId};
 use crate::rng::SimRng;
-use crate::scenario::KindId;
 use crate::world::{HomeIndex, Puck, PuckState, World};
 use rand::seq::SliceRandom;
 
@@ -39,14 +39,14 @@ pub fn targets(fractions: &[f64], total: usize) -> Vec<usize> {
     out
 }
 
-/// Pucks in play (free, claimed or carried) per kind.
-pub fn in_play(pucks: &[Puck], kinds: usize) -> Vec<usize> {
+/// Pucks in play (free, claimed or carried) per kind, by kind index.
+pub fn in_play(pucks: &IdVec<PuckId, Puck>, kinds: usize) -> Vec<usize> {
     let mut n = vec![0; kinds];
     for p in pucks
         .iter()
         .filter(|p| !matches!(p.state, PuckState::Delivered(_)))
     {
-        n[p.kind] += 1;
+        n[p.kind.index()] += 1;
     }
     n
 }
@@ -54,18 +54,18 @@ pub fn in_play(pucks: &[Puck], kinds: usize) -> Vec<usize> {
 /// The kind a delivered puck of `kind` comes back as: its own, unless the
 /// mix has targets (after a step change) and another kind is further below
 /// its target (ties to the puck's own kind, then the lower index).
-/// `in_play` counts the pucks in play without the delivered one.
+/// `in_play` counts the pucks in play without the delivered one, by kind index.
 pub fn respawn_kind(kind: KindId, in_play: &[usize], fractions: Option<&[f64]>) -> KindId {
     let Some(f) = fractions else { return kind };
     let t = targets(f, in_play.iter().sum::<usize>() + 1);
     let deficit = |k: usize| t[k] as i64 - in_play[k] as i64;
-    let mut best = kind;
+    let mut best = kind.index();
     for k in 0..in_play.len() {
         if deficit(k) > deficit(best) {
             best = k;
         }
     }
-    best
+    KindId::new(best)
 }
 
 /// Re-draws free (unclaimed) pucks towards `fractions` of the pucks in
@@ -76,7 +76,7 @@ pub fn respawn_kind(kind: KindId, in_play: &[usize], fractions: Option<&[f64]>) 
 pub fn redraw(world: &mut World, fractions: &[f64], rng: &mut SimRng) -> usize {
     let mut have = in_play(&world.pucks, world.kinds.len());
     let want = targets(fractions, have.iter().sum());
-    let mut free: Vec<usize> = world
+    let mut free: Vec<PuckId> = world
         .pucks
         .iter()
         .filter(|p| p.state == PuckState::Free)
@@ -85,14 +85,14 @@ pub fn redraw(world: &mut World, fractions: &[f64], rng: &mut SimRng) -> usize {
     free.shuffle(rng);
     let mut changed = 0;
     for id in free {
-        let k = world.pucks[id].kind;
+        let k = world.pucks[id].kind.index();
         if have[k] <= want[k] {
             continue;
         }
         let Some(to) = (0..have.len()).find(|&j| have[j] < want[j]) else {
             break;
         };
-        world.pucks[id].kind = to;
+        world.pucks[id].kind = KindId::new(to);
         have[k] -= 1;
         have[to] += 1;
         changed += 1;
@@ -104,9 +104,9 @@ pub fn redraw(world: &mut World, fractions: &[f64], rng: &mut SimRng) -> usize {
 pub struct Ground<'a> {
     /// Pucks on the ground by position, as of its last rebuild (grasped
     /// ones are filtered by state).
-    pub grid: &'a Grid,
+    pub grid: &'a Grid<PuckId>,
     /// Pucks with ids from here on are newer than the grid.
-    pub fresh_from: usize,
+    pub fresh_from: PuckId,
     /// The largest puck radius in the mission.
     pub max_radius: f64,
     pub homes: &'a HomeIndex,
@@ -159,10 +159,11 @@ mod tests {
     #[test]
     fn respawns_fill_the_kind_furthest_below_its_share() {
         // No step change: the same kind.
-        assert_eq!(respawn_kind(1, &[5, 4], None), 1);
+        let k = KindId::new;
+        assert_eq!(respawn_kind(k(1), &[5, 4], None), k(1));
         // 10 in play at 80/20 wants 8/2; 9 left (one delivered) as 4 + 5.
-        assert_eq!(respawn_kind(1, &[4, 5], Some(&[0.8, 0.2])), 0);
+        assert_eq!(respawn_kind(k(1), &[4, 5], Some(&[0.8, 0.2])), k(0));
         // At target: the puck's own kind.
-        assert_eq!(respawn_kind(1, &[8, 1], Some(&[0.8, 0.2])), 1);
+        assert_eq!(respawn_kind(k(1), &[8, 1], Some(&[0.8, 0.2])), k(1));
     }
 }

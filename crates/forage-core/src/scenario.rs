@@ -4,9 +4,7 @@
 
 use crate::fsa::Fsa;
 use crate::geom::{Obstacle, Rect, Region, Vec2};
-
-/// Index of a puck kind in [`Scenario::kinds`].
-pub type KindId = usize;
+use crate::id::{KindId, RobotId};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
@@ -567,7 +565,7 @@ pub enum EventAction {
     },
     /// The robot stops where it is; its claimed or carried puck returns to the pool.
     FailRobot {
-        robot: usize,
+        robot: RobotId,
     },
     /// A step change in the mix of kinds (Lerman et al. 2006): from now on
     /// the pucks in play are kept at these fractions (one per kind, summing

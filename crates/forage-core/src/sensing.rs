@@ -6,35 +6,37 @@ use crate::allocation::Candidate;
 use crate::fsa::{fact, CompiledFsa, Facts, Lazy};
 use crate::geom::{wrap_angle, Obstacle, Region, Vec2};
 use crate::grid::Grid;
+use crate::id::{HomeId, IdVec, KindId, PuckId, RobotId};
 use crate::scenario::{Claims, NearTest, Physics, RobotBody, Switch};
-use crate::world::{Home, HomeId, Puck, PuckState, Robot};
+use crate::world::{Home, Puck, PuckState, Robot};
 
 /// The parts of the world a robot may look at while deciding.
 pub struct View<'a> {
     pub now: f64,
-    pub kinds: &'a [String],
-    pub homes: &'a [Home],
+    pub kinds: &'a IdVec<KindId, String>,
+    pub homes: &'a IdVec<HomeId, Home>,
     /// Homes by position (they never move).
-    pub home_grid: &'a Grid,
+    pub home_grid: &'a Grid<HomeId>,
     /// The largest distance from a home's centre to its edge.
     pub max_home_radius: f64,
     /// Some home is a rectangle (the nearest home is then found by edge
     /// distance, not centre distance).
     pub rect_homes: bool,
     pub obstacles: &'a [Obstacle],
-    pub pucks: &'a [Puck],
+    pub pucks: &'a IdVec<PuckId, Puck>,
     /// Pucks on the ground, by position.
-    pub puck_grid: &'a Grid,
+    pub puck_grid: &'a Grid<PuckId>,
     /// Every robot's position at the start of the step, by id.
-    pub positions: &'a [Vec2],
+    pub positions: &'a IdVec<RobotId, Vec2>,
     pub body: &'a RobotBody,
     pub physics: &'a Physics,
     pub claims: Claims,
     pub switch: Switch,
-    /// Free (unclaimed, on the ground) pucks per kind, mission-wide.
+    /// Free (unclaimed, on the ground) pucks per kind (by kind index),
+    /// mission-wide.
     pub free_by_kind: &'a [usize],
     /// (kind, claimant) of every claimed puck.
-    pub claimed: &'a [(usize, usize)],
+    pub claimed: &'a [(KindId, RobotId)],
 }
 
 /// Where a robot heads for when it goes home.
@@ -60,7 +62,7 @@ pub struct Perception {
 
 impl View<'_> {
     /// Whether robot `r` may take pucks of `kind` now (specialisation + switch rule).
-    pub fn may_take(&self, r: &Robot, kind: usize) -> bool {
+    pub fn may_take(&self, r: &Robot, kind: KindId) -> bool {
         match r.speciality {
             None => true,
             Some(s) => kind == s || (self.switch == Switch::WhenExhausted && !self.open_task(r, s)),
@@ -70,8 +72,8 @@ impl View<'_> {
     /// Whether, as far as robot `r` can know, a puck of `kind` is still
     /// untaken: a free one, or (with range-limited claims) one claimed by a
     /// robot too far away for `r` to have heard the claim.
-    pub fn open_task(&self, r: &Robot, kind: usize) -> bool {
-        self.free_by_kind[kind] > 0
+    pub fn open_task(&self, r: &Robot, kind: KindId) -> bool {
+        self.free_by_kind[kind.index()] > 0
             || match self.claims {
                 Claims::Range(range) => self
                     .claimed
@@ -167,7 +169,9 @@ impl View<'_> {
         };
         let no_task_left = r.carrying.is_none()
             && !target_valid
-            && !(0..self.free_by_kind.len()).any(|k| self.may_take(r, k) && self.open_task(r, k));
+            && !(0..self.free_by_kind.len())
+                .map(KindId::new)
+                .any(|k| self.may_take(r, k) && self.open_task(r, k));
         Perception {
             target_valid,
             target_lost,
@@ -204,7 +208,7 @@ impl View<'_> {
     /// The nearest home accepting `kind` whose edge is within `range`:
     /// nearest by centre when every home is a disc (as the dissertation's),
     /// else by edge distance (ties to the lower id).
-    fn nearest_home(&self, kind: usize, from: Vec2, range: f64) -> Option<HomeId> {
+    fn nearest_home(&self, kind: KindId, from: Vec2, range: f64) -> Option<HomeId> {
         let search = if range.is_finite() {
             range + self.max_home_radius
         } else {
@@ -275,7 +279,7 @@ impl View<'_> {
     pub fn lazy(&self, r: &Robot, per: &Perception, t: Lazy, candidates: &[Candidate]) -> bool {
         match t {
             Lazy::DetectObject(kind) => {
-                let of_kind = |k: usize| kind.is_none_or(|want| k == want);
+                let of_kind = |k: KindId| kind.is_none_or(|want| k == want);
                 (per.target_valid && r.target.is_some_and(|p| of_kind(self.pucks[p].kind)))
                     || (r.carrying.is_none() && candidates.iter().any(|c| of_kind(c.kind)))
             }

@@ -66,7 +66,7 @@ impl Recorder {
             delivered_by_kind: vec![0; world.kinds.len()],
             series: Series {
                 every_s: every,
-                kinds: world.kinds.clone(),
+                kinds: world.kinds.to_vec(),
                 states: world.fsa.state_names.clone(),
                 samples: Vec::new(),
             },
@@ -98,7 +98,7 @@ impl Recorder {
             None => {
                 let mut f = vec![0; world.kinds.len()];
                 for p in world.pucks.iter().filter(|p| p.state == PuckState::Free) {
-                    f[p.kind] += 1;
+                    f[p.kind.index()] += 1;
                 }
                 f
             }

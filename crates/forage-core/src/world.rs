@@ -5,15 +5,12 @@
 use crate::fsa::CompiledFsa;
 use crate::geom::{Obstacle, Rect, Region, Vec2};
 use crate::grid::{Buckets, Grid};
+use crate::id::{HomeId, IdVec, KindId, ObstacleId, PuckId, RobotId};
 use crate::metrics::RobotMetrics;
 use crate::rng::{self, SimRng};
-use crate::scenario::{KindId, Placement, PuckGroup, Scenario, Shape, TeamKind};
+use crate::scenario::{Placement, PuckGroup, Scenario, Shape, TeamKind};
 use rand::RngExt;
 use std::fmt;
-
-pub type RobotId = usize;
-pub type PuckId = usize;
-pub type HomeId = usize;
 
 /// Where a puck is in its life. Exactly one at any time: the invariant
 /// "no puck lost or duplicated" is this enum plus the robots agreeing with it.
@@ -149,14 +146,14 @@ pub struct World {
     pub start: Vec2,
     /// Every tile's start point: the home bases robots start and park around.
     pub bases: Vec<Vec2>,
-    pub kinds: Vec<String>,
-    pub homes: Vec<Home>,
-    pub obstacles: Vec<Obstacle>,
-    pub pucks: Vec<Puck>,
+    pub kinds: IdVec<KindId, String>,
+    pub homes: IdVec<HomeId, Home>,
+    pub obstacles: IdVec<ObstacleId, Obstacle>,
+    pub pucks: IdVec<PuckId, Puck>,
     /// The regions pucks were placed in (a puck group's region, or a
     /// zero-radius disc at a fixed position), by [`Puck::spawn`].
     pub spawns: Vec<Region>,
-    pub robots: Vec<Robot>,
+    pub robots: IdVec<RobotId, Robot>,
     pub fsa: CompiledFsa,
 }
 
@@ -218,7 +215,7 @@ impl FullRings {
 
 /// The homes by position, for asking whether a disc would lie on one.
 pub struct HomeIndex {
-    grid: Grid,
+    grid: Grid<HomeId>,
     /// The largest distance from a home's centre to its edge.
     max_extent: f64,
 }
@@ -265,9 +262,9 @@ impl World {
     /// tile (random pucks drawn from the scenario seed's puck stream), then
     /// the team dealt round-robin to the tiles' start points.
     pub fn new(sc: &Scenario) -> Result<World, BuildError> {
-        let kinds: Vec<String> = sc.kinds.iter().map(|k| k.name.clone()).collect();
+        let kinds: IdVec<KindId, String> = sc.kinds.iter().map(|k| k.name.clone()).collect();
         let fsa =
-            sc.robots.fsa.compile(&kinds).map_err(|e| {
+            sc.robots.fsa.compile(kinds.as_slice()).map_err(|e| {
                 BuildError::Fsa(e.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))
             })?;
         let tile = Vec2::new(sc.arena.width, sc.arena.height);
@@ -286,11 +283,11 @@ impl World {
             .flat_map(|ty| (0..sc.tiles.x).map(move |tx| Vec2::new(tx as f64 * tile.x, ty as f64 * tile.y)))
             .collect();
         let tiled = offsets.len() > 1;
-        let mut homes = Vec::with_capacity(sc.homes.len() * offsets.len());
+        let mut homes = IdVec::with_capacity(sc.homes.len() * offsets.len());
         for (t, &o) in offsets.iter().enumerate() {
             for h in &sc.homes {
                 homes.push(Home {
-                    id: homes.len(),
+                    id: homes.next_id(),
                     name: if tiled {
                         format!("{}@{t}", h.name)
                     } else {
@@ -315,9 +312,9 @@ impl World {
                 .iter()
                 .flat_map(|&o| sc.obstacles.iter().map(move |ob| ob.translated(o)))
                 .collect(),
-            pucks: Vec::new(),
+            pucks: IdVec::new(),
             spawns: Vec::new(),
-            robots: Vec::new(),
+            robots: IdVec::new(),
             fsa,
         };
         let mut puck_rng = rng::stream(sc.seed, rng::STREAM_PUCKS);
@@ -394,7 +391,7 @@ impl World {
         }
         let homes = HomeIndex::new(self);
         for (k, g) in groups.iter().enumerate() {
-            let clear = |p: Vec2, taken: &Buckets| {
+            let clear = |p: Vec2, taken: &Buckets<PuckId>| {
                 self.arena.shrink(g.radius).contains(p)
                     && !homes.covers(self, p, g.radius)
                     && self.obstacles.iter().all(|o| o.surface(p).0 >= g.radius)
@@ -414,7 +411,7 @@ impl World {
                                     n + 1, describe(region)
                                 ))
                             })?;
-                        taken.insert(self.pucks.len() + out.len(), p, g.radius);
+                        taken.insert(PuckId::new(self.pucks.len() + out.len()), p, g.radius);
                         out.push(p);
                     }
                     out
@@ -422,7 +419,7 @@ impl World {
             };
             if matches!(g.placement, Placement::At(_)) {
                 for (i, &pos) in positions.iter().enumerate() {
-                    taken.insert(self.pucks.len() + i, pos, g.radius);
+                    taken.insert(PuckId::new(self.pucks.len() + i), pos, g.radius);
                 }
             }
             self.push_pucks(g, &positions, spawn, now);
@@ -450,7 +447,7 @@ impl World {
                 });
             }
             self.pucks.push(Puck {
-                id: self.pucks.len(),
+                id: self.pucks.next_id(),
                 kind: g.kind,
                 shape: g.shape,
                 size: g.size,
@@ -518,7 +515,7 @@ impl World {
         // robots sharing a start are consecutive, and a full ring stays full.
         let mut full = FullRings::default();
         for k in 0..count {
-            let id = self.robots.len();
+            let id = self.robots.next_id();
             let (from, base) = match near {
                 Some(p) => {
                     let base = self
@@ -556,7 +553,7 @@ impl World {
             taken.insert(id, pos, body.radius);
             let speciality = match sc.robots.kind {
                 TeamKind::Homogeneous => None,
-                TeamKind::Heterogeneous => Some(id % self.kinds.len().max(1)),
+                TeamKind::Heterogeneous => Some(KindId::new(id.index() % self.kinds.len().max(1))),
             };
             self.robots.push(Robot {
                 id,
@@ -580,7 +577,7 @@ impl World {
                 wander_left: 0,
                 progress: Default::default(),
                 ignoring: None,
-                rng: rng::robot_stream(sc.seed, id),
+                rng: rng::robot_stream(sc.seed, id.index()),
                 metrics: RobotMetrics::new(self.fsa.state_names.len(), now),
                 free_velocity: Vec2::ZERO,
             });
@@ -694,7 +691,7 @@ impl World {
     /// when every candidate [`World::spot_near`] could try on that circle
     /// would fail (rectangular obstacles are not counted: never a false
     /// `true`, only a missed one).
-    fn ring_covered(&self, c: Vec2, ring: f64, radius: f64, taken: &Buckets, reach: f64) -> bool {
+    fn ring_covered(&self, c: Vec2, ring: f64, radius: f64, taken: &Buckets<RobotId>, reach: f64) -> bool {
         use std::f64::consts::{PI, TAU};
         // Slack in metres on every distance test, and in radians on every arc.
         let eta = 1e-9 + 1e-12 * (c.x.abs() + c.y.abs() + ring + radius);
@@ -821,7 +818,7 @@ impl World {
                         p.id
                     ));
                 }
-                PuckState::Delivered(h) if h >= self.homes.len() => {
+                PuckState::Delivered(h) if self.homes.get(h).is_none() => {
                     errs.push(format!("puck {} delivered to missing home {h}", p.id))
                 }
                 _ => {}

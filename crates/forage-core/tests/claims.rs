@@ -5,6 +5,7 @@
 mod common;
 
 use common::{crowded, run_checked};
+use forage_core::id::PuckId;
 use forage_core::metrics::EndReason;
 use forage_core::scenario::Claims;
 use forage_core::world::PuckState;
@@ -66,7 +67,7 @@ fn who_targets_what() {
             while sim.ended().is_none() {
                 sim.step();
                 let w = sim.world();
-                let targets: Vec<usize> = w.robots.iter().filter_map(|r| r.target).collect();
+                let targets: Vec<PuckId> = w.robots.iter().filter_map(|r| r.target).collect();
                 let mut uniq = targets.clone();
                 uniq.sort_unstable();
                 uniq.dedup();

@@ -5,6 +5,8 @@ mod common;
 
 use common::{pucks_at, run_checked};
 use forage_core::geom::{Rect, Region, Vec2};
+use forage_core::id::KindId;
+use forage_core::id::PuckId;
 use forage_core::metrics::EndReason;
 use forage_core::respawn;
 use forage_core::scenario::{Event, EventAction, Mission, Placement, Scenario, TeamKind};
@@ -54,13 +56,13 @@ fn delivered_pucks_respawn_in_their_region_and_the_mission_runs_to_max_time() {
         // Respawns are new pucks of the delivered one's kind and look, in
         // its group's region (where those still lying there are); they
         // appear when it was delivered.
-        for p in &w.pucks[7..] {
+        for p in &w.pucks[PuckId(7)..] {
             let spawn = w.spawns[p.spawn as usize];
             if p.state != PuckState::Free {
                 continue;
             }
             match p.kind {
-                0 => assert!(
+                KindId(0) => assert!(
                     disc.contains(p.pos),
                     "seed {seed}: respawn {} at {:?}",
                     p.id,
@@ -73,9 +75,9 @@ fn delivered_pucks_respawn_in_their_region_and_the_mission_runs_to_max_time() {
                     p.pos
                 ),
             }
-            assert!(spawn.contains(p.pos) || p.kind == 1);
+            assert!(spawn.contains(p.pos) || p.kind == KindId(1));
         }
-        for p in &w.pucks[7..] {
+        for p in &w.pucks[PuckId(7)..] {
             assert_eq!(
                 (p.radius, p.size, p.shape),
                 (0.3, 1.0, forage_core::scenario::Shape::Circle)
@@ -126,7 +128,7 @@ fn mix(sim: &Simulation) -> (Vec<usize>, Vec<usize>) {
     let w = sim.world();
     let mut free = vec![0; w.kinds.len()];
     for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
-        free[p.kind] += 1;
+        free[p.kind.index()] += 1;
     }
     (respawn::in_play(&w.pucks, w.kinds.len()), free)
 }

@@ -4,6 +4,7 @@
 mod common;
 
 use forage_core::geom::Vec2;
+use forage_core::id::RobotId;
 use forage_core::scenario::{Claims, Event, EventAction, TeamKind};
 use forage_core::{Report, Scenario, Simulation};
 
@@ -44,7 +45,7 @@ fn busy(seed: u64, team: TeamKind, claims: Claims) -> Scenario {
         },
         Event {
             at: 45.0,
-            action: EventAction::FailRobot { robot: 1 },
+            action: EventAction::FailRobot { robot: RobotId(1) },
         },
     ];
     sc

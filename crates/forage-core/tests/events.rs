@@ -5,6 +5,7 @@ mod common;
 use common::{pucks_at, run_checked, world_errors, Checker};
 use forage_core::fsa::Behaviour;
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
+use forage_core::id::{PuckId, RobotId};
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{Event, EventAction, Placement, Scenario, TeamKind};
 use forage_core::world::PuckState;
@@ -74,8 +75,8 @@ fn added_pucks_appear_on_time_and_are_delivered() {
         assert!(c.check(&sim).is_empty());
         let w = sim.world();
         assert_eq!(w.pucks.len(), 7);
-        assert_eq!(w.pucks[2].pos, Vec2::new(8.0, 8.0));
-        assert!(w.pucks[2..]
+        assert_eq!(w.pucks[PuckId(2)].pos, Vec2::new(8.0, 8.0));
+        assert!(w.pucks[PuckId(2)..]
             .iter()
             .all(|p| p.appeared_at == t && p.state.on_ground()));
         assert!(sim.warnings().is_empty());
@@ -178,7 +179,7 @@ fn an_obstacle_dropped_mid_mission_pushes_out_what_it_covers() {
             .robots
             .iter()
             .find(|r| r.carrying.is_none())
-            .unwrap_or(&w.robots[0]);
+            .unwrap_or(&w.robots[RobotId(0)]);
         // Preferably one nobody is heading for; a claimed one will do.
         let puck = (w.pucks.iter().find(|p| p.state == PuckState::Free))
             .or_else(|| w.pucks.iter().find(|p| p.state.on_ground()))
@@ -241,9 +242,9 @@ fn an_obstacle_grazing_a_robot_nudges_it_only_a_little() {
         action: EventAction::AddObstacle(graze),
     });
     let mut sim = Simulation::new(sc).unwrap();
-    assert_eq!(sim.world().robots[0].pos, start);
+    assert_eq!(sim.world().robots[RobotId(0)].pos, start);
     sim.step();
-    let moved = sim.world().robots[0].pos.dist(start);
+    let moved = sim.world().robots[RobotId(0)].pos.dist(start);
     // One step of motion is at most 0.1 m; the nearest free ring is 0.5 m.
     assert!(
         moved <= 0.5 + 0.1 + 1e-9,
@@ -272,7 +273,7 @@ fn added_robots_join_and_deliver() {
         let w = sim.world();
         assert!(c.check(&sim).is_empty(), "new robots overlap something");
         assert_eq!(w.robots.len(), 3);
-        for r in &w.robots[1..] {
+        for r in &w.robots[RobotId(1)..] {
             assert!(
                 r.pos.dist(near) < 3.0,
                 "seed {seed}: robot {} placed at {:?}",
@@ -317,7 +318,7 @@ fn added_robots_specialise_by_id() {
     let mut sim = Simulation::new(sc).unwrap();
     run_checked(&mut sim, usize::MAX);
     let w = sim.world();
-    let kinds: Vec<Option<usize>> = w.robots.iter().map(|r| r.speciality).collect();
+    let kinds: Vec<Option<u32>> = w.robots.iter().map(|r| r.speciality.map(|k| k.0)).collect();
     assert_eq!(kinds, [Some(0), Some(1), Some(2), Some(0)]);
     let rep = sim.report();
     assert_eq!(rep.mission.end_reason, EndReason::AllDelivered);

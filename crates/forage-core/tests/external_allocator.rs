@@ -6,15 +6,15 @@
 mod common;
 
 use forage_core::allocation::{nearest, Allocator, Candidate, Chooser, Memory};
+use forage_core::id::{PuckId, RobotId};
 use forage_core::rng::RobotRng;
 use forage_core::scenario::{Strategy, TeamKind, Tiles};
 use forage_core::sim::PARALLEL_MIN_ROBOTS;
-use forage_core::world::PuckId;
 use forage_core::{BuildError, Simulation};
 use std::sync::{Arc, Mutex};
 
 /// Every call: (the step's time, robot, its candidates), in call order.
-type Calls = Arc<Mutex<Vec<(f64, usize, Vec<Candidate>)>>>;
+type Calls = Arc<Mutex<Vec<(f64, RobotId, Vec<Candidate>)>>>;
 
 /// MaxPriority that writes down every call: (step time, robot, candidates).
 struct Recording {
@@ -87,7 +87,7 @@ fn a_sequential_allocator_is_called_in_robot_id_order_on_any_thread_count() {
         sim.set_threads(threads).unwrap();
         sim.advance(120);
         let calls = calls.lock().unwrap();
-        let order: Vec<(u64, usize)> = calls.iter().map(|(t, r, _)| (t.to_bits(), *r)).collect();
+        let order: Vec<(u64, RobotId)> = calls.iter().map(|(t, r, _)| (t.to_bits(), *r)).collect();
         assert!(order.len() > 500, "{}", order.len());
         for w in calls.windows(2) {
             assert!(w[0].0 < w[1].0 || (w[0].0 == w[1].0 && w[0].1 < w[1].1));

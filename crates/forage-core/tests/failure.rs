@@ -4,6 +4,7 @@
 mod common;
 
 use common::{first_carry, run_checked};
+use forage_core::id::{PuckId, RobotId};
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{Claims, Event, EventAction, Scenario, TeamKind};
 use forage_core::world::PuckState;
@@ -18,7 +19,7 @@ fn team(seed: u64, claims: Claims, kind: TeamKind) -> Scenario {
 
 /// Runs `sc` until some robot carries a puck, then reruns it with that robot
 /// failing at that moment. Returns (robot, puck, fail time, the rerun).
-fn fail_a_carrier(sc: &Scenario) -> (usize, usize, f64, Simulation) {
+fn fail_a_carrier(sc: &Scenario) -> (RobotId, PuckId, f64, Simulation) {
     let mut probe = Simulation::new(sc.clone()).unwrap();
     let (at, robot) = first_carry(&mut probe, 20_000).expect("somebody picks a puck up");
     let puck = probe.world().robots[robot].carrying.unwrap();
@@ -79,7 +80,7 @@ fn a_failed_carrier_puts_its_puck_down_and_others_deliver_it() {
         assert_eq!(m.end_reason, EndReason::AllDelivered, "seed {seed}: {m:?}");
         assert_eq!(m.delivered, m.pucks);
         assert_eq!(m.failed_robots, 1);
-        let rr = &rep.robots[robot];
+        let rr = &rep.robots[robot.index()];
         assert!(rr.failed);
         assert!(
             (rr.foraging_time_s - at).abs() < 1e-9,
@@ -89,14 +90,14 @@ fn a_failed_carrier_puts_its_puck_down_and_others_deliver_it() {
         let d = rep
             .deliveries
             .iter()
-            .find(|d| d.puck == puck)
+            .find(|d| d.puck == puck.index())
             .expect("the dropped puck is delivered");
-        assert_ne!(d.robot, robot);
+        assert_ne!(d.robot, robot.index());
         assert!(d.time_s > at);
         assert!(rep
             .deliveries
             .iter()
-            .filter(|d| d.robot == robot)
+            .filter(|d| d.robot == robot.index())
             .all(|d| d.time_s <= at));
         assert!(matches!(sim.world().pucks[puck].state, PuckState::Delivered(_)));
     }
@@ -134,18 +135,20 @@ fn a_failed_claimer_releases_its_claim() {
     run_checked(&mut sim, usize::MAX);
     let rep = sim.report();
     assert_eq!(rep.mission.end_reason, EndReason::AllDelivered);
-    let d = rep.deliveries.iter().find(|d| d.puck == puck).unwrap();
-    assert_ne!(d.robot, robot);
+    let d = rep.deliveries.iter().find(|d| d.puck == puck.index()).unwrap();
+    assert_ne!(d.robot, robot.index());
 }
 
 /// Every robot failing ends the mission at once, with the pucks left.
 #[test]
 fn no_robot_left_ends_the_mission() {
     let mut sc = team(7, Claims::Global, TeamKind::Homogeneous);
-    for robot in 0..4 {
+    for robot in 0..4u32 {
         sc.events.push(Event {
             at: 10.0 + robot as f64,
-            action: EventAction::FailRobot { robot },
+            action: EventAction::FailRobot {
+                robot: RobotId(robot),
+            },
         });
     }
     let mut sim = Simulation::new(sc).unwrap();
@@ -164,7 +167,9 @@ fn no_robot_left_ends_the_mission() {
     for robot in [1, 1, 9] {
         sc.events.push(Event {
             at: 1.0,
-            action: EventAction::FailRobot { robot },
+            action: EventAction::FailRobot {
+                robot: RobotId(robot),
+            },
         });
     }
     let mut sim = Simulation::new(sc).unwrap();
@@ -188,7 +193,9 @@ fn a_carrier_failing_inside_the_home() {
         let mut sc = sc;
         sc.events.push(Event {
             at,
-            action: EventAction::FailRobot { robot: first.robot },
+            action: EventAction::FailRobot {
+                robot: RobotId::new(first.robot),
+            },
         });
         let mut sim = Simulation::new(sc).unwrap();
         run_checked(&mut sim, usize::MAX);

@@ -5,6 +5,7 @@ mod common;
 use common::{mission, pucks_at};
 use forage_core::edit::EditError;
 use forage_core::geom::Vec2;
+use forage_core::id::{PuckId, RobotId};
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{EventAction, TeamKind};
 use forage_core::Simulation;
@@ -50,7 +51,7 @@ fn bad_injections_are_refused_and_change_nothing() {
         .to_string()
         .contains("capacity"));
     assert!(sim
-        .inject(EventAction::FailRobot { robot: 9 })
+        .inject(EventAction::FailRobot { robot: RobotId(9) })
         .unwrap_err()
         .to_string()
         .contains("no robot 9"));
@@ -74,7 +75,7 @@ fn every_refusal_is_typed_and_changes_nothing() {
         },
     };
     assert_eq!(sim.inject(EventAction::AddObstacle(wall)), Ok(None));
-    assert_eq!(sim.inject(EventAction::FailRobot { robot: 1 }), Ok(None));
+    assert_eq!(sim.inject(EventAction::FailRobot { robot: RobotId(1) }), Ok(None));
     let before = format!("{:?}", sim.world());
     let puck = |x: f64, y: f64| EventAction::AddPucks(pucks_at(0, &[(x, y)]));
     let mut flat = pucks_at(0, &[(10.0, 10.0)]);
@@ -117,8 +118,8 @@ fn every_refusal_is_typed_and_changes_nothing() {
             "an obstacle must not cover a home",
         ),
         (
-            EventAction::FailRobot { robot: 1 },
-            EditError::RobotFailed(1),
+            EventAction::FailRobot { robot: RobotId(1) },
+            EditError::RobotFailed(RobotId(1)),
             "fail_robot: robot 1 has already failed",
         ),
         (
@@ -181,9 +182,9 @@ fn an_obstacle_that_traps_a_robot_is_added_with_a_warning() {
     };
     let warning = sim.inject(EventAction::AddObstacle(slab)).unwrap();
     assert_eq!(warning.as_deref(), Some("robot 0 is trapped by the new obstacle"));
-    assert_eq!(sim.world().obstacles, vec![slab]);
+    assert_eq!(sim.world().obstacles.as_slice(), [slab]);
     assert!(
-        sim.world().pucks[0].pos.y >= 2.9 + 0.3 - 1e-9,
+        sim.world().pucks[PuckId(0)].pos.y >= 2.9 + 0.3 - 1e-9,
         "the puck moved out from under it"
     );
 }

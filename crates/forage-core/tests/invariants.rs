@@ -12,6 +12,8 @@ mod common;
 use common::{arena_mission, clear_of, Checker};
 use forage_core::fsa::Behaviour;
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
+use forage_core::id::KindId;
+use forage_core::id::RobotId;
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{
     defaults, Claims, Contacts, Event, EventAction, Kinematics, Mission, Placement, PuckGroup, Scenario,
@@ -244,7 +246,7 @@ fn build(p: &Params) -> Scenario {
         sc.events.push(Event {
             at: (at * 10.0).round() / 10.0,
             action: EventAction::FailRobot {
-                robot: robot % p.robots,
+                robot: RobotId::new(robot % p.robots),
             },
         });
     }
@@ -258,7 +260,7 @@ fn build(p: &Params) -> Scenario {
         sc.events.push(Event {
             at,
             action: EventAction::AddPucks(PuckGroup {
-                kind: 0,
+                kind: KindId(0),
                 shape: Shape::Square,
                 size: 1.0,
                 radius: 0.3,

@@ -8,6 +8,7 @@
 mod common;
 
 use common::{mission, pucks_at};
+use forage_core::id::RobotId;
 use forage_core::log::{Event, Logged};
 use forage_core::scenario::{Claims, EventAction, TeamKind, Tiles};
 use forage_core::sim::PARALLEL_MIN_ROBOTS;
@@ -35,7 +36,7 @@ fn each_robots_events_add_up_to_its_counters() {
         sc.allocation.claims = claims;
         sc.events = vec![forage_core::scenario::Event {
             at: 60.0,
-            action: EventAction::FailRobot { robot: 2 },
+            action: EventAction::FailRobot { robot: RobotId(2) },
         }];
         let (sim, log) = run_kept(Simulation::new(sc).unwrap(), 40_000);
         let rep = sim.report();
@@ -75,7 +76,7 @@ fn each_robots_events_add_up_to_its_counters() {
                 (k.robot.index(), k.puck.index(), k.time),
                 (d.robot, d.puck, d.time_s)
             );
-            assert_eq!(sim.world().homes[k.home.index()].name, d.home);
+            assert_eq!(sim.world().homes[k.home].name, d.home);
         }
         // Stamps never go back, and a delivery is at the end of its step.
         assert!(log
@@ -122,7 +123,7 @@ fn a_live_change_belongs_to_the_step_that_runs_next() {
     let cursor = sim.log().cursor();
     sim.inject(EventAction::AddPucks(pucks_at(0, &[(12.0, 12.0)])))
         .unwrap();
-    sim.inject(EventAction::FailRobot { robot: 1 }).unwrap();
+    sim.inject(EventAction::FailRobot { robot: RobotId(1) }).unwrap();
     let (new, missed) = sim.log().since(cursor);
     assert_eq!(missed, 0);
     let new = new.to_vec();

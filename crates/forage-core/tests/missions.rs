@@ -78,8 +78,8 @@ fn missionlab_robots_pass_through_each_other() {
     while sim.ended().is_none() && !overlapped {
         sim.step();
         let rs = &sim.world().robots;
-        overlapped = rs.iter().enumerate().any(|(i, a)| {
-            rs[i + 1..]
+        overlapped = rs.as_slice().iter().enumerate().any(|(i, a)| {
+            rs.as_slice()[i + 1..]
                 .iter()
                 .any(|b| a.pos.dist(b.pos) < a.radius + b.radius - 0.05)
         });

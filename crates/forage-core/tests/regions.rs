@@ -110,7 +110,7 @@ proptest! {
         for p in &w.pucks {
             prop_assert!(disc.contains(p.pos), "{:?} outside {:?}", p.pos, disc);
             prop_assert!(w.homes.iter().all(|h| !h.region.overlaps_disc(p.pos, p.radius)));
-            for q in &w.pucks[p.id + 1..] {
+            for q in &w.pucks.as_slice()[p.id.index() + 1..] {
                 prop_assert!(p.pos.dist(q.pos) >= p.radius + q.radius);
             }
             // The outer ring r > 0.71 R holds half the area.

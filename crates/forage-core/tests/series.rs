@@ -4,6 +4,7 @@
 
 mod common;
 
+use forage_core::id::{KindId, RobotId};
 use forage_core::scenario::{Claims, Event, EventAction, Scenario, Switch, TeamKind};
 use forage_core::series::Series;
 use forage_core::world::PuckState;
@@ -28,7 +29,7 @@ fn eventful(seed: u64, team: TeamKind, claims: Claims) -> Scenario {
     sc.max_time = 900.0;
     sc.events.push(Event {
         at: 15.0,
-        action: EventAction::FailRobot { robot: 1 },
+        action: EventAction::FailRobot { robot: RobotId(1) },
     });
     sc.events.push(Event {
         at: 40.0,
@@ -117,8 +118,10 @@ fn samples_count_the_world_as_it_is() {
         let t = sim.time();
         if (t / 2.0 - (t / 2.0).round()).abs() < 1e-6 || sim.ended().is_some() {
             let w = sim.world();
-            let free: Vec<usize> = (0..w.kinds.len())
-                .map(|k| {
+            let free: Vec<usize> = w
+                .kinds
+                .ids()
+                .map(|k: KindId| {
                     w.pucks
                         .iter()
                         .filter(|p| p.kind == k && p.state == PuckState::Free)

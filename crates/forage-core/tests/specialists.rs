@@ -5,6 +5,7 @@
 mod common;
 
 use common::run_checked;
+use forage_core::id::{KindId, RobotId};
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{Event, EventAction, Scenario, Switch, TeamKind};
 use forage_core::world::PuckState;
@@ -34,7 +35,7 @@ fn with_never_a_specialist_touches_only_its_kind() {
             let w = sim.world();
             for r in &w.robots {
                 let s = r.speciality.expect("heterogeneous robots specialise");
-                assert_eq!(s, r.id % 2);
+                assert_eq!(s.index(), r.id.index() % 2);
                 for p in r.target.iter().chain(&r.carrying) {
                     assert_eq!(
                         w.pucks[*p].kind,
@@ -71,9 +72,9 @@ fn when_exhausted_a_specialist_moves_on_after_its_kind_is_gone() {
                 .world()
                 .pucks
                 .iter()
-                .filter(|p| p.kind == 0 && p.state == PuckState::Free)
+                .filter(|p| p.kind == KindId(0) && p.state == PuckState::Free)
                 .count();
-            let before = sim.world().robots[0].target;
+            let before = sim.world().robots[RobotId(0)].target;
             let now = sim.time();
             sim.step();
             assert!(c.check(&sim).is_empty());
@@ -83,8 +84,8 @@ fn when_exhausted_a_specialist_moves_on_after_its_kind_is_gone() {
             let w = sim.world();
             // Robot 0 only ever picks a green target in a step that began
             // with no free red puck.
-            if let Some(t) = w.robots[0].target.filter(|_| before.is_none()) {
-                if w.pucks[t].kind == 1 {
+            if let Some(t) = w.robots[RobotId(0)].target.filter(|_| before.is_none()) {
+                if w.pucks[t].kind == KindId(1) {
                     assert_eq!(
                         free_red, 0,
                         "seed {seed}, t = {now}: robot 0 chose green with red free"
@@ -158,7 +159,7 @@ fn a_kind_nobody_may_take_stalls_the_mission() {
         sc.max_time = 3000.0;
         sc.events.push(Event {
             at: 0.0,
-            action: EventAction::FailRobot { robot: 1 },
+            action: EventAction::FailRobot { robot: RobotId(1) },
         });
         let mut sim = Simulation::new(sc).unwrap();
         run_checked(&mut sim, usize::MAX);
@@ -180,7 +181,7 @@ fn a_kind_nobody_may_take_stalls_the_mission() {
         assert!(w
             .pucks
             .iter()
-            .filter(|p| p.kind == 1)
+            .filter(|p| p.kind == KindId(1))
             .all(|p| p.state == PuckState::Free));
         // The same mission with `WhenExhausted` delivers everything.
         let mut sc = sim.scenario().clone();

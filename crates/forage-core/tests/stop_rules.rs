@@ -7,6 +7,7 @@
 mod common;
 
 use forage_core::fsa::{self, Behaviour, StopRule};
+use forage_core::id::RobotId;
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{EventAction, Scenario, Switch, TeamKind};
 use forage_core::world::PuckState;
@@ -25,7 +26,7 @@ fn lone_robot(stop: StopRule, sensor_range: f64) -> Scenario {
 
 fn is_stopped(sim: &Simulation, robot: usize) -> bool {
     let w = sim.world();
-    w.fsa.behaviours[w.robots[robot].state] == Behaviour::Stop
+    w.fsa.behaviours[w.robots[RobotId::new(robot)].state] == Behaviour::Stop
 }
 
 /// Runs to the end; returns when each robot first entered Stop and whether
@@ -62,7 +63,7 @@ fn local_stop_leaves_a_puck_out_of_sight_and_stalls() {
     assert_eq!(rep.mission.end_reason, EndReason::Stalled);
     assert!(!resumed);
     let w = sim.world();
-    assert!(w.robots[0].pos.dist(w.robots[0].base) <= sc_base_radius(&sim) + 1e-9);
+    assert!(w.robots[RobotId(0)].pos.dist(w.robots[RobotId(0)].base) <= sc_base_radius(&sim) + 1e-9);
     // Its foraging time ends when it stopped (the start of the step in
     // which it entered Stop), the mission right after.
     let stop = stops[0].unwrap();
@@ -112,7 +113,7 @@ fn a_new_puck_wakes_a_global_robot_but_not_a_local_one() {
             sim.step();
             assert!(sim.time() < 500.0, "{stop:?}: never stopped");
         }
-        let base = sim.world().robots[0].base;
+        let base = sim.world().robots[RobotId(0)].base;
         let g = common::pucks_at(0, &[(base.x + 4.0, base.y + 3.0)]);
         sim.inject(EventAction::AddPucks(g)).unwrap();
         let (_, resumed) = run(&mut sim);
@@ -156,7 +157,13 @@ fn figure_4_4_specialists_stop_on_their_own() {
         let w = sim.world();
         for r in &w.robots {
             for p in r.target.iter().chain(&r.carrying) {
-                assert_eq!(w.pucks[*p].kind, r.id, "robot {} took puck {p}", r.id);
+                // Robot i specialises in kind i.
+                assert_eq!(
+                    w.pucks[*p].kind.index(),
+                    r.id.index(),
+                    "robot {} took puck {p}",
+                    r.id
+                );
             }
         }
     }

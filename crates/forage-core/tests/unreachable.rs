@@ -6,6 +6,7 @@ mod common;
 
 use common::{pucks_at, Checker};
 use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::id::{PuckId, RobotId};
 use forage_core::metrics::EndReason;
 use forage_core::motion;
 use forage_core::scenario::{Scenario, TeamKind};
@@ -40,12 +41,12 @@ fn an_unreachable_puck_is_given_up_and_the_rest_delivered() {
     for seed in 1..4 {
         let mut sim = Simulation::new(boxed(2, seed)).unwrap();
         let mut c = Checker::new(&sim);
-        let mut claimed_since: Option<(usize, f64)> = None;
+        let mut claimed_since: Option<(RobotId, f64)> = None;
         let mut longest: f64 = 0.0;
         while sim.ended().is_none() {
             sim.step();
             assert!(c.check(&sim).is_empty());
-            match (sim.world().pucks[0].state, claimed_since) {
+            match (sim.world().pucks[PuckId(0)].state, claimed_since) {
                 (PuckState::Claimed(r), Some((q, t))) if r == q => longest = longest.max(sim.time() - t),
                 (PuckState::Claimed(r), _) => claimed_since = Some((r, sim.time())),
                 _ => claimed_since = None,
@@ -77,13 +78,13 @@ fn an_unreachable_puck_is_given_up_and_the_rest_delivered() {
 fn a_given_up_puck_is_left_alone_for_a_while() {
     for seed in 1..4 {
         let mut sim = Simulation::new(boxed(1, seed)).unwrap();
-        let mut gave_up: Option<(usize, f64)> = None;
+        let mut gave_up: Option<(PuckId, f64)> = None;
         let mut checked = false;
         while sim.ended().is_none() {
-            let before = sim.world().robots[0].target;
-            let abandoned = sim.world().robots[0].metrics.abandoned;
+            let before = sim.world().robots[RobotId(0)].target;
+            let abandoned = sim.world().robots[RobotId(0)].metrics.abandoned;
             sim.step();
-            let r = &sim.world().robots[0];
+            let r = &sim.world().robots[RobotId(0)];
             if r.metrics.abandoned > abandoned {
                 gave_up = Some((before.expect("it gave up a target"), sim.time()));
             }

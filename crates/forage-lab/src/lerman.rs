@@ -25,6 +25,7 @@ use crate::plot::{self, Curve};
 use crate::results::{self, write_atomic, Manifest, Rows, Table};
 use crate::stats::{self, Summary};
 use crate::LabError;
+use forage_core::id::KindId;
 use forage_core::scenario::LermanParams;
 use forage_core::world::PuckState;
 use forage_core::Simulation;
@@ -244,7 +245,7 @@ fn sample(sim: &Simulation) -> Sample {
         if r.alive {
             if let Some(k) = m.kind {
                 on += 1;
-                red += usize::from(k == 0);
+                red += usize::from(k == KindId(0));
             }
         }
     }
@@ -252,7 +253,7 @@ fn sample(sim: &Simulation) -> Sample {
     for p in &w.pucks {
         if p.state == PuckState::Free {
             free += 1;
-            free_red += usize::from(p.kind == 0);
+            free_red += usize::from(p.kind == KindId(0));
         }
     }
     let frac = |a: usize, b: usize| if b == 0 { f64::NAN } else { a as f64 / b as f64 };

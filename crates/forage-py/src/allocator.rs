@@ -4,8 +4,8 @@
 //! (core knows nothing of Python).
 
 use forage_core::allocation::{Allocator, Candidate, Chooser, Memory};
+use forage_core::id::PuckId;
 use forage_core::rng::RobotRng;
-use forage_core::world::PuckId;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyList};
@@ -118,7 +118,7 @@ fn call(
     candidates: &[Candidate],
 ) -> PyResult<Option<usize>> {
     let r = PyDict::new(py);
-    r.set_item("id", robot.id)?;
+    r.set_item("id", robot.id.0)?;
     r.set_item("x", robot.pos.x)?;
     r.set_item("y", robot.pos.y)?;
     r.set_item("home", robot.at_home.map(|h| (h.x, h.y)))?;
@@ -127,8 +127,8 @@ fn call(
     let list = PyList::empty(py);
     for c in candidates {
         let d = PyDict::new(py);
-        d.set_item("puck", c.puck)?;
-        d.set_item("kind", c.kind)?;
+        d.set_item("puck", c.puck.0)?;
+        d.set_item("kind", c.kind.0)?;
         d.set_item("x", c.pos.x)?;
         d.set_item("y", c.pos.y)?;
         d.set_item("distance", c.pos.dist(reference))?;

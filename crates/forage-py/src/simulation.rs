@@ -8,6 +8,7 @@ use crate::scenario::Scenario;
 use crate::{json_loads, scenario_error};
 use forage_core::edit::{rect_obstacle, Edit};
 use forage_core::geom::{Obstacle, Vec2};
+use forage_core::id::Id;
 use forage_core::scenario::Strategy;
 use forage_core::world::PuckState;
 use numpy::IntoPyArray;
@@ -144,7 +145,7 @@ impl Simulation {
     /// Puck kinds; `kind` and `speciality` columns index them.
     #[getter]
     fn kinds(&self) -> Vec<String> {
-        self.sim.world().kinds.clone()
+        self.sim.world().kinds.to_vec()
     }
 
     /// The arena's (min_x, min_y, max_x, max_y) in metres.
@@ -179,12 +180,14 @@ impl Simulation {
     /// `speciality` (kind, -1 = any kind), `delivered`, `distance_m`.
     fn robots<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let rs = &self.sim.world().robots;
-        let id = |o: Option<usize>| o.map_or(-1, |v| v as i64);
+        fn id(o: Option<impl Id>) -> i64 {
+            o.map_or(-1, |v| v.index() as i64)
+        }
         let d = PyDict::new(py);
         d.set_item(
             "id",
             rs.iter()
-                .map(|r| r.id as i64)
+                .map(|r| r.id.index() as i64)
                 .collect::<Vec<_>>()
                 .into_pyarray(py),
         )?;
@@ -272,9 +275,9 @@ impl Simulation {
             y.push(at.y);
             let (s, r, h) = match p.state {
                 PuckState::Free => (0i64, -1i64, -1i64),
-                PuckState::Claimed(r) => (1, r as i64, -1),
-                PuckState::Carried(r) => (2, r as i64, -1),
-                PuckState::Delivered(h) => (3, -1, h as i64),
+                PuckState::Claimed(r) => (1, r.index() as i64, -1),
+                PuckState::Carried(r) => (2, r.index() as i64, -1),
+                PuckState::Delivered(h) => (3, -1, h.index() as i64),
             };
             state.push(s);
             robot.push(r);
@@ -284,7 +287,7 @@ impl Simulation {
         d.set_item(
             "id",
             ps.iter()
-                .map(|p| p.id as i64)
+                .map(|p| p.id.index() as i64)
                 .collect::<Vec<_>>()
                 .into_pyarray(py),
         )?;
@@ -293,7 +296,7 @@ impl Simulation {
         d.set_item(
             "kind",
             ps.iter()
-                .map(|p| p.kind as i64)
+                .map(|p| p.kind.index() as i64)
                 .collect::<Vec<_>>()
                 .into_pyarray(py),
         )?;
@@ -323,11 +326,11 @@ impl Simulation {
             Vec::with_capacity(n),
             Vec::with_capacity(n),
         );
-        for (r, cands) in all.iter().enumerate() {
+        for (r, cands) in all.iter_ids() {
             for c in cands {
-                robot.push(r as i64);
-                puck.push(c.puck as i64);
-                kind.push(c.kind as i64);
+                robot.push(r.index() as i64);
+                puck.push(c.puck.index() as i64);
+                kind.push(c.kind.index() as i64);
                 x.push(c.pos.x);
                 y.push(c.pos.y);
                 distance.push(c.pos.dist(robots[r].pos));
@@ -402,7 +405,7 @@ impl Simulation {
                             PyValueError::new_err(format!(
                                 "there is no kind `{}`; kinds are {}",
                                 forage_core::text::escape(&name),
-                                self.sim.world().kinds.join(", ")
+                                self.sim.world().kinds.as_slice().join(", ")
                             ))
                         })?,
                     Err(_) => kind.extract::<usize>().map_err(|_| {

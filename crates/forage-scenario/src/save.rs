@@ -6,6 +6,7 @@
 
 use forage_core::edit::{puck_look, Edit};
 use forage_core::geom::Obstacle;
+use forage_core::id::KindId;
 use forage_core::scenario::Scenario;
 
 /// The largest seed a file can hold: a scenario file's seed is a TOML
@@ -43,7 +44,7 @@ pub fn session_toml(
     for (at, edit) in edits {
         let action = match *edit {
             Edit::AddPuck { kind, x, y } => {
-                let (shape, size, radius) = puck_look(sc, kind);
+                let (shape, size, radius) = puck_look(sc, KindId::new(kind));
                 let kind = sc
                     .kinds
                     .get(kind)

@@ -1,6 +1,7 @@
 //! Collecting several problems, defaults, and the mapping into core types.
 
 use forage_core::geom::Vec2;
+use forage_core::id::{KindId, RobotId};
 use forage_core::scenario::*;
 use forage_scenario::{builtin, parse_str};
 
@@ -174,8 +175,8 @@ add_obstacle = { rect = { min = [20.0, 20.0], max = [22.0, 21.0] } }
 "##;
     let s = parse_str(text, "f.toml").unwrap();
     assert_eq!(s.kinds[1].colour, "#00aaaa");
-    assert_eq!(s.homes[0].accepts, Some(vec![0, 1]));
-    assert_eq!(s.pucks[0].kind, 1);
+    assert_eq!(s.homes[0].accepts, Some(vec![KindId(0), KindId(1)]));
+    assert_eq!(s.pucks[0].kind, KindId(1));
     assert_eq!(
         s.pucks[0].placement,
         Placement::At(vec![Vec2::new(10.0, 10.0), Vec2::new(12.0, 12.0)])
@@ -192,7 +193,7 @@ add_obstacle = { rect = { min = [20.0, 20.0], max = [22.0, 21.0] } }
             near: Vec2::new(5.0, 5.0)
         }
     );
-    assert_eq!(s.events[2].action, EventAction::FailRobot { robot: 2 });
+    assert_eq!(s.events[2].action, EventAction::FailRobot { robot: RobotId(2) });
 }
 
 #[test]

@@ -3,6 +3,7 @@
 
 use forage_core::edit::Edit;
 use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::id::{KindId, RobotId};
 use forage_core::scenario::{defaults, Event, EventAction, Placement, PuckGroup, Scenario};
 use forage_scenario::save::{session_toml, MAX_SEED};
 use proptest::prelude::*;
@@ -12,6 +13,7 @@ use proptest::prelude::*;
 fn event(sc: &Scenario, at: f64, edit: &Edit) -> Event {
     let action = match *edit {
         Edit::AddPuck { kind, x, y } => {
+            let kind = KindId::new(kind);
             let g = sc.pucks.iter().find(|g| g.kind == kind);
             EventAction::AddPucks(PuckGroup {
                 kind,
@@ -22,7 +24,9 @@ fn event(sc: &Scenario, at: f64, edit: &Edit) -> Event {
             })
         }
         Edit::AddObstacle(o) => EventAction::AddObstacle(o),
-        Edit::FailRobot(robot) => EventAction::FailRobot { robot },
+        Edit::FailRobot(robot) => EventAction::FailRobot {
+            robot: RobotId::new(robot),
+        },
     };
     Event { at, action }
 }
@@ -92,7 +96,7 @@ proptest! {
             .events
             .iter()
             .filter_map(|e| match e.action {
-                EventAction::FailRobot { robot } => Some(robot),
+                EventAction::FailRobot { robot } => Some(robot.index()),
                 _ => None,
             })
             .collect();

@@ -16,6 +16,7 @@
 //! decodes frames back into [`FrameState`]s.
 
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
+use forage_core::id::{HomeId, RobotId};
 use forage_core::log;
 use forage_core::scenario::Shape;
 use forage_core::world::PuckState;
@@ -215,9 +216,9 @@ fn state_of(w: &forage_core::world::World) -> FrameState {
                 heading: quantise_heading(r.heading()),
                 state: r.state as u32,
                 alive: r.alive,
-                target: r.target.map(|t| t as u32),
-                carrying: r.carrying.map(|t| t as u32),
-                speciality: r.speciality.map(|t| t as u32),
+                target: r.target.map(|t| t.0),
+                carrying: r.carrying.map(|t| t.0),
+                speciality: r.speciality.map(|t| t.0),
             })
             .collect(),
         pucks: w
@@ -226,7 +227,7 @@ fn state_of(w: &forage_core::world::World) -> FrameState {
             .map(|p| {
                 let pos = w.puck_position(p.id);
                 PuckRec {
-                    kind: p.kind as u32,
+                    kind: p.kind.0,
                     shape: p.shape,
                     size: p.size as f32,
                     radius: p.radius as f32,
@@ -236,7 +237,7 @@ fn state_of(w: &forage_core::world::World) -> FrameState {
                 }
             })
             .collect(),
-        obstacles: w.obstacles.clone(),
+        obstacles: w.obstacles.to_vec(),
         events: Vec::new(),
     }
 }
@@ -276,15 +277,15 @@ fn put_puck_state(out: &mut Vec<u8>, s: PuckState) {
         PuckState::Free => out.push(0),
         PuckState::Claimed(r) => {
             out.push(1);
-            put_u(out, r as u64)
+            put_u(out, r.0 as u64)
         }
         PuckState::Carried(r) => {
             out.push(2);
-            put_u(out, r as u64)
+            put_u(out, r.0 as u64)
         }
         PuckState::Delivered(h) => {
             out.push(3);
-            put_u(out, h as u64)
+            put_u(out, h.0 as u64)
         }
     }
 }
@@ -548,7 +549,7 @@ impl Recorder {
                         Region::Disc { .. } => None,
                         Region::Rect { rect } => Some([rect.min.x, rect.min.y, rect.max.x, rect.max.y]),
                     },
-                    accepts: h.accepts.clone(),
+                    accepts: h.accepts.as_ref().map(|a| a.iter().map(|k| k.index()).collect()),
                 })
                 .collect(),
             states: w.fsa.state_names.clone(),
@@ -640,7 +641,9 @@ impl Recorder {
                 log::Event::RobotsAdded { first, count } => widen(&mut robots, first.0, count),
                 log::Event::PucksAdded { first, count } => widen(&mut pucks, first.0, count),
                 log::Event::Respawned { new, .. } => widen(&mut pucks, new.0, 1),
-                log::Event::ObstacleAdded { index } => obstacles.push(Event::ObstacleAdded { index }),
+                log::Event::ObstacleAdded { obstacle } => {
+                    obstacles.push(Event::ObstacleAdded { index: obstacle.0 })
+                }
                 log::Event::RobotFailed { robot } => failed.push(robot.0),
                 log::Event::Delivered {
                     robot, puck, home, ..
@@ -842,9 +845,9 @@ impl<'a> Cursor<'a> {
 fn get_puck_state(c: &mut Cursor) -> Result<PuckState, Bad> {
     Ok(match c.byte()? {
         0 => PuckState::Free,
-        1 => PuckState::Claimed(c.u()? as usize),
-        2 => PuckState::Carried(c.u()? as usize),
-        3 => PuckState::Delivered(c.u()? as usize),
+        1 => PuckState::Claimed(RobotId(c.u32()?)),
+        2 => PuckState::Carried(RobotId(c.u32()?)),
+        3 => PuckState::Delivered(HomeId(c.u32()?)),
         x => return Err(Bad(format!("unknown puck state code {x}"))),
     })
 }
@@ -1057,7 +1060,7 @@ fn decode_frame(
     // Carried pucks ride in front of their robot.
     for p in st.pucks.iter_mut() {
         if let PuckState::Carried(r) = p.state {
-            if let Some(rb) = st.robots.get(r) {
+            if let Some(rb) = st.robots.get(r.index()) {
                 let a = rb.heading as f64 / HEADING_STEPS * std::f64::consts::TAU;
                 let d = (header.robot_radius + p.radius as f64) / QUANTUM;
                 p.x = rb.x.saturating_add((a.cos() * d).round() as i64);

@@ -1,6 +1,7 @@
 //! The replay format: what is written reads back as the simulation's states,
 //! and damaged files are refused with a message naming the file and the fault.
 
+use forage_core::id::{HomeId, RobotId};
 use forage_core::world::PuckState;
 use forage_core::Simulation;
 use forage_view::replay::{self, quantise, quantise_heading, RecordOptions, Recorder, Replay};
@@ -30,21 +31,16 @@ fn assert_matches(f: &replay::FrameState, s: &Simulation, ctx: &str) {
         );
         assert_eq!(a.state as usize, r.state, "{ctx}: robot {} FSA state", r.id);
         assert_eq!(a.alive, r.alive, "{ctx}: robot {} alive", r.id);
+        assert_eq!(a.target, r.target.map(|t| t.0), "{ctx}: robot {} target", r.id);
         assert_eq!(
-            a.target.map(|t| t as usize),
-            r.target,
-            "{ctx}: robot {} target",
-            r.id
-        );
-        assert_eq!(
-            a.carrying.map(|t| t as usize),
-            r.carrying,
+            a.carrying,
+            r.carrying.map(|t| t.0),
             "{ctx}: robot {} carrying",
             r.id
         );
         assert_eq!(
-            a.speciality.map(|t| t as usize),
-            r.speciality,
+            a.speciality,
+            r.speciality.map(|t| t.0),
             "{ctx}: robot {} speciality",
             r.id
         );
@@ -52,7 +48,7 @@ fn assert_matches(f: &replay::FrameState, s: &Simulation, ctx: &str) {
     assert_eq!(f.pucks.len(), w.pucks.len(), "{ctx}: pucks");
     for (a, p) in f.pucks.iter().zip(&w.pucks) {
         assert_eq!(a.state, p.state, "{ctx}: puck {} state", p.id);
-        assert_eq!(a.kind as usize, p.kind, "{ctx}: puck {} kind", p.id);
+        assert_eq!(a.kind, p.kind.0, "{ctx}: puck {} kind", p.id);
         assert_eq!(a.shape, p.shape, "{ctx}: puck {} shape", p.id);
         assert_eq!(a.radius, p.radius as f32, "{ctx}: puck {} radius", p.id);
         if !matches!(p.state, PuckState::Carried(_)) {
@@ -447,11 +443,11 @@ fn a_delivery_names_the_robot_that_carried_the_puck() {
                     let robot = robot.expect("the recorder knows who delivered");
                     assert_eq!(
                         prev.pucks[puck as usize].state,
-                        PuckState::Carried(robot as usize),
+                        PuckState::Carried(RobotId(robot)),
                         "{name} step {}: puck {puck}",
                         f.step
                     );
-                    assert_eq!(f.pucks[puck as usize].state, PuckState::Delivered(home as usize));
+                    assert_eq!(f.pucks[puck as usize].state, PuckState::Delivered(HomeId(home)));
                     n += 1;
                 }
             }

@@ -5,8 +5,8 @@
 //!     cargo run --release -p forage --example sticky_kind [SCENARIO]
 
 use forage_core::allocation::{nearest, Allocator, Candidate, Chooser, Memory};
+use forage_core::id::PuckId;
 use forage_core::rng::RobotRng;
-use forage_core::world::PuckId;
 
 /// The nearest puck of the kind it fetched last, if it sees one; otherwise
 /// the nearest of any kind (MaxPriority's rules I and II either way).

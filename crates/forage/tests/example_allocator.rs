@@ -7,20 +7,21 @@ mod sticky_kind;
 
 use forage_core::allocation::{Allocator, Candidate, Chooser, Memory};
 use forage_core::geom::Vec2;
+use forage_core::id::{KindId, PuckId, RobotId};
 use sticky_kind::StickyKind;
 
-fn c(puck: usize, x: f64, kind: usize) -> Candidate {
+fn c(puck: u32, x: f64, kind: u32) -> Candidate {
     Candidate {
-        puck,
+        puck: PuckId(puck),
         pos: Vec2::new(x, 0.0),
-        kind,
+        kind: KindId(kind),
     }
 }
 
 #[test]
 fn sticky_kind_keeps_to_the_kind_it_fetched_last() {
     let robot = Chooser {
-        id: 0,
+        id: RobotId(0),
         pos: Vec2::ZERO,
         at_home: None,
         now: 0.0,
@@ -29,16 +30,18 @@ fn sticky_kind_keeps_to_the_kind_it_fetched_last() {
     let mut memory = Memory::default();
     // Nothing fetched yet: the nearest (puck 1, kind 0).
     let cands = [c(1, 1.0, 0), c(2, 5.0, 1)];
-    assert_eq!(StickyKind.choose(&robot, &mut memory, &cands, &mut rng), Some(1));
-    assert_eq!(memory.kind, Some(0));
+    let choose =
+        |memory: &mut Memory, cands: &[Candidate], rng: &mut _| StickyKind.choose(&robot, memory, cands, rng);
+    assert_eq!(choose(&mut memory, &cands, &mut rng), Some(PuckId(1)));
+    assert_eq!(memory.kind, Some(KindId(0)));
     // Kind 1 is nearer now, but it sticks to kind 0 while it sees one ...
     let cands = [c(3, 1.0, 1), c(4, 6.0, 0)];
-    assert_eq!(StickyKind.choose(&robot, &mut memory, &cands, &mut rng), Some(4));
+    assert_eq!(choose(&mut memory, &cands, &mut rng), Some(PuckId(4)));
     // ... and takes the nearest once it sees none.
     let cands = [c(3, 1.0, 1), c(5, 2.0, 2)];
-    assert_eq!(StickyKind.choose(&robot, &mut memory, &cands, &mut rng), Some(3));
-    assert_eq!(memory.kind, Some(1));
-    assert_eq!(StickyKind.choose(&robot, &mut memory, &[], &mut rng), None);
+    assert_eq!(choose(&mut memory, &cands, &mut rng), Some(PuckId(3)));
+    assert_eq!(memory.kind, Some(KindId(1)));
+    assert_eq!(choose(&mut memory, &[], &mut rng), None);
 }
 
 #[test]

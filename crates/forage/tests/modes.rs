@@ -1,5 +1,6 @@
 //! Continuous missions and MissionLab overlays from the command line.
 
+use forage_core::id::KindId;
 use std::process::{Command, Output};
 
 fn forage(args: &[&str]) -> Output {
@@ -79,7 +80,7 @@ fn a_missionlab_overlay_imports_as_a_scenario_that_runs() {
     assert_eq!(sc.homes.len(), 1);
     assert_eq!(sc.homes[0].position(), forage_core::geom::Vec2::new(15.5, 2.5));
     assert_eq!(sc.homes[0].region.extent(), 1.5);
-    assert_eq!(sc.homes[0].accepts, Some(vec![0, 1]));
+    assert_eq!(sc.homes[0].accepts, Some(vec![KindId(0), KindId(1)]));
     assert_eq!(sc.pucks.iter().map(|g| g.count()).sum::<usize>(), 5);
     assert!(sc.pucks.iter().all(|g| g.radius == 0.3));
     assert_eq!(sc.obstacles.len(), 2);

@@ -10,6 +10,7 @@ use crate::edit::EditError;
 use crate::events::{self, Scheduled};
 use crate::geom::Vec2;
 use crate::grid::Grid;
+use crate::id::{IdVec, RobotId};
 use crate::log::EventLog;
 use crate::metrics::{EndReason, Report};
 use crate::rng::{self, SimRng};
@@ -34,7 +35,7 @@ pub struct Simulation {
     pub(crate) world: World,
     pub(crate) allocator: Box<dyn Allocator>,
     /// Each robot's allocation memory, by id.
-    pub(crate) memories: Vec<Memory>,
+    pub(crate) memories: IdVec<RobotId, Memory>,
 
     // The clock.
     pub(crate) step: u64,
@@ -104,7 +105,7 @@ impl Simulation {
         });
         Ok(Simulation {
             allocator,
-            memories: Vec::new(),
+            memories: IdVec::new(),
             step: 0,
             time: 0.0,
             ended: None,
@@ -157,7 +158,7 @@ impl Simulation {
     /// step): what its strategy remembers, e.g. the kind a `lerman` robot
     /// forages and shows. Read by experiments that follow it over time.
     pub fn memories(&self) -> &[crate::allocation::Memory] {
-        &self.memories
+        self.memories.as_slice()
     }
 
     pub fn scenario(&self) -> &Scenario {
@@ -183,7 +184,7 @@ impl Simulation {
     /// candidates the next step hands its allocator. Nothing for a failed
     /// robot. Read-only, for observers (the Python module's environment);
     /// builds its own puck grid: O(pucks + the pucks in the robots' view).
-    pub fn perceived(&self) -> Vec<Vec<Candidate>> {
+    pub fn perceived(&self) -> IdVec<RobotId, Vec<Candidate>> {
         let (w, sc) = (&self.world, &self.scenario);
         let on_ground = || w.pucks.iter().filter(|p| p.state.on_ground());
         let cell = (sc.robots.body.sensor_range / 2.0)
@@ -191,12 +192,12 @@ impl Simulation {
             .max((w.arena.width() * w.arena.height() / w.pucks.len().max(1) as f64).sqrt());
         let mut puck_grid = Grid::new(w.arena.width(), w.arena.height(), cell);
         puck_grid.rebuild(on_ground().map(|p| (p.id, p.pos)));
-        let positions: Vec<Vec2> = w.robots.iter().map(|r| r.pos).collect();
+        let positions: IdVec<RobotId, Vec2> = w.robots.iter().map(|r| r.pos).collect();
         let mut free_by_kind = vec![0; w.kinds.len()];
         let mut claimed = Vec::new();
         for p in &w.pucks {
             match p.state {
-                PuckState::Free => free_by_kind[p.kind] += 1,
+                PuckState::Free => free_by_kind[p.kind.index()] += 1,
                 PuckState::Claimed(r) => claimed.push((p.kind, r)),
                 _ => {}
             }
@@ -208,7 +209,7 @@ impl Simulation {
             home_grid: &self.scratch.home_grid,
             max_home_radius: self.scratch.max_home_radius,
             rect_homes: self.scratch.rect_homes,
-            obstacles: &w.obstacles,
+            obstacles: w.obstacles.as_slice(),
             pucks: &w.pucks,
             puck_grid: &puck_grid,
             positions: &positions,

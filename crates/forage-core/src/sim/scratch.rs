@@ -7,20 +7,21 @@
 use crate::allocation::{Awards, Bid, Candidate};
 use crate::geom::{Region, Vec2};
 use crate::grid::Grid;
+use crate::id::{HomeId, IdVec, KindId, PuckId, RobotId};
 use crate::scenario::Scenario;
 use crate::world::{HomeIndex, PuckState, World};
 
 /// What one robot wants this step, decided from the snapshot. One cache
-/// line (ids as u32): the intents are a dense array written every step.
+/// line (ids are u32): the intents are a dense array written every step.
 #[derive(Clone, Copy, Debug)]
 #[repr(align(64))]
 pub(crate) struct Intent {
     /// The motor schemas' wish; after driving, the velocity driven.
     pub velocity: Vec2,
-    pub claim: Option<u32>,
-    pub release: Option<u32>,
-    pub grasp: Option<u32>,
-    pub deliver: Option<u32>,
+    pub claim: Option<PuckId>,
+    pub release: Option<PuckId>,
+    pub grasp: Option<PuckId>,
+    pub deliver: Option<HomeId>,
     pub near_robot: bool,
     /// The smallest squared centre distance to another robot that
     /// avoidance found within the influence radius (infinite if none; NaN
@@ -29,12 +30,6 @@ pub(crate) struct Intent {
     /// Another robot is within contact reach: it moves in the
     /// sequential pass instead of the parallel one.
     pub contested: bool,
-}
-
-/// A puck or home id as stored in an [`Intent`] (the grid holds ids as
-/// u32 too; scenarios are far below 2^32 items).
-pub(crate) fn id32(id: Option<usize>) -> Option<u32> {
-    id.map(|i| i as u32)
 }
 
 impl Default for Intent {
@@ -70,9 +65,9 @@ pub(crate) struct Block {
     /// Bids of this block's idle robots (joint strategies), in id order.
     pub bids: Vec<Bid>,
     /// Robots with claims, releases, grasps or deliveries for `apply`.
-    pub tasks: Vec<u32>,
+    pub tasks: Vec<RobotId>,
     /// Robots that must move in the sequential contested pass.
-    pub contested: Vec<u32>,
+    pub contested: Vec<RobotId>,
     /// What its robots' pass did that the event log tells (targets found
     /// taken, targets given up), in id order; `apply` publishes it.
     pub events: Vec<crate::log::Event>,
@@ -83,7 +78,7 @@ pub(crate) struct Block {
 /// The step pipeline's caches and buffers (see the module doc).
 pub(crate) struct StepScratch {
     // Homes never move: indexed once.
-    pub home_grid: Grid,
+    pub home_grid: Grid<HomeId>,
     pub home_index: HomeIndex,
     /// The largest distance from a home's centre to its edge.
     pub max_home_radius: f64,
@@ -91,14 +86,14 @@ pub(crate) struct StepScratch {
     pub rect_homes: bool,
 
     // The robots as of the start of the step.
-    pub robot_grid: Grid,
-    pub positions: Vec<Vec2>,
+    pub robot_grid: Grid<RobotId>,
+    pub positions: IdVec<RobotId, Vec2>,
     /// Which robots are parked (in a Stop state, or failed) at the start of the step.
-    pub parked: Vec<bool>,
+    pub parked: IdVec<RobotId, bool>,
     /// Positions and parked flags being written by this step's moves
     /// (swapped with `positions` and `parked` at its end).
-    pub next_positions: Vec<Vec2>,
-    pub next_parked: Vec<bool>,
+    pub next_positions: IdVec<RobotId, Vec2>,
+    pub next_parked: IdVec<RobotId, bool>,
     /// Each robot's cell in `robot_grid` and each thread's robots per
     /// cell (the parallel rebuild's counting sort, see `step::snapshot`).
     pub robot_cells: Vec<u32>,
@@ -108,35 +103,37 @@ pub(crate) struct StepScratch {
     pub robots_dirty: bool,
 
     // The pucks.
-    pub puck_grid: Grid,
+    pub puck_grid: Grid<PuckId>,
     /// Events changed the pucks: rebuild the puck grid and recount.
     pub pucks_dirty: bool,
     /// Respawns added pucks the puck grid does not hold yet: rebuild it.
     pub puck_grid_stale: bool,
-    /// The puck count when the puck grid was last rebuilt.
-    pub puck_grid_len: usize,
+    /// The first puck the puck grid does not hold (it was rebuilt before
+    /// that puck appeared).
+    pub puck_grid_end: PuckId,
     pub max_puck_radius: f64,
-    /// Free pucks per kind, kept up to date by `apply` (recounted after events).
+    /// Free pucks per kind (by kind index), kept up to date by `apply`
+    /// (recounted after events).
     pub free_by_kind: Vec<usize>,
     /// Pucks in play (not delivered) per kind (recounted after events).
     pub in_play: Vec<usize>,
     /// Delivered pucks, kept up to date by `apply`.
     pub delivered: usize,
     /// (kind, claimant) of every claimed puck (range claims only).
-    pub claimed: Vec<(usize, usize)>,
+    pub claimed: Vec<(KindId, RobotId)>,
 
     // Allocation.
     /// The kind each robot shows (`allocation::SHOWS_NOTHING` if none) and
     /// how many show each kind, as of the start of the step; gathered only
     /// for strategies that read them.
-    pub shown: Vec<u32>,
+    pub shown: IdVec<RobotId, KindId>,
     pub shown_by_kind: Vec<usize>,
     /// A joint strategy's decision this step (reused).
     pub awards: Awards,
     pub bids: Vec<Bid>,
 
     // The per-robot pass and what it leaves for the sequential phases.
-    pub intents: Vec<Intent>,
+    pub intents: IdVec<RobotId, Intent>,
     /// One per block of robots (see `step::block_size`).
     pub blocks: Vec<Block>,
     /// Robots alive, and alive in a Stop state, as of the last move pass.
@@ -145,7 +142,7 @@ pub(crate) struct StepScratch {
     /// The contested pass's neighbour positions (reused).
     pub neighbours: Vec<Vec2>,
     /// Continuous missions: the pucks delivered this step, to respawn.
-    pub to_respawn: Vec<usize>,
+    pub to_respawn: Vec<PuckId>,
 }
 
 impl StepScratch {
@@ -174,10 +171,10 @@ impl StepScratch {
                 h,
                 robot_cell.max((w * h / world.robots.len().max(1) as f64).sqrt()),
             ),
-            positions: Vec::new(),
-            parked: Vec::new(),
-            next_positions: Vec::new(),
-            next_parked: Vec::new(),
+            positions: IdVec::new(),
+            parked: IdVec::new(),
+            next_positions: IdVec::new(),
+            next_parked: IdVec::new(),
             robot_cells: Vec::new(),
             cell_counts: Vec::new(),
             robots_dirty: true,
@@ -188,7 +185,7 @@ impl StepScratch {
             ),
             pucks_dirty: true,
             puck_grid_stale: false,
-            puck_grid_len: 0,
+            puck_grid_end: PuckId(0),
             max_puck_radius: 0.0,
             free_by_kind: vec![0; kinds],
             in_play: vec![0; kinds],
@@ -198,11 +195,11 @@ impl StepScratch {
                 .filter(|p| matches!(p.state, PuckState::Delivered(_)))
                 .count(),
             claimed: Vec::new(),
-            shown: Vec::new(),
+            shown: IdVec::new(),
             shown_by_kind: vec![0; kinds],
             awards: Awards::default(),
             bids: Vec::new(),
-            intents: Vec::new(),
+            intents: IdVec::new(),
             blocks: Vec::new(),
             working: 0,
             stopped: 0,

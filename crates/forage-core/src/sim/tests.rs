@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::fsa;
+use crate::id::RobotId;
 use crate::scenario::*;
 use crate::step::time_lost;
 
@@ -75,8 +76,12 @@ fn interference_is_the_time_another_robot_cost_hand_worked() {
     let mut sim = two_robots(Vec2::new(10.0, 15.0), Vec2::new(12.55, 15.0));
     sim.step();
     let w = sim.world();
-    assert!((w.robots[0].pos.x - 10.05).abs() < 1e-12, "{:?}", w.robots[0].pos);
-    let (m0, m1) = (&w.robots[0].metrics, &w.robots[1].metrics);
+    assert!(
+        (w.robots[RobotId(0)].pos.x - 10.05).abs() < 1e-12,
+        "{:?}",
+        w.robots[RobotId(0)].pos
+    );
+    let (m0, m1) = (&w.robots[RobotId(0)].metrics, &w.robots[RobotId(1)].metrics);
     assert!((m0.interference - 0.05).abs() < 1e-12, "{}", m0.interference);
     assert!((m0.proximity - 0.1).abs() < 1e-12, "{}", m0.proximity);
     assert_eq!((m1.interference, m1.proximity), (0.0, 0.0));
@@ -88,9 +93,12 @@ fn interference_is_the_time_another_robot_cost_hand_worked() {
     let mut sim = two_robots(Vec2::new(10.0, 15.0), Vec2::new(13.5, 15.0));
     sim.step();
     let w = sim.world();
-    assert!((w.robots[0].pos.x - 10.1).abs() < 1e-12);
+    assert!((w.robots[RobotId(0)].pos.x - 10.1).abs() < 1e-12);
     assert_eq!(
-        (w.robots[0].metrics.interference, w.robots[0].metrics.proximity),
+        (
+            w.robots[RobotId(0)].metrics.interference,
+            w.robots[RobotId(0)].metrics.proximity
+        ),
         (0.0, 0.0)
     );
 }

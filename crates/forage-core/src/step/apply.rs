@@ -1,7 +1,6 @@
 //! Phase 5: claims, grasps and deliveries, in robot-id order against the
 //! live task pool; continuous missions respawn what was delivered.
 
-use crate::id::{HomeId, KindId, PuckId, RobotId};
 use crate::log::{Delivered, Event};
 use crate::respawn;
 use crate::scenario::{Claims, Mission};
@@ -24,31 +23,23 @@ impl Simulation {
         }
         // Only robots with something to apply, listed per block by `decide`
         // (blocks in order, so in id order).
-        for i in self
-            .scratch
-            .blocks
-            .iter()
-            .flat_map(|b| &b.tasks)
-            .map(|&i| i as usize)
-        {
-            let intent = &self.scratch.intents[i];
-            let r = &mut robots[i];
-            let robot = RobotId::new(i);
-            if let Some(p) = intent.release.map(|p| p as usize) {
-                if pucks[p].state == PuckState::Claimed(i) {
-                    pucks[p].state = PuckState::Free;
-                    free[pucks[p].kind] += 1;
-                    let puck = PuckId::new(p);
+        for robot in self.scratch.blocks.iter().flat_map(|b| &b.tasks).copied() {
+            let intent = &self.scratch.intents[robot];
+            let r = &mut robots[robot];
+            if let Some(puck) = intent.release {
+                if pucks[puck].state == PuckState::Claimed(robot) {
+                    pucks[puck].state = PuckState::Free;
+                    free[pucks[puck].kind.index()] += 1;
                     log.push(step, at, Event::Released { robot, puck });
                 }
             }
-            if let Some(p) = intent.claim.map(|p| p as usize) {
+            if let Some(puck) = intent.claim {
                 r.metrics.claims += 1;
-                let puck = PuckId::new(p);
-                let event = match (pucks[p].state, claims) {
+                let p = &mut pucks[puck];
+                let event = match (p.state, claims) {
                     (PuckState::Free, Claims::Global | Claims::Range(_)) => {
-                        pucks[p].state = PuckState::Claimed(i);
-                        free[pucks[p].kind] -= 1;
+                        p.state = PuckState::Claimed(robot);
+                        free[p.kind.index()] -= 1;
                         Event::Claimed { robot, puck }
                     }
                     // Someone earlier in this step's order claimed it first.
@@ -64,7 +55,7 @@ impl Simulation {
                     }
                     // Positions as of the start of the step, when it decided.
                     (PuckState::Claimed(x), Claims::Range(range))
-                        if self.scratch.positions[x].dist(self.scratch.positions[i]) <= range =>
+                        if self.scratch.positions[x].dist(self.scratch.positions[robot]) <= range =>
                     {
                         r.target = None;
                         Event::ClaimRefused { robot, puck }
@@ -74,58 +65,46 @@ impl Simulation {
                 };
                 log.push(step, at, event);
             }
-            if let Some(p) = intent.grasp.map(|p| p as usize) {
-                let takeable = match pucks[p].state {
+            if let Some(puck) = intent.grasp {
+                let p = &mut pucks[puck];
+                let takeable = match p.state {
                     PuckState::Free => true,
-                    PuckState::Claimed(x) => x == i || claims != Claims::Global,
+                    PuckState::Claimed(x) => x == robot || claims != Claims::Global,
                     _ => false,
                 };
                 r.target = None;
                 if takeable {
-                    if pucks[p].state == PuckState::Free {
-                        free[pucks[p].kind] -= 1;
+                    if p.state == PuckState::Free {
+                        free[p.kind.index()] -= 1;
                     }
-                    pucks[p].state = PuckState::Carried(i);
-                    r.carrying = Some(p);
-                    log.push(
-                        step,
-                        at,
-                        Event::Grasped {
-                            robot,
-                            puck: PuckId::new(p),
-                        },
-                    );
+                    p.state = PuckState::Carried(robot);
+                    r.carrying = Some(puck);
+                    log.push(step, at, Event::Grasped { robot, puck });
                 } else {
                     // Another robot grasped it first this step.
                     r.metrics.conflicts += 1;
-                    log.push(
-                        step,
-                        at,
-                        Event::Conflict {
-                            robot,
-                            puck: PuckId::new(p),
-                        },
-                    );
+                    log.push(step, at, Event::Conflict { robot, puck });
                 }
             }
-            if let (Some(h), Some(c)) = (intent.deliver.map(|h| h as usize), r.carrying) {
+            if let (Some(home), Some(puck)) = (intent.deliver, r.carrying) {
                 // Carried pucks' positions are not tracked step by step: it
                 // lies where the gripper put it down.
-                pucks[c].pos = r.gripper_point(pucks[c].radius);
-                pucks[c].state = PuckState::Delivered(h);
+                let p = &mut pucks[puck];
+                p.pos = r.gripper_point(p.radius);
+                p.state = PuckState::Delivered(home);
                 r.carrying = None;
                 r.metrics.delivered += 1;
                 self.scratch.delivered += 1;
                 if continuous {
-                    self.scratch.to_respawn.push(c);
+                    self.scratch.to_respawn.push(puck);
                 }
                 log.deliver(Delivered {
                     step,
                     time: at,
                     robot,
-                    puck: PuckId::new(c),
-                    kind: KindId::new(pucks[c].kind),
-                    home: HomeId::new(h),
+                    puck,
+                    kind: p.kind,
+                    home,
                 });
             }
         }
@@ -142,11 +121,11 @@ impl Simulation {
         for i in 0..self.scratch.to_respawn.len() {
             let old = self.scratch.to_respawn[i];
             let (kind, spawn) = (self.world.pucks[old].kind, self.world.pucks[old].spawn);
-            self.scratch.in_play[kind] -= 1;
+            self.scratch.in_play[kind.index()] -= 1;
             let kind = respawn::respawn_kind(kind, &self.scratch.in_play, self.kind_fractions.as_deref());
             let ground = respawn::Ground {
                 grid: &self.scratch.puck_grid,
-                fresh_from: self.scratch.puck_grid_len,
+                fresh_from: self.scratch.puck_grid_end,
                 max_radius: self.scratch.max_puck_radius,
                 homes: &self.scratch.home_index,
             };
@@ -155,7 +134,7 @@ impl Simulation {
             let radius = w.pucks[old].radius;
             match respawn::spot(w, &region, radius, &ground, &mut self.respawn_rng) {
                 Some(pos) => {
-                    let id = self.world.pucks.len();
+                    let id = self.world.pucks.next_id();
                     let p = &self.world.pucks[old];
                     let puck = Puck {
                         id,
@@ -167,13 +146,13 @@ impl Simulation {
                     };
                     self.world.pucks.push(puck);
                     let event = Event::Respawned {
-                        delivered: PuckId::new(old),
-                        new: PuckId::new(id),
-                        kind: KindId::new(kind),
+                        delivered: old,
+                        new: id,
+                        kind,
                     };
                     self.log.push(self.step, at, event);
-                    self.scratch.in_play[kind] += 1;
-                    self.scratch.free_by_kind[kind] += 1;
+                    self.scratch.in_play[kind.index()] += 1;
+                    self.scratch.free_by_kind[kind.index()] += 1;
                     self.respawned += 1;
                     self.scratch.puck_grid_stale = true;
                 }

@@ -2,7 +2,6 @@
 //! for every robot that bid in the pass.
 
 use crate::allocation::{self, Teammates};
-use crate::sim::scratch::id32;
 use crate::sim::Simulation;
 use crate::world::World;
 
@@ -36,7 +35,7 @@ impl Simulation {
         for &(i, p) in &self.scratch.awards.awards {
             robots[i].target = Some(p);
             robots[i].target_disc = (pucks[p].pos, pucks[p].radius);
-            self.scratch.intents[i].claim = id32(Some(p));
+            self.scratch.intents[i].claim = Some(p);
         }
         for &(i, n) in &self.scratch.awards.messages {
             robots[i].metrics.messages += n;

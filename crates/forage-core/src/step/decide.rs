@@ -5,12 +5,12 @@ use crate::allocation::{self, Allocator, Bid, Candidate, Chooser, Memory, Observ
 use crate::fsa::{Behaviour, CompiledFsa};
 use crate::geom::{Rect, Vec2};
 use crate::grid::Grid;
-use crate::id::{PuckId, RobotId};
+use crate::id::{IdVec, RobotId};
 use crate::log::Event;
 use crate::motion::{self, GoalKey, Seek};
 use crate::scenario::{MotionParams, Scenario};
 use crate::sensing::{HomeGoal, View};
-use crate::sim::scratch::{id32, Intent};
+use crate::sim::scratch::Intent;
 use crate::world::Robot;
 
 /// What deciding one robot may read.
@@ -22,8 +22,8 @@ pub(super) struct Decide<'a> {
     pub observes: bool,
     pub joint: Option<&'a dyn allocation::Joint>,
     pub team: Teammates<'a>,
-    pub robot_grid: &'a Grid,
-    pub parked: &'a [bool],
+    pub robot_grid: &'a Grid<RobotId>,
+    pub parked: &'a IdVec<RobotId, bool>,
     pub arena: &'a Rect,
     pub sc: &'a Scenario,
 }
@@ -47,10 +47,7 @@ pub(super) fn decide_robot(
     if per.target_lost {
         r.metrics.conflicts += 1;
         if let Some(t) = r.target {
-            events.push(Event::Conflict {
-                robot: RobotId::new(r.id),
-                puck: PuckId::new(t),
-            });
+            events.push(Event::Conflict { robot: r.id, puck: t });
         }
     }
     if !per.target_valid {
@@ -95,7 +92,7 @@ pub(super) fn decide_robot(
     }
     let behaviour = fsa.behaviours[r.state];
     if r.target.is_some() && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp) {
-        intent.release = id32(r.target.take());
+        intent.release = r.target.take();
     }
     let mut v = Vec2::ZERO;
     r.free_velocity = Vec2::ZERO;
@@ -125,15 +122,15 @@ pub(super) fn decide_robot(
                     bids.extend(candidates.iter().filter_map(|c| {
                         let benefit = joint.benefit(c.pos.dist(from));
                         (benefit > 0.0).then_some(Bid {
-                            robot: r.id as u32,
-                            puck: c.puck as u32,
+                            robot: r.id,
+                            puck: c.puck,
                             benefit,
                         })
                     }));
                 } else if let Some(p) = ctx.allocator.choose(&chooser, memory, candidates, &mut r.rng) {
                     r.target = Some(p);
                     r.target_disc = (view.pucks[p].pos, view.pucks[p].radius);
-                    intent.claim = id32(Some(p));
+                    intent.claim = Some(p);
                 }
             }
             match r.target {
@@ -149,11 +146,8 @@ pub(super) fn decide_robot(
                         Seek::GiveUp => {
                             r.ignoring = Some((t, now + motion::IGNORE_S));
                             r.metrics.abandoned += 1;
-                            events.push(Event::Abandoned {
-                                robot: RobotId::new(r.id),
-                                puck: PuckId::new(t),
-                            });
-                            intent.release = id32(r.target.take());
+                            events.push(Event::Abandoned { robot: r.id, puck: t });
+                            intent.release = r.target.take();
                             intent.claim = None;
                             v = escape(r, mp);
                         }
@@ -164,7 +158,7 @@ pub(super) fn decide_robot(
         }
         Behaviour::PickUp => {
             if per.near_object {
-                intent.grasp = id32(r.target);
+                intent.grasp = r.target;
             }
         }
         Behaviour::MoveToHome => {
@@ -184,7 +178,7 @@ pub(super) fn decide_robot(
         }
         Behaviour::PutIn => {
             if let (Some(HomeGoal::Home(h)), true, Some(_)) = (per.goal, per.near_home, r.carrying) {
-                intent.deliver = id32(Some(h));
+                intent.deliver = Some(h);
             }
         }
     }

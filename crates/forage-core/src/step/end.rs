@@ -24,7 +24,7 @@ impl Simulation {
             // Stalled only if no stopped robot would take a free puck (rare: counted afresh).
             let mut free = vec![0usize; w.kinds.len()];
             for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
-                free[p.kind] += 1;
+                free[p.kind.index()] += 1;
             }
             let any_free = free.iter().any(|&n| n > 0);
             // A robot stopped in a state with no way out (the local stop
@@ -36,7 +36,8 @@ impl Simulation {
                 .any(|r| match r.speciality {
                     None => any_free,
                     Some(s) => {
-                        free[s] > 0 || (self.scenario.robots.switch == Switch::WhenExhausted && any_free)
+                        free[s.index()] > 0
+                            || (self.scenario.robots.switch == Switch::WhenExhausted && any_free)
                     }
                 });
             if !anyone_can {

@@ -6,6 +6,7 @@ use crate::contacts;
 use crate::fsa::Behaviour;
 use crate::geom::{Rect, Vec2};
 use crate::grid::Grid;
+use crate::id::RobotId;
 use crate::motion;
 use crate::scenario::Contacts;
 use crate::sim::scratch::Intent;
@@ -28,13 +29,7 @@ impl Simulation {
             arena,
             ..
         } = &mut self.world;
-        for i in self
-            .scratch
-            .blocks
-            .iter()
-            .flat_map(|b| &b.contested)
-            .map(|&i| i as usize)
-        {
+        for i in self.scratch.blocks.iter().flat_map(|b| &b.contested).copied() {
             let (r, intent) = (&mut robots[i], &self.scratch.intents[i]);
             self.scratch.neighbours.clear();
             let next = &self.scratch.next_positions;
@@ -48,7 +43,7 @@ impl Simulation {
                 intent.velocity * dt,
                 r.radius,
                 arena,
-                obstacles,
+                obstacles.as_slice(),
                 &self.scratch.neighbours,
             );
             finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt, max_speed);
@@ -73,7 +68,7 @@ pub(super) struct Act<'a> {
     pub room: Rect,
     pub arena: &'a Rect,
     pub obstacles: &'a [crate::geom::Obstacle],
-    pub robot_grid: &'a Grid,
+    pub robot_grid: &'a Grid<RobotId>,
     pub behaviours: &'a [Behaviour],
     /// Defer every moving robot to the sequential pass (the reference).
     pub all_contested: bool,

@@ -42,7 +42,7 @@ impl Simulation {
             contacts: sc.physics.contacts,
             room: arena.shrink(sc.physics.wall_clearance),
             arena,
-            obstacles,
+            obstacles: obstacles.as_slice(),
             robot_grid: &self.scratch.robot_grid,
             behaviours: &fsa.behaviours,
             all_contested: self.reference_contacts,
@@ -55,7 +55,7 @@ impl Simulation {
                 home_grid: &self.scratch.home_grid,
                 max_home_radius: self.scratch.max_home_radius,
                 rect_homes: self.scratch.rect_homes,
-                obstacles,
+                obstacles: obstacles.as_slice(),
                 pucks,
                 puck_grid: &self.scratch.puck_grid,
                 positions: &self.scratch.positions,
@@ -125,24 +125,24 @@ impl Simulation {
                         &mut b.events,
                     );
                     if intent.has_task() || b.bids.len() > bids {
-                        b.tasks.push(r.id as u32);
+                        b.tasks.push(r.id);
                     }
                 }
                 let (w, s) = move_free(&mover, r, intent, pos, parked);
                 counts = (counts.0 + w, counts.1 + s);
                 if intent.contested {
-                    b.contested.push(r.id as u32);
+                    b.contested.push(r.id);
                 }
             }
             b.counts = counts;
         };
         match workers {
             Some(workers) => {
-                let robots = Shards::new(robots, size);
-                let memories = Shards::new(&mut self.memories, size);
-                let intents = Shards::new(&mut self.scratch.intents, size);
-                let positions = Shards::new(&mut self.scratch.next_positions, size);
-                let parked = Shards::new(&mut self.scratch.next_parked, size);
+                let robots = Shards::new(robots.as_mut_slice(), size);
+                let memories = Shards::new(self.memories.as_mut_slice(), size);
+                let intents = Shards::new(self.scratch.intents.as_mut_slice(), size);
+                let positions = Shards::new(self.scratch.next_positions.as_mut_slice(), size);
+                let parked = Shards::new(self.scratch.next_parked.as_mut_slice(), size);
                 let blocks = Shards::new(&mut self.scratch.blocks, 1);
                 // SAFETY: thread t takes chunk t of each, once.
                 workers.run(&|t| unsafe {
@@ -158,12 +158,12 @@ impl Simulation {
             None => work((
                 (
                     (
-                        (&mut robots[..], &mut self.memories[..]),
-                        &mut self.scratch.intents[..],
+                        (robots.as_mut_slice(), self.memories.as_mut_slice()),
+                        self.scratch.intents.as_mut_slice(),
                     ),
                     (
-                        &mut self.scratch.next_positions[..],
-                        &mut self.scratch.next_parked[..],
+                        self.scratch.next_positions.as_mut_slice(),
+                        self.scratch.next_parked.as_mut_slice(),
                     ),
                 ),
                 &mut self.scratch.blocks[0],

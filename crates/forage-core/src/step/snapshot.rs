@@ -7,6 +7,7 @@ use crate::allocation::{self, Memory};
 use crate::fsa::Behaviour;
 use crate::geom::Vec2;
 use crate::grid::Grid;
+use crate::id::{IdVec, RobotId};
 use crate::respawn;
 use crate::scenario::Claims;
 use crate::sim::scratch::StepScratch;
@@ -33,7 +34,7 @@ impl Simulation {
             None => self
                 .scratch
                 .robot_grid
-                .rebuild(self.scratch.positions.iter().copied().enumerate()),
+                .rebuild(self.scratch.positions.iter_ids().map(|(i, &p)| (i, p))),
         }
         // Pucks on the ground move only through events; grasped and delivered
         // ones are filtered out at query time, so the grid is rebuilt only
@@ -48,13 +49,13 @@ impl Simulation {
                     .filter(|p| p.state.on_ground())
                     .map(|p| (p.id, p.pos)),
             );
-            self.scratch.puck_grid_len = w.pucks.len();
+            self.scratch.puck_grid_end = w.pucks.next_id();
             self.scratch.puck_grid_stale = false;
         }
         if self.scratch.pucks_dirty {
             self.scratch.free_by_kind.iter_mut().for_each(|c| *c = 0);
             for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
-                self.scratch.free_by_kind[p.kind] += 1;
+                self.scratch.free_by_kind[p.kind.index()] += 1;
             }
             self.scratch.in_play = respawn::in_play(&w.pucks, w.kinds.len());
             self.scratch.max_puck_radius = w.pucks.iter().map(|p| p.radius).fold(0.0, f64::max);
@@ -78,10 +79,12 @@ impl Simulation {
                     .filter(|_| r.alive && w.fsa.behaviours[r.state] != Behaviour::Stop)
                 {
                     Some(k) => {
-                        self.scratch.shown.push(k as u32);
-                        self.scratch.shown_by_kind[k] += 1;
+                        self.scratch.shown.push(k);
+                        self.scratch.shown_by_kind[k.index()] += 1;
                     }
-                    None => self.scratch.shown.push(allocation::SHOWS_NOTHING),
+                    None => {
+                        self.scratch.shown.push(allocation::SHOWS_NOTHING);
+                    }
                 }
             }
         }
@@ -118,12 +121,13 @@ impl StepScratch {
 /// thread then writes its robots into its slots.
 fn rebuild_on(
     team: &Workers,
-    grid: &mut Grid,
-    positions: &[Vec2],
+    grid: &mut Grid<RobotId>,
+    positions: &IdVec<RobotId, Vec2>,
     robot_cells: &mut Vec<u32>,
     cell_counts: &mut Vec<Vec<u32>>,
 ) {
     let n = positions.len();
+    let positions = positions.as_slice();
     let threads = team.threads();
     let size = block_size(n, threads);
     let cells = grid.cell_count();
@@ -195,8 +199,9 @@ mod tests {
                     _ => Vec2::new(r.random_range(0.0..50.0), r.random_range(0.0..40.0)),
                 })
                 .collect();
+            let positions: IdVec<RobotId, Vec2> = IdVec::from(positions);
             let mut want = Grid::new(50.0, 40.0, 2.5);
-            want.rebuild(positions.iter().copied().enumerate());
+            want.rebuild(positions.iter_ids().map(|(i, &p)| (i, p)));
             for threads in 1..=3 {
                 let mut got = Grid::new(50.0, 40.0, 2.5);
                 let (mut cells, mut counts) = (Vec::new(), Vec::new());

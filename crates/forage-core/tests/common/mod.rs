@@ -3,6 +3,7 @@
 
 use forage_core::fsa;
 use forage_core::geom::{Rect, Region, Vec2};
+use forage_core::id::{IdVec, KindId, PuckId, RobotId};
 use forage_core::scenario::*;
 
 pub const COLOURS: [(&str, &str); 3] = [("red", "#d62728"), ("green", "#2ca02c"), ("blue", "#1f77b4")];
@@ -20,7 +21,7 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
     let homes = if per_kind_homes {
         (0..pucks.len())
             .map(|k| HomeSpec {
-                accepts: Some(vec![k]),
+                accepts: Some(vec![KindId::new(k)]),
                 ..HomeSpec::disc(&format!("home-{}", kinds[k].name), corners[k], 1.5)
             })
             .collect()
@@ -51,7 +52,7 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
             .iter()
             .enumerate()
             .map(|(k, &n)| PuckGroup {
-                kind: k,
+                kind: KindId::new(k),
                 shape: Shape::Circle,
                 size: 1.0,
                 radius: 0.3,
@@ -123,9 +124,9 @@ pub fn arena_mission(
 }
 
 /// Standard pucks of `kind` at fixed positions.
-pub fn pucks_at(kind: KindId, positions: &[(f64, f64)]) -> PuckGroup {
+pub fn pucks_at(kind: usize, positions: &[(f64, f64)]) -> PuckGroup {
     PuckGroup {
-        kind,
+        kind: KindId::new(kind),
         shape: Shape::Circle,
         size: 1.0,
         radius: 0.3,
@@ -147,7 +148,7 @@ pub fn crowded(robots: usize, claims: Claims, seed: u64) -> Scenario {
 }
 
 /// Steps `sim` until some robot carries a puck; returns (time, robot).
-pub fn first_carry(sim: &mut Simulation, max_steps: usize) -> Option<(f64, usize)> {
+pub fn first_carry(sim: &mut Simulation, max_steps: usize) -> Option<(f64, RobotId)> {
     for _ in 0..max_steps {
         sim.step();
         if let Some(r) = sim.world().robots.iter().find(|r| r.carrying.is_some()) {
@@ -221,7 +222,7 @@ pub fn world_errors(w: &World, solid: bool, clearance: f64) -> Vec<String> {
                     ));
                 }
             }
-            for q in &w.robots[r.id + 1..] {
+            for q in &w.robots.as_slice()[r.id.index() + 1..] {
                 let d = r.pos.dist(q.pos);
                 if d < r.radius + q.radius - tol {
                     errs.push(format!(
@@ -316,11 +317,11 @@ impl Checker {
 /// wrongly) is found.
 struct LogModel {
     cursor: u64,
-    pucks: Vec<PuckState>,
-    carrying: Vec<Option<usize>>,
-    alive: Vec<bool>,
+    pucks: IdVec<PuckId, PuckState>,
+    carrying: IdVec<RobotId, Option<PuckId>>,
+    alive: IdVec<RobotId, bool>,
     /// (delivered, conflicts, abandoned) per robot.
-    counts: Vec<(usize, usize, usize)>,
+    counts: IdVec<RobotId, (usize, usize, usize)>,
     obstacles: usize,
     deliveries: usize,
 }
@@ -360,23 +361,23 @@ impl LogModel {
             let msg = |m: &str| format!("{ev:?} at step {}: {m}", e.step);
             match ev {
                 Event::Claimed { robot, puck } => {
-                    let s = &mut self.pucks[puck.index()];
+                    let s = &mut self.pucks[puck];
                     want(*s == PuckState::Free, msg(&format!("claimed a {s:?} puck")));
-                    *s = PuckState::Claimed(robot.index());
+                    *s = PuckState::Claimed(robot);
                 }
                 Event::Released { robot, puck } => {
-                    let s = &mut self.pucks[puck.index()];
+                    let s = &mut self.pucks[puck];
                     want(
-                        *s == PuckState::Claimed(robot.index()),
+                        *s == PuckState::Claimed(robot),
                         msg(&format!("released a {s:?} puck")),
                     );
                     *s = PuckState::Free;
                 }
                 Event::Grasped { robot, puck } => {
-                    let s = &mut self.pucks[puck.index()];
+                    let s = &mut self.pucks[puck];
                     want(s.on_ground(), msg(&format!("grasped a {s:?} puck")));
-                    *s = PuckState::Carried(robot.index());
-                    self.carrying[robot.index()] = Some(puck.index());
+                    *s = PuckState::Carried(robot);
+                    self.carrying[robot] = Some(puck);
                 }
                 Event::Delivered {
                     robot,
@@ -384,91 +385,93 @@ impl LogModel {
                     kind,
                     home,
                 } => {
-                    let s = &mut self.pucks[puck.index()];
+                    let s = &mut self.pucks[puck];
                     want(
-                        *s == PuckState::Carried(robot.index()),
+                        *s == PuckState::Carried(robot),
                         msg(&format!("delivered a {s:?} puck")),
                     );
-                    want(w.pucks[puck.index()].kind == kind.index(), msg("of another kind"));
-                    *s = PuckState::Delivered(home.index());
-                    self.carrying[robot.index()] = None;
+                    want(w.pucks[puck].kind == kind, msg("of another kind"));
+                    *s = PuckState::Delivered(home);
+                    self.carrying[robot] = None;
                     self.deliveries += 1;
-                    self.counts[robot.index()].0 += 1;
+                    self.counts[robot].0 += 1;
                 }
                 Event::Dropped { robot, puck } => {
-                    let s = &mut self.pucks[puck.index()];
+                    let s = &mut self.pucks[puck];
                     want(
-                        *s == PuckState::Carried(robot.index()),
+                        *s == PuckState::Carried(robot),
                         msg(&format!("dropped a {s:?} puck")),
                     );
                     *s = PuckState::Free;
-                    self.carrying[robot.index()] = None;
+                    self.carrying[robot] = None;
                 }
                 Event::RobotFailed { robot } => {
-                    want(self.alive[robot.index()], msg("failed twice"));
-                    self.alive[robot.index()] = false;
+                    want(self.alive[robot], msg("failed twice"));
+                    self.alive[robot] = false;
                 }
                 Event::RobotsAdded { first, count } => {
-                    want(first.index() == self.alive.len(), msg("not the next robot ids"));
-                    for r in &w.robots[first.index()..first.index() + count as usize] {
+                    want(first == self.alive.next_id(), msg("not the next robot ids"));
+                    for r in &w.robots[first..][..count as usize] {
                         self.alive.push(true);
                         self.carrying.push(r.carrying);
                         self.counts.push((0, 0, 0));
                     }
                 }
                 Event::PucksAdded { first, count } => {
-                    want(first.index() == self.pucks.len(), msg("not the next puck ids"));
+                    want(first == self.pucks.next_id(), msg("not the next puck ids"));
                     self.pucks.extend((0..count).map(|_| PuckState::Free));
                 }
                 Event::Respawned { delivered, new, kind } => {
-                    let was = self.pucks[delivered.index()];
+                    let was = self.pucks[delivered];
                     want(
                         matches!(was, PuckState::Delivered(_)),
                         msg("respawned an undelivered puck"),
                     );
-                    want(new.index() == self.pucks.len(), msg("not the next puck id"));
-                    want(w.pucks[new.index()].kind == kind.index(), msg("of another kind"));
+                    want(new == self.pucks.next_id(), msg("not the next puck id"));
+                    want(w.pucks[new].kind == kind, msg("of another kind"));
                     self.pucks.push(PuckState::Free);
                 }
-                Event::ObstacleAdded { index } => {
-                    want(index as usize == self.obstacles, msg("not the next obstacle"));
+                Event::ObstacleAdded { obstacle } => {
+                    want(obstacle.index() == self.obstacles, msg("not the next obstacle"));
                     self.obstacles += 1;
                 }
-                Event::Conflict { robot, .. } => self.counts[robot.index()].1 += 1,
-                Event::Abandoned { robot, .. } => self.counts[robot.index()].2 += 1,
+                Event::Conflict { robot, .. } => self.counts[robot].1 += 1,
+                Event::Abandoned { robot, .. } => self.counts[robot].2 += 1,
                 Event::Chasing { .. } | Event::ClaimRefused { .. } | Event::KindFractionsChanged { .. } => {}
             }
         }
-        let states: Vec<PuckState> = w.pucks.iter().map(|p| p.state).collect();
+        let states: IdVec<PuckId, PuckState> = w.pucks.iter().map(|p| p.state).collect();
         if states != self.pucks {
             let i = (0..states.len().max(self.pucks.len()))
+                .map(PuckId::new)
                 .find(|&i| states.get(i) != self.pucks.get(i))
-                .unwrap_or(0);
+                .unwrap_or(PuckId(0));
             errs.push(format!(
                 "the log says puck {i} is {:?}, the world {:?}",
                 self.pucks.get(i),
                 states.get(i)
             ));
         }
-        let carrying: Vec<Option<usize>> = w.robots.iter().map(|r| r.carrying).collect();
+        let carrying: IdVec<RobotId, Option<PuckId>> = w.robots.iter().map(|r| r.carrying).collect();
         if carrying != self.carrying {
             errs.push(format!(
                 "the log's carried pucks {:?} differ from the world's {carrying:?}",
                 self.carrying
             ));
         }
-        let have: Vec<(usize, usize, usize)> = w.robots.iter().map(counts).collect();
+        let have: IdVec<RobotId, (usize, usize, usize)> = w.robots.iter().map(counts).collect();
         if have != self.counts {
-            let i = (0..have.len())
+            let i = have
+                .ids()
                 .find(|&i| have.get(i) != self.counts.get(i))
-                .unwrap_or(0);
+                .unwrap_or(RobotId(0));
             errs.push(format!(
                 "robot {i}: the log tells of (delivered, conflicts, abandoned) {:?}, its counters say {:?}",
                 self.counts.get(i),
                 have.get(i)
             ));
         }
-        let alive: Vec<bool> = w.robots.iter().map(|r| r.alive).collect();
+        let alive: IdVec<RobotId, bool> = w.robots.iter().map(|r| r.alive).collect();
         if alive != self.alive {
             errs.push(format!(
                 "the log's working robots {:?} differ from the world's {alive:?}",

@@ -5,7 +5,8 @@
 
 use crate::file::{Point, RectFile};
 use forage_core::geom::{Rect, Vec2};
-use forage_core::scenario::{Arena, KindId};
+use forage_core::id::KindId;
+use forage_core::scenario::Arena;
 
 /// Upper bound on every count (robots, pucks): far beyond any mission
 /// forage can run, low enough that nothing downstream overflows.
@@ -133,7 +134,7 @@ pub(super) struct Ctx {
 
 impl Ctx {
     pub(super) fn kind(&self, name: &str) -> Option<KindId> {
-        self.kind_names.iter().position(|k| k == name)
+        self.kind_names.iter().position(|k| k == name).map(KindId::new)
     }
     pub(super) fn kinds_list(&self) -> String {
         let names: Vec<&str> = self.kind_names.iter().map(String::as_str).collect();

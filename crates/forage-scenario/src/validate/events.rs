@@ -6,6 +6,7 @@ use super::obstacles::obstacle;
 use super::pucks::puck_group;
 use crate::file::EventFile;
 use forage_core::geom::Obstacle;
+use forage_core::id::RobotId;
 use forage_core::scenario::{defaults, Event, EventAction, HomeSpec};
 use std::collections::HashMap;
 
@@ -107,7 +108,9 @@ pub(super) fn check(
                 if let Some(j) = failed.insert(id, i) {
                     c.err(&fp, format!("robot {id} already fails in events[{j}]"));
                 }
-                Some(EventAction::FailRobot { robot: id })
+                Some(EventAction::FailRobot {
+                    robot: RobotId::new(id),
+                })
             }
         } else {
             None
@@ -153,7 +156,7 @@ fn kind_fractions(
             c.err(&kp, format!("a fraction must be between 0 and 1, got {v:?}"));
             ok = false;
         } else {
-            fractions[k] = v;
+            fractions[k.index()] = v;
         }
     }
     let sum: f64 = fractions.iter().sum();

@@ -2,6 +2,7 @@
 
 use super::checker::Checker;
 use crate::file::KindFile;
+use forage_core::id::KindId;
 use forage_core::scenario::{defaults, HomeSpec, KindSpec};
 
 pub(super) fn check(c: &mut Checker, kinds_file: &[KindFile]) -> Vec<KindSpec> {
@@ -65,7 +66,7 @@ pub(super) fn check(c: &mut Checker, kinds_file: &[KindFile]) -> Vec<KindSpec> {
 pub(super) fn check_accepted(c: &mut Checker, kinds: &[KindSpec], homes: &[HomeSpec]) {
     if !homes.is_empty() {
         for (k, kind) in kinds.iter().enumerate() {
-            if !kind.name.is_empty() && !homes.iter().any(|h| h.accepts(k)) {
+            if !kind.name.is_empty() && !homes.iter().any(|h| h.accepts(KindId::new(k))) {
                 c.err(
                     format!("kinds[{k}].name"),
                     format!(

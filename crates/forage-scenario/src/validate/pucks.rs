@@ -5,6 +5,7 @@ use super::checker::{list, pt, rect, Checker, Ctx};
 use super::obstacles::obstacle_name;
 use crate::file::{EventFile, PuckFile, RectFile, RegionFile};
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
+use forage_core::id::KindId;
 use forage_core::scenario::{defaults, HomeSpec, Placement, PuckGroup, Shape};
 
 /// The sound groups; a mission needs pucks, from a group or from an event.
@@ -45,7 +46,7 @@ pub(super) fn puck_group(
         None => {
             c.err(p, format!("missing `kind`; valid kinds: {}", ctx.kinds_list()));
             ok = false;
-            0
+            KindId(0)
         }
         Some(k) => match ctx.kind(k) {
             Some(id) => id,
@@ -55,7 +56,7 @@ pub(super) fn puck_group(
                     format!("unknown kind `{k}`; valid kinds: {}", ctx.kinds_list()),
                 );
                 ok = false;
-                0
+                KindId(0)
             }
         },
     };
