@@ -85,7 +85,7 @@ impl Recorder {
                         Region::Disc { .. } => None,
                         Region::Rect { rect } => Some([rect.min.x, rect.min.y, rect.max.x, rect.max.y]),
                     },
-                    accepts: h.accepts.clone(),
+                    accepts: h.accepts.as_ref().map(|a| a.iter().map(|k| k.index()).collect()),
                 })
                 .collect(),
             states: w.fsa.state_names.clone(),
@@ -177,7 +177,9 @@ impl Recorder {
                 log::Event::RobotsAdded { first, count } => widen(&mut robots, first.0, count),
                 log::Event::PucksAdded { first, count } => widen(&mut pucks, first.0, count),
                 log::Event::Respawned { new, .. } => widen(&mut pucks, new.0, 1),
-                log::Event::ObstacleAdded { index } => obstacles.push(Event::ObstacleAdded { index }),
+                log::Event::ObstacleAdded { obstacle } => {
+                    obstacles.push(Event::ObstacleAdded { index: obstacle.0 })
+                }
                 log::Event::RobotFailed { robot } => failed.push(robot.0),
                 log::Event::Delivered {
                     robot, puck, home, ..
@@ -289,9 +291,9 @@ fn state_of(w: &forage_core::world::World) -> FrameState {
                 heading: quantise_heading(r.heading()),
                 state: r.state as u32,
                 alive: r.alive,
-                target: r.target.map(|t| t as u32),
-                carrying: r.carrying.map(|t| t as u32),
-                speciality: r.speciality.map(|t| t as u32),
+                target: r.target.map(|t| t.0),
+                carrying: r.carrying.map(|t| t.0),
+                speciality: r.speciality.map(|t| t.0),
             })
             .collect(),
         pucks: w
@@ -300,7 +302,7 @@ fn state_of(w: &forage_core::world::World) -> FrameState {
             .map(|p| {
                 let pos = w.puck_position(p.id);
                 PuckRec {
-                    kind: p.kind as u32,
+                    kind: p.kind.0,
                     shape: p.shape,
                     size: p.size as f32,
                     radius: p.radius as f32,
@@ -310,7 +312,7 @@ fn state_of(w: &forage_core::world::World) -> FrameState {
                 }
             })
             .collect(),
-        obstacles: w.obstacles.clone(),
+        obstacles: w.obstacles.to_vec(),
         events: Vec::new(),
     }
 }
