@@ -4,6 +4,7 @@
 //! overlays that never panic.
 
 use forage_core::geom::{Obstacle, Vec2};
+use forage_core::id::KindId;
 use forage_scenario::overlay::{import, Boundaries, ImportOptions, Imported};
 use proptest::prelude::*;
 
@@ -74,15 +75,15 @@ fn every_construct_becomes_what_the_docs_say() {
         (sc.homes[0].position(), sc.homes[0].region.extent()),
         (Vec2::new(6.0, 26.0), 1.5)
     );
-    assert_eq!(sc.homes[0].accepts, Some(vec![0, 1, 3]));
+    assert_eq!(sc.homes[0].accepts, Some(vec![KindId(0), KindId(1), KindId(3)]));
     assert_eq!(
         (sc.homes[1].position(), sc.homes[1].region.extent()),
         (Vec2::new(36.0, 6.0), 0.2)
     );
-    assert_eq!(sc.homes[1].accepts, Some(vec![2]));
+    assert_eq!(sc.homes[1].accepts, Some(vec![KindId(2)]));
     // Pucks: one group per kind and radius, in the overlay's order; the
     // FIXED object is not one.
-    let groups: Vec<(usize, f64, Vec<Vec2>)> = sc
+    let groups: Vec<(KindId, f64, Vec<Vec2>)> = sc
         .pucks
         .iter()
         .map(|g| match &g.placement {
@@ -93,9 +94,9 @@ fn every_construct_becomes_what_the_docs_say() {
     assert_eq!(
         groups,
         [
-            (0, 0.3, vec![Vec2::new(11.0, 11.0), Vec2::new(13.0, 11.0)]),
-            (1, 0.5, vec![Vec2::new(15.0, 11.0)]),
-            (3, 0.2, vec![Vec2::new(31.0, 6.0)]),
+            (KindId(0), 0.3, vec![Vec2::new(11.0, 11.0), Vec2::new(13.0, 11.0)]),
+            (KindId(1), 0.5, vec![Vec2::new(15.0, 11.0)]),
+            (KindId(3), 0.2, vec![Vec2::new(31.0, 6.0)]),
         ]
     );
     // Obstacles: the three circles (a height ignored, a stray comma
