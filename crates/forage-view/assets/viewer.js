@@ -1,7 +1,7 @@
 // forage viewer: decodes a forage replay (docs/replay-format.md) and draws
 // it on a canvas. The same page plays an embedded replay (mode "replay") or
 // follows a live mission over a WebSocket (mode "live", `forage serve`).
-// Drawing rules mirror crates/forage-view/src/draw.rs (STYLE below).
+// Drawing rules mirror crates/forage-view/src/draw/mod.rs (STYLE below).
 "use strict";
 (function () {
   const STYLE = {
@@ -274,7 +274,7 @@
   }
 
   // Grid spacing for an arena `extent` m across: 5 m times the smallest
-  // power of ten that keeps it within maxGridLines lines (draw.rs grid_step).
+  // power of ten that keeps it within maxGridLines lines (draw/mod.rs grid_step).
   function gridStep(extent) {
     if (!isFinite(extent)) return Infinity;
     let step = STYLE.gridStep;
