@@ -392,6 +392,6 @@ pub fn save(dir: &Path, target: Target, kind: &str, case: u64, input: &[u8]) -> 
         Target::Replay => "frg",
     };
     let p = dir.join(format!("{}-{kind}-{case}.{ext}", target.name()));
-    std::fs::write(&p, input)?;
+    forage_scenario::output::write(&p, input).map_err(|e| std::io::Error::new(e.kind, e.to_string()))?;
     Ok(p)
 }

@@ -59,6 +59,12 @@ impl fmt::Display for LabError {
 
 impl std::error::Error for LabError {}
 
+impl From<forage_scenario::output::OutputError> for LabError {
+    fn from(e: forage_scenario::output::OutputError) -> LabError {
+        LabError(format!("{}: {}", e.path, e.message))
+    }
+}
+
 impl From<forage_scenario::Diagnostics> for LabError {
     fn from(d: forage_scenario::Diagnostics) -> LabError {
         LabError(d.to_string())

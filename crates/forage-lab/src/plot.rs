@@ -2,7 +2,7 @@
 //! is compiled into the program (`assets/DejaVuSans.ttf`, Bitstream Vera
 //! licence in `assets/DejaVuSans-LICENSE.txt`), so PNGs need no system fonts.
 
-use crate::results::{tmp_path, write_atomic};
+use crate::results::write_atomic;
 use crate::stats::Summary;
 use crate::LabError;
 use plotters::coord::Shift;
@@ -52,7 +52,8 @@ fn err(stem: &Path, e: impl std::fmt::Display) -> LabError {
 }
 
 /// Draws with `$draw(&root)` twice, to `stem.svg` and `stem.png`, each
-/// written atomically (a temporary file and a rename).
+/// written by `forage_scenario::output`'s rules (the PNG encoder writes a
+/// file itself: it is given the temporary file).
 macro_rules! both {
     ($stem:expr, $draw:expr) => {{
         fonts();
@@ -66,13 +67,11 @@ macro_rules! both {
             root.present().map_err(|e| err(stem, e))?;
         }
         write_atomic(&svg_path, svg.as_bytes())?;
-        let tmp = tmp_path(&png_path);
-        {
-            let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
-            $draw(&root).map_err(|e| err(stem, e))?;
-            root.present().map_err(|e| err(stem, e))?;
-        }
-        std::fs::rename(&tmp, &png_path).map_err(|e| LabError::io(&png_path, e))?;
+        forage_scenario::output::write_with(&png_path, |tmp| {
+            let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
+            $draw(&root).map_err(|e| err(stem, e).0)?;
+            root.present().map_err(|e| err(stem, e).0)
+        })?;
         Ok(vec![svg_path, png_path])
     }};
 }

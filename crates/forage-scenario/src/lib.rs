@@ -14,7 +14,10 @@
 //! 3. the paths are located in a `toml_edit` document of the same text to
 //!    give line and column.
 //!
-//! This crate never prints and never panics on user input.
+//! It also holds [`output`], the one way every forage crate writes a file
+//! (atomically, respecting links, devices and `-`).
+//!
+//! This crate never prints messages and never panics on user input.
 
 use forage_core::scenario::Scenario;
 use std::fmt;
@@ -23,6 +26,7 @@ use std::path::Path;
 pub mod file;
 pub mod limits;
 mod locate;
+pub mod output;
 pub mod overlay;
 pub mod overrides;
 pub mod save;

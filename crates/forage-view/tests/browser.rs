@@ -101,7 +101,7 @@ fn html_replay_plays_to_the_reports_end() {
     let report = sim.report();
     let dir = out_dir();
     let html = dir.join("mission.html");
-    forage_view::write_atomic(
+    forage_scenario::output::write(
         &html,
         forage_view::html::replay_page(&bytes, "e4-homogeneous (seed 1)").as_bytes(),
     )

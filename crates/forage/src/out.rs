@@ -5,9 +5,14 @@
 //! ends the command quietly with exit status 0 instead of a panic. Notes
 //! (`note!`: progress lines, "wrote FILE") go to stderr and are silenced by
 //! `-q`; errors and warnings are always shown. A closed stderr is ignored.
+//! Output files go through [`write_file`], which follows
+//! `forage_scenario::output`'s rules, and [`distinct`] refuses two outputs
+//! of one command that lead to one file.
 
 use crate::Failure;
+use forage_scenario::output;
 use std::io::{ErrorKind, IsTerminal, Write};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 static QUIET: AtomicBool = AtomicBool::new(false);
@@ -71,4 +76,44 @@ macro_rules! warn {
     ($($t:tt)*) => {
         $crate::out::err_line(&format!("warning: {}", format_args!($($t)*)))
     };
+}
+
+/// Writes an output file by `forage_scenario::output`'s rules (atomic for
+/// a file, in place for a device or FIFO, links followed); a failure is a
+/// run-time failure naming the user's path.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    output::write(path, bytes).map_err(failed)
+}
+
+/// [`write_file`], with `-` meaning stdout (for an option that documents
+/// it); a reader that closed stdout stops the command quietly, as in
+/// [`print`].
+pub fn write_file_or_stdout(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    output::write_or_stdout(path, bytes).map_err(failed)
+}
+
+fn failed(e: output::OutputError) -> Failure {
+    if e.kind == ErrorKind::BrokenPipe && e.path == "-" {
+        Failure::closed_pipe()
+    } else {
+        Failure::runtime(e.to_string())
+    }
+}
+
+/// Refuses, before anything runs, outputs of one command that lead to one
+/// file (`--record X --series X`, `./X` and `X`, a link and its target):
+/// `outputs` are (option, path if given, whether `-` is stdout for it).
+/// Bad input: exit 2.
+pub fn distinct(outputs: &[(&str, Option<&Path>, bool)]) -> Result<(), Failure> {
+    let given: Vec<output::Named<'_>> = outputs
+        .iter()
+        .filter_map(|&(option, path, dash_is_stdout)| {
+            Some(output::Named {
+                option,
+                path: path?,
+                dash_is_stdout,
+            })
+        })
+        .collect();
+    output::check_distinct(&given).map_err(|e| Failure::input(e.to_string()))
 }

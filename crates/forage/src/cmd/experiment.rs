@@ -122,6 +122,7 @@ fn run_lerman(a: Args) -> Result<(), Failure> {
         opts.reps = r;
     }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("results/lerman"));
+    super::sweep::check_folder(&out)?;
     let plan = forage_lab::lerman::plan(&opts).map_err(|e| Failure::input(e.to_string()))?;
     let fail = |e: forage_lab::LabError| Failure::runtime(e.to_string());
     let elapsed = forage_lab::lerman::execute(&plan, &opts, &out, None).map_err(fail)?;

@@ -43,7 +43,6 @@ pub fn run(a: Args) -> Result<(), Failure> {
     })?;
     match &a.out {
         None => crate::out::print(&toml),
-        Some(p) => std::fs::write(p, &toml)
-            .map_err(|e| Failure::runtime(format!("{}: cannot write the scenario: {e}", p.display()))),
+        Some(p) => crate::out::write_file(p, toml.as_bytes()),
     }
 }

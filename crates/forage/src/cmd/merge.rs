@@ -18,6 +18,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<(), Failure> {
     super::sweep::check_parquet(a.parquet)?;
+    super::sweep::check_folder(&a.out)?;
     let m = forage_lab::exec::merge(&a.dirs, &a.out).map_err(|e| Failure {
         message: e.to_string(),
         code: 1,

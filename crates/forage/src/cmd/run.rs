@@ -50,6 +50,11 @@ pub struct Args {
 pub const DEFAULT_SERIES_EVERY: f64 = 10.0;
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    crate::out::distinct(&[
+        ("--record", a.record.as_deref(), false),
+        ("--html", a.html.as_deref(), false),
+        ("--series", a.series.as_deref(), false),
+    ])?;
     if let Some(p) = &a.series {
         super::sweep::check_parquet(forage_lab::export::is_parquet(p))?;
     }
@@ -84,13 +89,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if let Some(rec) = recorder {
         let bytes = rec.finish(&sim);
         if let Some(p) = &a.record {
-            forage_view::write_atomic(p, &bytes).map_err(Failure::runtime)?;
+            crate::out::write_file(p, &bytes)?;
             note!("wrote replay {} ({} bytes)", p.display(), bytes.len());
         }
         if let Some(p) = &a.html {
             let title = format!("{} (seed {})", sim.scenario().name, sim.scenario().seed);
             let page = forage_view::html::replay_page(&bytes, &title);
-            forage_view::write_atomic(p, page.as_bytes()).map_err(Failure::runtime)?;
+            crate::out::write_file(p, page.as_bytes())?;
             note!("wrote HTML replay {} ({} bytes)", p.display(), page.len());
         }
     }

@@ -98,7 +98,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             }
         }
     };
-    forage_view::write_atomic(&a.out, &bytes).map_err(failed)?;
+    crate::out::write_file(&a.out, &bytes)?;
     note!("wrote {} ({} bytes)", a.out.display(), bytes.len());
     Ok(())
 }

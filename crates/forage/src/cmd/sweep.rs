@@ -42,6 +42,24 @@ pub struct RunArgs {
     parquet: bool,
 }
 
+/// Refuses, before anything runs, a results folder in which two of the
+/// files a study writes lead to one file (say `robots.csv` is a link to
+/// `runs.csv`): one would replace the other.
+pub fn check_folder(out: &std::path::Path) -> Result<(), Failure> {
+    use forage_lab::results::{MANIFEST, ROBOTS, ROBOT_STATES, RUNS, SERIES};
+    let tables = [RUNS, ROBOTS, ROBOT_STATES, SERIES];
+    let mut names: Vec<String> = tables.iter().map(|t| t.to_string()).collect();
+    names.extend(tables.iter().map(|t| t.replace(".csv", ".parquet")));
+    names.extend([MANIFEST.to_string(), "report.md".to_string()]);
+    let paths: Vec<std::path::PathBuf> = names.iter().map(|n| out.join(n)).collect();
+    let outputs: Vec<(&str, Option<&std::path::Path>, bool)> = names
+        .iter()
+        .zip(&paths)
+        .map(|(n, p)| (n.as_str(), Some(p.as_path()), false))
+        .collect();
+    crate::out::distinct(&outputs)
+}
+
 /// Refuses `--parquet` up front in a build without it, rather than after the runs.
 pub fn check_parquet(asked: bool) -> Result<(), Failure> {
     if asked && !forage_lab::export::PARQUET {
@@ -76,6 +94,7 @@ impl RunArgs {
     /// Executes `plan` into `out` (and writes its Parquet files if asked).
     pub fn execute(&self, plan: &plan::Plan, out: &std::path::Path) -> Result<exec::Outcome, Failure> {
         check_parquet(self.parquet)?;
+        check_folder(out)?;
         let options = Options {
             out: out.to_path_buf(),
             shard: self.shard()?,

@@ -9,11 +9,13 @@ use std::path::PathBuf;
 pub struct Args {
     /// A replay written by `forage run SCENARIO --record FILE`
     replay: PathBuf,
-    /// Write a self-contained HTML replay (opens in any browser, no server)
+    /// Write a self-contained HTML replay (opens in any browser, no server);
+    /// `-` writes it to stdout (the summary then goes to stderr)
     #[arg(long, value_name = "FILE")]
     html: Option<PathBuf>,
     /// Write the trajectories as CSV: t_s, robot, x_m, y_m, heading_rad,
-    /// state, carrying, alive; one row per robot per recorded frame
+    /// state, carrying, alive; one row per robot per recorded frame; `-`
+    /// writes them to stdout (the summary then goes to stderr)
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
     /// Write the same trajectories as Parquet (a build with the `parquet` feature)
@@ -49,32 +51,47 @@ fn trajectories(r: &forage_view::replay::Replay) -> Result<Columns, Failure> {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    crate::out::distinct(&[
+        ("--html", a.html.as_deref(), true),
+        ("--csv", a.csv.as_deref(), true),
+        ("--parquet", a.parquet.as_deref(), false),
+    ])?;
     super::sweep::check_parquet(a.parquet.is_some())?;
     let r = forage_view::replay::Replay::read(&a.replay).map_err(|e| Failure::input(e.to_string()))?;
     let h = &r.header;
     let e = &r.end;
+    let dash = |p: &Option<PathBuf>| p.as_deref().is_some_and(|p| p.as_os_str() == "-");
+    // A product on stdout leaves the summary for stderr.
+    let product_on_stdout = dash(&a.html) || dash(&a.csv);
     // Files first: a reader that closes stdout early must not stop them.
-    let mut wrote = None;
+    let mut wrote = Vec::new();
     if let Some(path) = &a.html {
         let title = format!("{} (seed {})", h.scenario, h.seed);
         let page = forage_view::html::replay_page(r.bytes(), &title);
-        forage_view::write_atomic(path, page.as_bytes()).map_err(Failure::runtime)?;
-        wrote = Some((path, page.len()));
+        crate::out::write_file_or_stdout(path, page.as_bytes())?;
+        wrote.push((path, format!("{} bytes", page.len())));
     }
-    let mut exported = Vec::new();
     if a.csv.is_some() || a.parquet.is_some() {
         let t = trajectories(&r)?;
-        let failed = |e: forage_lab::LabError| Failure::runtime(e.to_string());
         if let Some(path) = &a.csv {
-            forage_lab::results::write_atomic(path, t.to_csv().as_bytes()).map_err(failed)?;
-            exported.push((path, t.rows()));
+            crate::out::write_file_or_stdout(path, t.to_csv().as_bytes())?;
+            wrote.push((path, format!("{} rows", t.rows())));
         }
         if let Some(path) = &a.parquet {
-            t.write_parquet(path).map_err(failed)?;
-            exported.push((path, t.rows()));
+            t.write_parquet(path)
+                .map_err(|e| Failure::runtime(e.to_string()))?;
+            wrote.push((path, format!("{} rows", t.rows())));
         }
     }
-    outln!(
+    let line = |text: String| -> Result<(), Failure> {
+        if product_on_stdout {
+            note!("{text}");
+            Ok(())
+        } else {
+            outln!("{text}")
+        }
+    };
+    line(format!(
         "{}: {} (seed {}), {} frames every {} step(s), {} bytes",
         a.replay.display(),
         h.scenario,
@@ -82,20 +99,19 @@ pub fn run(a: Args) -> Result<(), Failure> {
         r.frames.len(),
         h.record_every,
         r.bytes().len()
-    )?;
-    outln!(
+    ))?;
+    line(format!(
         "ended at t = {:.1} s ({}): {}, {}/{} pucks delivered",
         e.time,
         e.end_reason.replace('_', " "),
         crate::table::count(e.robots, "robot"),
         e.delivered,
         e.pucks
-    )?;
-    if let Some((path, bytes)) = wrote {
-        outln!("wrote {} ({bytes} bytes)", path.display())?;
-    }
-    for (path, rows) in exported {
-        outln!("wrote {} ({rows} rows)", path.display())?;
+    ))?;
+    for (path, what) in wrote {
+        if path.as_os_str() != "-" {
+            line(format!("wrote {} ({what})", path.display()))?;
+        }
     }
     Ok(())
 }
