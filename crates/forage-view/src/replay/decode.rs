@@ -4,6 +4,7 @@
 
 use super::format::{event, Event, FrameState, Header, PuckRec, RobotRec, HEADING_STEPS, QUANTUM};
 use forage_core::geom::{Obstacle, Rect, Vec2};
+use forage_core::id::{HomeId, RobotId};
 use forage_core::scenario::Shape;
 use forage_core::world::PuckState;
 
@@ -83,9 +84,9 @@ impl<'a> Cursor<'a> {
 fn get_puck_state(c: &mut Cursor) -> Result<PuckState, Bad> {
     Ok(match c.byte()? {
         0 => PuckState::Free,
-        1 => PuckState::Claimed(c.u()? as usize),
-        2 => PuckState::Carried(c.u()? as usize),
-        3 => PuckState::Delivered(c.u()? as usize),
+        1 => PuckState::Claimed(RobotId(c.u32()?)),
+        2 => PuckState::Carried(RobotId(c.u32()?)),
+        3 => PuckState::Delivered(HomeId(c.u32()?)),
         x => return Err(Bad(format!("unknown puck state code {x}"))),
     })
 }
@@ -298,7 +299,7 @@ pub(super) fn decode_frame(
     // Carried pucks ride in front of their robot.
     for p in st.pucks.iter_mut() {
         if let PuckState::Carried(r) = p.state {
-            if let Some(rb) = st.robots.get(r) {
+            if let Some(rb) = st.robots.get(r.index()) {
                 let a = rb.heading as f64 / HEADING_STEPS * std::f64::consts::TAU;
                 let d = (header.robot_radius + p.radius as f64) / QUANTUM;
                 p.x = rb.x.saturating_add((a.cos() * d).round() as i64);

@@ -41,15 +41,15 @@ fn put_puck_state(out: &mut Vec<u8>, s: PuckState) {
         PuckState::Free => out.push(0),
         PuckState::Claimed(r) => {
             out.push(1);
-            put_u(out, r as u64)
+            put_u(out, r.0 as u64)
         }
         PuckState::Carried(r) => {
             out.push(2);
-            put_u(out, r as u64)
+            put_u(out, r.0 as u64)
         }
         PuckState::Delivered(h) => {
             out.push(3);
-            put_u(out, h as u64)
+            put_u(out, h.0 as u64)
         }
     }
 }
