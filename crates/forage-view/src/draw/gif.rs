@@ -1,8 +1,9 @@
 //! Scenes as an animated GIF, one legend for every frame.
 
-use super::legend::legend_layout;
+use super::legend::{legend_layout, Legend};
 use super::raster::{render, rgba};
-use super::{scale_for, Legend, Scene};
+use super::scale_for;
+use super::scene::Scene;
 
 /// An animated GIF of scenes (all the same size), `delay_cs` hundredths of
 /// a second per frame, looping.

@@ -1,8 +1,7 @@
 //! The key under an image: a disc per speciality (the robots' body
-//! colours) and a ring per state, laid out once and drawn as SVG or into
-//! a raster with a bitmap font.
+//! colours) and a ring per state, laid out in rows once for the SVG and
+//! the raster to draw.
 
-use super::svg::xml_escape;
 use super::{robot_colour, style, Rgba};
 use crate::replay::{FrameState, Header};
 
@@ -41,11 +40,11 @@ impl Legend {
 }
 
 /// Font size and row height of the SVG legend, pixels.
-const LEGEND_FONT: f64 = 11.0;
-const LEGEND_ROW: f64 = 20.0;
+pub(super) const LEGEND_FONT: f64 = 11.0;
+pub(super) const LEGEND_ROW: f64 = 20.0;
 /// Swatch radius in the legend, pixels.
-const LEGEND_SWATCH: f64 = 5.5;
-const LEGEND_TEXT: &str = "#d8dde3";
+pub(super) const LEGEND_SWATCH: f64 = 5.5;
+pub(super) const LEGEND_TEXT: &str = "#d8dde3";
 
 /// One placed piece of the legend, in pixels.
 pub(super) enum LegendItem {
@@ -127,130 +126,4 @@ pub(super) fn legend_layout(lg: &Legend, width: u32, top: f64, char_w: f64) -> (
             .collect(),
     );
     (items, rows_used as f64 * LEGEND_ROW + 8.0)
-}
-
-/// The legend as SVG below `top`, and its height.
-pub(super) fn legend_svg(lg: &Legend, width: u32, top: f64) -> (String, f64) {
-    let (items, h) = legend_layout(lg, width, top, LEGEND_FONT * 0.6);
-    let rad = LEGEND_SWATCH;
-    let mut o = String::new();
-    for it in items {
-        match it {
-            LegendItem::Text { x, y, text } => {
-                o += &format!(
-                    "<text x=\"{x:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"{LEGEND_FONT}\" fill=\"{LEGEND_TEXT}\">{}</text>\n",
-                    y + LEGEND_FONT * 0.35,
-                    xml_escape(&text)
-                )
-            }
-            LegendItem::Body { cx, cy, colour } => {
-                o += &format!(
-                    "<circle class=\"legend-body\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{rad}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
-                    colour.css(),
-                    style::ROBOT_EDGE
-                )
-            }
-            LegendItem::Ring {
-                cx,
-                cy,
-                colour,
-                dashed,
-            } => {
-                let dash = if dashed { " stroke-dasharray=\"3.2 2\"" } else { "" };
-                o += &format!(
-                    "<circle class=\"legend-ring\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{:.1}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"3\"{dash}/>\n",
-                    rad - 1.5,
-                    style::LEGEND_RING_FILL,
-                    colour.css()
-                )
-            }
-        }
-    }
-    (o, h)
-}
-
-/// Draws the legend into `pm` below `top`, text in the 8 x 8 bitmap font
-/// (`font8x8`; characters it lacks are drawn as `?`).
-pub(super) fn legend_pixmap(pm: &mut tiny_skia::Pixmap, lg: &Legend, top: f64) {
-    use font8x8::UnicodeFonts;
-    use tiny_skia::{Paint, PathBuilder, Stroke, StrokeDash, Transform};
-    let (items, _) = legend_layout(lg, pm.width(), top, 8.0);
-    let paint_of = |c: Rgba| {
-        let mut p = Paint::default();
-        p.set_color_rgba8(c.0, c.1, c.2, 255);
-        p.anti_alias = true;
-        p
-    };
-    let rad = LEGEND_SWATCH as f32;
-    for it in items {
-        match it {
-            LegendItem::Text { x, y, text } => {
-                let paint = paint_of(Rgba::hex(LEGEND_TEXT));
-                let (x0, y0) = (x.round() as i32, (y - 4.0).round() as i32);
-                for (i, ch) in text.chars().enumerate() {
-                    let glyph = font8x8::BASIC_FONTS
-                        .get(ch)
-                        .or_else(|| font8x8::BASIC_FONTS.get('?'))
-                        .unwrap_or([0; 8]);
-                    for (row, bits) in glyph.iter().enumerate() {
-                        for col in 0..8 {
-                            if bits & (1 << col) != 0 {
-                                let px = x0 + i as i32 * 8 + col;
-                                let py = y0 + row as i32;
-                                if let Some(r) = tiny_skia::Rect::from_xywh(px as f32, py as f32, 1.0, 1.0) {
-                                    pm.fill_rect(r, &paint, Transform::identity(), None);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
-            LegendItem::Body { cx, cy, colour } => {
-                if let Some(path) = PathBuilder::from_circle(cx as f32, cy as f32, rad) {
-                    pm.fill_path(
-                        &path,
-                        &paint_of(colour),
-                        tiny_skia::FillRule::Winding,
-                        Transform::identity(),
-                        None,
-                    );
-                    let st = Stroke {
-                        width: 1.0,
-                        ..Stroke::default()
-                    };
-                    pm.stroke_path(
-                        &path,
-                        &paint_of(Rgba::hex(style::ROBOT_EDGE)),
-                        &st,
-                        Transform::identity(),
-                        None,
-                    );
-                }
-            }
-            LegendItem::Ring {
-                cx,
-                cy,
-                colour,
-                dashed,
-            } => {
-                if let Some(path) = PathBuilder::from_circle(cx as f32, cy as f32, rad - 1.5) {
-                    pm.fill_path(
-                        &path,
-                        &paint_of(Rgba::hex(style::LEGEND_RING_FILL)),
-                        tiny_skia::FillRule::Winding,
-                        Transform::identity(),
-                        None,
-                    );
-                    let mut st = Stroke {
-                        width: 3.0,
-                        ..Stroke::default()
-                    };
-                    if dashed {
-                        st.dash = StrokeDash::new(vec![3.2, 2.0], 0.0);
-                    }
-                    pm.stroke_path(&path, &paint_of(colour), &st, Transform::identity(), None);
-                }
-            }
-        }
-    }
 }

@@ -7,6 +7,8 @@
 //! robots' colours and rings mean), [`svg`], [`raster`] (PNG) and [`gif`]
 //! (an animation); this module holds the colours and rules they share.
 
+use crate::replay::Header;
+
 pub mod gif;
 pub mod legend;
 pub mod raster;
@@ -16,7 +18,7 @@ pub mod svg;
 pub use self::gif::to_gif;
 pub use legend::Legend;
 pub use raster::{rgba, to_pixmap, to_png};
-pub use scene::{robot_colour, scene, Prim, Scene};
+pub use scene::{scene, Prim, Scene};
 pub use svg::to_svg;
 
 /// An sRGB colour with alpha in 0..=1.
@@ -122,6 +124,15 @@ pub fn behaviour_ring(name: &str) -> (Rgba, bool) {
         .iter()
         .find(|(b, _, _)| *b == name)
         .map_or((Rgba::hex("#d0d0d0"), true), |(_, c, d)| (Rgba::hex(c), *d))
+}
+
+/// A robot's body colour: its speciality's kind colour, or the colour of
+/// robots that take any kind.
+pub fn robot_colour(h: &Header, speciality: Option<u32>) -> Rgba {
+    match speciality.and_then(|k| h.kinds.get(k as usize)) {
+        Some(k) => Rgba::hex(&k.colour),
+        None => Rgba::hex(style::ROBOT_ANY),
+    }
 }
 
 /// The most an image may be taller than it is wide: a tall, narrow arena

@@ -1,7 +1,9 @@
-//! A scene rasterised with tiny-skia: a pixmap, PNG bytes or RGBA pixels.
+//! A scene rasterised with tiny-skia (its legend in an 8 x 8 bitmap font):
+//! a pixmap, PNG bytes or RGBA pixels.
 
-use super::legend::{legend_layout, legend_pixmap};
-use super::{scale_for, style, Legend, Prim, Rgba, Scene};
+use super::legend::{legend_layout, Legend, LegendItem, LEGEND_SWATCH, LEGEND_TEXT};
+use super::scene::{Prim, Scene};
+use super::{scale_for, style, Rgba};
 
 /// The scene rasterised, `width` pixels wide.
 pub fn to_pixmap(s: &Scene, width: u32) -> Result<tiny_skia::Pixmap, String> {
@@ -148,4 +150,90 @@ pub fn rgba(pm: &tiny_skia::Pixmap) -> Vec<u8> {
         out.extend_from_slice(&[c.red(), c.green(), c.blue(), c.alpha()]);
     }
     out
+}
+
+/// Draws the legend into `pm` below `top`, text in the 8 x 8 bitmap font
+/// (`font8x8`; characters it lacks are drawn as `?`).
+fn legend_pixmap(pm: &mut tiny_skia::Pixmap, lg: &Legend, top: f64) {
+    use font8x8::UnicodeFonts;
+    use tiny_skia::{Paint, PathBuilder, Stroke, StrokeDash, Transform};
+    let (items, _) = legend_layout(lg, pm.width(), top, 8.0);
+    let paint_of = |c: Rgba| {
+        let mut p = Paint::default();
+        p.set_color_rgba8(c.0, c.1, c.2, 255);
+        p.anti_alias = true;
+        p
+    };
+    let rad = LEGEND_SWATCH as f32;
+    for it in items {
+        match it {
+            LegendItem::Text { x, y, text } => {
+                let paint = paint_of(Rgba::hex(LEGEND_TEXT));
+                let (x0, y0) = (x.round() as i32, (y - 4.0).round() as i32);
+                for (i, ch) in text.chars().enumerate() {
+                    let glyph = font8x8::BASIC_FONTS
+                        .get(ch)
+                        .or_else(|| font8x8::BASIC_FONTS.get('?'))
+                        .unwrap_or([0; 8]);
+                    for (row, bits) in glyph.iter().enumerate() {
+                        for col in 0..8 {
+                            if bits & (1 << col) != 0 {
+                                let px = x0 + i as i32 * 8 + col;
+                                let py = y0 + row as i32;
+                                if let Some(r) = tiny_skia::Rect::from_xywh(px as f32, py as f32, 1.0, 1.0) {
+                                    pm.fill_rect(r, &paint, Transform::identity(), None);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            LegendItem::Body { cx, cy, colour } => {
+                if let Some(path) = PathBuilder::from_circle(cx as f32, cy as f32, rad) {
+                    pm.fill_path(
+                        &path,
+                        &paint_of(colour),
+                        tiny_skia::FillRule::Winding,
+                        Transform::identity(),
+                        None,
+                    );
+                    let st = Stroke {
+                        width: 1.0,
+                        ..Stroke::default()
+                    };
+                    pm.stroke_path(
+                        &path,
+                        &paint_of(Rgba::hex(style::ROBOT_EDGE)),
+                        &st,
+                        Transform::identity(),
+                        None,
+                    );
+                }
+            }
+            LegendItem::Ring {
+                cx,
+                cy,
+                colour,
+                dashed,
+            } => {
+                if let Some(path) = PathBuilder::from_circle(cx as f32, cy as f32, rad - 1.5) {
+                    pm.fill_path(
+                        &path,
+                        &paint_of(Rgba::hex(style::LEGEND_RING_FILL)),
+                        tiny_skia::FillRule::Winding,
+                        Transform::identity(),
+                        None,
+                    );
+                    let mut st = Stroke {
+                        width: 3.0,
+                        ..Stroke::default()
+                    };
+                    if dashed {
+                        st.dash = StrokeDash::new(vec![3.2, 2.0], 0.0);
+                    }
+                    pm.stroke_path(&path, &paint_of(colour), &st, Transform::identity(), None);
+                }
+            }
+        }
+    }
 }

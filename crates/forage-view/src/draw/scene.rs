@@ -1,7 +1,8 @@
 //! A frame as a scene: the arena, homes, obstacles, pucks, trails and
 //! robots as shapes in arena metres, back to front.
 
-use super::{behaviour_ring, grid_step, style, Legend, Rgba};
+use super::legend::Legend;
+use super::{behaviour_ring, grid_step, robot_colour, style, Rgba};
 use crate::replay::{FrameState, Header, HEADING_STEPS, QUANTUM};
 use forage_core::geom::Obstacle;
 use forage_core::scenario::Shape;
@@ -317,12 +318,5 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
         max: (x1, y1),
         prims: p,
         legend: Some(Legend::of(h, f)),
-    }
-}
-
-pub fn robot_colour(h: &Header, speciality: Option<u32>) -> Rgba {
-    match speciality.and_then(|k| h.kinds.get(k as usize)) {
-        Some(k) => Rgba::hex(&k.colour),
-        None => Rgba::hex(style::ROBOT_ANY),
     }
 }

@@ -1,7 +1,8 @@
-//! A scene as an SVG document.
+//! A scene and its legend as an SVG document.
 
-use super::legend::legend_svg;
-use super::{scale_for, style, Prim, Rgba, Scene};
+use super::legend::{legend_layout, Legend, LegendItem, LEGEND_FONT, LEGEND_SWATCH, LEGEND_TEXT};
+use super::scene::{Prim, Scene};
+use super::{scale_for, style, Rgba};
 
 /// The scene as an SVG document `width` pixels wide.
 pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
@@ -120,6 +121,46 @@ pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
     o
 }
 
-pub(super) fn xml_escape(s: &str) -> String {
+fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// The legend as SVG below `top`, and its height.
+fn legend_svg(lg: &Legend, width: u32, top: f64) -> (String, f64) {
+    let (items, h) = legend_layout(lg, width, top, LEGEND_FONT * 0.6);
+    let rad = LEGEND_SWATCH;
+    let mut o = String::new();
+    for it in items {
+        match it {
+            LegendItem::Text { x, y, text } => {
+                o += &format!(
+                    "<text x=\"{x:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"{LEGEND_FONT}\" fill=\"{LEGEND_TEXT}\">{}</text>\n",
+                    y + LEGEND_FONT * 0.35,
+                    xml_escape(&text)
+                )
+            }
+            LegendItem::Body { cx, cy, colour } => {
+                o += &format!(
+                    "<circle class=\"legend-body\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{rad}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"1\"/>\n",
+                    colour.css(),
+                    style::ROBOT_EDGE
+                )
+            }
+            LegendItem::Ring {
+                cx,
+                cy,
+                colour,
+                dashed,
+            } => {
+                let dash = if dashed { " stroke-dasharray=\"3.2 2\"" } else { "" };
+                o += &format!(
+                    "<circle class=\"legend-ring\" cx=\"{cx:.1}\" cy=\"{cy:.1}\" r=\"{:.1}\" fill=\"{}\" stroke=\"{}\" stroke-width=\"3\"{dash}/>\n",
+                    rad - 1.5,
+                    style::LEGEND_RING_FILL,
+                    colour.css()
+                )
+            }
+        }
+    }
+    (o, h)
 }

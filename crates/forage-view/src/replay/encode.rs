@@ -2,8 +2,7 @@
 //! a frame as a keyframe or a delta against the previous one, and a record
 //! with its CRC-32.
 
-use super::format::{event, EndInfo, Event, FrameState, PuckRec, RobotRec, TAG_END};
-use super::quantise;
+use super::format::{event, quantise, EndInfo, Event, FrameState, PuckRec, RobotRec, TAG_END};
 use forage_core::geom::Obstacle;
 use forage_core::scenario::Shape;
 use forage_core::world::PuckState;

@@ -2,13 +2,11 @@
 //! outside (step, then read the world from `sim.world()` and what
 //! happened from the event log, `sim.log()`).
 
-use super::encode::{encode_frame, push_record, put_u};
-use super::end_record;
+use super::encode::{encode_frame, end_record, push_record, put_u};
 use super::format::{
-    EndInfo, Event, FrameState, Header, HomeInfo, KindInfo, PuckRec, RobotRec, HEADING_STEPS, KEYFRAME_EVERY,
-    MAGIC, QUANTUM, TAG_DELTA, TAG_KEY, VERSION,
+    quantise, quantise_heading, EndInfo, Event, FrameState, Header, HomeInfo, KindInfo, PuckRec, RobotRec,
+    HEADING_STEPS, KEYFRAME_EVERY, MAGIC, QUANTUM, TAG_DELTA, TAG_KEY, VERSION,
 };
-use super::{quantise, quantise_heading};
 use forage_core::geom::Region;
 use forage_core::log;
 use forage_core::world::PuckState;
