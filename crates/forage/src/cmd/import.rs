@@ -69,8 +69,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     match &a.out {
         None => crate::out::print(&imported.toml),
         Some(p) => {
-            std::fs::write(p, &imported.toml)
-                .map_err(|e| Failure::runtime(format!("{}: cannot write the scenario: {e}", p.display())))?;
+            crate::out::write_file(p, imported.toml.as_bytes())?;
             let skipped: usize = imported.counts.iter().sum();
             note!(
                 "wrote {} ({} bytes; {} warning{} covering {skipped} construct{})",
