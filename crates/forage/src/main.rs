@@ -55,6 +55,8 @@ enum Command {
     View(cmd::view::Args),
     /// Serve the viewer on 127.0.0.1 and run the mission live, changeable while it runs
     Serve(cmd::serve::Args),
+    /// Simulate the robots' bodies on ROS 2 topics over Zenoh, for `forage drive`
+    Fleet(cmd::fleet::Args),
     /// Draw the world at a time as SVG or PNG, or an animated GIF
     Snapshot(cmd::snapshot::Args),
     /// Time the step on the scale scenarios: robot-steps/s, ns per robot-step, peak memory
@@ -123,6 +125,7 @@ fn main() -> ExitCode {
         Command::Fsa(a) => cmd::fsa::run(a),
         Command::View(a) => cmd::view::run(a),
         Command::Serve(a) => cmd::serve::run(a),
+        Command::Fleet(a) => cmd::fleet::run(a),
         Command::Snapshot(a) => cmd::snapshot::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Sweep(a) => cmd::sweep::run(a),

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod compare;
 pub mod completions;
 pub mod experiment;
+pub mod fleet;
 pub mod fsa;
 pub mod import;
 pub mod list;
