@@ -40,8 +40,10 @@ pub fn check_endpoint(e: &str) -> Result<(), String> {
         ));
     };
     let port = addr.rsplit_once(':').map(|(_, p)| p);
-    if addr.is_empty() || !port.is_some_and(|p| p.parse::<u16>().is_ok()) {
-        return Err(format!("endpoint `{e}`: write tcp/HOST:PORT, e.g. tcp/127.0.0.1:7447"));
+    if addr.is_empty() || port.is_none_or(|p| p.parse::<u16>().is_err()) {
+        return Err(format!(
+            "endpoint `{e}`: write tcp/HOST:PORT, e.g. tcp/127.0.0.1:7447"
+        ));
     }
     Ok(())
 }
@@ -91,10 +93,14 @@ impl Bus {
     pub fn open(opts: &BusOptions, epoch: Instant) -> Result<Bus, String> {
         let mut c = zenoh::Config::default();
         let set = |c: &mut zenoh::Config, k: &str, v: &str| {
-            c.insert_json5(k, v).map_err(|e| format!("Zenoh configuration {k} = {v}: {e}"))
+            c.insert_json5(k, v)
+                .map_err(|e| format!("Zenoh configuration {k} = {v}: {e}"))
         };
         let json_list = |v: &[String]| {
-            format!("[{}]", v.iter().map(|e| format!("\"{e}\"")).collect::<Vec<_>>().join(","))
+            format!(
+                "[{}]",
+                v.iter().map(|e| format!("\"{e}\"")).collect::<Vec<_>>().join(",")
+            )
         };
         match &opts.network {
             Network::Connect(eps) => {
@@ -200,7 +206,12 @@ impl Bus {
 
     /// Subscribes to topic `topic` of `M` (any type hash); each sample is
     /// sent to `tx` tagged `tag`, with its arrival times.
-    pub fn subscribe<M: Message>(&mut self, topic: &str, tag: usize, tx: Sender<Inbound>) -> Result<(), String> {
+    pub fn subscribe<M: Message>(
+        &mut self,
+        topic: &str,
+        tag: usize,
+        tx: Sender<Inbound>,
+    ) -> Result<(), String> {
         self.entity::<M>(Role::Subscription, topic)?;
         let key = names::topic_key_any_hash::<M>(self.node.domain, topic);
         let epoch = self.epoch;
@@ -212,7 +223,13 @@ impl Bus {
                     mono_s: epoch.elapsed().as_secs_f64(),
                     unix_ns: unix_ns(),
                 };
-                let type_hash = sample.key_expr().as_str().rsplit('/').next().unwrap_or("").to_string();
+                let type_hash = sample
+                    .key_expr()
+                    .as_str()
+                    .rsplit('/')
+                    .next()
+                    .unwrap_or("")
+                    .to_string();
                 // The receiver is gone only while the process stops.
                 let _ = tx.send(Inbound {
                     tag,

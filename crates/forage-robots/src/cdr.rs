@@ -62,7 +62,7 @@ impl Writer {
 
     /// Pads with zeros to a multiple of `n` counted from the end of the header.
     fn align(&mut self, n: usize) {
-        while (self.buf.len() - CDR_LE.len()) % n != 0 {
+        while !(self.buf.len() - CDR_LE.len()).is_multiple_of(n) {
             self.buf.push(0);
         }
     }
@@ -137,7 +137,7 @@ impl<'a> Reader<'a> {
 
     fn take<const N: usize>(&mut self, field: &str) -> Result<[u8; N], CdrError> {
         // Alignment is to the value's size, from the end of the header.
-        while (self.pos - 4) % N != 0 {
+        while !(self.pos - 4).is_multiple_of(N) {
             self.pos += 1;
         }
         let Some(bytes) = self.buf.get(self.pos..self.pos + N) else {
@@ -203,10 +203,14 @@ impl<'a> Reader<'a> {
             problem,
         };
         if len == 0 {
-            return Err(err("string length 0: a CDR string counts its terminating NUL".into()));
+            return Err(err(
+                "string length 0: a CDR string counts its terminating NUL".into()
+            ));
         }
         if len > MAX_STRING {
-            return Err(err(format!("string length {len} is over the {MAX_STRING}-byte limit")));
+            return Err(err(format!(
+                "string length {len} is over the {MAX_STRING}-byte limit"
+            )));
         }
         let Some(bytes) = self.buf.get(at..at + len) else {
             return Err(err(format!(
@@ -252,8 +256,8 @@ mod tests {
         assert_eq!(
             b,
             [
-                0, 1, 0, 0, 7, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xF0, 0x3F, 3, 0, 0, 0, b'a', b'b',
-                0, 0, 0xFF, 0xFF, 0xFF, 0xFF
+                0, 1, 0, 0, 7, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xF0, 0x3F, 3, 0, 0, 0, b'a', b'b', 0,
+                0, 0xFF, 0xFF, 0xFF, 0xFF
             ]
         );
         let mut r = Reader::new(&b).unwrap();

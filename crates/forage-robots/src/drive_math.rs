@@ -145,8 +145,14 @@ mod tests {
     fn compose_and_inverse_agree_with_hand_worked_frames() {
         // A frame at (2, 1) turned 90 degrees: its +x is the arena's +y.
         let f = Pose2::new(2.0, 1.0, FRAC_PI_2);
-        assert!(close(f.compose(&Pose2::new(1.0, 0.0, 0.0)), Pose2::new(2.0, 2.0, FRAC_PI_2)));
-        assert!(close(f.compose(&Pose2::new(0.0, 1.0, 0.5)), Pose2::new(1.0, 1.0, FRAC_PI_2 + 0.5)));
+        assert!(close(
+            f.compose(&Pose2::new(1.0, 0.0, 0.0)),
+            Pose2::new(2.0, 2.0, FRAC_PI_2)
+        ));
+        assert!(close(
+            f.compose(&Pose2::new(0.0, 1.0, 0.5)),
+            Pose2::new(1.0, 1.0, FRAC_PI_2 + 0.5)
+        ));
         for p in [f, Pose2::new(-3.0, 0.5, 2.9), Pose2::new(0.1, -7.0, -1.2)] {
             assert!(close(p.compose(&p.inverse()), Pose2::ORIGIN));
             assert!(close(p.inverse().compose(&p), Pose2::ORIGIN));
@@ -204,6 +210,9 @@ mod tests {
         let q = integrate(Pose2::ORIGIN, 1.0, 1.0, FRAC_PI_2);
         assert!(close(q, Pose2::new(1.0, 1.0, FRAC_PI_2)));
         // Straight.
-        assert!(close(integrate(Pose2::ORIGIN, 2.0, 0.0, 0.5), Pose2::new(1.0, 0.0, 0.0)));
+        assert!(close(
+            integrate(Pose2::ORIGIN, 2.0, 0.0, 0.5),
+            Pose2::new(1.0, 0.0, 0.0)
+        ));
     }
 }

@@ -10,7 +10,9 @@
 
 use crate::bus::{unix_ns, Bus, Inbound, Publisher};
 use crate::drive_math::{integrate, Pose2};
-use crate::msg::{Header, Message, Odometry, PoseWithCovariance, Quaternion, Time, Twist, TwistWithCovariance, Vector3};
+use crate::msg::{
+    Header, Message, Odometry, PoseWithCovariance, Quaternion, Time, Twist, TwistWithCovariance, Vector3,
+};
 use crate::names::{robot_topics, Attachment};
 use crate::throttle::Throttle;
 use rand::{RngExt, SeedableRng};
@@ -74,23 +76,35 @@ impl FleetOptions {
             }
         };
         if !(self.odom_rate_hz > 0.0 && self.odom_rate_hz <= 1000.0) {
-            return Err(format!("--odom-rate must be above 0 and at most 1000 Hz, got {}", self.odom_rate_hz));
+            return Err(format!(
+                "--odom-rate must be above 0 and at most 1000 Hz, got {}",
+                self.odom_rate_hz
+            ));
         }
         nonneg("--latency", self.latency_s)?;
         nonneg("--jitter", self.jitter_s)?;
         nonneg("--noise", self.noise_m)?;
         nonneg("--yaw-noise", self.noise_rad)?;
         if !(self.cmd_timeout_s > 0.0 && self.cmd_timeout_s.is_finite()) {
-            return Err(format!("--cmd-timeout must be above 0, got {}", self.cmd_timeout_s));
+            return Err(format!(
+                "--cmd-timeout must be above 0, got {}",
+                self.cmd_timeout_s
+            ));
         }
         if !(0.0..1.0).contains(&self.loss) {
-            return Err(format!("--loss must be at least 0 and below 1, got {}", self.loss));
+            return Err(format!(
+                "--loss must be at least 0 and below 1, got {}",
+                self.loss
+            ));
         }
         let robot = |flag: &str, r: u32| {
             if r < robots {
                 Ok(())
             } else {
-                Err(format!("{flag}: there is no robot {r} (the fleet has robots 0 to {})", robots.saturating_sub(1)))
+                Err(format!(
+                    "{flag}: there is no robot {r} (the fleet has robots 0 to {})",
+                    robots.saturating_sub(1)
+                ))
             }
         };
         for &(r, t) in &self.kills {
@@ -101,7 +115,9 @@ impl FleetOptions {
             robot("--silence", r)?;
             nonneg("--silence's start", a)?;
             if !(b > a && b.is_finite()) {
-                return Err(format!("--silence {r}@{a}..{b}: the end must come after the start"));
+                return Err(format!(
+                    "--silence {r}@{a}..{b}: the end must come after the start"
+                ));
             }
         }
         Ok(())
@@ -125,7 +141,9 @@ struct Wire<T> {
 
 impl<T> Wire<T> {
     fn new() -> Wire<T> {
-        Wire { queue: VecDeque::new() }
+        Wire {
+            queue: VecDeque::new(),
+        }
     }
     fn push(&mut self, m: InFlight<T>) {
         let at = self.queue.partition_point(|q| q.due_s <= m.due_s);
@@ -426,7 +444,8 @@ pub fn run(
             match Twist::decode(&m.payload) {
                 Ok(tw) => bodies.command(m.tag, tw, stamp, now_s),
                 Err(e) => {
-                    if let Some(line) = throttle.warn(now_s, m.tag as u32, "malformed", || bad(e.to_string())) {
+                    if let Some(line) = throttle.warn(now_s, m.tag as u32, "malformed", || bad(e.to_string()))
+                    {
                         note(&line);
                     }
                 }
@@ -496,7 +515,10 @@ mod tests {
         assert_eq!(got.len(), 20);
         for (t, o) in &got {
             let measured = (o.stamp_ns - T0) as f64 / 1e9;
-            assert!((t - measured - 0.1).abs() < 0.011, "arrived {t}, measured {measured}");
+            assert!(
+                (t - measured - 0.1).abs() < 0.011,
+                "arrived {t}, measured {measured}"
+            );
             assert_eq!(o.odom.header.stamp.nanos(), o.stamp_ns);
         }
     }
@@ -524,9 +546,15 @@ mod tests {
             }
         }
         // Robot 0: 1001 measurements, 5 % lost: binomial sd ~ 6.9.
-        assert!((per_robot[0] as f64 - 0.95 * 1001.0).abs() < 5.0 * 6.9, "{per_robot:?}");
+        assert!(
+            (per_robot[0] as f64 - 0.95 * 1001.0).abs() < 5.0 * 6.9,
+            "{per_robot:?}"
+        );
         assert!(b.is_dead(1));
-        assert!((1.95..=2.0).contains(&last_of_1), "robot 1 last heard at {last_of_1}");
+        assert!(
+            (1.95..=2.0).contains(&last_of_1),
+            "robot 1 last heard at {last_of_1}"
+        );
     }
 
     #[test]
@@ -588,7 +616,12 @@ mod tests {
         .check(3)
         .unwrap_err();
         assert!(e.contains("no robot 3 (the fleet has robots 0 to 2)"), "{e}");
-        let e = FleetOptions { loss: 1.0, ..ok.clone() }.check(3).unwrap_err();
+        let e = FleetOptions {
+            loss: 1.0,
+            ..ok.clone()
+        }
+        .check(3)
+        .unwrap_err();
         assert!(e.contains("--loss"), "{e}");
         let e = FleetOptions {
             silences: vec![(0, 2.0, 1.0)],

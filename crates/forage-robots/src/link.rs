@@ -135,7 +135,9 @@ impl Link {
                 self.stats.first_accepted_s.get_or_insert(at.mono_s);
                 self.stats.last_accepted_s = Some(at.mono_s);
                 if self.stats.latencies_ms.len() < MAX_SAMPLES {
-                    self.stats.latencies_ms.push((at.unix_ns - p.stamp_ns) as f64 / 1e6);
+                    self.stats
+                        .latencies_ms
+                        .push((at.unix_ns - p.stamp_ns) as f64 / 1e6);
                 }
                 self.newest_stamp_ns = Some(p.stamp_ns);
                 self.fresh = Some(*p);
@@ -158,11 +160,15 @@ impl Link {
             Some(Ok(a)) => Some(a),
             None => None,
         };
-        let odom = Odometry::decode(payload).map_err(|e| (Drop::Malformed, format!("not an Odometry: {e}")))?;
+        let odom =
+            Odometry::decode(payload).map_err(|e| (Drop::Malformed, format!("not an Odometry: {e}")))?;
         let Some(yaw) = odom.pose.orientation.yaw() else {
             return Err((
                 Drop::Malformed,
-                format!("orientation {:?} is not a rotation (not of unit length)", odom.pose.orientation),
+                format!(
+                    "orientation {:?} is not a rotation (not of unit length)",
+                    odom.pose.orientation
+                ),
             ));
         };
         if key_hash != Odometry::TYPE_HASH && self.stats.foreign_hash.is_none() {
@@ -393,7 +399,12 @@ mod tests {
 
     fn send(l: &mut Link, seq: i64, t: f64, delay_ms: f64) -> Result<(), (Drop, String)> {
         let s = stamp(t);
-        l.receive(&odom(t, s), Some(&att(seq, s)), Odometry::TYPE_HASH, at(t, delay_ms))
+        l.receive(
+            &odom(t, s),
+            Some(&att(seq, s)),
+            Odometry::TYPE_HASH,
+            at(t, delay_ms),
+        )
     }
 
     #[test]
@@ -411,7 +422,10 @@ mod tests {
         assert!((o.odom_rate_hz.unwrap() - 20.0 / 1.02).abs() < 1e-6);
         let q = o.latency_ms.unwrap();
         // Latencies 10..30 ms: nearest-rank median is the 11th, 20 ms.
-        assert!((q.p50 - 20.0).abs() < 1e-3 && (q.max - 30.0).abs() < 1e-3, "{q:?}");
+        assert!(
+            (q.p50 - 20.0).abs() < 1e-3 && (q.max - 30.0).abs() < 1e-3,
+            "{q:?}"
+        );
         assert_eq!(o.odom_loss, Some(0.0));
     }
 
@@ -440,15 +454,28 @@ mod tests {
         send(&mut l, 2, 1.0, 5.0).unwrap();
         // Without an attachment the header stamp orders them.
         let s = stamp(0.9);
-        let e = l.receive(&odom(0.9, s), None, Odometry::TYPE_HASH, at(0.9, 120.0)).unwrap_err();
+        let e = l
+            .receive(&odom(0.9, s), None, Odometry::TYPE_HASH, at(0.9, 120.0))
+            .unwrap_err();
         assert_eq!(e.0, Drop::Stale);
-        let e = l.receive(&[0, 1, 0, 0, 1], None, Odometry::TYPE_HASH, at(1.1, 1.0)).unwrap_err();
+        let e = l
+            .receive(&[0, 1, 0, 0, 1], None, Odometry::TYPE_HASH, at(1.1, 1.0))
+            .unwrap_err();
         assert_eq!(e.0, Drop::Malformed);
         assert!(e.1.contains("header.stamp.sec"), "{}", e.1);
         let e = l
-            .receive(&odom(1.2, stamp(1.2)), Some(&[1, 2, 3]), Odometry::TYPE_HASH, at(1.2, 1.0))
+            .receive(
+                &odom(1.2, stamp(1.2)),
+                Some(&[1, 2, 3]),
+                Odometry::TYPE_HASH,
+                at(1.2, 1.0),
+            )
             .unwrap_err();
-        assert!(e.0 == Drop::Malformed && e.1.contains("attachment of 3 bytes"), "{}", e.1);
+        assert!(
+            e.0 == Drop::Malformed && e.1.contains("attachment of 3 bytes"),
+            "{}",
+            e.1
+        );
         let mut bad = Odometry::default();
         bad.pose.orientation = Quaternion {
             x: 0.0,
@@ -457,7 +484,9 @@ mod tests {
             w: 0.0,
         };
         bad.header.stamp = Time::from_nanos(stamp(1.3)).unwrap();
-        let e = l.receive(&bad.encode(), None, Odometry::TYPE_HASH, at(1.3, 1.0)).unwrap_err();
+        let e = l
+            .receive(&bad.encode(), None, Odometry::TYPE_HASH, at(1.3, 1.0))
+            .unwrap_err();
         assert!(e.1.contains("not a rotation"), "{}", e.1);
         let o = l.observed();
         assert_eq!((o.dropped_stale, o.dropped_malformed, o.odom_accepted), (2, 3, 1));
@@ -489,7 +518,8 @@ mod tests {
             gid: [1; 16],
         }
         .encode();
-        l.receive(&odom(0.1, s), Some(&a), Odometry::TYPE_HASH, at(0.1, 1.0)).unwrap();
+        l.receive(&odom(0.1, s), Some(&a), Odometry::TYPE_HASH, at(0.1, 1.0))
+            .unwrap();
         assert_eq!(l.observed().odom_lost, 0);
     }
 

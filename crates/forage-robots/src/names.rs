@@ -93,7 +93,12 @@ pub fn robot_topics(pattern: &str, id: u32) -> Result<RobotTopics, String> {
 /// `<domain>/<name less its leading slash>/<DDS type name>/<type hash>`,
 /// e.g. `0/robot_3/cmd_vel/geometry_msgs::msg::dds_::Twist_/RIHS01_9c45...`.
 pub fn topic_key<M: Message>(domain: u32, name: &str) -> String {
-    format!("{domain}/{}/{}/{}", name.trim_start_matches('/'), M::DDS_NAME, M::TYPE_HASH)
+    format!(
+        "{domain}/{}/{}/{}",
+        name.trim_start_matches('/'),
+        M::DDS_NAME,
+        M::TYPE_HASH
+    )
 }
 
 /// The key expression forage subscribes to for topic `name` of type `M`:
@@ -224,7 +229,10 @@ impl Attachment {
             ));
         }
         if bytes[16] != GID_SIZE as u8 {
-            return Err(format!("attachment's GID length is {}, not {GID_SIZE}", bytes[16]));
+            return Err(format!(
+                "attachment's GID length is {}, not {GID_SIZE}",
+                bytes[16]
+            ));
         }
         let i64_at = |i: usize| {
             let mut b = [0; 8];
@@ -269,7 +277,10 @@ mod tests {
         assert_eq!(t.namespace, "/robot_3");
         assert_eq!(t.odom, "/robot_3/odom");
         assert_eq!(t.cmd_vel, "/robot_3/cmd_vel");
-        assert_eq!(robot_topics("/lab/tb{id}", 12).unwrap().cmd_vel, "/lab/tb12/cmd_vel");
+        assert_eq!(
+            robot_topics("/lab/tb{id}", 12).unwrap().cmd_vel,
+            "/lab/tb12/cmd_vel"
+        );
         let e = robot_topics("{id}", 0).unwrap_err();
         assert!(e.contains("starts with a digit"), "{e}");
     }

@@ -13,7 +13,11 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+    TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
 }
 
 #[test]
@@ -37,9 +41,17 @@ fn the_fleet_follows_commands_and_reports_odometry_over_zenoh() {
             latency_s: 0.02,
             ..FleetOptions::default()
         };
-        let r = fleet::run(&mut router, 2, "robot_{id}", opts, &fleet_stop, &mut |_| {}, &mut || {
-            let _ = ready_tx.send(());
-        });
+        let r = fleet::run(
+            &mut router,
+            2,
+            "robot_{id}",
+            opts,
+            &fleet_stop,
+            &mut |_| {},
+            &mut || {
+                let _ = ready_tx.send(());
+            },
+        );
         router.close();
         r
     });
@@ -83,7 +95,11 @@ fn the_fleet_follows_commands_and_reports_odometry_over_zenoh() {
     assert_eq!(sequences[0], 1);
     assert!(sequences.windows(2).all(|w| w[1] == w[0] + 1), "{sequences:?}");
     // About 20 Hz for about 3 s.
-    assert!((40..=70).contains(&sequences.len()), "{} samples", sequences.len());
+    assert!(
+        (40..=70).contains(&sequences.len()),
+        "{} samples",
+        sequences.len()
+    );
     // Moving on a circle of radius 2.5 m: after t seconds of motion it is at
     // (r sin wt, r (1 - cos wt)); t is a little under 3 s.
     let p = odom.pose.position;
@@ -91,7 +107,10 @@ fn the_fleet_follows_commands_and_reports_odometry_over_zenoh() {
     let t = yaw / 0.2;
     assert!((2.0..3.0).contains(&t), "yaw {yaw}");
     assert!((p.x - 2.5 * (0.2 * t).sin()).abs() < 1e-6, "{p:?} at t = {t}");
-    assert!((p.y - 2.5 * (1.0 - (0.2 * t).cos())).abs() < 1e-6, "{p:?} at t = {t}");
+    assert!(
+        (p.y - 2.5 * (1.0 - (0.2 * t).cos())).abs() < 1e-6,
+        "{p:?} at t = {t}"
+    );
     assert_eq!(odom.twist.twist, Twist::drive(0.5, 0.2));
     assert_eq!(odom.header.stamp.nanos(), att.source_timestamp_ns);
     assert_eq!(odom.header.frame_id, "odom");

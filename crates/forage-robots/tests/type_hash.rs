@@ -60,7 +60,9 @@ fn definition(ty: &str) -> Vec<Field> {
     let xyz = || vec![f("x", DOUBLE), f("y", DOUBLE), f("z", DOUBLE)];
     match ty {
         "geometry_msgs/msg/Vector3" | "geometry_msgs/msg/Point" => xyz(),
-        "geometry_msgs/msg/Quaternion" => vec![f("x", DOUBLE), f("y", DOUBLE), f("z", DOUBLE), f("w", DOUBLE)],
+        "geometry_msgs/msg/Quaternion" => {
+            vec![f("x", DOUBLE), f("y", DOUBLE), f("z", DOUBLE), f("w", DOUBLE)]
+        }
         "geometry_msgs/msg/Twist" => vec![
             nested("linear", "geometry_msgs/msg/Vector3"),
             nested("angular", "geometry_msgs/msg/Vector3"),
@@ -70,13 +72,22 @@ fn definition(ty: &str) -> Vec<Field> {
             nested("orientation", "geometry_msgs/msg/Quaternion"),
         ],
         "geometry_msgs/msg/PoseWithCovariance" => {
-            vec![nested("pose", "geometry_msgs/msg/Pose"), doubles("covariance", 36)]
+            vec![
+                nested("pose", "geometry_msgs/msg/Pose"),
+                doubles("covariance", 36),
+            ]
         }
         "geometry_msgs/msg/TwistWithCovariance" => {
-            vec![nested("twist", "geometry_msgs/msg/Twist"), doubles("covariance", 36)]
+            vec![
+                nested("twist", "geometry_msgs/msg/Twist"),
+                doubles("covariance", 36),
+            ]
         }
         "builtin_interfaces/msg/Time" => vec![f("sec", INT32), f("nanosec", UINT32)],
-        "std_msgs/msg/Header" => vec![nested("stamp", "builtin_interfaces/msg/Time"), f("frame_id", STRING)],
+        "std_msgs/msg/Header" => vec![
+            nested("stamp", "builtin_interfaces/msg/Time"),
+            f("frame_id", STRING),
+        ],
         "nav_msgs/msg/Odometry" => vec![
             nested("header", "std_msgs/msg/Header"),
             f("child_frame_id", STRING),
@@ -112,7 +123,11 @@ fn description_json(ty: &str) -> String {
 fn rihs01(ty: &str) -> String {
     let mut refs = std::collections::BTreeSet::new();
     referenced(ty, &mut refs);
-    let refs = refs.iter().map(|r| description_json(r)).collect::<Vec<_>>().join(", ");
+    let refs = refs
+        .iter()
+        .map(|r| description_json(r))
+        .collect::<Vec<_>>()
+        .join(", ");
     let text = format!(
         "{{\"type_description\": {}, \"referenced_type_descriptions\": [{refs}]}}",
         description_json(ty)

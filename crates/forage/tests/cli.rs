@@ -746,3 +746,16 @@ fn progress_bar_only_on_a_terminal_and_not_with_q() {
         .collect();
     assert_eq!(tty_lines, plain_lines, "the bar does not change the run");
 }
+
+#[cfg(not(feature = "robots"))]
+#[test]
+fn fleet_without_the_robots_feature_says_how_to_build_it() {
+    let o = forage(&["fleet", "e1-homogeneous"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("needs the cargo feature `robots`"), "{err}");
+    assert!(
+        err.contains("cargo build --release -p forage --features robots"),
+        "{err}"
+    );
+}

@@ -58,15 +58,24 @@ pub struct Args {
 }
 
 /// `ID@S`.
+#[cfg(any(feature = "robots", test))]
 fn parse_kill(s: &str) -> Result<(u32, f64), Failure> {
     let bad = || Failure::input(format!("--kill {s}: write ID@SECONDS, e.g. --kill 2@20"));
     let (id, t) = s.split_once('@').ok_or_else(bad)?;
-    Ok((id.trim().parse().map_err(|_| bad())?, t.trim().parse().map_err(|_| bad())?))
+    Ok((
+        id.trim().parse().map_err(|_| bad())?,
+        t.trim().parse().map_err(|_| bad())?,
+    ))
 }
 
 /// `ID@A-B`.
+#[cfg(any(feature = "robots", test))]
 fn parse_silence(s: &str) -> Result<(u32, f64, f64), Failure> {
-    let bad = || Failure::input(format!("--silence {s}: write ID@FROM-TO in seconds, e.g. --silence 1@10-15"));
+    let bad = || {
+        Failure::input(format!(
+            "--silence {s}: write ID@FROM-TO in seconds, e.g. --silence 1@10-15"
+        ))
+    };
     let (id, span) = s.split_once('@').ok_or_else(bad)?;
     let (a, b) = span.split_once('-').ok_or_else(bad)?;
     Ok((
@@ -77,13 +86,16 @@ fn parse_silence(s: &str) -> Result<(u32, f64, f64), Failure> {
 }
 
 /// `--domain`, else `ROS_DOMAIN_ID`, else 0.
+#[cfg(feature = "robots")]
 pub fn domain(flag: Option<u32>) -> Result<u32, Failure> {
     if let Some(d) = flag {
         return Ok(d);
     }
     match std::env::var("ROS_DOMAIN_ID") {
         Ok(v) if !v.trim().is_empty() => v.trim().parse().map_err(|_| {
-            Failure::input(format!("ROS_DOMAIN_ID is `{v}`, not a domain id (a whole number, e.g. 0)"))
+            Failure::input(format!(
+                "ROS_DOMAIN_ID is `{v}`, not a domain id (a whole number, e.g. 0)"
+            ))
         }),
         _ => Ok(0),
     }
@@ -105,12 +117,17 @@ pub fn run(a: Args) -> Result<(), Failure> {
         noise_m: a.noise,
         noise_rad: a.yaw_noise,
         kills: a.kill.iter().map(|k| parse_kill(k)).collect::<Result<_, _>>()?,
-        silences: a.silence.iter().map(|k| parse_silence(k)).collect::<Result<_, _>>()?,
+        silences: a
+            .silence
+            .iter()
+            .map(|k| parse_silence(k))
+            .collect::<Result<_, _>>()?,
         cmd_timeout_s: a.cmd_timeout,
         seed,
     };
     opts.check(robots).map_err(Failure::input)?;
-    forage_robots::names::robot_topics(&a.namespace, 0).map_err(|e| Failure::input(format!("--namespace: {e}")))?;
+    forage_robots::names::robot_topics(&a.namespace, 0)
+        .map_err(|e| Failure::input(format!("--namespace: {e}")))?;
     forage_robots::bus::check_endpoint(&a.listen).map_err(|e| Failure::input(format!("--listen: {e}")))?;
     let stop = stop_on_signals()?;
     let mut bus = Bus::open(
@@ -126,15 +143,23 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let mut ready = false;
     let summary = {
         let mut note = |line: &str| crate::out::err_line(&format!("warning: {line}"));
-        let result = fleet::run(&mut bus, robots, &a.namespace, opts, &stop, &mut note, &mut || {
-            if !ready {
-                ready = true;
-                let _ = crate::out::print(&format!(
-                    "forage fleet: {robots} robots on {} (Ctrl-C to stop)\n",
-                    a.listen
-                ));
-            }
-        });
+        let result = fleet::run(
+            &mut bus,
+            robots,
+            &a.namespace,
+            opts,
+            &stop,
+            &mut note,
+            &mut || {
+                if !ready {
+                    ready = true;
+                    let _ = crate::out::print(&format!(
+                        "forage fleet: {robots} robots on {} (Ctrl-C to stop)\n",
+                        a.listen
+                    ));
+                }
+            },
+        );
         bus.close();
         result.map_err(Failure::runtime)?
     };
