@@ -1,13 +1,14 @@
 //! Changes made by hand while a mission runs -- the viewer's live mode and
 //! the Python module's `Simulation.inject` -- and the one check every
-//! change goes through: [`check`], which [`Simulation::inject`] runs before
-//! it applies anything, so a refused change leaves the mission as it was.
+//! change goes through: [`check`], which [`crate::Simulation::inject`] runs
+//! before it applies anything, so a refused change leaves the mission as it
+//! was.
 
 use crate::geom::{Obstacle, Rect, Vec2};
 use crate::id::{KindId, RobotId};
-use crate::metrics::EndReason;
+use crate::mission::clock::EndReason;
+use crate::mission::Mission;
 use crate::scenario::{defaults, EventAction, Placement, PuckGroup, Scenario, Shape};
-use crate::sim::Simulation;
 use std::fmt;
 
 /// A change made while the mission runs.
@@ -116,19 +117,18 @@ impl fmt::Display for EditError {
 
 impl std::error::Error for EditError {}
 
-/// Whether `sim` takes `action` now: the mission has not ended for good,
+/// Whether mission `m` takes `action` now: the mission has not ended for good,
 /// a puck is of a kind that exists, liftable, inside the arena and clear of
 /// obstacles, an obstacle has a size, lies inside the arena and covers no
 /// home, a failed robot exists and works, kind fractions sum to 1. A
 /// scenario file's events are checked when the file is read, with the
 /// file's positions (forage-scenario); this is the check for changes made
 /// while the mission runs.
-pub fn check(sim: &Simulation, action: &EventAction) -> Result<(), EditError> {
-    if let Some(e @ (EndReason::MaxTime | EndReason::NoRobotLeft)) = sim.ended() {
+pub fn check(m: &Mission, action: &EventAction) -> Result<(), EditError> {
+    if let Some(e) = m.clock.ended.filter(|e| e.is_final()) {
         return Err(EditError::Ended(e));
     }
-    let sc = sim.scenario();
-    let w = sim.world();
+    let (sc, w) = (&m.scenario, &m.world);
     match action {
         EventAction::AddPucks(g) => {
             if w.kinds.get(g.kind).is_none() {
@@ -187,7 +187,7 @@ pub fn check(sim: &Simulation, action: &EventAction) -> Result<(), EditError> {
             None => {
                 return Err(EditError::NoRobot {
                     robot: *robot,
-                    time: sim.time(),
+                    time: m.clock.time,
                 })
             }
             Some(r) if !r.alive => return Err(EditError::RobotFailed(*robot)),
@@ -206,33 +206,23 @@ pub fn check(sim: &Simulation, action: &EventAction) -> Result<(), EditError> {
     Ok(())
 }
 
-impl Simulation {
-    /// The event `edit` becomes ([`Simulation::inject`] checks it).
-    pub fn edit_action(&self, edit: &Edit) -> EventAction {
-        match *edit {
-            Edit::AddPuck { kind, x, y } => {
-                let kind = KindId(saturating_u32(kind));
-                let (shape, size, radius) = puck_look(self.scenario(), kind);
-                EventAction::AddPucks(PuckGroup {
-                    kind,
-                    shape,
-                    size,
-                    radius,
-                    placement: Placement::At(vec![Vec2::new(x, y)]),
-                })
-            }
-            Edit::AddObstacle(o) => EventAction::AddObstacle(o),
-            Edit::FailRobot(robot) => EventAction::FailRobot {
-                robot: RobotId(saturating_u32(robot)),
-            },
+/// The event `edit` becomes in a mission of `sc` (checked when applied).
+pub fn action(sc: &Scenario, edit: &Edit) -> EventAction {
+    match *edit {
+        Edit::AddPuck { kind, x, y } => {
+            let kind = KindId(saturating_u32(kind));
+            let (shape, size, radius) = puck_look(sc, kind);
+            EventAction::AddPucks(PuckGroup {
+                kind,
+                shape,
+                size,
+                radius,
+                placement: Placement::At(vec![Vec2::new(x, y)]),
+            })
         }
-    }
-
-    /// Checks `edit` and applies it now ([`Simulation::inject`]); nothing
-    /// changes when it is refused. `Ok(Some(warning))`: applied, but a robot
-    /// or puck the new obstacle covers found no free place nearby.
-    pub fn apply_edit(&mut self, edit: &Edit) -> Result<Option<String>, EditError> {
-        let action = self.edit_action(edit);
-        self.inject(action)
+        Edit::AddObstacle(o) => EventAction::AddObstacle(o),
+        Edit::FailRobot(robot) => EventAction::FailRobot {
+            robot: RobotId(saturating_u32(robot)),
+        },
     }
 }

@@ -1,9 +1,11 @@
 //! forage-core: the simulation of multi-robot multi-foraging.
 //!
 //! Data flows one way: a validated [`scenario::Scenario`] builds a
-//! [`world::World`]; [`sim::Simulation::step`] runs events -> sense ->
-//! decide -> apply -> move and resolve contacts -> record; [`metrics`] turns
-//! the run into a [`metrics::Report`]. This crate does no I/O.
+//! [`mission::Mission`] (the world and the rest of the mission's state);
+//! the [`step::Pipeline`] runs events -> sense -> decide -> apply -> move
+//! and resolve contacts -> record over it; [`metrics`] turns the run into a
+//! [`metrics::Report`]. [`sim::Simulation`] holds a mission, its pipeline
+//! and its allocator behind one handle. This crate does no I/O.
 
 pub mod allocation;
 pub mod assignment;
@@ -16,6 +18,7 @@ pub mod grid;
 pub mod id;
 pub mod log;
 pub mod metrics;
+pub mod mission;
 pub mod motion;
 pub mod respawn;
 pub mod rng;
@@ -28,6 +31,8 @@ pub mod text;
 pub mod world;
 
 pub use metrics::Report;
+pub use mission::Mission;
 pub use scenario::Scenario;
 pub use sim::Simulation;
+pub use step::Pipeline;
 pub use world::BuildError;

@@ -1,6 +1,8 @@
 //! What a mission measures, and the report built from it.
 
 use crate::id::PuckId;
+pub use crate::mission::clock::EndReason;
+use crate::mission::Mission;
 use serde::Serialize;
 
 /// Running figures for one robot, updated by the step loop.
@@ -48,32 +50,6 @@ impl RobotMetrics {
             claims: 0,
             abandoned: 0,
             messages: 0,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
-#[serde(rename_all = "snake_case")]
-pub enum EndReason {
-    /// Every puck delivered and every working robot stopped.
-    AllDelivered,
-    MaxTime,
-    /// Every robot failed with pucks left.
-    NoRobotLeft,
-    /// Every working robot stopped, pucks are left that none of them may
-    /// take, and no event is pending (e.g. `switch = "never"` after a
-    /// specialist failed).
-    Stalled,
-}
-
-impl EndReason {
-    pub fn name(self) -> &'static str {
-        match self {
-            EndReason::AllDelivered => "all_delivered",
-            EndReason::MaxTime => "max_time",
-            EndReason::NoRobotLeft => "no_robot_left",
-            EndReason::Stalled => "stalled",
         }
     }
 }
@@ -133,7 +109,7 @@ pub struct KindThroughput {
 pub struct MissionReport {
     /// `complete` (forage every puck once) or `continuous` (delivered pucks
     /// respawn; the mission runs to max_time).
-    pub mission: crate::scenario::Mission,
+    pub mission: crate::scenario::MissionMode,
     /// Time of the last delivery when every puck was delivered; otherwise the end time.
     pub completion_time_s: f64,
     /// When the simulation stopped.
@@ -192,19 +168,19 @@ pub struct Report {
     pub series: Option<crate::series::Series>,
 }
 
-/// The report of `sim` as of now (final once the mission has ended):
+/// The report of mission `m` as of now (final once it has ended):
 /// everything it says is computed here, from the world and the log.
-pub fn report(sim: &crate::sim::Simulation) -> Report {
-    let w = sim.world();
-    let end = sim.time();
+pub fn report(m: &Mission) -> Report {
+    let w = &m.world;
+    let end = m.clock.time;
     let delivered = w
         .pucks
         .iter()
         .filter(|p| matches!(p.state, crate::world::PuckState::Delivered(_)))
         .count();
     // The delivery curve, from the log (which keeps ids, not names).
-    let deliveries: Vec<Delivery> = sim
-        .log()
+    let deliveries: Vec<Delivery> = m
+        .log
         .deliveries()
         .iter()
         .map(|d| Delivery {
@@ -257,7 +233,7 @@ pub fn report(sim: &crate::sim::Simulation) -> Report {
     let last_delivery = deliveries.last().map_or(0.0, |d| d.time_s);
     let per_min = |n: usize| if end > 0.0 { n as f64 * 60.0 / end } else { 0.0 };
     let mission = MissionReport {
-        mission: sim.scenario().mission,
+        mission: m.scenario.mission,
         completion_time_s: if delivered == w.pucks.len() {
             last_delivery
         } else {
@@ -276,9 +252,9 @@ pub fn report(sim: &crate::sim::Simulation) -> Report {
         messages: robots.iter().map(|r| r.messages).sum(),
         robots: robots.len(),
         failed_robots: robots.iter().filter(|r| r.failed).count(),
-        steps: sim.steps(),
-        end_reason: sim.ended().unwrap_or(EndReason::MaxTime),
-        respawned: sim.respawned(),
+        steps: m.clock.step,
+        end_reason: m.clock.ended.unwrap_or(EndReason::MaxTime),
+        respawned: m.schedule.respawned,
         throughput_per_min: per_min(deliveries.len()),
         throughput_by_kind: w
             .kinds
@@ -295,13 +271,13 @@ pub fn report(sim: &crate::sim::Simulation) -> Report {
     };
     Report {
         schema_version: SCHEMA_VERSION,
-        scenario: sim.scenario().name.clone(),
-        seed: sim.scenario().seed,
-        dt: sim.scenario().dt,
+        scenario: m.scenario.name.clone(),
+        seed: m.scenario.seed,
+        dt: m.scenario.dt,
         mission,
         robots,
         deliveries,
-        warnings: sim.warnings().to_vec(),
-        series: sim.series().cloned(),
+        warnings: m.warnings.clone(),
+        series: m.series.as_ref().map(|r| r.series().clone()),
     }
 }

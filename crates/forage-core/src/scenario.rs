@@ -26,7 +26,7 @@ pub struct Scenario {
     pub allocation: AllocationSpec,
     pub events: Vec<Event>,
     /// When the mission ends and what a delivered puck does.
-    pub mission: Mission,
+    pub mission: MissionMode,
     /// Copies of the world laid side by side (the scale generator): the
     /// arena, homes, obstacles, pucks and start point describe one tile;
     /// robots are dealt to the tiles' start points round-robin. Events use
@@ -45,10 +45,13 @@ pub struct Output {
 }
 
 /// The mission mode.
+// (`mission = "complete" | "continuous"`; named `Mission` in the report's
+// schema, as it was before `mission::Mission` took the name.)
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[cfg_attr(feature = "schema", schemars(rename = "Mission"))]
 #[serde(rename_all = "snake_case")]
-pub enum Mission {
+pub enum MissionMode {
     /// The dissertation's missions: the pucks are foraged once; the mission
     /// ends when all are delivered and the robots have stopped (or at
     /// `max_time`). Completion time is the measure.
@@ -60,11 +63,11 @@ pub enum Mission {
     Continuous,
 }
 
-impl Mission {
+impl MissionMode {
     pub fn name(self) -> &'static str {
         match self {
-            Mission::Complete => "complete",
-            Mission::Continuous => "continuous",
+            MissionMode::Complete => "complete",
+            MissionMode::Continuous => "continuous",
         }
     }
 }

@@ -157,6 +157,17 @@ pub struct World {
     pub fsa: CompiledFsa,
 }
 
+/// What a robot senses of the world besides the other robots: the
+/// world's parts a decision reads while the robots themselves are being
+/// written.
+#[derive(Clone, Copy)]
+pub struct Scene<'a> {
+    pub kinds: &'a IdVec<KindId, String>,
+    pub homes: &'a IdVec<HomeId, Home>,
+    pub obstacles: &'a [Obstacle],
+    pub pucks: &'a IdVec<PuckId, Puck>,
+}
+
 /// The scenario describes a world that cannot be built.
 #[derive(Clone, Debug, PartialEq)]
 pub enum BuildError {
@@ -773,6 +784,16 @@ impl World {
             covered = f64::max(covered, hi);
         }
         covered >= TAU
+    }
+
+    /// Everything but the robots, as a robot senses it.
+    pub fn scene(&self) -> Scene<'_> {
+        Scene {
+            kinds: &self.kinds,
+            homes: &self.homes,
+            obstacles: self.obstacles.as_slice(),
+            pucks: &self.pucks,
+        }
     }
 
     /// Counts of pucks by state: (free, claimed, carried, delivered).

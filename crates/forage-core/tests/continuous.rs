@@ -9,14 +9,14 @@ use forage_core::id::KindId;
 use forage_core::id::PuckId;
 use forage_core::metrics::EndReason;
 use forage_core::respawn;
-use forage_core::scenario::{Event, EventAction, Mission, Placement, Scenario, TeamKind};
+use forage_core::scenario::{Event, EventAction, MissionMode, Placement, Scenario, TeamKind};
 use forage_core::world::PuckState;
 use forage_core::Simulation;
 
 /// Two kinds in a small arena, one shared home, continuous.
 fn continuous(robots: usize, pucks: &[usize], seed: u64) -> Scenario {
     let mut sc = common::arena_mission(18.0, 16.0, robots, pucks, false, TeamKind::Homogeneous, seed);
-    sc.mission = Mission::Continuous;
+    sc.mission = MissionMode::Continuous;
     sc.max_time = 400.0;
     sc
 }
@@ -41,7 +41,7 @@ fn delivered_pucks_respawn_in_their_region_and_the_mission_runs_to_max_time() {
         let w = sim.world();
         assert_eq!(rep.mission.end_reason, EndReason::MaxTime, "seed {seed}");
         assert_eq!(rep.mission.end_time_s, 400.0);
-        assert_eq!(rep.mission.mission, Mission::Continuous);
+        assert_eq!(rep.mission.mission, MissionMode::Continuous);
         assert!(
             rep.mission.delivered >= 10,
             "seed {seed}: only {} deliveries",
@@ -120,7 +120,7 @@ fn a_complete_mission_reports_no_respawns() {
     let rep = sim.run();
     assert_eq!(rep.mission.end_reason, EndReason::AllDelivered);
     assert_eq!((rep.mission.respawned, sim.world().pucks.len()), (0, 3));
-    assert_eq!(rep.mission.mission, Mission::Complete);
+    assert_eq!(rep.mission.mission, MissionMode::Complete);
 }
 
 /// Pucks in play per kind, and free pucks per kind.

@@ -16,7 +16,7 @@ use forage_core::id::KindId;
 use forage_core::id::RobotId;
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{
-    defaults, Claims, Contacts, Event, EventAction, Kinematics, Mission, Placement, PuckGroup, Scenario,
+    defaults, Claims, Contacts, Event, EventAction, Kinematics, MissionMode, Placement, PuckGroup, Scenario,
     Shape, Switch, TeamKind,
 };
 use forage_core::Simulation;
@@ -227,7 +227,7 @@ fn build(p: &Params) -> Scenario {
         .filter(|o| clear_of(o, start, 2.5) && homes.iter().all(|&(c, r)| clear_of(o, c, r + 1.0)))
         .collect();
     if p.continuous {
-        sc.mission = Mission::Continuous;
+        sc.mission = MissionMode::Continuous;
     }
     if let Some((at, f0, redraw)) = p.kind_step {
         // Kind 0 gets f0, the rest share what is left evenly.

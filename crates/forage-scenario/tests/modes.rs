@@ -1,7 +1,7 @@
 //! `mission = "continuous"` and the `kind_fractions` event: what they read
 //! into and the errors a user sees.
 
-use forage_core::scenario::{EventAction, Mission};
+use forage_core::scenario::{EventAction, MissionMode};
 use forage_scenario::parse_str;
 
 const WORLD: &str = r#"
@@ -25,12 +25,12 @@ count = 2
 #[test]
 fn continuous_missions_and_step_changes_read_into_core_types() {
     let s = parse_str(WORLD, "m.toml").unwrap();
-    assert_eq!(s.mission, Mission::Complete);
+    assert_eq!(s.mission, MissionMode::Complete);
     let text = format!(
         "mission = \"continuous\"\n{WORLD}\n[[events]]\nat = 50\nkind_fractions = {{ red = 0.25, green = 0.75 }}\n\n[[events]]\nat = 60\nkind_fractions = {{ green = 1 }}\nredraw_free = false\n"
     );
     let s = parse_str(&text, "m.toml").unwrap();
-    assert_eq!(s.mission, Mission::Continuous);
+    assert_eq!(s.mission, MissionMode::Continuous);
     assert_eq!(
         s.events.iter().map(|e| e.action.clone()).collect::<Vec<_>>(),
         vec![

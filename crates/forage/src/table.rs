@@ -2,7 +2,7 @@
 //! Table 4.9, then the mission summary.
 
 use forage_core::metrics::{EndReason, Report};
-use forage_core::scenario::Mission;
+use forage_core::scenario::MissionMode;
 use forage_core::Scenario;
 use std::fmt::Write;
 
@@ -19,7 +19,7 @@ pub fn count(n: usize, noun: &str) -> String {
 /// the built world, so a `[scale]` scenario shows all its copies).
 pub fn header(r: &Report, homes: usize) -> String {
     let m = &r.mission;
-    if m.mission == Mission::Continuous {
+    if m.mission == MissionMode::Continuous {
         return format!(
             "Mission {} (seed {}, continuous): {}, {} in play, {}\n\n",
             r.scenario,
@@ -86,7 +86,7 @@ pub fn summary(sc: &Scenario, r: &Report) -> String {
         EndReason::NoRobotLeft => "no working robot left".to_string(),
         EndReason::Stalled => "stalled: the pucks left are of kinds no working robot may take".to_string(),
     };
-    if m.mission == Mission::Continuous {
+    if m.mission == MissionMode::Continuous {
         // Delivered pucks respawn: throughput, not completion, is the measure.
         let by_kind: Vec<String> = m
             .throughput_by_kind

@@ -4,7 +4,7 @@
 
 use forage_core::geom::{Rect, Region, Vec2};
 use forage_core::metrics::EndReason;
-use forage_core::scenario::{Claims, Mission, Placement};
+use forage_core::scenario::{Claims, MissionMode, Placement};
 use forage_core::Simulation;
 
 /// Scale scenarios of at least this many robots are only built and stepped.
@@ -34,7 +34,7 @@ fn every_shipped_scenario_delivers_every_puck() {
         };
         let r = sim.run();
         let m = &r.mission;
-        if m.mission == Mission::Continuous {
+        if m.mission == MissionMode::Continuous {
             // Runs to max_time, delivering all along; every delivery respawns.
             if m.end_reason != EndReason::MaxTime || m.delivered == 0 || m.respawned != m.delivered {
                 failures.push(format!(
@@ -115,7 +115,7 @@ fn scale_scenarios_keep_the_dissertations_density() {
 fn argos_foraging_is_argos_s_workload_and_forages() {
     let (sc, _) = forage_scenario::load("argos-foraging").unwrap();
     assert_eq!((sc.arena.width, sc.arena.height, sc.dt), (4.0, 4.0, 0.1));
-    assert_eq!(sc.mission, Mission::Continuous);
+    assert_eq!(sc.mission, MissionMode::Continuous);
     assert_eq!((sc.robots.count, sc.robots.body.radius), (20, 0.085));
     assert_eq!(sc.allocation.claims, Claims::None);
     // The nest: ARGoS's x < -1 m of a 4 m arena centred on the origin.

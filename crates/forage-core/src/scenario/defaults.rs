@@ -20,7 +20,7 @@ pub const DT: f64 = 0.1;
 /// `max_time`, s: MissionLab's "mission expiration time".
 pub const MAX_TIME: f64 = 3600.0;
 /// `mission`: the dissertation's missions, every puck foraged once.
-pub const MISSION: Mission = Mission::Complete;
+pub const MISSION: MissionMode = MissionMode::Complete;
 /// `profile`: `"forage"` (not `"missionlab"`).
 pub const MISSIONLAB_PROFILE: bool = false;
 /// `name` when the scenario has no name and no file name to take it from.

@@ -1,72 +1,29 @@
-//! A running mission: the state that defines it and the calls that read,
-//! change and advance it. The step itself is the pipeline in [`crate::step`];
-//! its caches and buffers are [`scratch::StepScratch`]; the report is
-//! [`crate::metrics::report`].
-
-pub(crate) mod scratch;
+//! A running mission behind one handle: the [`Mission`] (its state), the
+//! [`Pipeline`] that steps it (caches, buffers and threads) and the
+//! allocator that decides for its robots. The CLI, the Python module and
+//! the viewer use this facade; the state and the step are in
+//! [`crate::mission`] and [`crate::step`].
 
 use crate::allocation::{self, Allocator, Candidate, Memory};
-use crate::edit::EditError;
-use crate::events::{self, Scheduled};
-use crate::geom::Vec2;
-use crate::grid::Grid;
+use crate::edit::{self, Edit, EditError};
 use crate::id::{IdVec, RobotId};
 use crate::log::EventLog;
-use crate::metrics::{EndReason, Report};
-use crate::rng::{self, SimRng};
+use crate::metrics::Report;
+use crate::mission::clock::EndReason;
+use crate::mission::Mission;
 use crate::scenario::{EventAction, Scenario};
-use crate::sensing::View;
-use crate::series::{Recorder, Series};
-use crate::step::workers::Workers;
-use crate::world::{BuildError, PuckState, World};
-use scratch::StepScratch;
+use crate::series::Series;
+use crate::step::Pipeline;
+use crate::world::{BuildError, World};
 
-/// More threads than any machine this runs on has cores.
-pub const MAX_THREADS: usize = 1024;
+pub use crate::step::{time_lost, MAX_THREADS, PARALLEL_MIN_ROBOTS};
 
-pub use crate::step::{time_lost, PARALLEL_MIN_ROBOTS};
-
-/// A running mission. It holds the mission's state -- the scenario, the
-/// world, the allocator and its memories, the clock, the event schedule
-/// and the log of what happened -- and the step pipeline's scratch, which
-/// can always be rebuilt from the world.
+/// A running mission: its state, the pipeline that steps it and the
+/// allocator (see the module doc).
 pub struct Simulation {
-    pub(crate) scenario: Scenario,
-    pub(crate) world: World,
-    pub(crate) allocator: Box<dyn Allocator>,
-    /// Each robot's allocation memory, by id.
-    pub(crate) memories: IdVec<RobotId, Memory>,
-
-    // The clock.
-    pub(crate) step: u64,
-    pub(crate) time: f64,
-    pub(crate) ended: Option<EndReason>,
-
-    // The schedule: scenario events in time order, and the random streams
-    // of what events and respawns draw.
-    pub(crate) schedule: Vec<Scheduled>,
-    pub(crate) next_event: usize,
-    pub(crate) event_rng: SimRng,
-    /// The mix of kinds set by the last step change, if any.
-    pub(crate) kind_fractions: Option<Vec<f64>>,
-    pub(crate) respawn_rng: SimRng,
-    /// Delivered pucks that came back as new ones (continuous missions).
-    pub(crate) respawned: usize,
-
-    // The log.
-    /// What happened, step by step (see [`crate::log`]).
-    pub(crate) log: EventLog,
-    pub(crate) warnings: Vec<String>,
-    /// The time series, when `output.every` asks for one.
-    pub(crate) series: Option<Recorder>,
-
-    // How to run the step.
-    /// Threads for the parallel phases (1 = this thread only).
-    pub(crate) threads: usize,
-    /// Move every robot in the sequential contact pass (the reference
-    /// algorithm the parallel pass must reproduce; for tests).
-    pub(crate) reference_contacts: bool,
-    pub(crate) scratch: StepScratch,
+    mission: Mission,
+    pipeline: Pipeline,
+    allocator: Box<dyn Allocator>,
 }
 
 impl Simulation {
@@ -95,34 +52,11 @@ impl Simulation {
         scenario: Scenario,
         allocator: Box<dyn Allocator>,
     ) -> Result<Simulation, BuildError> {
-        let world = World::new(&scenario)?;
-        let mut event_rng = rng::stream(scenario.seed, rng::STREAM_EVENTS);
-        let schedule = events::schedule(&scenario, &world, &mut event_rng)?;
-        let series = scenario.output.every.map(|every| {
-            let mut rec = Recorder::new(every, &world);
-            rec.sample(0.0, &world, &[], None);
-            rec
-        });
+        let mission = Mission::new(scenario)?;
         Ok(Simulation {
+            pipeline: Pipeline::new(&mission),
+            mission,
             allocator,
-            memories: IdVec::new(),
-            step: 0,
-            time: 0.0,
-            ended: None,
-            schedule,
-            next_event: 0,
-            event_rng,
-            kind_fractions: None,
-            respawn_rng: rng::stream(scenario.seed, rng::STREAM_RESPAWN),
-            respawned: 0,
-            log: EventLog::new(),
-            warnings: Vec::new(),
-            series,
-            threads: 1,
-            reference_contacts: false,
-            scratch: StepScratch::new(&scenario, &world),
-            world,
-            scenario,
         })
     }
 
@@ -130,11 +64,7 @@ impl Simulation {
     /// are identical for any count; teams under [`PARALLEL_MIN_ROBOTS`]
     /// always run on one thread.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), String> {
-        if threads == 0 || threads > MAX_THREADS {
-            return Err(format!("threads must be 1 to {MAX_THREADS}, not {threads}"));
-        }
-        self.threads = threads;
-        Ok(())
+        self.pipeline.set_threads(threads)
     }
 
     /// Replaces the allocator the scenario's `allocation.strategy` chose,
@@ -148,35 +78,41 @@ impl Simulation {
     /// parallel contact pass is tested against); slower, same results.
     #[doc(hidden)]
     pub fn set_reference_contacts(&mut self, on: bool) {
-        self.reference_contacts = on;
+        self.pipeline.set_reference_contacts(on);
+    }
+
+    /// The mission's state: scenario, world, memories, clock, schedule,
+    /// log, series.
+    pub fn mission(&self) -> &Mission {
+        &self.mission
     }
 
     pub fn world(&self) -> &World {
-        &self.world
+        &self.mission.world
     }
     /// Each robot's allocation memory, by robot id (empty before the first
     /// step): what its strategy remembers, e.g. the kind a `lerman` robot
     /// forages and shows. Read by experiments that follow it over time.
-    pub fn memories(&self) -> &[crate::allocation::Memory] {
-        self.memories.as_slice()
+    pub fn memories(&self) -> &[Memory] {
+        self.mission.memories.as_slice()
     }
 
     pub fn scenario(&self) -> &Scenario {
-        &self.scenario
+        &self.mission.scenario
     }
     /// Simulated seconds elapsed.
     pub fn time(&self) -> f64 {
-        self.time
+        self.mission.clock.time
     }
     pub fn steps(&self) -> u64 {
-        self.step
+        self.mission.clock.step
     }
     pub fn ended(&self) -> Option<EndReason> {
-        self.ended
+        self.mission.clock.ended
     }
     /// Events that could not be carried out as written.
     pub fn warnings(&self) -> &[String] {
-        &self.warnings
+        &self.mission.warnings
     }
     /// What each robot perceives now, by robot id: the pucks it senses and
     /// may take (sensor range, field of view, occlusion, the claims it can
@@ -185,56 +121,12 @@ impl Simulation {
     /// robot. Read-only, for observers (the Python module's environment);
     /// builds its own puck grid: O(pucks + the pucks in the robots' view).
     pub fn perceived(&self) -> IdVec<RobotId, Vec<Candidate>> {
-        let (w, sc) = (&self.world, &self.scenario);
-        let on_ground = || w.pucks.iter().filter(|p| p.state.on_ground());
-        let cell = (sc.robots.body.sensor_range / 2.0)
-            .max(1.0)
-            .max((w.arena.width() * w.arena.height() / w.pucks.len().max(1) as f64).sqrt());
-        let mut puck_grid = Grid::new(w.arena.width(), w.arena.height(), cell);
-        puck_grid.rebuild(on_ground().map(|p| (p.id, p.pos)));
-        let positions: IdVec<RobotId, Vec2> = w.robots.iter().map(|r| r.pos).collect();
-        let mut free_by_kind = vec![0; w.kinds.len()];
-        let mut claimed = Vec::new();
-        for p in &w.pucks {
-            match p.state {
-                PuckState::Free => free_by_kind[p.kind.index()] += 1,
-                PuckState::Claimed(r) => claimed.push((p.kind, r)),
-                _ => {}
-            }
-        }
-        let view = View {
-            now: self.time,
-            kinds: &w.kinds,
-            homes: &w.homes,
-            home_grid: &self.scratch.home_grid,
-            max_home_radius: self.scratch.max_home_radius,
-            rect_homes: self.scratch.rect_homes,
-            obstacles: w.obstacles.as_slice(),
-            pucks: &w.pucks,
-            puck_grid: &puck_grid,
-            positions: &positions,
-            body: &sc.robots.body,
-            physics: &sc.physics,
-            claims: sc.allocation.claims,
-            switch: sc.robots.switch,
-            free_by_kind: &free_by_kind,
-            claimed: &claimed,
-        };
-        w.robots
-            .iter()
-            .map(|r| {
-                let mut out = Vec::new();
-                if r.alive {
-                    view.candidates(r, &mut out);
-                }
-                out
-            })
-            .collect()
+        self.pipeline.perceived(&self.mission)
     }
 
     /// Delivered pucks that came back as new ones (continuous missions).
     pub fn respawned(&self) -> usize {
-        self.respawned
+        self.mission.schedule.respawned
     }
 
     /// Applies an event now, outside the scenario's schedule: live mode drops
@@ -245,41 +137,23 @@ impl Simulation {
     /// `Ok(Some(warning))`: applied, but a robot or puck a new obstacle
     /// covers found no free place nearby.
     pub fn inject(&mut self, action: EventAction) -> Result<Option<String>, EditError> {
-        crate::edit::check(self, &action)?;
-        let scheduled = match action {
-            EventAction::AddPucks(group) => events::Action::AddPucks { group, spawn: None },
-            EventAction::AddObstacle(o) => events::Action::AddObstacle(o),
-            EventAction::AddRobots { count, near } => events::Action::AddRobots { count, near },
-            EventAction::FailRobot { robot } => events::Action::FailRobot { robot },
-            EventAction::SetKindFractions { fractions, redraw } => {
-                events::Action::SetKindFractions { fractions, redraw }
-            }
-        };
-        if let events::Action::SetKindFractions { fractions, .. } = &scheduled {
-            self.kind_fractions = Some(fractions.clone());
-        }
-        // A change between steps belongs to the step that runs next.
-        let (log, step, time) = (&mut self.log, self.step, self.time);
-        let warning = events::apply(
-            &scheduled,
-            &self.scenario,
-            &mut self.world,
-            self.time,
-            &mut self.event_rng,
-            &mut |e| log.push(step, time, e),
-        );
-        self.scratch.touched();
-        match warning {
-            // The obstacle stands; what it covers stayed where it was.
-            Some(w) if !matches!(scheduled, events::Action::AddObstacle(_)) => {
-                return Err(EditError::NotCarriedOut(w))
-            }
-            _ => {}
-        }
-        if matches!(self.ended, Some(EndReason::AllDelivered | EndReason::Stalled)) {
-            self.ended = None;
-        }
-        Ok(warning)
+        edit::check(&self.mission, &action)?;
+        let applied = self.mission.apply_live(action);
+        self.pipeline.touched();
+        applied
+    }
+
+    /// The event `edit` becomes ([`Simulation::inject`] checks it).
+    pub fn edit_action(&self, edit: &Edit) -> EventAction {
+        edit::action(&self.mission.scenario, edit)
+    }
+
+    /// Checks `edit` and applies it now ([`Simulation::inject`]); nothing
+    /// changes when it is refused. `Ok(Some(warning))`: applied, but a robot
+    /// or puck the new obstacle covers found no free place nearby.
+    pub fn apply_edit(&mut self, edit: &Edit) -> Result<Option<String>, EditError> {
+        let action = self.edit_action(edit);
+        self.inject(action)
     }
 
     /// Runs until the mission ends and returns the report.
@@ -292,11 +166,8 @@ impl Simulation {
     /// how many ran. With threads, one team of worker threads serves every step
     /// of this call (see `step::workers`): advance many steps per call.
     pub fn advance(&mut self, max_steps: u64) -> u64 {
-        if self.threads > 1 && self.world.robots.len() >= PARALLEL_MIN_ROBOTS && self.allocator.parallel() {
-            Workers::with(self.threads, |workers| self.steps_here(max_steps, Some(workers)))
-        } else {
-            self.steps_here(max_steps, None)
-        }
+        self.pipeline
+            .advance(&mut self.mission, self.allocator.as_ref(), max_steps)
     }
 
     /// Advances the mission by one step of `dt`. Does nothing once it has ended.
@@ -306,28 +177,25 @@ impl Simulation {
 
     /// The report as of now (final once the mission has ended).
     pub fn report(&self) -> Report {
-        crate::metrics::report(self)
+        crate::metrics::report(&self.mission)
     }
 
     /// What happened in the mission, step by step: the last step's events
     /// (and live changes made since), every delivery, and every event if
     /// [`Simulation::keep_log`] asked for them (see [`crate::log`]).
     pub fn log(&self) -> &EventLog {
-        &self.log
+        &self.mission.log
     }
 
     /// Keep every event from now on (`true`), not only the last step's:
     /// for a reader that does not look after every step. The log then
     /// grows with the mission.
     pub fn keep_log(&mut self, on: bool) {
-        self.log.keep_all(on);
+        self.mission.log.keep_all(on);
     }
 
     /// The time series recorded so far, when `output.every` asks for one.
     pub fn series(&self) -> Option<&Series> {
-        self.series.as_ref().map(|r| r.series())
+        self.mission.series.as_ref().map(|r| r.series())
     }
 }
-
-#[cfg(test)]
-mod tests;

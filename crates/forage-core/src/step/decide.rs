@@ -1,6 +1,7 @@
 //! Deciding one robot (phase 3): sense, fire at most one FSA transition,
 //! choose a task, sum the motor schemas.
 
+use super::scratch::Intent;
 use crate::allocation::{self, Allocator, Bid, Candidate, Chooser, Memory, Observation, Teammates};
 use crate::fsa::{Behaviour, CompiledFsa};
 use crate::geom::{Rect, Vec2};
@@ -10,7 +11,6 @@ use crate::log::Event;
 use crate::motion::{self, GoalKey, Seek};
 use crate::scenario::{MotionParams, Scenario};
 use crate::sensing::{HomeGoal, View};
-use crate::sim::scratch::Intent;
 use crate::world::Robot;
 
 /// What deciding one robot may read.

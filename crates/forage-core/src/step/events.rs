@@ -1,31 +1,40 @@
 //! Phase 1: the scenario's events that are due fire, in schedule order.
 
+use super::scratch::{PuckCache, RobotSnapshot};
 use crate::events;
-use crate::sim::Simulation;
+use crate::log::EventLog;
+use crate::mission::clock::Clock;
+use crate::mission::schedule::Schedule;
+use crate::scenario::Scenario;
+use crate::world::World;
 
-impl Simulation {
-    pub(super) fn fire_events(&mut self) {
-        while let Some(e) = self.schedule.get(self.next_event) {
-            if e.at > self.time + 1e-9 {
-                break;
-            }
-            if let events::Action::SetKindFractions { fractions, .. } = &e.action {
-                self.kind_fractions = Some(fractions.clone());
-            }
-            let (log, step, time) = (&mut self.log, self.step, self.time);
-            if let Some(w) = events::apply(
-                &e.action,
-                &self.scenario,
-                &mut self.world,
-                self.time,
-                &mut self.event_rng,
-                &mut |e| log.push(step, time, e),
-            ) {
-                self.warnings.push(format!("t = {:.1} s: {w}", self.time));
-            }
-            self.next_event += 1;
-            self.scratch.pucks_dirty = true;
-            self.scratch.robots_dirty = true;
+/// Fires every event due at `clock.time`; what could not be carried out
+/// as written becomes a warning. The robots and pucks it touched are read
+/// afresh by the snapshot.
+pub(super) fn fire_due(
+    clock: &Clock,
+    sc: &Scenario,
+    schedule: &mut Schedule,
+    world: &mut World,
+    log: &mut EventLog,
+    warnings: &mut Vec<String>,
+    robots: &mut RobotSnapshot,
+    pucks: &mut PuckCache,
+) {
+    while let Some(e) = schedule.events.get(schedule.next) {
+        if e.at > clock.time + 1e-9 {
+            break;
         }
+        if let events::Action::SetKindFractions { fractions, .. } = &e.action {
+            schedule.kind_fractions = Some(fractions.clone());
+        }
+        if let Some(w) = events::apply(&e.action, sc, world, clock.time, &mut schedule.rng, &mut |e| {
+            log.push(clock.step, clock.time, e)
+        }) {
+            warnings.push(format!("t = {:.1} s: {w}", clock.time));
+        }
+        schedule.next += 1;
+        robots.dirty = true;
+        pucks.dirty = true;
     }
 }

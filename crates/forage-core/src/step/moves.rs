@@ -2,56 +2,59 @@
 //! the contested robots' moves, one at a time in id order (phase 6).
 
 use super::contact_reach;
+use super::scratch::{Intent, PassOut, RobotSnapshot};
 use crate::contacts;
 use crate::fsa::Behaviour;
 use crate::geom::{Rect, Vec2};
 use crate::grid::Grid;
 use crate::id::RobotId;
 use crate::motion;
-use crate::scenario::Contacts;
-use crate::sim::scratch::Intent;
-use crate::sim::Simulation;
+use crate::scenario::{Contacts, Scenario};
 use crate::world::{Robot, World};
 
-impl Simulation {
-    /// Moves the robots that were within contact reach of another, one at
-    /// a time in id order against the others' current positions. Contact
-    /// reach is symmetric, so none of them can touch a robot that already
-    /// moved in parallel: the result is that of moving every robot in id
-    /// order. Then the next positions become the snapshot's.
-    pub(super) fn move_contested(&mut self) {
-        let dt = self.scenario.dt;
-        let max_speed = self.scenario.robots.body.max_speed;
-        let reach = contact_reach(&self.scenario);
-        let World {
-            robots,
-            obstacles,
+/// Moves the robots that were within contact reach of another, one at a
+/// time in id order against the others' current positions. Contact reach
+/// is symmetric, so none of them can touch a robot that already moved in
+/// parallel: the result is that of moving every robot in id order. Then
+/// the next positions become the snapshot's.
+pub(super) fn move_contested(
+    sc: &Scenario,
+    world: &mut World,
+    snap: &mut RobotSnapshot,
+    pass: &mut PassOut,
+    neighbours: &mut Vec<Vec2>,
+) {
+    let dt = sc.dt;
+    let max_speed = sc.robots.body.max_speed;
+    let reach = contact_reach(sc);
+    let World {
+        robots,
+        obstacles,
+        arena,
+        ..
+    } = world;
+    for i in pass.blocks.iter().flat_map(|b| &b.contested).copied() {
+        let (r, intent) = (&mut robots[i], &pass.intents[i]);
+        neighbours.clear();
+        let next = &pass.next_positions;
+        snap.grid.for_each_within(r.pos, reach, |j, _| {
+            if j != i {
+                neighbours.push(next[j]);
+            }
+        });
+        let m = contacts::solid_move(
+            r.pos,
+            intent.velocity * dt,
+            r.radius,
             arena,
-            ..
-        } = &mut self.world;
-        for i in self.scratch.blocks.iter().flat_map(|b| &b.contested).copied() {
-            let (r, intent) = (&mut robots[i], &self.scratch.intents[i]);
-            self.scratch.neighbours.clear();
-            let next = &self.scratch.next_positions;
-            self.scratch.robot_grid.for_each_within(r.pos, reach, |j, _| {
-                if j != i {
-                    self.scratch.neighbours.push(next[j]);
-                }
-            });
-            let m = contacts::solid_move(
-                r.pos,
-                intent.velocity * dt,
-                r.radius,
-                arena,
-                obstacles.as_slice(),
-                &self.scratch.neighbours,
-            );
-            finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt, max_speed);
-            self.scratch.next_positions[i] = m.pos;
-        }
-        std::mem::swap(&mut self.scratch.positions, &mut self.scratch.next_positions);
-        std::mem::swap(&mut self.scratch.parked, &mut self.scratch.next_parked);
+            obstacles.as_slice(),
+            neighbours,
+        );
+        finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt, max_speed);
+        pass.next_positions[i] = m.pos;
     }
+    std::mem::swap(&mut snap.positions, &mut pass.next_positions);
+    std::mem::swap(&mut snap.parked, &mut pass.next_parked);
 }
 
 /// What moving one robot may read.

@@ -1,115 +1,142 @@
 //! Phase 2: positions, grids and the task-pool summary as of the start of
 //! the step, read (never written) by the per-robot pass.
 
+use super::scratch::{Pool, PuckCache, RobotSnapshot, Shown};
 use super::workers::{Scatter, Shards, Workers};
 use super::{block_size, PUCK_GRID_REFRESH};
-use crate::allocation::{self, Memory};
-use crate::fsa::Behaviour;
+use crate::allocation::{self, Allocator, Memory};
+use crate::fsa::{Behaviour, CompiledFsa};
 use crate::geom::Vec2;
 use crate::grid::Grid;
-use crate::id::{IdVec, RobotId};
+use crate::id::{IdVec, KindId, PuckId, RobotId};
 use crate::respawn;
-use crate::scenario::Claims;
-use crate::sim::scratch::StepScratch;
-use crate::sim::Simulation;
-use crate::world::{PuckState, World};
+use crate::scenario::{Claims, Scenario};
+use crate::world::{Puck, PuckState, Robot, World};
 
-impl Simulation {
-    /// Positions, grids and the task-pool summary as of the start of the step.
-    pub(super) fn snapshot(&mut self, workers: Option<&Workers>) {
-        let w = &self.world;
-        if self.scratch.robots_dirty || self.scratch.positions.len() != w.robots.len() {
-            self.scratch.positions.clear();
-            self.scratch.positions.extend(w.robots.iter().map(|r| r.pos));
-            self.scratch.parked.clear();
-            self.scratch.parked.extend(
-                w.robots
-                    .iter()
-                    .map(|r| !r.alive || w.fsa.behaviours[r.state] == Behaviour::Stop),
-            );
-            self.scratch.robots_dirty = false;
-        }
-        match workers {
-            Some(team) => self.scratch.rebuild_robot_grid(team),
-            None => self
-                .scratch
-                .robot_grid
-                .rebuild(self.scratch.positions.iter_ids().map(|(i, &p)| (i, p))),
-        }
-        // Pucks on the ground move only through events; grasped and delivered
-        // ones are filtered out at query time, so the grid is rebuilt only
-        // after events and now and then to drop stale entries.
-        if self.scratch.pucks_dirty
-            || self.scratch.puck_grid_stale
-            || self.step.is_multiple_of(PUCK_GRID_REFRESH)
-        {
-            self.scratch.puck_grid.rebuild(
-                w.pucks
-                    .iter()
-                    .filter(|p| p.state.on_ground())
-                    .map(|p| (p.id, p.pos)),
-            );
-            self.scratch.puck_grid_end = w.pucks.next_id();
-            self.scratch.puck_grid_stale = false;
-        }
-        if self.scratch.pucks_dirty {
-            self.scratch.free_by_kind.iter_mut().for_each(|c| *c = 0);
-            for p in w.pucks.iter().filter(|p| p.state == PuckState::Free) {
-                self.scratch.free_by_kind[p.kind.index()] += 1;
-            }
-            self.scratch.in_play = respawn::in_play(&w.pucks, w.kinds.len());
-            self.scratch.max_puck_radius = w.pucks.iter().map(|p| p.radius).fold(0.0, f64::max);
-            // Events may have moved pucks (pushed out of a new obstacle).
-            let World { robots, pucks, .. } = &mut self.world;
-            for r in robots.iter_mut() {
-                if let Some(t) = r.target {
-                    r.target_disc = (pucks[t].pos, pucks[t].radius);
-                }
-            }
-            self.scratch.pucks_dirty = false;
-        }
-        let w = &self.world;
-        self.memories.resize_with(w.robots.len(), Memory::default);
-        if self.allocator.shows_kind() {
-            self.scratch.shown.clear();
-            self.scratch.shown_by_kind.iter_mut().for_each(|c| *c = 0);
-            for (r, m) in w.robots.iter().zip(&self.memories) {
-                match m
-                    .kind
-                    .filter(|_| r.alive && w.fsa.behaviours[r.state] != Behaviour::Stop)
-                {
-                    Some(k) => {
-                        self.scratch.shown.push(k);
-                        self.scratch.shown_by_kind[k.index()] += 1;
-                    }
-                    None => {
-                        self.scratch.shown.push(allocation::SHOWS_NOTHING);
-                    }
-                }
-            }
-        }
-        self.scratch.claimed.clear();
-        if let Claims::Range(_) = self.scenario.allocation.claims {
-            self.scratch
-                .claimed
-                .extend(w.pucks.iter().filter_map(|p| match p.state {
-                    PuckState::Claimed(x) => Some((p.kind, x)),
-                    _ => None,
-                }));
+/// Positions, grids and the task-pool summary as of the start of step
+/// `step`: re-read what events touched, rebuild the robot grid (on the
+/// team if there is one), and the puck grid when due.
+pub(super) fn take(
+    step: u64,
+    sc: &Scenario,
+    world: &mut World,
+    memories: &mut IdVec<RobotId, Memory>,
+    allocator: &dyn Allocator,
+    snap: &mut RobotSnapshot,
+    pucks: &mut PuckCache,
+    pool: &mut Pool,
+    shown: &mut Shown,
+    workers: Option<&Workers>,
+) {
+    read_robots(&world.robots, &world.fsa, snap);
+    match workers {
+        Some(team) => rebuild_on(
+            team,
+            &mut snap.grid,
+            &snap.positions,
+            &mut snap.cells,
+            &mut snap.cell_counts,
+        ),
+        None => snap.grid.rebuild(snap.positions.iter_ids().map(|(i, &p)| (i, p))),
+    }
+    index_pucks(step, &world.pucks, pucks);
+    if pucks.dirty {
+        recount(world, pool, pucks);
+        // Events may have moved pucks (pushed out of a new obstacle).
+        refresh_targets(&mut world.robots, &world.pucks);
+        pucks.dirty = false;
+    }
+    memories.resize_with(world.robots.len(), Memory::default);
+    if allocator.shows_kind() {
+        gather_shown(&world.robots, &world.fsa, memories, shown);
+    }
+    gather_claims(&world.pucks, sc.allocation.claims, &mut pool.claimed);
+}
+
+/// The snapshot's positions and parked flags, read afresh from the robots
+/// when events touched them (otherwise the move pass keeps both current).
+fn read_robots(robots: &IdVec<RobotId, Robot>, fsa: &CompiledFsa, snap: &mut RobotSnapshot) {
+    if snap.dirty || snap.positions.len() != robots.len() {
+        snap.positions.clear();
+        snap.positions.extend(robots.iter().map(|r| r.pos));
+        snap.parked.clear();
+        snap.parked.extend(
+            robots
+                .iter()
+                .map(|r| !r.alive || fsa.behaviours[r.state] == Behaviour::Stop),
+        );
+        snap.dirty = false;
+    }
+}
+
+/// Pucks on the ground move only through events; grasped and delivered
+/// ones are filtered out at query time, so the grid is rebuilt only after
+/// events, after respawns, and now and then to drop stale entries.
+fn index_pucks(step: u64, pucks: &IdVec<PuckId, Puck>, cache: &mut PuckCache) {
+    if cache.dirty || cache.stale || step.is_multiple_of(PUCK_GRID_REFRESH) {
+        cache.grid.rebuild(
+            pucks
+                .iter()
+                .filter(|p| p.state.on_ground())
+                .map(|p| (p.id, p.pos)),
+        );
+        cache.end = pucks.next_id();
+        cache.stale = false;
+    }
+}
+
+/// The pool's counts from the pucks themselves (after events).
+fn recount(world: &World, pool: &mut Pool, cache: &mut PuckCache) {
+    pool.free_by_kind.iter_mut().for_each(|c| *c = 0);
+    for p in world.pucks.iter().filter(|p| p.state == PuckState::Free) {
+        pool.free_by_kind[p.kind.index()] += 1;
+    }
+    pool.in_play = respawn::in_play(&world.pucks, world.kinds.len());
+    cache.max_radius = world.pucks.iter().map(|p| p.radius).fold(0.0, f64::max);
+}
+
+/// Every robot's copy of its target's position and radius, from the pucks.
+fn refresh_targets(robots: &mut IdVec<RobotId, Robot>, pucks: &IdVec<PuckId, Puck>) {
+    for r in robots.iter_mut() {
+        if let Some(t) = r.target {
+            r.target_disc = (pucks[t].pos, pucks[t].radius);
         }
     }
 }
 
-impl StepScratch {
-    /// The robot grid, rebuilt by the team (see [`rebuild_on`]).
-    fn rebuild_robot_grid(&mut self, team: &Workers) {
-        rebuild_on(
-            team,
-            &mut self.robot_grid,
-            &self.positions,
-            &mut self.robot_cells,
-            &mut self.cell_counts,
-        );
+/// The kind each working robot shows (its memory's), and how many show each.
+fn gather_shown(
+    robots: &IdVec<RobotId, Robot>,
+    fsa: &CompiledFsa,
+    memories: &IdVec<RobotId, Memory>,
+    shown: &mut Shown,
+) {
+    shown.kinds.clear();
+    shown.by_kind.iter_mut().for_each(|c| *c = 0);
+    for (r, m) in robots.iter().zip(memories) {
+        match m
+            .kind
+            .filter(|_| r.alive && fsa.behaviours[r.state] != Behaviour::Stop)
+        {
+            Some(k) => {
+                shown.kinds.push(k);
+                shown.by_kind[k.index()] += 1;
+            }
+            None => {
+                shown.kinds.push(allocation::SHOWS_NOTHING);
+            }
+        }
+    }
+}
+
+/// (kind, claimant) of every claimed puck, for range-limited claims.
+fn gather_claims(pucks: &IdVec<PuckId, Puck>, claims: Claims, claimed: &mut Vec<(KindId, RobotId)>) {
+    claimed.clear();
+    if let Claims::Range(_) = claims {
+        claimed.extend(pucks.iter().filter_map(|p| match p.state {
+            PuckState::Claimed(x) => Some((p.kind, x)),
+            _ => None,
+        }));
     }
 }
 

@@ -71,7 +71,7 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
         },
         allocation: AllocationSpec::new(Strategy::MaxPriority, Claims::Global),
         events: vec![],
-        mission: Mission::Complete,
+        mission: MissionMode::Complete,
         tiles: Tiles::ONE,
         output: Default::default(),
     }

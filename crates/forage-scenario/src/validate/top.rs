@@ -2,7 +2,7 @@
 
 use super::checker::Checker;
 use crate::file::ScenarioFile;
-use forage_core::scenario::{defaults, Mission};
+use forage_core::scenario::{defaults, MissionMode};
 
 /// The top-level fields, checked.
 pub(super) struct Top {
@@ -10,7 +10,7 @@ pub(super) struct Top {
     pub(super) seed: u64,
     pub(super) dt: f64,
     pub(super) max_time: f64,
-    pub(super) mission: Mission,
+    pub(super) mission: MissionMode,
     /// `profile = "missionlab"`: the defaults of `[physics]` and
     /// `robots.sensor_range` are MissionLab 7.0's.
     pub(super) missionlab: bool,
@@ -52,8 +52,8 @@ pub(super) fn check(c: &mut Checker, f: &ScenarioFile, origin: &str) -> Top {
         f.mission.as_deref(),
         defaults::MISSION,
         &[
-            ("complete", Mission::Complete),
-            ("continuous", Mission::Continuous),
+            ("complete", MissionMode::Complete),
+            ("continuous", MissionMode::Continuous),
         ],
     );
     let missionlab = c.choice(

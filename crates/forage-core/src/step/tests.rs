@@ -1,15 +1,34 @@
-//! The step's hand-worked cases that need the simulation's insides.
+//! The step's hand-worked cases: a mission set up by hand, then stepped.
 
 use super::*;
+use crate::allocation::MaxPriority;
 use crate::fsa;
+use crate::geom::Vec2;
 use crate::id::RobotId;
 use crate::scenario::*;
-use crate::step::time_lost;
 
 /// Two robots and nothing to forage in an open 31 x 30 m arena, base at
 /// (20, 15): robot 0 is put at `a` heading home (ReturnHome), robot 1
-/// parked (Stop) at `b`.
-fn two_robots(a: Vec2, b: Vec2) -> Simulation {
+/// parked (Stop) at `b`. Stepped by a pipeline made after the robots
+/// were put in place.
+struct TwoRobots {
+    mission: Mission,
+    pipeline: Pipeline,
+}
+
+impl TwoRobots {
+    fn step(&mut self) {
+        self.pipeline.step(&mut self.mission, &MaxPriority);
+    }
+    fn world(&self) -> &crate::world::World {
+        &self.mission.world
+    }
+    fn report(&self) -> crate::Report {
+        crate::metrics::report(&self.mission)
+    }
+}
+
+fn two_robots(a: Vec2, b: Vec2) -> TwoRobots {
     let sc = Scenario {
         name: "two".into(),
         description: String::new(),
@@ -45,22 +64,24 @@ fn two_robots(a: Vec2, b: Vec2) -> Simulation {
             fsa: fsa::builtin("table-4.5").unwrap(),
         },
         allocation: AllocationSpec::new(Strategy::MaxPriority, Claims::Global),
-        mission: Mission::Complete,
+        mission: MissionMode::Complete,
         events: vec![],
         tiles: Tiles::ONE,
         output: Default::default(),
     };
-    let mut sim = Simulation::new(sc).unwrap();
-    let names = &sim.world.fsa.state_names;
+    let mut mission = Mission::new(sc).unwrap();
+    let names = &mission.world.fsa.state_names;
     let home = names.iter().position(|n| n == "ReturnHome").unwrap();
     let stop = names.iter().position(|n| n == "Stop").unwrap();
-    for (r, (pos, state)) in sim.world.robots.iter_mut().zip([(a, home), (b, stop)]) {
+    for (r, (pos, state)) in mission.world.robots.iter_mut().zip([(a, home), (b, stop)]) {
         r.pos = pos;
         r.state = state;
         r.state_since = 0.0;
     }
-    sim.scratch.robots_dirty = true;
-    sim
+    TwoRobots {
+        pipeline: Pipeline::new(&mission),
+        mission,
+    }
 }
 
 #[test]
