@@ -4,9 +4,7 @@
 
 use crate::fsa::Fsa;
 use crate::geom::{Obstacle, Rect, Region, Vec2};
-
-/// Index of a puck kind in [`Scenario::kinds`].
-pub type KindId = usize;
+use crate::id::{KindId, RobotId};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
@@ -28,7 +26,7 @@ pub struct Scenario {
     pub allocation: AllocationSpec,
     pub events: Vec<Event>,
     /// When the mission ends and what a delivered puck does.
-    pub mission: Mission,
+    pub mission: MissionMode,
     /// Copies of the world laid side by side (the scale generator): the
     /// arena, homes, obstacles, pucks and start point describe one tile;
     /// robots are dealt to the tiles' start points round-robin. Events use
@@ -47,10 +45,13 @@ pub struct Output {
 }
 
 /// The mission mode.
+// (`mission = "complete" | "continuous"`; named `Mission` in the report's
+// schema, as it was before `mission::Mission` took the name.)
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[cfg_attr(feature = "schema", schemars(rename = "Mission"))]
 #[serde(rename_all = "snake_case")]
-pub enum Mission {
+pub enum MissionMode {
     /// The dissertation's missions: the pucks are foraged once; the mission
     /// ends when all are delivered and the robots have stopped (or at
     /// `max_time`). Completion time is the measure.
@@ -62,11 +63,11 @@ pub enum Mission {
     Continuous,
 }
 
-impl Mission {
+impl MissionMode {
     pub fn name(self) -> &'static str {
         match self {
-            Mission::Complete => "complete",
-            Mission::Continuous => "continuous",
+            MissionMode::Complete => "complete",
+            MissionMode::Continuous => "continuous",
         }
     }
 }
@@ -567,7 +568,7 @@ pub enum EventAction {
     },
     /// The robot stops where it is; its claimed or carried puck returns to the pool.
     FailRobot {
-        robot: usize,
+        robot: RobotId,
     },
     /// A step change in the mix of kinds (Lerman et al. 2006): from now on
     /// the pucks in play are kept at these fractions (one per kind, summing

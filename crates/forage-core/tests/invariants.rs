@@ -12,9 +12,11 @@ mod common;
 use common::{arena_mission, clear_of, Checker};
 use forage_core::fsa::Behaviour;
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
+use forage_core::id::KindId;
+use forage_core::id::RobotId;
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{
-    defaults, Claims, Contacts, Event, EventAction, Kinematics, Mission, Placement, PuckGroup, Scenario,
+    defaults, Claims, Contacts, Event, EventAction, Kinematics, MissionMode, Placement, PuckGroup, Scenario,
     Shape, Switch, TeamKind,
 };
 use forage_core::Simulation;
@@ -225,7 +227,7 @@ fn build(p: &Params) -> Scenario {
         .filter(|o| clear_of(o, start, 2.5) && homes.iter().all(|&(c, r)| clear_of(o, c, r + 1.0)))
         .collect();
     if p.continuous {
-        sc.mission = Mission::Continuous;
+        sc.mission = MissionMode::Continuous;
     }
     if let Some((at, f0, redraw)) = p.kind_step {
         // Kind 0 gets f0, the rest share what is left evenly.
@@ -244,7 +246,7 @@ fn build(p: &Params) -> Scenario {
         sc.events.push(Event {
             at: (at * 10.0).round() / 10.0,
             action: EventAction::FailRobot {
-                robot: robot % p.robots,
+                robot: RobotId::new(robot % p.robots),
             },
         });
     }
@@ -258,7 +260,7 @@ fn build(p: &Params) -> Scenario {
         sc.events.push(Event {
             at,
             action: EventAction::AddPucks(PuckGroup {
-                kind: 0,
+                kind: KindId(0),
                 shape: Shape::Square,
                 size: 1.0,
                 radius: 0.3,

@@ -2,8 +2,7 @@
 //! a frame as a keyframe or a delta against the previous one, and a record
 //! with its CRC-32.
 
-use super::format::{event, EndInfo, Event, FrameState, PuckRec, RobotRec, TAG_END};
-use super::quantise;
+use super::format::{event, quantise, EndInfo, Event, FrameState, PuckRec, RobotRec, TAG_END};
 use forage_core::geom::Obstacle;
 use forage_core::scenario::Shape;
 use forage_core::world::PuckState;
@@ -41,15 +40,15 @@ fn put_puck_state(out: &mut Vec<u8>, s: PuckState) {
         PuckState::Free => out.push(0),
         PuckState::Claimed(r) => {
             out.push(1);
-            put_u(out, r as u64)
+            put_u(out, r.0 as u64)
         }
         PuckState::Carried(r) => {
             out.push(2);
-            put_u(out, r as u64)
+            put_u(out, r.0 as u64)
         }
         PuckState::Delivered(h) => {
             out.push(3);
-            put_u(out, h as u64)
+            put_u(out, h.0 as u64)
         }
     }
 }
