@@ -1,38 +1,22 @@
-//! forage-lab: experiments on top of forage-core.
+//! forage-lab: experiments on top of forage-core, in three rooms whose
+//! arrows point down only (studies -> analysis -> engine):
 //!
-//! - [`plan`]: sweep files (`[vary]` grid, `[zip]` pairs, `[set]` fixed
-//!   overrides, `seeds`), the stable run keys, derived seeds and shards;
-//! - [`exec`]: running a plan in parallel with resumable, append-only
-//!   results, and merging shard folders;
-//! - [`results`]: `runs.csv`, `robots.csv`, `manifest.json`;
-//! - [`series`]: the time series as a table;
-//! - [`export`]: typed tables as CSV or Parquet (`parquet` feature);
-//! - [`stats`]: mean, sd, t intervals, Welch's test, bootstrap; paired t,
-//!   Wilcoxon signed-rank, Holm, censored times (sign test, Kaplan-Meier,
-//!   log-rank), argmin intervals and the G(N) team-size fit;
-//! - [`thesis`]: the dissertation's chapter 4 (E1-E5) as a plan, and its
-//!   report; [`report`] regenerates reports from a results folder;
-//! - [`compare`]: `forage compare`, strategies side by side on one
-//!   scenario, paired by replicate;
-//! - [`strategies`]: `forage experiment strategies`, every strategy on
-//!   E1-E5 and at scale, with the interference curve G(N);
-//! - [`lerman`] and [`lerman_model`]: `forage experiment lerman` and the
-//!   rate equations of Lerman et al. 2006;
-//! - [`plot`]: SVG and PNG charts.
+//! - [`engine`]: plans (configurations x replicates, stable keys, derived
+//!   seeds, shards), running them in parallel with resumable, append-only
+//!   results, merging shard folders, the results folder's files
+//!   (`runs.csv`, `robots.csv`, `robot_states.csv`, `series.csv`,
+//!   `manifest.json`) and typed tables as CSV or Parquet. It knows no study
+//!   by name;
+//! - [`analysis`]: the statistics, the paired-comparison policy, report
+//!   formatting and plots;
+//! - [`studies`]: one module per study behind the [`studies::Study`]
+//!   trait -- sweep files, `forage compare`, `forage experiment
+//!   strategies`, `lerman` and `thesis` -- and the registry that maps a
+//!   results folder's `kind` to its study.
 
-pub mod compare;
-pub mod exec;
-pub mod export;
-pub mod lerman;
-pub mod lerman_model;
-pub mod plan;
-pub mod plot;
-pub mod report;
-pub mod results;
-pub mod series;
-pub mod stats;
-pub mod strategies;
-pub mod thesis;
+pub mod analysis;
+pub mod engine;
+pub mod studies;
 
 use std::fmt;
 use std::path::Path;

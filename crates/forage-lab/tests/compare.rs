@@ -3,9 +3,11 @@
 //! small comparison.
 
 use forage_core::Simulation;
-use forage_lab::compare::{self, compare_arms, Measure, Obs, Options};
-use forage_lab::exec::{self, Options as ExecOptions};
-use forage_lab::stats;
+use forage_lab::analysis::stats;
+use forage_lab::engine::exec::{self, Options as ExecOptions};
+use forage_lab::studies::compare::{self, compare_arms, Compare, Measure, Obs, Options};
+use forage_lab::studies::report;
+use forage_lab::studies::strategies::Strategies;
 use proptest::prelude::*;
 
 type Points = Vec<(f64, f64)>;
@@ -174,7 +176,7 @@ fn a_small_comparison_runs_ranks_and_reports() {
         },
     )
     .unwrap();
-    let an = compare::write_report(&out).unwrap();
+    let (an, rendered) = report::<Compare>(&out).unwrap();
     assert_eq!(an.blocks.len(), 2);
     let arms = compare::all_strategies().len() * 2;
     for b in &an.blocks {
@@ -203,7 +205,7 @@ fn a_small_comparison_runs_ranks_and_reports() {
     );
     assert!(out.join("compare-e1-homogeneous.svg").is_file());
     assert!(out.join("compare-e1-homogeneous.png").is_file());
-    let text = compare::render_text(&an);
+    let text = rendered.terminal;
     assert!(
         text.contains("e1-homogeneous, 3 robots — completion time"),
         "{text}"
@@ -216,7 +218,7 @@ fn a_small_comparison_runs_ranks_and_reports() {
 /// strategies and team sizes, and the report has every section and plot.
 #[test]
 fn strategies_quick_plan_runs_and_reports() {
-    use forage_lab::strategies;
+    use forage_lab::studies::strategies;
     let opts = strategies::Options {
         reps: 2,
         scale_reps: 1,
@@ -249,7 +251,9 @@ fn strategies_quick_plan_runs_and_reports() {
         },
     )
     .unwrap();
-    let (an, lines) = strategies::write_report(&out).unwrap();
+    let (a, rendered) = report::<Strategies>(&out).unwrap();
+    let an = a.comparison;
+    let lines: Vec<&str> = rendered.terminal.lines().collect();
     let names: Vec<&str> = an.blocks.iter().map(|b| b.name.as_str()).collect();
     assert_eq!(
         names,

@@ -1,7 +1,8 @@
 //! Sweep expansion, keys, seeds, shards and merge.
 
-use forage_lab::exec::{self, Options};
-use forage_lab::plan::{self, derive_seed, parse_sweep, run_key, Shard};
+use forage_lab::engine::exec::{self, Options};
+use forage_lab::engine::plan::{self, derive_seed, run_key, Shard};
+use forage_lab::studies::sweep::parse_sweep;
 use std::collections::HashSet;
 use std::path::Path;
 
@@ -221,7 +222,7 @@ fn resume_drops_torn_rows_and_unfinished_robot_rows() {
     exec::execute(&p, &opts(&part, Some(Shard { index: 1, count: 2 }))).unwrap();
     // Make `part` look like an interrupted whole run: relabel it, then add
     // a torn run row and robot rows of a run that never finished.
-    let mut m = forage_lab::results::Manifest::read(&part).unwrap();
+    let mut m = forage_lab::engine::results::Manifest::read(&part).unwrap();
     m.shard = None;
     m.write(&part).unwrap();
     let runs = std::fs::read_to_string(whole.join("runs.csv")).unwrap();
@@ -348,7 +349,7 @@ fn resume_reruns_runs_whose_robot_rows_are_damaged() {
             );
         }
         assert!(
-            forage_lab::results::Manifest::read(&d).unwrap().complete,
+            forage_lab::engine::results::Manifest::read(&d).unwrap().complete,
             "{name}"
         );
     }
@@ -376,7 +377,7 @@ fn resume_without_a_readable_manifest_needs_force() {
         );
         let out = resume(&p, &d, true).unwrap();
         assert_eq!((out.already_done, out.ran), (8, 0), "{name}");
-        assert!(forage_lab::results::Manifest::read(&d).unwrap().complete);
+        assert!(forage_lab::engine::results::Manifest::read(&d).unwrap().complete);
     }
     // An edited base scenario is a different plan: refused, not mixed in.
     let edited = parse_sweep(

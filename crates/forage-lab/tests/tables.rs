@@ -1,9 +1,11 @@
 //! The results folder's tidy tables: `robot_states.csv` (long form),
 //! `series.csv` (when asked), floats as floats, the format version.
 
-use forage_lab::exec::{self, Options};
-use forage_lab::plan::{parse_sweep, Shard};
-use forage_lab::results::{self, Manifest, SCHEMA_VERSION};
+use forage_lab::engine::exec::{self, Options};
+use forage_lab::engine::plan::Shard;
+use forage_lab::engine::results::{Manifest, SCHEMA_VERSION};
+use forage_lab::engine::table;
+use forage_lab::studies::sweep::parse_sweep;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -33,13 +35,13 @@ fn opts(out: &Path, shard: Option<Shard>) -> Options {
     }
 }
 
-fn table(p: &Path) -> results::Table {
-    results::read_table(p)
+fn table(p: &Path) -> table::Table {
+    table::read_table(p)
         .unwrap()
         .unwrap_or_else(|| panic!("{} missing", p.display()))
 }
 
-fn by_name<'t>(t: &'t results::Table, row: &'t [String], name: &str) -> &'t str {
+fn by_name<'t>(t: &'t table::Table, row: &'t [String], name: &str) -> &'t str {
     &row[t.col(name).unwrap_or_else(|| panic!("no column {name}"))]
 }
 

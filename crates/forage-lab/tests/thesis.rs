@@ -2,8 +2,10 @@
 //! stability rule (a verdict stands only when the first half of the seeds
 //! gives it too), the flip count, and E5's factor table with its G(N) fit.
 
-use forage_lab::thesis::verdict::{flips, settle, Family, Judged, Verdict};
-use forage_lab::thesis::{e5, teams, Data, Labelled};
+use forage_lab::engine::data::Data;
+use forage_lab::studies::thesis::family::{flips, Family, Judged};
+use forage_lab::studies::thesis::verdict::{settle, Verdict};
+use forage_lab::studies::thesis::{e5, teams, Labelled};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -215,7 +217,7 @@ fn e5_factor_table_fits_each_cell() {
     // Completion is shortest at 4 robots (G(4) = 0.1212 > G(5) = 0.1190).
     let a = j.full.e5[ci].argmin.as_ref().unwrap();
     assert_eq!(j.full.e5[ci].sizes[a.best], 4);
-    let md = e5::factor_table(&j);
+    let md = forage_lab::studies::thesis::render::e5::factor_table(&j);
     let line = |cell: [&str; 4]| {
         md.lines()
             .find(|l| {

@@ -7,8 +7,9 @@
 use crate::allocator::{step_holding_gil, PyAllocator, Shared};
 use crate::scenario::Scenario;
 use crate::scenario_error;
-use forage_lab::plan::{self, Group, Kind, Plan, Run};
-use forage_lab::results;
+use forage_lab::engine::plan::{self, Group, Plan, Run};
+use forage_lab::engine::{results, table};
+use forage_lab::studies::{sweep::Sweep, Study};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use rayon::prelude::*;
@@ -37,7 +38,7 @@ fn run_reports(
     Ok(pool.install(|| {
         plan.runs
             .par_iter()
-            .map(|r| forage_lab::exec::run_one(plan, r))
+            .map(|r| forage_lab::engine::exec::run_one(plan, r))
             .collect()
     }))
 }
@@ -47,8 +48,8 @@ fn tables(
     plan: &Plan,
     reports: Vec<Result<forage_core::Report, String>>,
 ) -> Result<(String, String), String> {
-    let mut runs = results::csv_line(results::run_header(&plan.label_columns, &plan.param_columns));
-    let mut robots = results::csv_line(results::ROBOT_COLUMNS);
+    let mut runs = table::csv_line(results::run_header(&plan.label_columns, &plan.param_columns));
+    let mut robots = table::csv_line(results::ROBOT_COLUMNS);
     let mut failures = Vec::new();
     for (run, report) in plan.runs.iter().zip(reports) {
         match report {
@@ -119,7 +120,7 @@ pub fn run_many_csv(
         })
         .collect();
     let plan = Plan {
-        kind: Kind::Sweep,
+        kind: Sweep::NAME.to_string(),
         name: name.clone(),
         description: String::new(),
         source: String::new(),
@@ -175,7 +176,7 @@ pub fn sweep_csv(
     threads: Option<usize>,
 ) -> PyResult<(String, String)> {
     let plan = py
-        .detach(|| forage_lab::plan::load_sweep(&path))
+        .detach(|| forage_lab::studies::sweep::load_sweep(&path))
         .map_err(scenario_error)?;
     for g in &plan.groups {
         let sc = forage_scenario::parse_str(&g.text, &g.origin).map_err(scenario_error)?;

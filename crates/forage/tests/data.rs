@@ -296,10 +296,10 @@ fn parquet_without_the_feature_is_refused_before_anything_runs() {
 #[cfg(feature = "parquet")]
 mod parquet {
     use super::*;
-    use forage_lab::export::{parquet_io, Column, Columns};
+    use forage_lab::engine::table::{parquet_io, Column, Columns};
 
     fn csv_columns(p: &Path) -> Columns {
-        Columns::from_table(&forage_lab::results::read_table(p).unwrap().expect("csv"))
+        Columns::from_table(&forage_lab::engine::table::read_table(p).unwrap().expect("csv"))
     }
 
     #[test]

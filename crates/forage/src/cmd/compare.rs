@@ -3,7 +3,7 @@
 //! (see docs/experiments.md).
 
 use crate::Failure;
-use forage_lab::compare::{self, Options};
+use forage_lab::studies::compare::{self, Compare, Options};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -74,8 +74,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
             );
             return Ok(());
         }
-        let an = compare::write_report(&dir).map_err(fail)?;
-        crate::out::print(&compare::render_text(&an))?;
+        let (_, r) = forage_lab::studies::report::<Compare>(&dir).map_err(fail)?;
+        crate::out::print(&r.terminal)?;
         note!(
             "{} runs ({} already done, {} run now in {:.1} s)",
             o.in_shard,

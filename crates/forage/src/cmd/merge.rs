@@ -18,15 +18,14 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<(), Failure> {
     super::sweep::check_parquet(a.parquet)?;
-    let m = forage_lab::exec::merge(&a.dirs, &a.out).map_err(|e| Failure {
+    let failed = |e: forage_lab::LabError| Failure {
         message: e.to_string(),
         code: 1,
-    })?;
-    if m.kind != forage_lab::plan::Kind::Sweep {
-        forage_lab::report::regenerate(&a.out).map_err(|e| Failure {
-            message: e.to_string(),
-            code: 1,
-        })?;
+    };
+    let m = forage_lab::engine::exec::merge(&a.dirs, &a.out).map_err(failed)?;
+    let study = forage_lab::studies::registry::find(&m.kind).map_err(failed)?;
+    if study.report_on_run {
+        study.report(&a.out).map_err(failed)?;
     }
     super::sweep::write_parquet(a.parquet, &a.out)?;
     note!(

@@ -1,20 +1,22 @@
-//! `forage report DIR`: regenerate report.md and the plots from a results folder.
+//! `forage report DIR`: regenerate report.md and the plots from a results
+//! folder, by the study its manifest names, and print what the study's
+//! command prints (a ranking, the verdicts).
 
 use crate::Failure;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// A results folder (from `sweep`, `experiment` or `merge`)
+    /// A results folder (from `sweep`, `compare`, `experiment` or `merge`)
     dir: PathBuf,
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
-    let findings = forage_lab::report::regenerate(&a.dir).map_err(|e| Failure {
+    let r = forage_lab::studies::regenerate(&a.dir).map_err(|e| Failure {
         message: e.to_string(),
         code: 1,
     })?;
-    super::experiment::print_findings(&findings)?;
+    crate::out::print(&r.terminal)?;
     note!("{}", a.dir.join("report.md").display());
     Ok(())
 }

@@ -51,7 +51,7 @@ pub const DEFAULT_SERIES_EVERY: f64 = 10.0;
 
 pub fn run(a: Args) -> Result<(), Failure> {
     if let Some(p) = &a.series {
-        super::sweep::check_parquet(forage_lab::export::is_parquet(p))?;
+        super::sweep::check_parquet(forage_lab::engine::table::is_parquet(p))?;
     }
     let mut sc = super::load_with_sets(&a.scenario, &a.set)?;
     if let Some(s) = a.seed {
@@ -109,10 +109,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
         s
     };
     if let (Some(p), Some(series)) = (&a.series, &report.series) {
-        forage_lab::series::table(series).write(p).map_err(|e| Failure {
-            message: e.to_string(),
-            code: 1,
-        })?;
+        forage_lab::engine::series::table(series)
+            .write(p)
+            .map_err(|e| Failure {
+                message: e.to_string(),
+                code: 1,
+            })?;
         note!(
             "wrote time series {} ({} rows)",
             p.display(),

@@ -66,7 +66,7 @@ fn drop_null(v: &mut serde_json::Value) {
 pub fn text(which: Which) -> Result<String, Failure> {
     let schema = match which {
         Which::Scenario => schema_for::<forage_scenario::file::ScenarioFile>(),
-        Which::Sweep => forage_lab::plan::sweep_schema(),
+        Which::Sweep => forage_lab::studies::sweep::sweep_schema(),
         Which::Report => schema_for::<forage_core::Report>(),
     };
     let mut v = schema.to_value();

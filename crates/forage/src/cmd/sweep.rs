@@ -1,8 +1,8 @@
 //! `forage sweep SWEEP.toml`: run a parameter sweep (see docs/experiments.md).
 
 use crate::Failure;
-use forage_lab::exec::{self, Options};
-use forage_lab::plan::{self, Shard};
+use forage_lab::engine::exec::{self, Options};
+use forage_lab::engine::plan::{self, Shard};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -44,7 +44,7 @@ pub struct RunArgs {
 
 /// Refuses `--parquet` up front in a build without it, rather than after the runs.
 pub fn check_parquet(asked: bool) -> Result<(), Failure> {
-    if asked && !forage_lab::export::PARQUET {
+    if asked && !forage_lab::engine::table::PARQUET {
         return Err(Failure::input(
             "--parquet: this forage was built without Parquet support; rebuild it with `--features parquet` (e.g. `cargo install --path crates/forage --features parquet`)",
         ));
@@ -55,7 +55,7 @@ pub fn check_parquet(asked: bool) -> Result<(), Failure> {
 /// Writes the folder's tables as Parquet when asked.
 pub fn write_parquet(asked: bool, out: &std::path::Path) -> Result<(), Failure> {
     if asked {
-        let written = forage_lab::export::folder_to_parquet(out).map_err(|e| Failure {
+        let written = forage_lab::engine::export::folder_to_parquet(out).map_err(|e| Failure {
             message: e.to_string(),
             code: 1,
         })?;
@@ -75,6 +75,16 @@ impl RunArgs {
 
     /// Executes `plan` into `out` (and writes its Parquet files if asked).
     pub fn execute(&self, plan: &plan::Plan, out: &std::path::Path) -> Result<exec::Outcome, Failure> {
+        self.execute_with(out, |opts| exec::execute(plan, opts))
+    }
+
+    /// Runs `run` with these options into `out`: warns about the runs it
+    /// had to repeat, and writes the Parquet files if asked.
+    pub fn execute_with(
+        &self,
+        out: &std::path::Path,
+        run: impl FnOnce(&Options) -> Result<exec::Outcome, forage_lab::LabError>,
+    ) -> Result<exec::Outcome, Failure> {
         check_parquet(self.parquet)?;
         let options = Options {
             out: out.to_path_buf(),
@@ -84,7 +94,7 @@ impl RunArgs {
             progress: !crate::out::quiet(),
             threads: self.threads,
         };
-        let o = exec::execute(plan, &options).map_err(|e| Failure {
+        let o = run(&options).map_err(|e| Failure {
             message: e.to_string(),
             code: 1,
         })?;
@@ -102,7 +112,7 @@ impl RunArgs {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
-    let plan = plan::load_sweep(&a.sweep).map_err(|d| Failure::input(d.to_string()))?;
+    let plan = forage_lab::studies::sweep::load_sweep(&a.sweep).map_err(|d| Failure::input(d.to_string()))?;
     let shard = a.run.shard()?;
     if a.dry_run {
         for r in plan

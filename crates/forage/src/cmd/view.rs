@@ -2,7 +2,7 @@
 //! self-contained HTML page, or export its trajectories as a table.
 
 use crate::Failure;
-use forage_lab::export::{Column, Columns};
+use forage_lab::engine::table::{Column, Columns};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -66,7 +66,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         let t = trajectories(&r)?;
         let failed = |e: forage_lab::LabError| Failure::runtime(e.to_string());
         if let Some(path) = &a.csv {
-            forage_lab::results::write_atomic(path, t.to_csv().as_bytes()).map_err(failed)?;
+            forage_lab::engine::write::write_atomic(path, t.to_csv().as_bytes()).map_err(failed)?;
             exported.push((path, t.rows()));
         }
         if let Some(path) = &a.parquet {

@@ -1,0 +1,92 @@
+//! The runs and robots of one results folder, read back and indexed for
+//! a report.
+
+use super::results;
+use super::table::{read_table, Table};
+use crate::LabError;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Runs and robots of one results folder.
+pub struct Data {
+    pub runs: Table,
+    pub robots: Table,
+    /// key -> per-robot foraging times by robot id.
+    pub robot_times: BTreeMap<String, Vec<(u64, f64)>>,
+}
+
+impl Data {
+    pub fn read(dir: &Path) -> Result<Data, LabError> {
+        let runs = read_table(&dir.join(results::RUNS))?
+            .ok_or_else(|| LabError::new(format!("{}: no runs.csv", dir.display())))?;
+        let robots = read_table(&dir.join(results::ROBOTS))?.unwrap_or_default();
+        let mut robot_times: BTreeMap<String, Vec<(u64, f64)>> = BTreeMap::new();
+        if let (Some(k), Some(id), Some(t)) = (
+            robots.col("key"),
+            robots.col("robot"),
+            robots.col("foraging_time_s"),
+        ) {
+            for r in &robots.rows {
+                if let (Ok(i), Ok(x)) = (r[id].parse(), r[t].parse()) {
+                    robot_times.entry(r[k].clone()).or_default().push((i, x));
+                }
+            }
+        }
+        Ok(Data {
+            runs,
+            robots,
+            robot_times,
+        })
+    }
+
+    /// Rows whose columns equal the given values (and whose replicate is
+    /// at most `max_rep`, if given).
+    pub fn select(&self, filter: &[(&str, &str)], max_rep: Option<u64>) -> Vec<&Vec<String>> {
+        let cols: Vec<Option<usize>> = filter.iter().map(|(c, _)| self.runs.col(c)).collect();
+        let rep = self.runs.col("rep");
+        self.runs
+            .rows
+            .iter()
+            .filter(|r| {
+                filter
+                    .iter()
+                    .zip(&cols)
+                    .all(|((_, v), c)| c.is_some_and(|c| r[c] == *v))
+            })
+            .filter(|r| match (max_rep, rep) {
+                (Some(m), Some(c)) => r[c].parse::<u64>().is_ok_and(|x| x <= m),
+                _ => true,
+            })
+            .collect()
+    }
+
+    /// The largest replicate number.
+    pub fn max_rep(&self) -> u64 {
+        let Some(c) = self.runs.col("rep") else { return 0 };
+        self.runs
+            .rows
+            .iter()
+            .filter_map(|r| r[c].parse::<u64>().ok())
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// A numeric column of some rows.
+    pub fn values(&self, rows: &[&Vec<String>], col: &str) -> Vec<f64> {
+        match self.runs.col(col) {
+            Some(c) => rows.iter().filter_map(|r| r[c].parse().ok()).collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// Per-robot foraging times (robot id `i`) over some rows.
+    pub fn robot_values(&self, rows: &[&Vec<String>], i: u64) -> Vec<f64> {
+        let Some(k) = self.runs.col("key") else {
+            return Vec::new();
+        };
+        rows.iter()
+            .filter_map(|r| self.robot_times.get(&r[k]))
+            .filter_map(|ts| ts.iter().find(|(id, _)| *id == i).map(|(_, t)| *t))
+            .collect()
+    }
+}

@@ -1,0 +1,20 @@
+//! The engine: runs missions and stores their rows. It knows no study by
+//! name: a study hands it a [`plan::Plan`] and reads the folder back.
+//!
+//! - [`plan`]: configurations, replicates, stable keys, derived seeds, shards;
+//! - [`data`]: a results folder's runs and robots read back for a report;
+//! - [`exec`]: running a plan (parallel, resumable, by shard) and merging shards;
+//! - [`results`]: the results folder's files and the manifest;
+//! - [`series`]: the time series as a table;
+//! - [`table`]: a CSV file read back, typed columns as CSV or Parquet (a leaf);
+//! - [`export`]: a results folder's CSVs as Parquet;
+//! - [`write`]: whole files written atomically (a leaf).
+
+pub mod data;
+pub mod exec;
+pub mod export;
+pub mod plan;
+pub mod results;
+pub mod series;
+pub mod table;
+pub mod write;

@@ -1,0 +1,608 @@
+//! The numbers of `forage experiment lerman`: per history length the
+//! deviation of n from mu, the fluctuations and the half-way times; the
+//! three verdicts; and the rate-equation model fitted to the mean curves.
+//! [`judge`] is a pure function of the per-h measures, tested on
+//! constructed data.
+
+use super::model::{self, Model};
+use super::run::{read_options, Sample, SERIES};
+use super::Options;
+use crate::analysis::fmt::{ALPHA, LEVEL};
+use crate::analysis::stats::{self, Summary};
+use crate::engine::results::Manifest;
+use crate::engine::table::{read_table, Table};
+use crate::LabError;
+use forage_core::scenario::LermanParams;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Everything the report shows, as numbers.
+pub struct Report {
+    pub options: Options,
+    pub manifest: Option<Manifest>,
+    /// Runs in `series.csv`.
+    pub runs: usize,
+    pub analysis: Analysis,
+    /// Mean n per h, and mean mu over every run, on the sample grid.
+    pub n_curves: Vec<Vec<Summary>>,
+    pub mu_all: Vec<f64>,
+    /// The sample grid's times.
+    pub times: Vec<f64>,
+    pub model: Fitted,
+    /// The SD of n robots choosing red independently with probability mu0.
+    pub binomial_sd: f64,
+}
+
+/// Reads a lerman folder (its options, its series) and computes the report's numbers.
+pub fn report(dir: &Path) -> Result<Report, LabError> {
+    let o = read_options(dir)?;
+    let manifest = Manifest::read(dir).ok();
+    let per = read_series(dir)?;
+    let an = analyse(&o, &per)?;
+    let dt = o.sample_s;
+    let steps = (o.t_end / dt).round() as usize;
+    // Mean curves of n and mu per h, on the sample grid.
+    let mean_curve = |p: &PerH, f: &dyn Fn(&Sample) -> f64| -> Vec<Summary> {
+        (0..=steps)
+            .map(|i| {
+                let v: Vec<f64> = p
+                    .runs
+                    .values()
+                    .filter_map(|s| s.get(i))
+                    .map(f)
+                    .filter(|x| x.is_finite())
+                    .collect();
+                stats::summary(&v, LEVEL)
+            })
+            .collect()
+    };
+    let n_curves: Vec<Vec<Summary>> = per.iter().map(|p| mean_curve(p, &|s| s.n_red)).collect();
+    let mu_curves: Vec<Vec<Summary>> = per.iter().map(|p| mean_curve(p, &|s| s.mu_red)).collect();
+    // The model's input: the measured mean mu(t) over every run.
+    let mu_all: Vec<f64> = (0..=steps)
+        .map(|i| {
+            stats::mean(
+                &mu_curves
+                    .iter()
+                    .map(|c| c[i].mean)
+                    .filter(|x| x.is_finite())
+                    .collect::<Vec<_>>(),
+            )
+        })
+        .collect();
+    let model = fit_model(&o, &per, &n_curves, &mu_all, an.level);
+    let times: Vec<f64> = (0..=steps).map(|i| i as f64 * dt).collect();
+    let binomial_sd = (an.mu0 * (1.0 - an.mu0) / o.robots as f64).sqrt();
+    Ok(Report {
+        runs: per.iter().map(|p| p.runs.len()).sum(),
+        options: o,
+        manifest,
+        analysis: an,
+        n_curves,
+        mu_all,
+        times,
+        model,
+        binomial_sd,
+    })
+}
+
+/// One verdict: "supported", "contradicted" or "not resolved".
+pub type Verdict = &'static str;
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PerH {
+    pub h: u64,
+    pub runs: BTreeMap<u64, Vec<Sample>>,
+}
+
+/// One history length's measures.
+#[derive(Clone, Debug)]
+pub struct HRow {
+    pub h: u64,
+    /// Mean of n - mu per run in the two steady windows, over runs.
+    pub dev_before: Summary,
+    pub dev_after: Summary,
+    /// SD of n per run in the first steady window, by replicate.
+    pub sd_before: BTreeMap<u64, f64>,
+    /// Time after the step for n (a 10 s trailing mean) to cross half-way
+    /// to the new mix, by replicate; censored where it never did.
+    pub half: BTreeMap<u64, stats::Obs>,
+    /// The SDs of n before the step summarised over replicates.
+    pub sd_summary: Summary,
+    /// The mean half-way time of the runs that crossed, and how many did.
+    pub crossed_mean: f64,
+    pub crossed: usize,
+}
+
+/// Everything the report shows.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    pub judgement: Judgement,
+    pub rows: Vec<HRow>,
+    /// Mean mu in the two steady windows, and the half-way level.
+    pub mu0: f64,
+    pub mu1: f64,
+    pub level: f64,
+    /// The verdicts from the first half of the replicates (the stability
+    /// check), when there are at least 4.
+    pub half_reps: Option<Vec<&'static str>>,
+}
+
+/// The second half of each phase: where the claims are judged.
+pub fn windows(o: &Options) -> ((f64, f64), (f64, f64)) {
+    (
+        (o.t_step / 2.0, o.t_step),
+        (o.t_step + (o.t_end - o.t_step) / 2.0, o.t_end),
+    )
+}
+
+/// The seconds n is averaged over before the half-way crossing is looked
+/// for (so a single robot's switch does not count as adaptation).
+pub const SMOOTH_S: f64 = 10.0;
+
+/// The verdicts on the three claims from the runs of each h (at least two
+/// h, sorted by h; replicates paired by number across h).
+pub fn analyse(o: &Options, per: &[PerH]) -> Result<Analysis, LabError> {
+    if per.len() < 2 {
+        return Err(LabError::new(
+            "the lerman analysis needs at least two history lengths",
+        ));
+    }
+    let (pre, post) = windows(o);
+    let all: Vec<Sample> = per
+        .iter()
+        .flat_map(|p| p.runs.values().flatten().copied())
+        .collect();
+    let mu0 = window_mean(&all, pre.0, pre.1, |s| s.mu_red);
+    let mu1 = window_mean(&all, post.0, post.1, |s| s.mu_red);
+    let level = 0.5 * (mu0 + mu1);
+    let smooth = (SMOOTH_S / o.sample_s).round().max(1.0) as usize;
+    let mut rows = Vec::new();
+    for p in per {
+        let dev = |lo: f64, hi: f64| -> Vec<f64> {
+            p.runs
+                .values()
+                .map(|s| window_mean(s, lo, hi, |x| x.n_red - x.mu_red))
+                .filter(|x| x.is_finite())
+                .collect()
+        };
+        let sd_before: BTreeMap<u64, f64> = p
+            .runs
+            .iter()
+            .map(|(rep, s)| (*rep, window_sd(s, pre.0, pre.1)))
+            .collect();
+        let half: BTreeMap<u64, stats::Obs> = p
+            .runs
+            .iter()
+            .map(|(rep, s)| {
+                let start = window_mean(s, pre.0, pre.1, |x| x.n_red);
+                let n = trailing_mean(s, smooth);
+                let t = s
+                    .iter()
+                    .zip(&n)
+                    .filter(|(x, _)| x.t >= o.t_step)
+                    .find(|(_, &v)| if level >= start { v >= level } else { v <= level })
+                    .map(|(x, _)| x.t);
+                let obs = match t {
+                    Some(t) => stats::Obs {
+                        time: t - o.t_step,
+                        finished: true,
+                    },
+                    None => stats::Obs {
+                        time: o.t_end - o.t_step,
+                        finished: false,
+                    },
+                };
+                (*rep, obs)
+            })
+            .collect();
+        let sd_summary = stats::summary(&sd_before.values().copied().collect::<Vec<_>>(), LEVEL);
+        let crossed: Vec<f64> = half
+            .values()
+            .filter(|x: &&stats::Obs| x.finished)
+            .map(|x| x.time)
+            .collect();
+        rows.push(HRow {
+            h: p.h,
+            sd_summary,
+            crossed_mean: stats::mean(&crossed),
+            crossed: crossed.len(),
+            dev_before: stats::summary(&dev(pre.0, pre.1), LEVEL),
+            dev_after: stats::summary(&dev(post.0, post.1), LEVEL),
+            sd_before,
+            half,
+        });
+    }
+    let judgement = judge(o, &rows);
+    let half_reps = (o.reps >= 4).then(|| {
+        let keep = o.reps / 2;
+        let cut: Vec<PerH> = per
+            .iter()
+            .map(|p| PerH {
+                h: p.h,
+                runs: p
+                    .runs
+                    .iter()
+                    .filter(|(r, _)| **r <= keep)
+                    .map(|(r, s)| (*r, s.clone()))
+                    .collect(),
+            })
+            .collect();
+        let o2 = Options {
+            reps: keep,
+            ..o.clone()
+        };
+        analyse(&o2, &cut)
+            .map(|a| a.judgement.verdicts.to_vec())
+            .unwrap_or_default()
+    });
+    Ok(Analysis {
+        judgement,
+        rows,
+        mu0,
+        mu1,
+        level,
+        half_reps,
+    })
+}
+
+/// The numbers behind the three verdicts.
+#[derive(Clone, Debug)]
+pub struct Judgement {
+    pub verdicts: [Verdict; 3],
+    /// Claim 1: whether every CI of mean n - mu lies inside the margin,
+    /// the windows whose Bonferroni CI lies wholly outside it (h, window,
+    /// mean), and how many intervals the correction covers.
+    pub all_within: bool,
+    pub outside: Vec<(u64, &'static str, f64)>,
+    pub intervals: usize,
+    /// Claim 2: the smallest and largest h, the SDs of n paired by
+    /// replicate, the paired t-test and its Holm p.
+    pub first_h: u64,
+    pub last_h: u64,
+    pub sd_first: Vec<f64>,
+    pub sd_last: Vec<f64>,
+    pub fluctuations: stats::PairedT,
+    pub fluctuations_holm: f64,
+    /// Claim 3: the censoring-aware paired sign test on the half-way times
+    /// and its Holm p.
+    pub adaptation: stats::SignTest,
+    pub adaptation_holm: f64,
+}
+
+/// The three verdicts from the per-h measures. Claim 1 is an equivalence
+/// test: supported when every 95% CI of mean n - mu (each h, both windows)
+/// lies inside +-margin (an intersection-union test, level 5% without
+/// correction), contradicted when one Bonferroni-corrected CI lies wholly
+/// outside. Claims 2 and 3 compare the smallest and the largest h, paired
+/// by replicate (paired t on the SDs; the censoring-aware paired sign test
+/// on the half-way times), Holm-corrected over the two.
+pub fn judge(o: &Options, rows: &[HRow]) -> Judgement {
+    let k = 2 * rows.len();
+    let mut all_within = true;
+    let mut outside = Vec::new();
+    for r in rows {
+        for (name, s) in [("before", &r.dev_before), ("after", &r.dev_after)] {
+            all_within &= s.ci_lo.is_finite() && s.ci_lo > -o.margin && s.ci_hi < o.margin;
+            // The Bonferroni interval: the same mean, a wider half-width.
+            if s.n >= 2 && s.sd.is_finite() {
+                let t = stats::t_quantile(1.0 - ALPHA / 2.0 / k as f64, (s.n - 1) as f64);
+                let hw = t * s.sd / (s.n as f64).sqrt();
+                if s.mean - hw > o.margin || s.mean + hw < -o.margin {
+                    outside.push((r.h, name, s.mean));
+                }
+            }
+        }
+    }
+    let v1 = if all_within {
+        "supported"
+    } else if !outside.is_empty() {
+        "contradicted"
+    } else {
+        "not resolved"
+    };
+    let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+    let common: Vec<u64> = first
+        .sd_before
+        .keys()
+        .filter(|r| last.sd_before.contains_key(r))
+        .copied()
+        .collect();
+    let pairs: Vec<(f64, f64)> = common
+        .iter()
+        .map(|r| (first.sd_before[r], last.sd_before[r]))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect();
+    let (a, b): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
+    let t2 = stats::paired_t(&a, &b);
+    let common3: Vec<u64> = first
+        .half
+        .keys()
+        .filter(|r| last.half.contains_key(r))
+        .copied()
+        .collect();
+    let sa: Vec<stats::Obs> = common3.iter().map(|r| first.half[r]).collect();
+    let sb: Vec<stats::Obs> = common3.iter().map(|r| last.half[r]).collect();
+    let t3 = stats::paired_sign_test(&sa, &sb);
+    let holm = stats::holm(&[t2.p, t3.p]);
+    let v2 = match (holm[0] < ALPHA, t2.diff > 0.0) {
+        (true, true) => "supported",
+        (true, false) => "contradicted",
+        _ => "not resolved",
+    };
+    let v3 = match (holm[1] < ALPHA, t3.a_faster > t3.b_faster) {
+        (true, true) => "supported",
+        (true, false) => "contradicted",
+        _ => "not resolved",
+    };
+    Judgement {
+        verdicts: [v1, v2, v3],
+        all_within,
+        outside,
+        intervals: k,
+        first_h: first.h,
+        last_h: last.h,
+        sd_first: a,
+        sd_last: b,
+        fluctuations: t2,
+        fluctuations_holm: holm[0],
+        adaptation: t3,
+        adaptation_holm: holm[1],
+    }
+}
+
+/// The mean of each sample's n over it and the `k - 1` before it (fewer
+/// at the start; NaN samples skipped).
+fn trailing_mean(s: &[Sample], k: usize) -> Vec<f64> {
+    (0..s.len())
+        .map(|i| {
+            let v: Vec<f64> = s[i.saturating_sub(k - 1)..=i]
+                .iter()
+                .map(|x| x.n_red)
+                .filter(|x| x.is_finite())
+                .collect();
+            stats::mean(&v)
+        })
+        .collect()
+}
+
+fn window_mean(s: &[Sample], lo: f64, hi: f64, f: impl Fn(&Sample) -> f64) -> f64 {
+    let v: Vec<f64> = s
+        .iter()
+        .filter(|x| x.t >= lo && x.t < hi)
+        .map(f)
+        .filter(|x| x.is_finite())
+        .collect();
+    stats::mean(&v)
+}
+
+fn window_sd(s: &[Sample], lo: f64, hi: f64) -> f64 {
+    let v: Vec<f64> = s
+        .iter()
+        .filter(|x| x.t >= lo && x.t < hi)
+        .map(|x| x.n_red)
+        .filter(|x| x.is_finite())
+        .collect();
+    stats::sd(&v)
+}
+
+/// Reads `series.csv` into runs per h.
+fn read_series(dir: &Path) -> Result<Vec<PerH>, LabError> {
+    let path = dir.join(SERIES);
+    let series: Table =
+        read_table(&path)?.ok_or_else(|| LabError::new(format!("{}: no {SERIES}", dir.display())))?;
+    let cols = ["h", "rep", "t", "n_red", "mu_red"].map(|c| series.col(c));
+    let [Some(ch), Some(crep), Some(ct), Some(cn), Some(cm)] = cols else {
+        return Err(LabError::new(format!(
+            "{}: expected the columns h, rep, t, n_red, mu_red",
+            path.display()
+        )));
+    };
+    let mut per: Vec<PerH> = Vec::new();
+    for (line, r) in series.rows.iter().enumerate() {
+        let bad = |c: &str| LabError::new(format!("{}:{}: `{c}` is not a number", path.display(), line + 2));
+        let h: u64 = r[ch].parse().map_err(|_| bad("h"))?;
+        let rep: u64 = r[crep].parse().map_err(|_| bad("rep"))?;
+        let t: f64 = r[ct].parse().map_err(|_| bad("t"))?;
+        // NaN is written where nobody (or nothing) was counted.
+        let n_red: f64 = r[cn].parse().map_err(|_| bad("n_red"))?;
+        let mu_red: f64 = r[cm].parse().map_err(|_| bad("mu_red"))?;
+        let i = match per.iter().position(|p| p.h == h) {
+            Some(i) => i,
+            None => {
+                per.push(PerH {
+                    h,
+                    runs: BTreeMap::new(),
+                });
+                per.len() - 1
+            }
+        };
+        per[i]
+            .runs
+            .entry(rep)
+            .or_default()
+            .push(Sample { t, n_red, mu_red });
+    }
+    per.sort_by_key(|p| p.h);
+    Ok(per)
+}
+
+/// The rate-equation model fitted to the mean curves: the observation
+/// rates, the SSE, and the model's n(t) per h on the sample grid.
+pub struct Fitted {
+    pub rate_p: f64,
+    pub rate_r: f64,
+    pub sse: f64,
+    pub curves: Vec<Vec<f64>>,
+    /// The model's half-way time after the step, per h.
+    pub half: Vec<f64>,
+}
+
+fn fit_model(o: &Options, per: &[PerH], n_curves: &[Vec<Summary>], mu_all: &[f64], level: f64) -> Fitted {
+    let dt = o.sample_s;
+    let mu_fn = |t: f64| -> f64 {
+        let i = ((t / dt).floor().max(0.0) as usize).min(mu_all.len().saturating_sub(1));
+        mu_all.get(i).copied().filter(|x| x.is_finite()).unwrap_or(0.5)
+    };
+    let n0 = o.robots.div_ceil(2) as f64 / o.robots.max(1) as f64;
+    let template = Model {
+        history: 1.0,
+        rate_pucks: 1.0,
+        rate_robots: 1.0,
+        n0,
+        f: LermanParams::default(),
+        noise: true,
+    };
+    let fit_curves: Vec<(f64, f64, Vec<f64>)> = per
+        .iter()
+        .zip(n_curves)
+        .map(|(p, c)| (p.h as f64, n0, c.iter().map(|s| s.mean).collect()))
+        .collect();
+    let (rate_p, rate_r, sse) = model::fit_rates(&template, &fit_curves, &mu_fn, dt);
+    let (pre, _) = windows(o);
+    let mut curves = Vec::new();
+    let mut half = Vec::new();
+    for p in per {
+        let m = Model {
+            history: p.h as f64,
+            rate_pucks: rate_p,
+            rate_robots: rate_r,
+            ..template.clone()
+        };
+        let fine = model::integrate(&m, &mu_fn, o.t_end, dt / 5.0);
+        let c: Vec<f64> = fine.iter().step_by(5).copied().collect();
+        let i0 = ((pre.0 / dt) as usize).min(c.len().saturating_sub(1));
+        let i1 = ((pre.1 / dt) as usize).min(c.len());
+        let start = stats::mean(&c[i0..i1.max(i0)]);
+        half.push(model::crossing(&c, dt, o.t_step, start, level).map_or(f64::NAN, |t| t - o.t_step));
+        curves.push(c);
+    }
+    Fitted {
+        rate_p,
+        rate_r,
+        sse,
+        curves,
+        half,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// A run of n against the mix: mu = 0.3 then 0.8 (from `t_step`); n
+    /// follows mu + `bias` with time constant `tau` and independent noise of
+    /// SD `noise` each sample.
+    fn run(o: &Options, tau: f64, noise: f64, bias: f64, seed: u64) -> Vec<Sample> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut n: f64 = o.red_before;
+        (0..=(o.t_end / o.sample_s) as usize)
+            .map(|i| {
+                let t = i as f64 * o.sample_s;
+                let mu = if t < o.t_step { o.red_before } else { o.red_after };
+                n += (mu + bias - n) * (o.sample_s / tau).min(1.0);
+                let e: f64 = rng.random_range(-1.0..1.0) * noise * 3f64.sqrt();
+                Sample {
+                    t,
+                    n_red: (n + e).clamp(0.0, 1.0),
+                    mu_red: mu,
+                }
+            })
+            .collect()
+    }
+
+    fn per_h(o: &Options, h: u64, tau: f64, noise: f64, bias: f64) -> PerH {
+        PerH {
+            h,
+            runs: (1..=o.reps)
+                .map(|r| (r, run(o, tau, noise, bias, r * 7 + h)))
+                .collect(),
+        }
+    }
+
+    fn options() -> Options {
+        Options {
+            histories: vec![2, 20],
+            reps: 12,
+            t_step: 200.0,
+            t_end: 400.0,
+            ..Options::full()
+        }
+    }
+
+    fn verdicts(a: &Analysis) -> Vec<&'static str> {
+        a.judgement.verdicts.to_vec()
+    }
+
+    fn claims(o: &Options, a: &Analysis) -> Vec<super::super::Claim> {
+        super::super::render::claims(o, a)
+    }
+
+    /// Constructed data where every claim holds: n tracks mu, the larger h
+    /// fluctuates less and follows the step more slowly.
+    #[test]
+    fn every_claim_supported_when_the_data_say_so() {
+        let o = options();
+        let per = [per_h(&o, 2, 3.0, 0.08, 0.0), per_h(&o, 20, 30.0, 0.03, 0.0)];
+        let a = analyse(&o, &per).unwrap();
+        assert_eq!(verdicts(&a), ["supported"; 3], "{:#?}", claims(&o, &a));
+        // Half of the replicates say the same here.
+        assert_eq!(a.half_reps.as_deref(), Some(&["supported"; 3][..]));
+        // The half-way times: every h = 2 run crossed before its h = 20 pair.
+        for (rep, x) in &a.rows[0].half {
+            let y = a.rows[1].half[rep];
+            assert!(x.finished && y.finished && x.time < y.time, "{rep}: {x:?} {y:?}");
+        }
+    }
+
+    /// n stuck 0.25 above mu contradicts tracking; the same dynamics at
+    /// both h resolve nothing about h.
+    #[test]
+    fn a_biased_team_contradicts_tracking_and_equal_h_resolve_nothing() {
+        let o = options();
+        let per = [per_h(&o, 2, 5.0, 0.05, 0.25), per_h(&o, 20, 5.0, 0.05, 0.25)];
+        let a = analyse(&o, &per).unwrap();
+        assert_eq!(
+            verdicts(&a),
+            ["contradicted", "not resolved", "not resolved"],
+            "{:#?}",
+            claims(&o, &a)
+        );
+        assert!(
+            claims(&o, &a)[0]
+                .evidence
+                .contains("outside it (Bonferroni over 4)"),
+            "{}",
+            claims(&o, &a)[0].evidence
+        );
+    }
+
+    /// A run whose n never reaches half-way is censored, never counted as
+    /// adapted: h = 20 never adapts, so h = 2 is faster in every pair.
+    #[test]
+    fn runs_that_never_adapt_are_censored() {
+        let o = options();
+        let per = [per_h(&o, 2, 3.0, 0.03, 0.0), per_h(&o, 20, 1e9, 0.03, 0.0)];
+        let a = analyse(&o, &per).unwrap();
+        assert!(
+            a.rows[1].half.values().all(|x| !x.finished),
+            "{:?}",
+            a.rows[1].half
+        );
+        let c = claims(&o, &a);
+        assert_eq!(c[2].verdict, "supported", "{}", c[2].evidence);
+        assert!(
+            c[2].evidence.contains("h = 2 faster in 12 pairs"),
+            "{}",
+            c[2].evidence
+        );
+    }
+
+    #[test]
+    fn one_history_length_is_refused() {
+        let o = options();
+        let e = analyse(&o, &[per_h(&o, 2, 3.0, 0.05, 0.0)]).unwrap_err();
+        assert!(e.to_string().contains("at least two history lengths"), "{e}");
+    }
+}

@@ -1,0 +1,284 @@
+//! `forage experiment lerman` in words and pictures: the mission and the
+//! model, the verdicts with their evidence, the per-h table and the plots.
+
+use super::analyse::{windows, Analysis, Report, SMOOTH_S};
+use super::Options;
+use crate::analysis::fmt::{fixed as fmt, pfmt, ALPHA};
+use crate::analysis::plot::{self, Curve};
+use crate::analysis::stats::{self, Summary};
+use crate::studies::compare::render as compare;
+use crate::LabError;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The verdict on one claim, in words.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Claim {
+    pub claim: &'static str,
+    /// "supported", "contradicted" or "not resolved".
+    pub verdict: &'static str,
+    pub evidence: String,
+}
+
+/// The three claims with their verdicts and evidence.
+pub fn claims(o: &Options, an: &Analysis) -> Vec<Claim> {
+    let j = &an.judgement;
+    let (pre, post) = windows(o);
+    let outside: Vec<String> = j
+        .outside
+        .iter()
+        .map(|(h, name, mean)| format!("h = {h} {name}: {}", fmt(*mean, 3)))
+        .collect();
+    let e1 =
+        format!(
+        "mean n − μ in the steady windows [{}, {}) s and [{}, {}) s within ±{} (95% CI) for every h: {}{}",
+        pre.0,
+        pre.1,
+        post.0,
+        post.1,
+        o.margin,
+        if j.all_within { "yes" } else { "no" },
+        if outside.is_empty() {
+            String::new()
+        } else {
+            format!("; outside it (Bonferroni over {}): {}", j.intervals, outside.join(", "))
+        }
+    );
+    let e2 = format!(
+        "SD of n in [{}, {}) s: h = {} {} vs h = {} {} ({} pairs); paired t p = {} (Holm {})",
+        pre.0,
+        pre.1,
+        j.first_h,
+        fmt(stats::mean(&j.sd_first), 4),
+        j.last_h,
+        fmt(stats::mean(&j.sd_last), 4),
+        j.sd_first.len(),
+        pfmt(j.fluctuations.p),
+        pfmt(j.fluctuations_holm)
+    );
+    let t3 = &j.adaptation;
+    let e3 = format!(
+        "time to cross half-way to the new mix after the step: h = {} faster in {} pairs, h = {} faster in {} ({} undecided: neither crossed, or a tie); censoring-aware paired sign test p = {} (Holm {})",
+        j.first_h,
+        t3.a_faster,
+        j.last_h,
+        t3.b_faster,
+        t3.ties,
+        pfmt(t3.p),
+        pfmt(j.adaptation_holm)
+    );
+    vec![
+        Claim {
+            claim: "the fraction of robots on each kind tracks the fraction of pucks of that kind",
+            verdict: j.verdicts[0],
+            evidence: e1,
+        },
+        Claim {
+            claim: "fluctuations of that fraction fall as h grows",
+            verdict: j.verdicts[1],
+            evidence: e2,
+        },
+        Claim {
+            claim: "after a step change, adaptation takes longer as h grows",
+            verdict: j.verdicts[2],
+            evidence: e3,
+        },
+    ]
+}
+
+/// `report.md` (the plots written into `dir`) and the claims.
+pub fn report(dir: &Path, rep: &Report) -> Result<(String, Vec<Claim>), LabError> {
+    let o = &rep.options;
+    let an = &rep.analysis;
+    let claims = claims(o, an);
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# forage: Lerman et al. 2006 — kind fractions, history length and a step change\n"
+    );
+    compare::produced_by(&mut md, rep.manifest.as_ref(), rep.runs);
+    mission_and_model(&mut md, rep);
+    verdicts(&mut md, o, an, &claims);
+    per_h_table(&mut md, rep);
+    plots(dir, rep, &mut md)?;
+    let _ = writeln!(md, "Files: `series.csv` (key, h, rep, t, n_red, mu_red), `runs.csv`, `robots.csv`, `manifest.json`, `lerman-options.json`. Regenerate with `forage report DIR`.");
+    Ok((md, claims))
+}
+
+fn mission_and_model(md: &mut String, rep: &Report) {
+    let (o, an, model) = (&rep.options, &rep.analysis, &rep.model);
+    let (pre, post) = windows(o);
+    let _ = writeln!(
+        md,
+        "**Mission.** {} robots running `lerman` (docs/allocation.md; its default transition function) on a 31 × 30 m arena \
+with two kinds (red, green), one home each, foraging continuously: {} pucks in play, a delivered puck respawns. The red \
+fraction of the pucks in play is {} until t = {} s, when a `kind_fractions` event makes it {} (the free pucks are re-drawn \
+at once), until t = {} s. h ∈ {{{}}}, {} replicates per h on common seeds (every h meets the same layouts). Sampled every \
+{} s: *n* = the fraction of robots foraging red, *μ* = the fraction of red among the free pucks on the ground. Steady \
+windows: the second half of each phase, [{}, {}) s and [{}, {}) s; there μ ≈ {} and {}.\n",
+        o.robots,
+        o.pucks,
+        o.red_before,
+        o.t_step,
+        o.red_after,
+        o.t_end,
+        o.histories.iter().map(|h| h.to_string()).collect::<Vec<_>>().join(", "),
+        o.reps,
+        o.sample_s,
+        pre.0,
+        pre.1,
+        post.0,
+        post.1,
+        fmt(an.mu0, 3),
+        fmt(an.mu1, 3)
+    );
+    let _ = writeln!(
+        md,
+        "**Model.** The rate equation of docs/allocation.md (\"Lerman: the switching rule and its source\"): \
+dn/dt = λ ((1 − n) ⟨f(M/h − R/h)⟩ − n ⟨f(R/h − M/h)⟩), M ~ Binomial(h, m̃), R ~ Binomial(h, ñ), where m̃ is μ averaged \
+over the last h/λ_p seconds and ñ is n averaged over the last h/λ_r seconds (the robots' windows of h puck and h teammate \
+observations) and λ = λ_p + λ_r. Its input μ(t) is the measured mean; the two observation rates are fitted by least squares \
+to all mean curves at once: λ_p = {} /s, λ_r = {} /s (SSE {}). The equation describes the mean; fluctuations are measured \
+only.\n",
+        fmt(model.rate_p, 3),
+        fmt(model.rate_r, 3),
+        fmt(model.sse, 3)
+    );
+}
+
+fn verdicts(md: &mut String, o: &Options, an: &Analysis, claims: &[Claim]) {
+    let _ = writeln!(md, "## Verdicts\n");
+    let _ = writeln!(md, "| Claim | Verdict | Evidence |");
+    let _ = writeln!(md, "|---|---|---|");
+    for c in claims {
+        let _ = writeln!(md, "| {} | **{}** | {} |", c.claim, c.verdict, c.evidence);
+    }
+    let _ = writeln!(
+        md,
+        "\nClaim 1 is an equivalence test: supported when every 95% CI of the mean of n − μ (each h, both windows) lies \
+inside ±{m}, contradicted when a Bonferroni-corrected CI lies wholly outside it. Claims 2 and 3 compare the smallest and \
+the largest h pairwise by replicate (paired t on the SDs; the censoring-aware paired sign test on the half-way times, a \
+run whose n never crossed being censored at the end, never counted as adapted), Holm-corrected over the two; significant \
+at corrected p < {a}. The half-way time is the first sample at or after the step where the {s} s trailing mean of n has \
+crossed {lvl} (half-way between the two steady μ).\n",
+        m = o.margin,
+        a = ALPHA,
+        s = SMOOTH_S,
+        lvl = fmt(an.level, 3)
+    );
+    match &an.half_reps {
+        Some(v) => {
+            let same = v.iter().zip(claims).all(|(a, c)| *a == c.verdict);
+            let _ = writeln!(
+                md,
+                "**Stability.** With the first {} replicates only, the verdicts are: {}. {}\n",
+                o.reps / 2,
+                v.join(", "),
+                if same {
+                    "They are the same as with all of them."
+                } else {
+                    "They differ from those with all of them: more replicates are needed before these verdicts are quoted."
+                }
+            );
+        }
+        None => {
+            let _ = writeln!(
+                md,
+                "**Stability.** Too few replicates (< 4) to check the verdicts at half of them.\n"
+            );
+        }
+    }
+}
+
+fn per_h_table(md: &mut String, rep: &Report) {
+    let _ = writeln!(md, "## Per history length\n");
+    let _ = writeln!(md, "| h | n − μ before (95% CI) | n − μ after (95% CI) | SD of n before | half-way time (s), mean of those that crossed | crossed | model half-way (s) |");
+    let _ = writeln!(md, "|---:|---:|---:|---:|---:|---:|---:|");
+    for (i, r) in rep.analysis.rows.iter().enumerate() {
+        let _ = writeln!(
+            md,
+            "| {} | {} [{}, {}] | {} [{}, {}] | {} | {} | {}/{} | {} |",
+            r.h,
+            fmt(r.dev_before.mean, 3),
+            fmt(r.dev_before.ci_lo, 3),
+            fmt(r.dev_before.ci_hi, 3),
+            fmt(r.dev_after.mean, 3),
+            fmt(r.dev_after.ci_lo, 3),
+            fmt(r.dev_after.ci_hi, 3),
+            fmt(r.sd_summary.mean, 4),
+            fmt(r.crossed_mean, 1),
+            r.crossed,
+            r.half.len(),
+            fmt(rep.model.half.get(i).copied().unwrap_or(f64::NAN), 1)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nFor scale: robots choosing red independently with probability μ would give an SD of n of sqrt(μ(1 − μ)/N) = {} before the step.\n",
+        fmt(rep.binomial_sd, 4)
+    );
+}
+
+fn plots(dir: &Path, rep: &Report, md: &mut String) -> Result<(), LabError> {
+    let rows = &rep.analysis.rows;
+    let xs = &rep.times;
+    let mu: Vec<Summary> = rep.mu_all.iter().map(|&x| Summary::point(x)).collect();
+    let mut sim_curves: Vec<Curve> = rows
+        .iter()
+        .zip(&rep.n_curves)
+        .map(|(r, c)| Curve {
+            name: format!("n, h = {}", r.h),
+            xs: xs.clone(),
+            ys: c.clone(),
+        })
+        .collect();
+    sim_curves.push(Curve {
+        name: "μ (red pucks)".into(),
+        xs: xs.clone(),
+        ys: mu.clone(),
+    });
+    plot::curve_chart(
+        &dir.join("lerman-simulation"),
+        "Fraction of robots on red (mean, 95% CI band) and of red pucks",
+        &sim_curves,
+        None,
+        "time (simulated s)",
+        "fraction red",
+    )?;
+    let mut model_curves: Vec<Curve> = rows
+        .iter()
+        .zip(&rep.model.curves)
+        .map(|(r, m)| Curve {
+            name: format!("model, h = {}", r.h),
+            xs: xs.clone(),
+            ys: m.iter().map(|&x| Summary::point(x)).collect(),
+        })
+        .collect();
+    model_curves.push(Curve {
+        name: "μ (input)".into(),
+        xs: xs.clone(),
+        ys: mu,
+    });
+    plot::curve_chart(
+        &dir.join("lerman-model"),
+        "Rate-equation model: fraction of robots on red",
+        &model_curves,
+        None,
+        "time (simulated s)",
+        "fraction red",
+    )?;
+    plot::curve_chart(
+        &dir.join("lerman-fluctuations"),
+        "SD of the fraction on red before the step, against h (mean, 95% CI)",
+        &[Curve {
+            name: "simulation".into(),
+            xs: rows.iter().map(|r| r.h as f64).collect(),
+            ys: rows.iter().map(|r| r.sd_summary).collect(),
+        }],
+        None,
+        "history length h",
+        "SD of n",
+    )?;
+    let _ = writeln!(md, "![simulation](lerman-simulation.svg)\n\n![model](lerman-model.svg)\n\n![fluctuations](lerman-fluctuations.svg)\n");
+    Ok(())
+}
