@@ -3,8 +3,8 @@
 //! licence in `assets/DejaVuSans-LICENSE.txt`), so PNGs need no system fonts.
 
 use crate::analysis::stats::Summary;
-use crate::engine::write::{tmp_path, write_atomic};
 use crate::LabError;
+use forage_scenario::output;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -52,7 +52,8 @@ fn err(stem: &Path, e: impl std::fmt::Display) -> LabError {
 }
 
 /// Draws with `$draw(&root)` twice, to `stem.svg` and `stem.png`, each
-/// written atomically (a temporary file and a rename).
+/// written by `forage_scenario::output`'s rules (the PNG encoder writes a
+/// file itself: it is given the temporary file).
 macro_rules! both {
     ($stem:expr, $draw:expr) => {{
         fonts();
@@ -65,14 +66,12 @@ macro_rules! both {
             $draw(&root).map_err(|e| err(stem, e))?;
             root.present().map_err(|e| err(stem, e))?;
         }
-        write_atomic(&svg_path, svg.as_bytes())?;
-        let tmp = tmp_path(&png_path);
-        {
-            let root = BitMapBackend::new(&tmp, SIZE).into_drawing_area();
-            $draw(&root).map_err(|e| err(stem, e))?;
-            root.present().map_err(|e| err(stem, e))?;
-        }
-        std::fs::rename(&tmp, &png_path).map_err(|e| LabError::io(&png_path, e))?;
+        output::write(&svg_path, svg.as_bytes())?;
+        output::write_with(&png_path, |tmp| {
+            let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
+            $draw(&root).map_err(|e| err(stem, e).0)?;
+            root.present().map_err(|e| err(stem, e).0)
+        })?;
         Ok(vec![svg_path, png_path])
     }};
 }

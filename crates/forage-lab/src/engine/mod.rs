@@ -7,8 +7,10 @@
 //! - [`results`]: the results folder's files and the manifest;
 //! - [`series`]: the time series as a table;
 //! - [`table`]: a CSV file read back, typed columns as CSV or Parquet (a leaf);
-//! - [`export`]: a results folder's CSVs as Parquet;
-//! - [`write`]: whole files written atomically (a leaf).
+//! - [`export`]: a results folder's CSVs as Parquet.
+//!
+//! Every file is written by `forage_scenario::output`, the one writer of
+//! every forage crate.
 
 pub mod data;
 pub mod exec;
@@ -17,4 +19,3 @@ pub mod plan;
 pub mod results;
 pub mod series;
 pub mod table;
-pub mod write;

@@ -5,9 +5,9 @@
 
 use super::plan::{cell, Plan, Run};
 use super::table::{csv_line, float, read_table};
-use super::write::write_atomic;
 use crate::LabError;
 use forage_core::Report;
+use forage_scenario::output;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::io::Write;
@@ -161,7 +161,7 @@ impl Manifest {
 
     pub fn write(&self, dir: &Path) -> Result<(), LabError> {
         let text = serde_json::to_string_pretty(self).map_err(|e| LabError::new(e.to_string()))? + "\n";
-        write_atomic(&dir.join(MANIFEST), text.as_bytes())
+        Ok(output::write(&dir.join(MANIFEST), text.as_bytes())?)
     }
 }
 
@@ -525,10 +525,10 @@ pub fn write_sorted(dir: &Path, header: &[String], rows: &Rows, order: &[String]
     }
     // Per-run tables first: a crash between the renames leaves runs.csv
     // (the record of what is done) as it was, which resume handles.
-    write_atomic(&dir.join(ROBOTS), robots.as_bytes())?;
-    write_atomic(&dir.join(ROBOT_STATES), states.as_bytes())?;
+    output::write(&dir.join(ROBOTS), robots.as_bytes())?;
+    output::write(&dir.join(ROBOT_STATES), states.as_bytes())?;
     if !rows.series_header.is_empty() {
-        write_atomic(&dir.join(SERIES), series.as_bytes())?;
+        output::write(&dir.join(SERIES), series.as_bytes())?;
     }
-    write_atomic(&dir.join(RUNS), runs.as_bytes())
+    Ok(output::write(&dir.join(RUNS), runs.as_bytes())?)
 }

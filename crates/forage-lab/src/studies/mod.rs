@@ -16,8 +16,8 @@ pub mod thesis;
 
 use crate::engine::exec;
 use crate::engine::plan::Plan;
-use crate::engine::write::write_atomic;
 use crate::LabError;
+use forage_scenario::output;
 use std::path::Path;
 
 pub use registry::{regenerate, Entry, STUDIES};
@@ -85,6 +85,6 @@ pub struct Settings {
 pub fn report<S: Study>(dir: &Path) -> Result<(S::Analysis, Rendered), LabError> {
     let a = S::analyse(dir)?;
     let r = S::render(dir, &a)?;
-    write_atomic(&dir.join("report.md"), r.markdown.as_bytes())?;
+    output::write(&dir.join("report.md"), r.markdown.as_bytes())?;
     Ok((a, r))
 }

@@ -9,8 +9,8 @@
 #[cfg(feature = "parquet")]
 pub mod parquet_io;
 
-use super::write::write_atomic;
 use crate::LabError;
+use forage_scenario::output;
 use std::path::Path;
 
 /// A float as CSV text that reads back as a float: always with a decimal
@@ -200,7 +200,7 @@ impl Columns {
         if is_parquet(path) {
             self.write_parquet(path)
         } else {
-            write_atomic(path, self.to_csv().as_bytes())
+            Ok(output::write(path, self.to_csv().as_bytes())?)
         }
     }
 
@@ -210,7 +210,7 @@ impl Columns {
     pub fn write_parquet(&self, path: &Path) -> Result<(), LabError> {
         let bytes =
             parquet_io::encode(self).map_err(|e| LabError::new(format!("{}: {e}", path.display())))?;
-        write_atomic(path, &bytes)
+        Ok(output::write(path, &bytes)?)
     }
 
     #[cfg(not(feature = "parquet"))]

@@ -7,10 +7,11 @@ use super::Options;
 use crate::engine::plan::{Plan, Run};
 use crate::engine::results::{self, Manifest, Rows};
 use crate::engine::table::csv_line;
-use crate::engine::write::write_atomic;
 use crate::LabError;
+use forage_core::id::KindId;
 use forage_core::world::PuckState;
 use forage_core::Simulation;
+use forage_scenario::output;
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -51,7 +52,7 @@ fn sample(sim: &Simulation) -> Sample {
         if r.alive {
             if let Some(k) = m.kind {
                 on += 1;
-                red += usize::from(k == 0);
+                red += usize::from(k == KindId(0));
             }
         }
     }
@@ -59,7 +60,7 @@ fn sample(sim: &Simulation) -> Sample {
     for p in &w.pucks {
         if p.state == PuckState::Free {
             free += 1;
-            free_red += usize::from(p.kind == 0);
+            free_red += usize::from(p.kind == KindId(0));
         }
     }
     let frac = |a: usize, b: usize| if b == 0 { f64::NAN } else { a as f64 / b as f64 };
@@ -134,7 +135,7 @@ pub fn execute(plan: &Plan, o: &Options, out: &Path, threads: Option<usize>) -> 
                 .collect(),
         );
     }
-    write_atomic(&out.join(SERIES), series.as_bytes())?;
+    output::write(&out.join(SERIES), series.as_bytes())?;
     let order: Vec<String> = plan.runs.iter().map(|r| r.key.clone()).collect();
     results::write_sorted(out, &header, &rows, &order)?;
     let mut m = Manifest::new(plan, None, plan.runs.len(), threads);
@@ -142,7 +143,7 @@ pub fn execute(plan: &Plan, o: &Options, out: &Path, threads: Option<usize>) -> 
     m.complete = true;
     m.elapsed_s = elapsed;
     m.write(out)?;
-    write_atomic(&out.join("lerman-options.json"), options_json(o).as_bytes())?;
+    output::write(&out.join("lerman-options.json"), options_json(o).as_bytes())?;
     Ok(elapsed)
 }
 
