@@ -2,7 +2,7 @@
 //! is compiled into the program (`assets/DejaVuSans.ttf`, Bitstream Vera
 //! licence in `assets/DejaVuSans-LICENSE.txt`), so PNGs need no system fonts.
 
-use crate::analysis::stats::Summary;
+use super::stats::Summary;
 use crate::LabError;
 use forage_scenario::output;
 use plotters::coord::Shift;

@@ -16,8 +16,10 @@ pub mod thesis;
 
 use crate::engine::exec;
 use crate::engine::plan::Plan;
+use crate::engine::results::Manifest;
 use crate::LabError;
 use forage_scenario::output;
+use std::fmt::Write as _;
 use std::path::Path;
 
 pub use registry::{regenerate, Entry, STUDIES};
@@ -87,4 +89,23 @@ pub fn report<S: Study>(dir: &Path) -> Result<(S::Analysis, Rendered), LabError>
     let r = S::render(dir, &a)?;
     output::write(&dir.join("report.md"), r.markdown.as_bytes())?;
     Ok((a, r))
+}
+
+/// A report's provenance line: the command, forage's version, how many
+/// runs of how many, the wall-clock time and the plan's hash.
+pub fn produced_by(md: &mut String, manifest: Option<&Manifest>, rows: usize) {
+    if let Some(m) = manifest {
+        let _ = writeln!(
+            md,
+            "Produced by `{}` (forage {}), {} runs of {} ({}), {:.0} s of wall-clock time on {} thread(s); plan {}.\n",
+            m.source,
+            m.version,
+            rows,
+            m.runs_total,
+            if m.complete { "complete" } else { "incomplete" },
+            m.elapsed_s,
+            m.threads,
+            &m.plan_sha256[..12.min(m.plan_sha256.len())]
+        );
+    }
 }

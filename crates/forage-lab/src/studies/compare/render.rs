@@ -184,31 +184,12 @@ pub fn report(dir: &Path, an: &Analysis) -> Result<String, LabError> {
         .as_ref()
         .map_or("comparison".to_string(), |m| m.name.clone());
     let _ = writeln!(md, "# forage: {title}\n");
-    produced_by(&mut md, an.manifest.as_ref(), an.runs);
+    crate::studies::produced_by(&mut md, an.manifest.as_ref(), an.runs);
     let _ = writeln!(md, "{}", method_text(an.comparisons));
     write_blocks_md(&mut md, an);
     plot_blocks(dir, &an.blocks.iter().collect::<Vec<_>>(), "compare", &mut md)?;
     let _ = writeln!(md, "Files: `runs.csv` (one row per run), `robots.csv` (one row per robot per run), `manifest.json`, plots as SVG and PNG. Regenerate this report with `forage report DIR`.");
     Ok(md)
-}
-
-/// A report's provenance line: the command, forage's version, how many
-/// runs of how many, the wall-clock time and the plan's hash.
-pub fn produced_by(md: &mut String, manifest: Option<&Manifest>, rows: usize) {
-    if let Some(m) = manifest {
-        let _ = writeln!(
-            md,
-            "Produced by `{}` (forage {}), {} runs of {} ({}), {:.0} s of wall-clock time on {} thread(s); plan {}.\n",
-            m.source,
-            m.version,
-            rows,
-            m.runs_total,
-            if m.complete { "complete" } else { "incomplete" },
-            m.elapsed_s,
-            m.threads,
-            &m.plan_sha256[..12.min(m.plan_sha256.len())]
-        );
-    }
 }
 
 /// The strategies (arms) of `blocks`, in order of first appearance.

@@ -6,7 +6,6 @@ use super::Options;
 use crate::analysis::fmt::{fixed as fmt, pfmt, ALPHA};
 use crate::analysis::plot::{self, Curve};
 use crate::analysis::stats::{self, Summary};
-use crate::studies::compare::render as compare;
 use crate::LabError;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -96,7 +95,7 @@ pub fn report(dir: &Path, rep: &Report) -> Result<(String, Vec<Claim>), LabError
         md,
         "# forage: Lerman et al. 2006 — kind fractions, history length and a step change\n"
     );
-    compare::produced_by(&mut md, rep.manifest.as_ref(), rep.runs);
+    crate::studies::produced_by(&mut md, rep.manifest.as_ref(), rep.runs);
     mission_and_model(&mut md, rep);
     verdicts(&mut md, o, an, &claims);
     per_h_table(&mut md, rep);

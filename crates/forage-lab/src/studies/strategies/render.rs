@@ -16,7 +16,7 @@ pub fn report(dir: &Path, a: &Analysis) -> Result<(String, Vec<String>), LabErro
     let an = &a.comparison;
     let mut md = String::new();
     let _ = writeln!(md, "# forage: every allocation strategy on E1-E5 and at scale\n");
-    compare::produced_by(&mut md, an.manifest.as_ref(), an.runs);
+    crate::studies::produced_by(&mut md, an.manifest.as_ref(), an.runs);
     let _ = writeln!(
         md,
         "Missions: E1-E4 as the dissertation's built-in scenarios (homogeneous and heterogeneous teams), E5 (`e5-team-6`, \
