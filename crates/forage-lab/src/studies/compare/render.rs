@@ -5,7 +5,6 @@ use super::analyse::{Analysis, Block, Measure, PairResult};
 use crate::analysis::fmt::{pfmt, ALPHA, LEVEL};
 use crate::analysis::plot::{self, BarSeries, Curve};
 use crate::analysis::stats::{self, Summary};
-use crate::engine::results::Manifest;
 use crate::LabError;
 use std::fmt::Write as _;
 use std::path::Path;
