@@ -56,7 +56,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ("--series", a.series.as_deref(), false),
     ])?;
     if let Some(p) = &a.series {
-        super::sweep::check_parquet(forage_lab::export::is_parquet(p))?;
+        super::sweep::check_parquet(forage_lab::engine::table::is_parquet(p))?;
     }
     let mut sc = super::load_with_sets(&a.scenario, &a.set)?;
     if let Some(s) = a.seed {
@@ -114,10 +114,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
         s
     };
     if let (Some(p), Some(series)) = (&a.series, &report.series) {
-        forage_lab::series::table(series).write(p).map_err(|e| Failure {
-            message: e.to_string(),
-            code: 1,
-        })?;
+        forage_lab::engine::series::table(series)
+            .write(p)
+            .map_err(|e| Failure {
+                message: e.to_string(),
+                code: 1,
+            })?;
         note!(
             "wrote time series {} ({} rows)",
             p.display(),

@@ -1,8 +1,8 @@
 //! `forage sweep SWEEP.toml`: run a parameter sweep (see docs/experiments.md).
 
 use crate::Failure;
-use forage_lab::exec::{self, Options};
-use forage_lab::plan::{self, Shard};
+use forage_lab::engine::exec::{self, Options};
+use forage_lab::engine::plan::{self, Shard};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -46,7 +46,7 @@ pub struct RunArgs {
 /// files a study writes lead to one file (say `robots.csv` is a link to
 /// `runs.csv`): one would replace the other.
 pub fn check_folder(out: &std::path::Path) -> Result<(), Failure> {
-    use forage_lab::results::{MANIFEST, ROBOTS, ROBOT_STATES, RUNS, SERIES};
+    use forage_lab::engine::results::{MANIFEST, ROBOTS, ROBOT_STATES, RUNS, SERIES};
     let tables = [RUNS, ROBOTS, ROBOT_STATES, SERIES];
     let mut names: Vec<String> = tables.iter().map(|t| t.to_string()).collect();
     names.extend(tables.iter().map(|t| t.replace(".csv", ".parquet")));
@@ -62,7 +62,7 @@ pub fn check_folder(out: &std::path::Path) -> Result<(), Failure> {
 
 /// Refuses `--parquet` up front in a build without it, rather than after the runs.
 pub fn check_parquet(asked: bool) -> Result<(), Failure> {
-    if asked && !forage_lab::export::PARQUET {
+    if asked && !forage_lab::engine::table::PARQUET {
         return Err(Failure::input(
             "--parquet: this forage was built without Parquet support; rebuild it with `--features parquet` (e.g. `cargo install --path crates/forage --features parquet`)",
         ));
@@ -73,7 +73,7 @@ pub fn check_parquet(asked: bool) -> Result<(), Failure> {
 /// Writes the folder's tables as Parquet when asked.
 pub fn write_parquet(asked: bool, out: &std::path::Path) -> Result<(), Failure> {
     if asked {
-        let written = forage_lab::export::folder_to_parquet(out).map_err(|e| Failure {
+        let written = forage_lab::engine::export::folder_to_parquet(out).map_err(|e| Failure {
             message: e.to_string(),
             code: 1,
         })?;
@@ -93,6 +93,16 @@ impl RunArgs {
 
     /// Executes `plan` into `out` (and writes its Parquet files if asked).
     pub fn execute(&self, plan: &plan::Plan, out: &std::path::Path) -> Result<exec::Outcome, Failure> {
+        self.execute_with(out, |opts| exec::execute(plan, opts))
+    }
+
+    /// Runs `run` with these options into `out`: warns about the runs it
+    /// had to repeat, and writes the Parquet files if asked.
+    pub fn execute_with(
+        &self,
+        out: &std::path::Path,
+        run: impl FnOnce(&Options) -> Result<exec::Outcome, forage_lab::LabError>,
+    ) -> Result<exec::Outcome, Failure> {
         check_parquet(self.parquet)?;
         check_folder(out)?;
         let options = Options {
@@ -103,7 +113,7 @@ impl RunArgs {
             progress: !crate::out::quiet(),
             threads: self.threads,
         };
-        let o = exec::execute(plan, &options).map_err(|e| Failure {
+        let o = run(&options).map_err(|e| Failure {
             message: e.to_string(),
             code: 1,
         })?;
@@ -121,7 +131,7 @@ impl RunArgs {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
-    let plan = plan::load_sweep(&a.sweep).map_err(|d| Failure::input(d.to_string()))?;
+    let plan = forage_lab::studies::sweep::load_sweep(&a.sweep).map_err(|d| Failure::input(d.to_string()))?;
     let shard = a.run.shard()?;
     if a.dry_run {
         for r in plan

@@ -3,9 +3,11 @@
 //! `manifest.json`, written so that no reader ever sees half a row or half
 //! a file.
 
-use crate::plan::{cell, Kind, Plan, Run};
+use super::plan::{cell, Plan, Run};
+use super::table::{csv_line, float, read_table};
 use crate::LabError;
 use forage_core::Report;
+use forage_scenario::output;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::io::Write;
@@ -87,7 +89,9 @@ pub struct Manifest {
     pub schema_version: u32,
     pub program: String,
     pub version: String,
-    pub kind: Kind,
+    /// The study that planned the runs (its name, e.g. `sweep`, `thesis`):
+    /// which report `forage report DIR` writes.
+    pub kind: String,
     pub name: String,
     pub description: String,
     /// The sweep file's text, or the thesis options.
@@ -119,7 +123,7 @@ impl Manifest {
             schema_version: SCHEMA_VERSION,
             program: "forage".into(),
             version: env!("CARGO_PKG_VERSION").into(),
-            kind: plan.kind,
+            kind: plan.kind.clone(),
             name: plan.name.clone(),
             description: plan.description.clone(),
             source: plan.source.clone(),
@@ -157,23 +161,8 @@ impl Manifest {
 
     pub fn write(&self, dir: &Path) -> Result<(), LabError> {
         let text = serde_json::to_string_pretty(self).map_err(|e| LabError::new(e.to_string()))? + "\n";
-        write_atomic(&dir.join(MANIFEST), text.as_bytes())
+        Ok(output::write(&dir.join(MANIFEST), text.as_bytes())?)
     }
-}
-
-/// Writes a whole file by `forage_scenario::output`'s rules, the one writer
-/// of every forage crate: atomic (a uniquely named temporary file in the
-/// same folder, fsync, rename) for a file, in place for a device or FIFO,
-/// links followed.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), LabError> {
-    Ok(forage_scenario::output::write(path, bytes)?)
-}
-
-/// A float as CSV text that reads back as a float: always with a decimal
-/// point or an exponent (`12.0`, not `12`), shortest round-trip digits,
-/// `inf` and `NaN` as pandas spells them.
-pub fn float(x: f64) -> String {
-    format!("{x:?}")
 }
 
 /// The header of `runs.csv` for a plan.
@@ -186,20 +175,6 @@ pub fn run_header(label_columns: &[String], param_columns: &[String]) -> Vec<Str
     h.push("seed".into());
     h.extend(RUN_METRICS.iter().map(|s| s.to_string()));
     h
-}
-
-/// One CSV line (with its newline) from fields.
-pub fn csv_line<I, S>(fields: I) -> String
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<str>,
-{
-    let mut w = csv::WriterBuilder::new()
-        .terminator(csv::Terminator::Any(b'\n'))
-        .from_writer(Vec::new());
-    let rec: Vec<String> = fields.into_iter().map(|s| s.as_ref().to_string()).collect();
-    w.write_record(&rec).expect("writing to memory");
-    String::from_utf8(w.into_inner().expect("memory")).expect("utf-8 in, utf-8 out")
 }
 
 /// The `runs.csv` row of a finished run.
@@ -296,7 +271,7 @@ pub fn robot_state_rows(run: &Run, r: &Report) -> String {
 /// union of the plan's kinds and states.
 pub fn series_header(kinds: &[String], states: &[String]) -> Vec<String> {
     let mut h = vec!["key".to_string()];
-    h.extend(crate::series::columns(kinds, states));
+    h.extend(super::series::columns(kinds, states));
     h
 }
 
@@ -304,73 +279,11 @@ pub fn series_header(kinds: &[String], states: &[String]) -> Vec<String> {
 pub fn series_rows(run: &Run, r: &Report, kinds: &[String], states: &[String]) -> String {
     let mut s = String::new();
     if let Some(series) = &r.series {
-        for row in crate::series::rows(series, kinds, states) {
+        for row in super::series::rows(series, kinds, states) {
             s.push_str(&csv_line(std::iter::once(run.key.clone()).chain(row)));
         }
     }
     s
-}
-
-/// A CSV file read back: the header and whole records. A trailing line
-/// without its newline (a write cut short) is dropped; a record that is not
-/// UTF-8 or has the wrong number of fields is skipped and counted.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Table {
-    pub header: Vec<String>,
-    pub rows: Vec<Vec<String>>,
-    /// 1-based line numbers of the records skipped as damaged, and of a
-    /// last line cut short.
-    pub damaged: Vec<u64>,
-}
-
-impl Table {
-    pub fn col(&self, name: &str) -> Option<usize> {
-        self.header.iter().position(|h| h == name)
-    }
-}
-
-/// Reads a CSV file; `Ok(None)` when it does not exist.
-pub fn read_table(path: &Path) -> Result<Option<Table>, LabError> {
-    let bytes = match std::fs::read(path) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(LabError::io(path, e)),
-    };
-    let end = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    let mut rd = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .from_reader(&bytes[..end]);
-    let mut t = Table::default();
-    let mut rec = csv::ByteRecord::new();
-    let mut first = true;
-    loop {
-        let line = rd.position().line();
-        match rd.read_byte_record(&mut rec) {
-            Ok(false) => break,
-            Ok(true) => {}
-            // Only an I/O error, impossible in memory: treat as the end.
-            Err(_) => {
-                t.damaged.push(line);
-                break;
-            }
-        }
-        let fields: Option<Vec<String>> = rec
-            .iter()
-            .map(|f| std::str::from_utf8(f).ok().map(str::to_string))
-            .collect();
-        match fields {
-            Some(fields) if first => t.header = fields,
-            Some(fields) if fields.len() == t.header.len() => t.rows.push(fields),
-            _ => t.damaged.push(line),
-        }
-        first = false;
-    }
-    if end < bytes.len() {
-        t.damaged
-            .push(bytes[..end].iter().filter(|&&b| b == b'\n').count() as u64 + 1);
-    }
-    Ok(Some(t))
 }
 
 /// Appends whole lines to a results file, flushing after each batch.
@@ -612,10 +525,10 @@ pub fn write_sorted(dir: &Path, header: &[String], rows: &Rows, order: &[String]
     }
     // Per-run tables first: a crash between the renames leaves runs.csv
     // (the record of what is done) as it was, which resume handles.
-    write_atomic(&dir.join(ROBOTS), robots.as_bytes())?;
-    write_atomic(&dir.join(ROBOT_STATES), states.as_bytes())?;
+    output::write(&dir.join(ROBOTS), robots.as_bytes())?;
+    output::write(&dir.join(ROBOT_STATES), states.as_bytes())?;
     if !rows.series_header.is_empty() {
-        write_atomic(&dir.join(SERIES), series.as_bytes())?;
+        output::write(&dir.join(SERIES), series.as_bytes())?;
     }
-    write_atomic(&dir.join(RUNS), runs.as_bytes())
+    Ok(output::write(&dir.join(RUNS), runs.as_bytes())?)
 }

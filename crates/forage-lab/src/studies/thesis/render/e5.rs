@@ -1,37 +1,18 @@
-//! E5: team size (Table 4.10): completion time and Total with intervals,
-//! the optimum's position by bootstrap, and the fitted team-performance
-//! curve G(N) = aN / (1 + b(N-1) + c(N-1)^2) with its optimum N_opt, in
-//! every factor cell (the reproduction's in detail, the rest as a table).
+//! E5's section: the reproduction's cell in detail (per team size, the
+//! optimum, the fitted curve, the plots) and the factor table.
 
-use super::data::Data;
-use super::table::{ci, f1};
-use super::verdict::{deciding_factor, Finding, Judged, Verdict};
-use super::Labelled;
-use super::{E5_MAX_TIME, FACTORS, PUBLISHED_E5};
-use crate::plot::{self, Curve};
-use crate::stats::{self, Obs, Resample, Summary};
+use super::{levels_list, word, Finding};
+use crate::analysis::fmt::{ci, f1};
+use crate::analysis::plot::{self, Curve};
+use crate::analysis::stats::{self, Summary};
+use crate::studies::thesis::cells::{Labelled, FACTORS};
+use crate::studies::thesis::e5::{E5, RESAMPLES};
+use crate::studies::thesis::family::Judged;
+use crate::studies::thesis::verdict::{deciding_factor, Verdict};
+use crate::studies::thesis::{E5_MAX_TIME, PUBLISHED_E5};
 use crate::LabError;
-use rayon::prelude::*;
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// E5's analysis in one factor cell.
-pub struct E5 {
-    /// The factor labels (layout, sensing, stop, claims).
-    pub labels: Vec<(String, String)>,
-    pub sizes: Vec<u64>,
-    pub completion: Vec<Vec<(u64, Obs)>>,
-    pub total: Vec<Vec<f64>>,
-    pub interference: Vec<Vec<f64>>,
-    pub proximity: Vec<Vec<f64>>,
-    /// Team throughput per run: pucks delivered / completion time (1/s).
-    pub throughput: Vec<Vec<f64>>,
-    pub argmin: Option<stats::ArgminCi>,
-    pub argmin_total: Option<stats::ArgminCi>,
-    pub fit: Option<stats::GnFitCi>,
-    pub verdict: Verdict,
-}
 
 /// A team size from the fit: "> 1000" for an optimum the fitted curve
 /// puts far beyond any team run (c ≈ 0), "∞" when it never turns down.
@@ -45,155 +26,35 @@ fn big(n: f64) -> String {
     }
 }
 
-/// Bootstrap resamples for the argmin and N_opt intervals.
-const RESAMPLES: usize = 1000;
-
-/// E5 in every factor cell of the data, in plan order (replicates up to
-/// `max_rep`).
-pub fn analyse(data: &Data, max_rep: Option<u64>) -> Vec<E5> {
-    // Cells are independent and each bootstrap has its own fixed seed, so
-    // a parallel pass (collected in plan order) gives the same report.
-    super::cells(false)
-        .par_iter()
-        .filter_map(|c| {
-            let labels: Vec<(String, String)> = c
-                .labels()
-                .iter()
-                .map(|(k, v)| (k.to_string(), v.clone()))
-                .collect();
-            analyse_cell(data, labels, max_rep)
-        })
-        .collect()
+/// The fitted optimum with its interval.
+fn n_opt_text(e: &E5) -> String {
+    match &e.fit {
+        Some(f) => format!("{} [{}, {}]", big(f.fit.n_opt), big(f.n_opt_lo), big(f.n_opt_hi)),
+        None => "no fit".into(),
+    }
 }
 
-/// E5 in one factor cell, None when the data has no run of it.
-pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<u64>) -> Option<E5> {
-    let mut f = vec![("experiment", "E5")];
-    f.extend(labels.iter().map(|(k, v)| (k.as_str(), v.as_str())));
-    let rows = data.select(&f, max_rep);
-    if rows.is_empty() {
-        return None;
-    }
-    let mut by: BTreeMap<u64, Vec<&Vec<String>>> = BTreeMap::new();
-    let c = data.runs.col("robots.count")?;
-    for r in rows {
-        if let Ok(n) = r[c].parse::<u64>() {
-            by.entry(n).or_default().push(r);
-        }
-    }
-    let sizes: Vec<u64> = by.keys().copied().collect();
-    let completion: Vec<Vec<(u64, Obs)>> = by.values().map(|r| data.obs(r, "completion_time_s")).collect();
-    let total: Vec<Vec<f64>> = by
-        .values()
-        .map(|r| data.values(r, "total_foraging_time_s"))
-        .collect();
-    let interference = by.values().map(|r| data.values(r, "interference_s")).collect();
-    let proximity = by.values().map(|r| data.values(r, "proximity_s")).collect();
-    let throughput: Vec<Vec<f64>> = by
-        .values()
-        .map(|r| {
-            data.values(r, "delivered")
-                .iter()
-                .zip(data.values(r, "completion_time_s"))
-                .map(|(d, t)| d / t)
-                .collect()
-        })
-        .collect();
-    // Same seeds at every size: resample replicates jointly when every
-    // size has the same replicates.
-    let reps: Vec<Vec<u64>> = completion
-        .iter()
-        .map(|v| v.iter().map(|o| o.0).collect())
-        .collect();
-    let how = if reps.windows(2).all(|w| w[0] == w[1]) {
-        Resample::Paired
-    } else {
-        Resample::Independent
-    };
-    // Unfinished runs enter at their end time, a lower bound (the report
-    // counts them).
-    let times: Vec<Vec<f64>> = completion
-        .iter()
-        .map(|v| v.iter().map(|o| o.1.time).collect())
-        .collect();
-    let argmin = stats::bootstrap_argmin_ci(&times, how, RESAMPLES, 0.95, 55);
-    let argmin_total = stats::bootstrap_argmin_ci(&total, how, RESAMPLES, 0.95, 56);
-    let groups: Vec<(f64, Vec<f64>)> = sizes
-        .iter()
-        .map(|&n| n as f64)
-        .zip(throughput.iter().cloned())
-        .collect();
-    let fit = stats::bootstrap_gn(&groups, how, RESAMPLES, 0.95, 57);
-    let (lo, hi) = (
-        sizes.first().copied().unwrap_or(0) as f64,
-        sizes.last().copied().unwrap_or(0) as f64,
-    );
-    // A run that stalled or expired did not forage the mission: its
-    // throughput (pucks over time) is not the team's G(N), so a cell with
-    // any unfinished run gets no verdict either way.
-    let censored = completion.iter().flatten().any(|o| !o.1.finished);
-    let verdict = match &fit {
-        _ if censored => Verdict::Inconclusive,
-        Some(f) if sizes.len() >= 3 && f.n_opt_lo > lo && f.n_opt_hi < hi => Verdict::Supported,
-        Some(f) if sizes.len() >= 3 && f.n_opt_lo >= hi => Verdict::Contradicted,
-        _ => Verdict::Inconclusive,
-    };
-    Some(E5 {
-        labels,
-        sizes,
-        completion,
-        total,
-        interference,
-        proximity,
-        throughput,
-        argmin,
-        argmin_total,
-        fit,
-        verdict,
+/// Where a bootstrap puts the minimum: `6 robots (95% interval 5-7)`.
+fn interval(e: &E5, a: &Option<stats::ArgminCi>) -> String {
+    a.as_ref().map_or("—".into(), |a| {
+        format!(
+            "{} robots (95% interval {}-{})",
+            e.sizes[a.best], e.sizes[a.lo], e.sizes[a.hi]
+        )
     })
 }
 
-impl super::Labelled for E5 {
-    fn labels(&self) -> &[(String, String)] {
-        &self.labels
+/// `v` (the settled verdict) with the fitted optimum and its interval.
+pub fn verdict_text(e: &E5, v: Verdict) -> String {
+    match &e.fit {
+        Some(_) => format!("{} (N_opt {})", word(v), n_opt_text(e)),
+        None => format!("{} (no fit)", word(v)),
     }
 }
 
-impl E5 {
-    /// Runs that did not deliver every puck, over every team size.
-    pub fn unfinished(&self) -> (usize, usize) {
-        let all: usize = self.completion.iter().map(|v| v.len()).sum();
-        let un = self.completion.iter().flatten().filter(|o| !o.1.finished).count();
-        (un, all)
-    }
-
-    fn n_opt_text(&self) -> String {
-        match &self.fit {
-            Some(f) => format!("{} [{}, {}]", big(f.fit.n_opt), big(f.n_opt_lo), big(f.n_opt_hi)),
-            None => "no fit".into(),
-        }
-    }
-
-    fn interval(&self, a: &Option<stats::ArgminCi>) -> String {
-        a.as_ref().map_or("—".into(), |a| {
-            format!(
-                "{} robots (95% interval {}-{})",
-                self.sizes[a.best], self.sizes[a.lo], self.sizes[a.hi]
-            )
-        })
-    }
-
-    /// `v` (the settled verdict) with the fitted optimum and its interval.
-    pub fn verdict_text(&self, v: Verdict) -> String {
-        match &self.fit {
-            Some(_) => format!("{} (N_opt {})", v.word(), self.n_opt_text()),
-            None => format!("{} (no fit)", v.word()),
-        }
-    }
-
-    pub fn verdict_text_total(&self) -> String {
-        format!("smallest at {}", self.interval(&self.argmin_total))
-    }
+/// Where Total is smallest.
+pub fn verdict_text_total(e: &E5) -> String {
+    format!("smallest at {}", interval(e, &e.argmin_total))
 }
 
 /// The E5 section: the reproduction's cell in detail, then the factor
@@ -240,7 +101,7 @@ pub fn factor_table(j: &Judged) -> String {
             l[3],
             short(&e.argmin),
             short(&e.argmin_total),
-            e.n_opt_text(),
+            n_opt_text(e),
             j.e5_verdict(i).plain()
         );
     }
@@ -254,7 +115,7 @@ pub fn factor_table(j: &Judged) -> String {
                 md,
                 "The factor that decides whether E5 has an interior optimum is **{}**: cells supported per level {}.\n",
                 d.factor,
-                d.levels_list()
+                levels_list(&d)
             );
         }
         None => {
@@ -284,45 +145,36 @@ fn main_cell(dir: &Path, e: &E5, verdict: Verdict) -> Result<String, LabError> {
         md,
         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
-    let mut cs = Vec::new();
-    let mut ts = Vec::new();
-    let mut is = Vec::new();
-    for (i, n) in sz.iter().enumerate() {
+    for (n, r) in sz.iter().zip(&e.rows) {
         let publ = PUBLISHED_E5
             .iter()
             .find(|(s, _)| s == n)
             .map_or("—".to_string(), |(_, t)| format!("{t:.2}"));
-        let obs: Vec<Obs> = e.completion[i].iter().map(|o| o.1).collect();
-        let times: Vec<f64> = obs.iter().map(|o| o.time).collect();
-        let c = stats::summary(&times, 0.95);
-        let km = stats::kaplan_meier(&obs);
-        let t = stats::summary(&e.total[i], 0.95);
-        let it = stats::summary(&e.interference[i], 0.95);
-        let unfinished = obs.iter().filter(|o| !o.finished).count();
         let _ = writeln!(
             md,
-            "| {n} | {publ} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {unfinished} | {} |",
-            f1(c.mean),
-            ci(&c),
-            f1(km.median()),
-            f1(t.mean),
-            ci(&t),
-            f1(it.mean),
-            f1(stats::mean(&e.proximity[i])),
-            60.0 * stats::mean(&e.throughput[i]),
-            c.n
+            "| {n} | {publ} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} | {} |",
+            f1(r.completion.mean),
+            ci(&r.completion),
+            f1(r.km_median),
+            f1(r.total.mean),
+            ci(&r.total),
+            f1(r.interference.mean),
+            f1(r.proximity),
+            r.throughput_per_min,
+            r.unfinished,
+            r.completion.n
         );
-        cs.push(c);
-        ts.push(t);
-        is.push(it);
     }
+    let cs: Vec<Summary> = e.rows.iter().map(|r| r.completion).collect();
+    let is: Vec<Summary> = e.rows.iter().map(|r| r.interference).collect();
+    let ts: Vec<Summary> = e.rows.iter().map(|r| r.total).collect();
     let _ = writeln!(md);
     let _ = writeln!(md, "**Dissertation:** completion time falls from 3 to 6 robots and rises after: an interior optimum at 6, caused by interference.\n");
     let _ = writeln!(
         md,
         "**Where is the optimum?** Completion time is smallest at {}; Total (the sum of foraging times) at {} (bootstrap over seeds, {RESAMPLES} resamples, resampling the shared seeds jointly across sizes).\n",
-        e.interval(&e.argmin),
-        e.interval(&e.argmin_total)
+        interval(e, &e.argmin),
+        interval(e, &e.argmin_total)
     );
     if let Some(f) = &e.fit {
         let _ = writeln!(
@@ -337,13 +189,13 @@ fn main_cell(dir: &Path, e: &E5, verdict: Verdict) -> Result<String, LabError> {
             f.resamples,
             sz.first().copied().unwrap_or(0),
             sz.last().copied().unwrap_or(0),
-            verdict.word()
+            word(verdict)
         );
     } else {
         let _ = writeln!(
             md,
             "**Fitted curve:** too few team sizes to fit G(N) → {}.\n",
-            verdict.word()
+            word(verdict)
         );
     }
     let _ = writeln!(
@@ -376,7 +228,6 @@ fn main_cell(dir: &Path, e: &E5, verdict: Verdict) -> Result<String, LabError> {
         "robots",
         "interference (simulated s)",
     )?;
-    let ts: Vec<Summary> = ts;
     plot::curve_chart(
         &dir.join("e5-total"),
         "E5: Total (sum of foraging times) against team size",
@@ -406,8 +257,8 @@ pub fn finding(j: &Judged) -> Option<Finding> {
         verdict: v,
         evidence: format!(
             "fitted G(N): {}; completion smallest at {}; supported in {sup} of {} factor cells",
-            e.verdict_text(v).replace("**", ""),
-            e.interval(&e.argmin),
+            verdict_text(e, v).replace("**", ""),
+            interval(e, &e.argmin),
             j.full.e5.len()
         ),
     })

@@ -1,8 +1,8 @@
 //! Running a plan: in parallel, appending results as runs finish,
 //! resumable, one shard at a time if asked; and merging shard folders.
 
-use crate::plan::{Plan, Run, Shard};
-use crate::results::{self, Appender, Manifest, Rows};
+use super::plan::{Plan, Run, Shard};
+use super::results::{self, Appender, Manifest, Rows};
 use crate::LabError;
 use forage_core::{Report, Simulation};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -64,9 +64,9 @@ pub fn series_names(plan: &Plan) -> Result<Option<SeriesNames>, LabError> {
         let sc = forage_scenario::parse_str(&g.text, &g.origin)?;
         if sc.output.every.is_some() {
             asked = true;
-            let (k, s) = crate::series::names(&sc);
-            crate::series::union(&mut kinds, &k);
-            crate::series::union(&mut states, &s);
+            let (k, s) = super::series::names(&sc);
+            super::series::union(&mut kinds, &k);
+            super::series::union(&mut states, &s);
         }
     }
     Ok(asked.then_some((kinds, states)))
@@ -106,81 +106,7 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
     let series_header = series
         .as_ref()
         .map_or(Vec::new(), |(k, s)| results::series_header(k, s));
-
-    let has_results = out.join(results::RUNS).exists()
-        || out.join(results::ROBOTS).exists()
-        || out.join(results::MANIFEST).exists();
-    let mut rows = Rows::default();
-    let mut repaired = Vec::new();
-    if has_results {
-        if !opts.resume {
-            return Err(LabError::new(format!(
-                "{} already holds results; pass --resume to finish them, or choose another --out",
-                out.display()
-            )));
-        }
-        let old = match Manifest::read(out) {
-            Ok(m) => Some(m),
-            Err(_) if opts.force => None,
-            Err(e) => {
-                return Err(LabError::new(format!(
-                    "cannot resume: {e}; without it the plan these results belong to cannot be checked (an edited scenario would mix two versions in one result set). Choose another --out, or pass --force to keep the rows whose key and seed match this plan"
-                )))
-            }
-        };
-        if let Some(old) = old {
-            check_schema(out, &old)?;
-            if old.plan_sha256 != manifest.plan_sha256 {
-                return Err(LabError::new(format!(
-                    "{} holds results of a different plan (`{}`); choose another --out",
-                    out.display(),
-                    old.name
-                )));
-            }
-            if old.shard != manifest.shard {
-                return Err(LabError::new(format!(
-                    "{} holds shard {} but this is shard {}",
-                    out.display(),
-                    old.shard.as_deref().unwrap_or("(none)"),
-                    manifest.shard.as_deref().unwrap_or("(none)")
-                )));
-            }
-            manifest.elapsed_s = old.elapsed_s;
-        }
-        rows = results::read_rows(out)?;
-        if !rows.runs.is_empty() && rows.run_header != header {
-            return Err(LabError::new(format!(
-                "{}: its columns differ from this plan's",
-                out.join(results::RUNS).display()
-            )));
-        }
-        if !rows.series_header.is_empty() && rows.series_header != series_header {
-            return Err(LabError::new(format!(
-                "{}: its columns differ from this plan's",
-                out.join(results::SERIES).display()
-            )));
-        }
-        // Keep only this plan's keys of this shard, with this plan's seeds.
-        let want: HashMap<&str, u64> = mine.iter().map(|r| (r.key.as_str(), r.seed)).collect();
-        let seed_col = rows.run_header.iter().position(|h| h == "seed");
-        rows.runs.retain(|k, row| {
-            want.get(k.as_str()).is_some_and(|&seed| {
-                seed_col
-                    .and_then(|c| row.get(c))
-                    .and_then(|v| v.parse::<u64>().ok())
-                    == Some(seed)
-            })
-        });
-        let runs = &rows.runs;
-        rows.robots.retain(|k, _| runs.contains_key(k));
-        rows.robot_states.retain(|k, _| runs.contains_key(k));
-        rows.series.retain(|k, _| runs.contains_key(k));
-        // A run counts as done only if all its rows are whole: the others run again.
-        repaired = rows.incomplete();
-        for (k, _) in &repaired {
-            rows.forget(k);
-        }
-    }
+    let (mut rows, repaired) = earlier_rows(opts, &mut manifest, &header, &series_header, &mine)?;
     rows.series_header = series_header.clone();
     // Start from clean files: whole rows only, each key once.
     let order: Vec<String> = plan.runs.iter().map(|r| r.key.clone()).collect();
@@ -195,73 +121,10 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
         .collect();
     let already_done = mine.len() - pending.len();
     let start = Instant::now();
-
-    let bar = if opts.progress {
-        let b = ProgressBar::with_draw_target(Some(mine.len() as u64), ProgressDrawTarget::stderr());
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} runs, ETA {eta}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b.set_position(already_done as u64);
-        b
-    } else {
-        ProgressBar::hidden()
-    };
-
-    let mut runs_out = Appender::open(&out.join(results::RUNS))?;
-    let mut robots_out = Appender::open(&out.join(results::ROBOTS))?;
-    let mut states_out = Appender::open(&out.join(results::ROBOT_STATES))?;
-    let mut series_out = match series {
-        Some(_) => Some(Appender::open(&out.join(results::SERIES))?),
-        None => None,
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| LabError::new(format!("cannot start worker threads: {e}")))?;
-    let (tx, rx) = std::sync::mpsc::channel::<(&Run, Result<Report, String>)>();
-    let mut failures: Vec<String> = Vec::new();
-    let mut write_error: Option<LabError> = None;
-    let mut ran = 0usize;
-    std::thread::scope(|s| {
-        let pending = &pending;
-        s.spawn(move || {
-            pool.install(|| {
-                pending.par_iter().for_each_with(tx, |tx, r| {
-                    let _ = tx.send((r, run_one(plan, r)));
-                })
-            })
-        });
-        for (run, res) in rx {
-            match res {
-                Ok(report) => {
-                    if write_error.is_some() {
-                        continue;
-                    }
-                    // Per-run rows first: a run counts as done once its run row is in.
-                    let w = match (&mut series_out, &series) {
-                        (Some(f), Some((k, s))) => f.append(&results::series_rows(run, &report, k, s)),
-                        _ => Ok(()),
-                    }
-                    .and_then(|_| states_out.append(&results::robot_state_rows(run, &report)))
-                    .and_then(|_| robots_out.append(&results::robot_rows(run, &report)))
-                    .and_then(|_| runs_out.append(&results::run_row(plan, run, &report)));
-                    if let Err(e) = w {
-                        write_error = Some(e);
-                    }
-                    ran += 1;
-                }
-                Err(m) => failures.push(format!("{}: {m}", run.key)),
-            }
-            bar.inc(1);
-        }
-    });
+    let bar = progress(opts.progress, mine.len(), already_done);
+    let ran = run_pending(plan, &pending, out, series.as_ref(), threads, &bar);
     bar.finish_and_clear();
-    if let Some(e) = write_error {
-        return Err(e);
-    }
+    let (ran, failures) = ran?;
     let elapsed = start.elapsed().as_secs_f64();
 
     // Final order: the plan's.
@@ -289,6 +152,173 @@ pub fn execute(plan: &Plan, opts: &Options) -> Result<Outcome, LabError> {
         repaired,
         elapsed_s: elapsed,
     })
+}
+
+/// The rows already in `opts.out` that this plan's shard can keep, and the
+/// runs whose rows were damaged (to run again). None when the folder holds
+/// no results; an error when it holds results and `--resume` was not
+/// given, or holds another plan's or another shard's.
+fn earlier_rows(
+    opts: &Options,
+    manifest: &mut Manifest,
+    header: &[String],
+    series_header: &[String],
+    mine: &[&Run],
+) -> Result<(Rows, Vec<(String, String)>), LabError> {
+    let out = &opts.out;
+    let has_results = out.join(results::RUNS).exists()
+        || out.join(results::ROBOTS).exists()
+        || out.join(results::MANIFEST).exists();
+    if !has_results {
+        return Ok((Rows::default(), Vec::new()));
+    }
+    if !opts.resume {
+        return Err(LabError::new(format!(
+            "{} already holds results; pass --resume to finish them, or choose another --out",
+            out.display()
+        )));
+    }
+    let old = match Manifest::read(out) {
+        Ok(m) => Some(m),
+        Err(_) if opts.force => None,
+        Err(e) => {
+            return Err(LabError::new(format!(
+                "cannot resume: {e}; without it the plan these results belong to cannot be checked (an edited scenario would mix two versions in one result set). Choose another --out, or pass --force to keep the rows whose key and seed match this plan"
+            )))
+        }
+    };
+    if let Some(old) = old {
+        check_schema(out, &old)?;
+        if old.plan_sha256 != manifest.plan_sha256 {
+            return Err(LabError::new(format!(
+                "{} holds results of a different plan (`{}`); choose another --out",
+                out.display(),
+                old.name
+            )));
+        }
+        if old.shard != manifest.shard {
+            return Err(LabError::new(format!(
+                "{} holds shard {} but this is shard {}",
+                out.display(),
+                old.shard.as_deref().unwrap_or("(none)"),
+                manifest.shard.as_deref().unwrap_or("(none)")
+            )));
+        }
+        manifest.elapsed_s = old.elapsed_s;
+    }
+    let mut rows = results::read_rows(out)?;
+    if !rows.runs.is_empty() && rows.run_header != header {
+        return Err(LabError::new(format!(
+            "{}: its columns differ from this plan's",
+            out.join(results::RUNS).display()
+        )));
+    }
+    if !rows.series_header.is_empty() && rows.series_header != series_header {
+        return Err(LabError::new(format!(
+            "{}: its columns differ from this plan's",
+            out.join(results::SERIES).display()
+        )));
+    }
+    // Keep only this plan's keys of this shard, with this plan's seeds.
+    let want: HashMap<&str, u64> = mine.iter().map(|r| (r.key.as_str(), r.seed)).collect();
+    let seed_col = rows.run_header.iter().position(|h| h == "seed");
+    rows.runs.retain(|k, row| {
+        want.get(k.as_str()).is_some_and(|&seed| {
+            seed_col
+                .and_then(|c| row.get(c))
+                .and_then(|v| v.parse::<u64>().ok())
+                == Some(seed)
+        })
+    });
+    let runs = &rows.runs;
+    rows.robots.retain(|k, _| runs.contains_key(k));
+    rows.robot_states.retain(|k, _| runs.contains_key(k));
+    rows.series.retain(|k, _| runs.contains_key(k));
+    // A run counts as done only if all its rows are whole: the others run again.
+    let repaired = rows.incomplete();
+    for (k, _) in &repaired {
+        rows.forget(k);
+    }
+    Ok((rows, repaired))
+}
+
+/// A progress bar over the shard's runs (hidden unless asked for).
+fn progress(show: bool, runs: usize, done: usize) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::with_draw_target(Some(runs as u64), ProgressDrawTarget::stderr());
+    b.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} runs, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b.set_position(done as u64);
+    b
+}
+
+/// Runs `pending` on `threads` workers, appending each finished run's rows
+/// to the folder's files as it comes in. Returns how many ran and the
+/// failures (key: message); a write error stops the appending and is
+/// returned.
+fn run_pending(
+    plan: &Plan,
+    pending: &[&Run],
+    out: &Path,
+    series: Option<&SeriesNames>,
+    threads: usize,
+    bar: &ProgressBar,
+) -> Result<(usize, Vec<String>), LabError> {
+    let mut runs_out = Appender::open(&out.join(results::RUNS))?;
+    let mut robots_out = Appender::open(&out.join(results::ROBOTS))?;
+    let mut states_out = Appender::open(&out.join(results::ROBOT_STATES))?;
+    let mut series_out = match series {
+        Some(_) => Some(Appender::open(&out.join(results::SERIES))?),
+        None => None,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| LabError::new(format!("cannot start worker threads: {e}")))?;
+    let (tx, rx) = std::sync::mpsc::channel::<(&Run, Result<Report, String>)>();
+    let mut failures: Vec<String> = Vec::new();
+    let mut write_error: Option<LabError> = None;
+    let mut ran = 0usize;
+    std::thread::scope(|s| {
+        s.spawn(move || {
+            pool.install(|| {
+                pending.par_iter().for_each_with(tx, |tx, r| {
+                    let _ = tx.send((r, run_one(plan, r)));
+                })
+            })
+        });
+        for (run, res) in rx {
+            match res {
+                Ok(report) => {
+                    if write_error.is_some() {
+                        continue;
+                    }
+                    // Per-run rows first: a run counts as done once its run row is in.
+                    let w = match (&mut series_out, series) {
+                        (Some(f), Some((k, s))) => f.append(&results::series_rows(run, &report, k, s)),
+                        _ => Ok(()),
+                    }
+                    .and_then(|_| states_out.append(&results::robot_state_rows(run, &report)))
+                    .and_then(|_| robots_out.append(&results::robot_rows(run, &report)))
+                    .and_then(|_| runs_out.append(&results::run_row(plan, run, &report)));
+                    if let Err(e) = w {
+                        write_error = Some(e);
+                    }
+                    ran += 1;
+                }
+                Err(m) => failures.push(format!("{}: {m}", run.key)),
+            }
+            bar.inc(1);
+        }
+    });
+    match write_error {
+        Some(e) => Err(e),
+        None => Ok((ran, failures)),
+    }
 }
 
 /// Combines shard folders into `out`: every key of the plan present exactly

@@ -3,8 +3,7 @@
 //! per-state counts spread into their own columns so that
 //! `pandas.read_csv(...).plot(x="t_s")` works as it is.
 
-use crate::export::Columns;
-use crate::results::{float, Table};
+use super::table::{float, Columns, Table};
 use forage_core::series::Series;
 use forage_core::Scenario;
 

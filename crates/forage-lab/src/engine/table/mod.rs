@@ -1,13 +1,100 @@
-//! Typed tables written as CSV or Parquet: trajectories, time series, and a
-//! results folder's CSVs converted to Parquet (`forage sweep --parquet`).
+//! Tables: a CSV file read back ([`Table`]), typed columns written as CSV
+//! or Parquet ([`Columns`]), and the CSV text of one line and of one float.
+//! A leaf: every other room that reads or writes a table uses these.
 //!
 //! Parquet needs the `parquet` cargo feature (arrow-rs' `parquet` and
 //! `arrow-array` crates); without it, asking for a `.parquet` file is an
 //! error that says how to get it.
 
-use crate::results::{self, float, Table};
+#[cfg(feature = "parquet")]
+pub mod parquet_io;
+
 use crate::LabError;
+use forage_scenario::output;
 use std::path::Path;
+
+/// A float as CSV text that reads back as a float: always with a decimal
+/// point or an exponent (`12.0`, not `12`), shortest round-trip digits,
+/// `inf` and `NaN` as pandas spells them.
+pub fn float(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// One CSV line (with its newline) from fields.
+pub fn csv_line<I, S>(fields: I) -> String
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<str>,
+{
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    let rec: Vec<String> = fields.into_iter().map(|s| s.as_ref().to_string()).collect();
+    w.write_record(&rec).expect("writing to memory");
+    String::from_utf8(w.into_inner().expect("memory")).expect("utf-8 in, utf-8 out")
+}
+
+/// A CSV file read back: the header and whole records. A trailing line
+/// without its newline (a write cut short) is dropped; a record that is not
+/// UTF-8 or has the wrong number of fields is skipped and counted.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Table {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+    /// 1-based line numbers of the records skipped as damaged, and of a
+    /// last line cut short.
+    pub damaged: Vec<u64>,
+}
+
+impl Table {
+    pub fn col(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+}
+
+/// Reads a CSV file; `Ok(None)` when it does not exist.
+pub fn read_table(path: &Path) -> Result<Option<Table>, LabError> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(LabError::io(path, e)),
+    };
+    let end = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(&bytes[..end]);
+    let mut t = Table::default();
+    let mut rec = csv::ByteRecord::new();
+    let mut first = true;
+    loop {
+        let line = rd.position().line();
+        match rd.read_byte_record(&mut rec) {
+            Ok(false) => break,
+            Ok(true) => {}
+            // Only an I/O error, impossible in memory: treat as the end.
+            Err(_) => {
+                t.damaged.push(line);
+                break;
+            }
+        }
+        let fields: Option<Vec<String>> = rec
+            .iter()
+            .map(|f| std::str::from_utf8(f).ok().map(str::to_string))
+            .collect();
+        match fields {
+            Some(fields) if first => t.header = fields,
+            Some(fields) if fields.len() == t.header.len() => t.rows.push(fields),
+            _ => t.damaged.push(line),
+        }
+        first = false;
+    }
+    if end < bytes.len() {
+        t.damaged
+            .push(bytes[..end].iter().filter(|&&b| b == b'\n').count() as u64 + 1);
+    }
+    Ok(Some(t))
+}
 
 /// One column's values. Integers that may be missing are `OptInt`
 /// (written empty in CSV, null in Parquet).
@@ -101,9 +188,9 @@ impl Columns {
     }
 
     pub fn to_csv(&self) -> String {
-        let mut s = results::csv_line(&self.names);
+        let mut s = csv_line(&self.names);
         for i in 0..self.rows() {
-            s.push_str(&results::csv_line(self.columns.iter().map(|c| c.cell(i))));
+            s.push_str(&csv_line(self.columns.iter().map(|c| c.cell(i))));
         }
         s
     }
@@ -113,7 +200,7 @@ impl Columns {
         if is_parquet(path) {
             self.write_parquet(path)
         } else {
-            results::write_atomic(path, self.to_csv().as_bytes())
+            Ok(output::write(path, self.to_csv().as_bytes())?)
         }
     }
 
@@ -123,7 +210,7 @@ impl Columns {
     pub fn write_parquet(&self, path: &Path) -> Result<(), LabError> {
         let bytes =
             parquet_io::encode(self).map_err(|e| LabError::new(format!("{}: {e}", path.display())))?;
-        results::write_atomic(path, &bytes)
+        Ok(output::write(path, &bytes)?)
     }
 
     #[cfg(not(feature = "parquet"))]
@@ -143,126 +230,6 @@ pub fn is_parquet(path: &Path) -> bool {
 
 /// Whether this build writes Parquet.
 pub const PARQUET: bool = cfg!(feature = "parquet");
-
-/// Writes `NAME.parquet` beside each `NAME.csv` of a results folder
-/// (`runs`, `robots`, `robot_states`, `series`), types inferred per column.
-pub fn folder_to_parquet(dir: &Path) -> Result<Vec<std::path::PathBuf>, LabError> {
-    let mut written = Vec::new();
-    for name in [
-        results::RUNS,
-        results::ROBOTS,
-        results::ROBOT_STATES,
-        results::SERIES,
-    ] {
-        let csv = dir.join(name);
-        if let Some(t) = results::read_table(&csv)? {
-            let out = csv.with_extension("parquet");
-            Columns::from_table(&t).write_parquet(&out)?;
-            written.push(out);
-        }
-    }
-    Ok(written)
-}
-
-#[cfg(feature = "parquet")]
-pub mod parquet_io {
-    //! Parquet through arrow-rs: columns to an arrow record batch to a file.
-
-    use super::{Column, Columns};
-    use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
-    use arrow_schema::{DataType, Field, Schema};
-    use parquet::arrow::ArrowWriter;
-    use parquet::basic::Compression;
-    use parquet::file::properties::WriterProperties;
-    use std::sync::Arc;
-
-    /// The file's bytes.
-    pub fn encode(c: &Columns) -> Result<Vec<u8>, String> {
-        let mut fields = Vec::new();
-        let mut arrays: Vec<ArrayRef> = Vec::new();
-        for (name, col) in c.names.iter().zip(&c.columns) {
-            let (dt, nullable, a): (DataType, bool, ArrayRef) = match col {
-                Column::Float(v) => (DataType::Float64, false, Arc::new(Float64Array::from(v.clone()))),
-                Column::Int(v) => (DataType::Int64, false, Arc::new(Int64Array::from(v.clone()))),
-                Column::OptInt(v) => (DataType::Int64, true, Arc::new(Int64Array::from(v.clone()))),
-                Column::Bool(v) => (DataType::Boolean, false, Arc::new(BooleanArray::from(v.clone()))),
-                Column::Str(v) => (
-                    DataType::Utf8,
-                    false,
-                    Arc::new(StringArray::from_iter_values(v.iter())),
-                ),
-            };
-            fields.push(Field::new(name, dt, nullable));
-            arrays.push(a);
-        }
-        let schema = Arc::new(Schema::new(fields));
-        let batch = RecordBatch::try_new(schema.clone(), arrays).map_err(|e| e.to_string())?;
-        let props = WriterProperties::builder()
-            .set_compression(Compression::SNAPPY)
-            .set_created_by(format!("forage {}", env!("CARGO_PKG_VERSION")))
-            .build();
-        let mut buf = Vec::new();
-        let mut w = ArrowWriter::try_new(&mut buf, schema, Some(props)).map_err(|e| e.to_string())?;
-        w.write(&batch).map_err(|e| e.to_string())?;
-        w.close().map_err(|e| e.to_string())?;
-        Ok(buf)
-    }
-
-    /// Reads a Parquet file back into columns (for tests and checks).
-    pub fn read(path: &std::path::Path) -> Result<Columns, String> {
-        use arrow_array::Array;
-        use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-        let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let reader = ParquetRecordBatchReaderBuilder::try_new(file)
-            .map_err(|e| e.to_string())?
-            .build()
-            .map_err(|e| e.to_string())?;
-        let mut out: Option<Columns> = None;
-        for batch in reader {
-            let batch = batch.map_err(|e| e.to_string())?;
-            let o = out.get_or_insert_with(|| Columns {
-                names: batch.schema().fields().iter().map(|f| f.name().clone()).collect(),
-                columns: Vec::new(),
-            });
-            for (j, a) in batch.columns().iter().enumerate() {
-                let any = a.as_any();
-                let col = if let Some(x) = any.downcast_ref::<Float64Array>() {
-                    Column::Float(x.values().to_vec())
-                } else if let Some(x) = any.downcast_ref::<Int64Array>() {
-                    if x.null_count() > 0 || batch.schema().field(j).is_nullable() {
-                        Column::OptInt((0..x.len()).map(|i| x.is_valid(i).then(|| x.value(i))).collect())
-                    } else {
-                        Column::Int(x.values().to_vec())
-                    }
-                } else if let Some(x) = any.downcast_ref::<BooleanArray>() {
-                    Column::Bool((0..x.len()).map(|i| x.value(i)).collect())
-                } else if let Some(x) = any.downcast_ref::<StringArray>() {
-                    Column::Str((0..x.len()).map(|i| x.value(i).to_string()).collect())
-                } else {
-                    return Err(format!("column {} has an unexpected type {}", j, a.data_type()));
-                };
-                if o.columns.len() <= j {
-                    o.columns.push(col);
-                } else {
-                    append(&mut o.columns[j], col);
-                }
-            }
-        }
-        Ok(out.unwrap_or_default())
-    }
-
-    fn append(into: &mut Column, more: Column) {
-        match (into, more) {
-            (Column::Float(a), Column::Float(b)) => a.extend(b),
-            (Column::Int(a), Column::Int(b)) => a.extend(b),
-            (Column::OptInt(a), Column::OptInt(b)) => a.extend(b),
-            (Column::Bool(a), Column::Bool(b)) => a.extend(b),
-            (Column::Str(a), Column::Str(b)) => a.extend(b),
-            // The batches of one file share its schema.
-            _ => {}
-        }
-    }
-}
 
 #[cfg(test)]
 mod tests {

@@ -2,9 +2,9 @@
 //! is compiled into the program (`assets/DejaVuSans.ttf`, Bitstream Vera
 //! licence in `assets/DejaVuSans-LICENSE.txt`), so PNGs need no system fonts.
 
-use crate::results::write_atomic;
-use crate::stats::Summary;
+use super::stats::Summary;
 use crate::LabError;
+use forage_scenario::output;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -18,7 +18,7 @@ const FONT_NAME: &str = "sans-serif";
 
 fn fonts() {
     FONT.call_once(|| {
-        let bytes: &'static [u8] = include_bytes!("../assets/DejaVuSans.ttf");
+        let bytes: &'static [u8] = include_bytes!("../../assets/DejaVuSans.ttf");
         let _ = plotters::style::register_font(FONT_NAME, FontStyle::Normal, bytes);
         let _ = plotters::style::register_font(FONT_NAME, FontStyle::Bold, bytes);
     });
@@ -66,8 +66,8 @@ macro_rules! both {
             $draw(&root).map_err(|e| err(stem, e))?;
             root.present().map_err(|e| err(stem, e))?;
         }
-        write_atomic(&svg_path, svg.as_bytes())?;
-        forage_scenario::output::write_with(&png_path, |tmp| {
+        output::write(&svg_path, svg.as_bytes())?;
+        output::write_with(&png_path, |tmp| {
             let root = BitMapBackend::new(tmp, SIZE).into_drawing_area();
             $draw(&root).map_err(|e| err(stem, e).0)?;
             root.present().map_err(|e| err(stem, e).0)

@@ -1,7 +1,8 @@
-//! The runs and robots of one results folder, indexed for the report.
+//! The runs and robots of one results folder, read back and indexed for
+//! a report.
 
-use crate::results::{self, Table};
-use crate::stats::Obs;
+use super::results;
+use super::table::{read_table, Table};
 use crate::LabError;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -16,9 +17,9 @@ pub struct Data {
 
 impl Data {
     pub fn read(dir: &Path) -> Result<Data, LabError> {
-        let runs = results::read_table(&dir.join(results::RUNS))?
+        let runs = read_table(&dir.join(results::RUNS))?
             .ok_or_else(|| LabError::new(format!("{}: no runs.csv", dir.display())))?;
-        let robots = results::read_table(&dir.join(results::ROBOTS))?.unwrap_or_default();
+        let robots = read_table(&dir.join(results::ROBOTS))?.unwrap_or_default();
         let mut robot_times: BTreeMap<String, Vec<(u64, f64)>> = BTreeMap::new();
         if let (Some(k), Some(id), Some(t)) = (
             robots.col("key"),
@@ -76,29 +77,6 @@ impl Data {
             Some(c) => rows.iter().filter_map(|r| r[c].parse().ok()).collect(),
             None => Vec::new(),
         }
-    }
-
-    /// `col` of each row as a possibly censored observation, by replicate:
-    /// a run that did not deliver every puck did not finish.
-    pub fn obs(&self, rows: &[&Vec<String>], col: &str) -> Vec<(u64, Obs)> {
-        let (Some(c), Some(rep), Some(end)) = (
-            self.runs.col(col),
-            self.runs.col("rep"),
-            self.runs.col("end_reason"),
-        ) else {
-            return Vec::new();
-        };
-        rows.iter()
-            .filter_map(|r| {
-                Some((
-                    r[rep].parse().ok()?,
-                    Obs {
-                        time: r[c].parse().ok()?,
-                        finished: r[end] == "all_delivered",
-                    },
-                ))
-            })
-            .collect()
     }
 
     /// Per-robot foraging times (robot id `i`) over some rows.
