@@ -1,6 +1,7 @@
 //! The thesis report's verdict machinery on constructed results: the
-//! stability rule (a verdict stands only when the first half of the seeds
-//! gives it too), the flip count, and E5's factor table with its G(N) fit.
+//! stability rule (a verdict stands only when a second, disjoint seed set
+//! gives it too), the count of verdicts that differ, and E5's factor table
+//! with its G(N) fit and the claim of an optimum near 6.
 
 use forage_lab::engine::data::Data;
 use forage_lab::studies::thesis::family::{flips, Family, Judged};
@@ -9,7 +10,7 @@ use forage_lab::studies::thesis::{e5, teams, Labelled};
 use std::fmt::Write as _;
 use std::path::Path;
 
-const HEADER: &str = "key,experiment,team,layout,sensing,stop,claims,robots.count,rep,completion_time_s,total_foraging_time_s,delivered,end_reason,robots,interference_s,proximity_s";
+const HEADER: &str = "key,experiment,team,layout,sensing,stop,claims,motion,robots.count,rep,completion_time_s,total_foraging_time_s,delivered,end_reason,robots,interference_s,proximity_s";
 
 /// One run row of a constructed `runs.csv`.
 #[allow(clippy::too_many_arguments)]
@@ -17,7 +18,7 @@ fn row(
     out: &mut String,
     experiment: &str,
     team: &str,
-    cell: [&str; 4],
+    cell: [&str; 5],
     robots: u64,
     rep: u64,
     completion: f64,
@@ -26,38 +27,50 @@ fn row(
 ) {
     let _ = writeln!(
         out,
-        "{experiment}-{team}-{}-{robots}-{rep},{experiment},{team},{},{},{},{},{robots},{rep},{completion:.6},{total:.6},{delivered},all_delivered,{robots},0.0,0.0",
+        "{experiment}-{team}-{}-{robots}-{rep},{experiment},{team},{},{robots},{rep},{completion:.6},{total:.6},{delivered},all_delivered,{robots},0.0,0.0",
         cell.join("-"),
-        cell[0],
-        cell[1],
-        cell[2],
-        cell[3]
+        cell.join(","),
     );
 }
 
-const MAIN: [&str; 4] = ["uniform", "15", "global", "global"];
-const CLUSTERED: [&str; 4] = ["clustered", "15", "global", "global"];
+const MAIN: [&str; 5] = ["uniform", "15", "global", "global", "forage"];
+const CLUSTERED: [&str; 5] = ["clustered", "15", "global", "global", "forage"];
+
+fn labels(cell: [&str; 5]) -> Vec<(String, String)> {
+    ["layout", "sensing", "stop", "claims", "motion"]
+        .iter()
+        .zip(cell)
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
 
 fn write(dir: &Path, body: &str) -> Data {
     std::fs::write(dir.join("runs.csv"), format!("{HEADER}\n{body}")).unwrap();
     Data::read(dir).unwrap()
 }
 
-fn family(data: &Data, reps: Option<u64>) -> Family {
-    Family::new(teams::analyse(data, reps), e5::analyse(data, reps))
+fn family(data: &Data, reps: (u64, u64)) -> Family {
+    Family::new(
+        teams::analyse(data, Some(reps)),
+        e5::analyse(data, Some(reps)),
+        &labels(MAIN),
+    )
 }
 
-fn judged(data: &Data, max_rep: u64) -> Judged {
+/// Set A = 1..n, set B = n+1..2n, the headline cell MAIN.
+fn judged(data: &Data, n: u64) -> Judged {
     Judged {
-        full: family(data, None),
-        half: Some(family(data, Some(max_rep / 2))),
-        max_rep,
-        half_reps: max_rep / 2,
+        full: family(data, (1, n)),
+        half: Some(family(data, (n + 1, 2 * n))),
+        a_reps: (1, n),
+        b_reps: Some((n + 1, 2 * n)),
+        a_e5: (1, n),
+        b_e5: Some((n + 1, 2 * n)),
     }
 }
 
 #[test]
-fn settle_keeps_only_verdicts_the_first_half_agrees_with() {
+fn settle_keeps_only_verdicts_the_second_set_agrees_with() {
     use Verdict::*;
     for v in [Supported, Contradicted, Inconclusive] {
         assert_eq!(settle(v, Some(v)), v);
@@ -68,21 +81,19 @@ fn settle_keeps_only_verdicts_the_first_half_agrees_with() {
     assert_eq!(settle(Contradicted, Some(Supported)), Unstable);
 }
 
-/// E1 (the dissertation: homogeneous faster) on 40 constructed seeds. In
-/// one cell the homogeneous team is 10 s faster in every replicate: every
-/// signed rank is on one side at 20 and at 40 seeds (exact Wilcoxon
-/// p = 2 / 2^20 and 2 / 2^40, far below 0.05 after Holm over 4 tests),
-/// supported both times. In the other it is faster in replicates 1-20 and
-/// slower by as much in 21-40: supported at 20 seeds, and at 40 the ranks
-/// balance (not resolved), so the rule calls it unstable.
+/// E1 (the dissertation: homogeneous faster) on two disjoint sets of 20
+/// constructed seeds. In one cell the homogeneous team is 10 s faster in
+/// every replicate: every signed rank is on one side in both sets (exact
+/// Wilcoxon p = 2 / 2^20, far below 0.05 after Holm), supported both
+/// times. In the other it is faster in set A (replicates 1-20) and slower
+/// by as much in set B (21-40): supported on A, contradicted on B, so the
+/// rule calls it unstable.
 #[test]
-fn a_verdict_that_changes_with_more_seeds_is_unstable() {
+fn a_verdict_the_second_seed_set_does_not_repeat_is_unstable() {
     let d = tempfile::tempdir().unwrap();
     let mut body = String::new();
     for rep in 1..=40u64 {
-        // Distinct magnitudes within each half (no ties at 20 seeds); the
-        // second half repeats the first's, so at 40 a cell whose sign
-        // flips has W+ = W- exactly.
+        // Distinct magnitudes within each set (no ties).
         let x = 10.0 + ((rep - 1) % 20) as f64 * 0.01;
         for (cell, sign) in [(MAIN, -1.0), (CLUSTERED, if rep <= 20 { -1.0 } else { 1.0 })] {
             let (hom, het) = (200.0 + sign * x, 200.0);
@@ -91,32 +102,36 @@ fn a_verdict_that_changes_with_more_seeds_is_unstable() {
         }
     }
     let data = write(d.path(), &body);
-    let j = judged(&data, 40);
+    let j = judged(&data, 20);
     assert_eq!(j.full.teams.len(), 1);
     let e = &j.full.teams[0];
     assert_eq!(e.p.id, "E1");
-    let main = e.main_index().unwrap();
+    let main = e.index_of(&labels(MAIN)).unwrap();
     let other = 1 - main;
     assert_eq!(e.cells[other].labels[0].1, "clustered");
+    let b = j.half.as_ref().unwrap();
     for m in 0..2 {
         assert_eq!(j.full.verdict(0, main, m), Verdict::Supported);
         assert_eq!(j.verdict(0, main, m), Verdict::Supported);
-        assert_eq!(j.half.as_ref().unwrap().verdict(0, other, m), Verdict::Supported);
-        assert_eq!(j.full.verdict(0, other, m), Verdict::Inconclusive);
+        assert_eq!(j.headline_verdict(0, m), Verdict::Supported);
+        assert_eq!(j.full.verdict(0, other, m), Verdict::Supported);
+        assert_eq!(b.verdict(0, other, m), Verdict::Contradicted);
         assert_eq!(j.verdict(0, other, m), Verdict::Unstable);
     }
     // Wilcoxon at 20 pairs, all on one side: exact p = 2 / 2^20; Holm over
-    // the 4 tests multiplies the smallest by 4.
-    let h = j.half.as_ref().unwrap();
-    let p = h.p_holm(0, main, 0);
-    assert!((p - 4.0 * 2.0 / f64::powi(2.0, 20)).abs() < 1e-12, "{p}");
-    // The flip count: the clustered cell's two verdicts, of 4.
-    let (list, total) = flips(h, &j.full);
+    // the factor family's 4 tests multiplies the smallest by 4, over the
+    // headline family's 2 (E1's Total and completion in MAIN) by 2.
+    let one = 2.0 / f64::powi(2.0, 20);
+    assert!((j.full.p_holm(0, main, 0) - 4.0 * one).abs() < 1e-12);
+    assert!((j.full.p_headline(0, 0) - 2.0 * one).abs() < 1e-12);
+    assert_eq!((j.full.m, j.full.headline_m), (4, 2));
+    // The verdicts that differ: the clustered cell's two, of 4.
+    let (list, total) = flips(&j.full, b);
     assert_eq!(total, 4);
     assert_eq!(list.len(), 2);
     assert!(list.iter().all(|f| f.cell.starts_with("layout=clustered")
         && f.fewer == Verdict::Supported
-        && f.more == Verdict::Inconclusive));
+        && f.more == Verdict::Contradicted));
 }
 
 /// The G(N) of Lerman & Galstyan's model, pucks per second.
@@ -124,24 +139,26 @@ fn g(n: f64, a: f64, b: f64, c: f64) -> f64 {
     a * n / (1.0 + b * (n - 1.0) + c * (n - 1.0) * (n - 1.0))
 }
 
-/// E5 in two cells on 1-8 robots: one whose throughput follows a G(N) with
-/// an interior optimum (b = 0.1, c = 0.05: N_opt = sqrt(1 + 0.9 / 0.05) =
-/// sqrt(19) = 4.36), one whose throughput grows linearly (no optimum). The
-/// fit recovers the first within 0.1 robot and its bootstrap interval lies
-/// inside 1-8: supported; the second's optimum lies beyond 8: contradicted;
-/// a third with the first's curve but one stalled run gets no verdict; the
-/// table names layout as the deciding factor.
+/// E5 in three cells on 1-10 robots: one whose throughput follows a G(N)
+/// with its optimum at 6 (b = 0.1, c = 0.9 / 35: N_opt = sqrt(1 + 0.9 / c)
+/// = 6), one whose throughput grows linearly (no optimum), and the first's
+/// curve with one stalled run per seed set. The fit recovers 6 within 0.1 robot and its
+/// bootstrap interval holds 6 within 3-8: the dissertation's claim is
+/// supported; the linear cell's optimum excludes 6: contradicted; the
+/// stalled cell gets no verdict; the table names layout as the deciding
+/// factor.
 #[test]
 fn e5_factor_table_fits_each_cell() {
+    let c6 = 0.9 / 35.0;
     let d = tempfile::tempdir().unwrap();
     let mut body = String::new();
-    for rep in 1..=20u64 {
-        // ±1 % noise, the same pattern at every size.
-        let noise = 1.0 + 0.01 * (((rep * 7919) % 21) as f64 - 10.0) / 10.0;
-        for n in 1..=8u64 {
+    for rep in 1..=40u64 {
+        for n in 1..=10u64 {
+            // ±1 % noise, a different pattern at each size.
+            let noise = 1.0 + 0.01 * (((rep * 7919 + n * 104_729) % 21) as f64 - 10.0) / 10.0;
             let nf = n as f64;
             for (cell, rate) in [
-                (CLUSTERED, g(nf, 0.05, 0.1, 0.05) * noise),
+                (CLUSTERED, g(nf, 0.05, 0.1, c6) * noise),
                 (MAIN, g(nf, 0.05, 0.0, 0.0) * noise),
             ] {
                 let completion = 54.0 / rate;
@@ -159,12 +176,12 @@ fn e5_factor_table_fits_each_cell() {
             }
         }
     }
-    // A third cell: the same optimum, but one run stalled.
-    let stalled: [&str; 4] = ["clustered", "8", "global", "global"];
-    for rep in 1..=20u64 {
-        for n in 1..=8u64 {
+    // A third cell: the same optimum, but one run per set stalled.
+    let stalled: [&str; 5] = ["clustered", "8", "global", "global", "forage"];
+    for rep in 1..=40u64 {
+        for n in 1..=10u64 {
             let nf = n as f64;
-            let completion = 54.0 / g(nf, 0.05, 0.1, 0.05);
+            let completion = 54.0 / g(nf, 0.05, 0.1, c6);
             row(
                 &mut body,
                 "E5",
@@ -181,7 +198,10 @@ fn e5_factor_table_fits_each_cell() {
     let body: String = body
         .lines()
         .map(|l| {
-            if l.starts_with("E5-homogeneous-clustered-8-global-global-3-7,") {
+            // Replicate 7 (set A) and 27 (set B) at 3 robots.
+            if l.starts_with("E5-homogeneous-clustered-8-global-global-forage-3-7,")
+                || l.starts_with("E5-homogeneous-clustered-8-global-global-forage-3-27,")
+            {
                 l.replace(",all_delivered,", ",stalled,")
             } else {
                 l.to_string()
@@ -194,51 +214,66 @@ fn e5_factor_table_fits_each_cell() {
     let j = judged(&data, 20);
     assert_eq!(j.full.e5.len(), 3);
     let si = j.full.e5.iter().position(|e| e.labels[1].1 == "8").unwrap();
-    assert_eq!(j.full.e5[si].unfinished(), (1, 160));
-    assert!(j.full.e5[si].fit.unwrap().n_opt_hi < 8.0);
+    assert_eq!(j.full.e5[si].unfinished(), (1, 200));
     assert_eq!(
         j.e5_verdict(si),
         Verdict::Inconclusive,
         "a stalled run: no verdict"
     );
-    let mi = j.full.e5.iter().position(|e| e.is_main()).unwrap();
+    let mi = j.full.e5.iter().position(|e| e.is_cell(&labels(MAIN))).unwrap();
     let ci = j
         .full
         .e5
         .iter()
-        .position(|e| e.labels[0].1 == "clustered" && e.labels[1].1 == "15")
+        .position(|e| e.is_cell(&labels(CLUSTERED)))
         .unwrap();
     let opt = j.full.e5[ci].fit.unwrap();
-    assert!((opt.fit.n_opt - 19f64.sqrt()).abs() < 0.1, "{:?}", opt.fit);
-    assert!(opt.n_opt_lo > 1.0 && opt.n_opt_hi < 8.0, "{opt:?}");
+    assert!((opt.fit.n_opt - 6.0).abs() < 0.1, "{:?}", opt.fit);
+    assert!(
+        opt.n_opt_lo >= 3.0 && opt.n_opt_lo < 6.0 && 6.0 < opt.n_opt_hi && opt.n_opt_hi <= 8.0,
+        "{opt:?}"
+    );
     assert_eq!(j.e5_verdict(ci), Verdict::Supported);
-    assert!(j.full.e5[mi].fit.unwrap().n_opt_lo >= 8.0);
+    assert!(j.full.e5[mi].fit.unwrap().n_opt_lo > 6.0);
     assert_eq!(j.e5_verdict(mi), Verdict::Contradicted);
-    // Completion is shortest at 4 robots (G(4) = 0.1212 > G(5) = 0.1190).
     let a = j.full.e5[ci].argmin.as_ref().unwrap();
-    assert_eq!(j.full.e5[ci].sizes[a.best], 4);
+    assert_eq!(j.full.e5[ci].sizes[a.best], 6);
+    // One run per size 3-8: the exact chance that size 6's draw is the
+    // smallest, sum over its runs x of 1/20 x prod over the other sizes of
+    // P(their draw > x), against the report's 20 000 draws (3 standard
+    // errors ~ 0.008).
+    let e = &j.full.e5[ci];
+    let at = |n: u64| e.sizes.iter().position(|&s| s == n).unwrap();
+    let times = |n: u64| -> Vec<f64> { e.completion[at(n)].iter().map(|o| o.1.time).collect() };
+    let exact: f64 = times(6)
+        .iter()
+        .map(|&x| {
+            let others: f64 = [3, 4, 5, 7, 8]
+                .iter()
+                .map(|&n| times(n).iter().filter(|&&y| y > x).count() as f64 / 20.0)
+                .product();
+            others / 20.0
+        })
+        .sum();
+    let got = e.single_run_at_claim.unwrap().0;
+    assert!((got - exact).abs() < 0.008, "{got} vs exact {exact}");
     let md = forage_lab::studies::thesis::render::e5::factor_table(&j);
-    let line = |cell: [&str; 4]| {
+    let line = |cell: [&str; 5]| {
         md.lines()
-            .find(|l| {
-                l.starts_with(&format!(
-                    "| {} | {} | {} | {} |",
-                    cell[0], cell[1], cell[2], cell[3]
-                ))
-            })
+            .find(|l| l.starts_with(&format!("| {} |", cell.join(" | "))))
             .unwrap_or_else(|| panic!("no row for {cell:?} in\n{md}"))
             .to_string()
     };
     let c = line(CLUSTERED);
     assert!(
-        c.contains("| 0/160 |") && c.contains("| 4 (") && c.ends_with("| supported |"),
+        c.contains("| 0/200 |") && c.contains("| 6 (") && c.ends_with("| supported |"),
         "{c}"
     );
-    assert!(c.contains("| 0.1000 |") || c.contains("| 0.100 |"), "b in {c}");
+    assert!(c.contains("| 0.100 |"), "b in {c}");
     assert!(line(MAIN).ends_with("| contradicted |"));
     let st = line(stalled);
     assert!(
-        st.contains("| 1/160 |") && st.ends_with("| not resolved |"),
+        st.contains("| 1/200 |") && st.ends_with("| not resolved |"),
         "{st}"
     );
     assert!(

@@ -128,6 +128,7 @@ pub fn run_many_csv(
         param_columns: Vec::new(),
         groups: vec![group],
         runs,
+        analysis_plan: None,
     };
     let Some(factory) = allocator else {
         return py

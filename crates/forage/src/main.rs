@@ -116,6 +116,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     forage_scenario::limits::set_allow_large(cli.allow_large);
     out::set_quiet(cli.quiet);
+    forage_lab::engine::exec::set_analysis_progress(!cli.quiet);
     let result = match cli.command {
         Command::Run(a) => cmd::run::run(a),
         Command::Validate(a) => cmd::validate::run(a),

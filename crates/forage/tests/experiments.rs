@@ -152,6 +152,26 @@ fn png_size(p: &Path) -> (u32, u32) {
 }
 
 #[test]
+fn thesis_dry_run_prints_the_plan_and_warns_of_too_few_seeds() {
+    let stdout = ok(forage().args(["experiment", "thesis", "--dry-run"]));
+    for s in [
+        "analysis plan thesis v",
+        "cells (17):",
+        "layout=uniform, sensing=15, stop=local, claims=none, motion=missionlab",
+        "E5 at team sizes [1, 2, 3, 4, 5, 6, 7, 8, 10, 12, 16, 24, 32, 48, 64]",
+        "estimated time: about",
+    ] {
+        assert!(stdout.contains(s), "dry run lacks {s}:\n{stdout}");
+    }
+    assert!(!stdout.contains("warning"), "{stdout}");
+    let stdout = ok(forage().args(["experiment", "thesis", "--dry-run", "--reps", "4"]));
+    assert!(
+        stdout.contains("warning: 4 seeds per set cannot resolve any verdict: the smallest exact p on 4 pairs is 2/2^4 = 0.125"),
+        "{stdout}"
+    );
+}
+
+#[test]
 fn thesis_quick_writes_every_file_and_valid_plots() {
     let d = scratch("thesis");
     let out = d.join("t");
@@ -159,11 +179,19 @@ fn thesis_quick_writes_every_file_and_valid_plots() {
         .args(["experiment", "thesis", "--reps", "2", "--quick", "-q", "--out"])
         .arg(&out));
     assert!(stdout.contains("E1:") && stdout.contains("E5:"), "{stdout}");
-    for f in ["runs.csv", "robots.csv", "manifest.json", "report.md"] {
+    for f in [
+        "runs.csv",
+        "robots.csv",
+        "manifest.json",
+        "report.md",
+        "e5-fit-points.csv",
+    ] {
         assert!(out.join(f).is_file(), "{f}");
     }
-    // (4 experiments x 2 teams + 3 E5 sizes) x 2 factor cells, 2 seeds each.
-    assert_eq!(lines(&out.join("runs.csv")), 1 + 44);
+    let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+    assert!(manifest.contains("\"analysis_plan\": \"thesis v"), "{manifest}");
+    // (4 experiments x 2 teams + 3 E5 sizes) x 2 cells, two sets of 2 seeds.
+    assert_eq!(lines(&out.join("runs.csv")), 1 + 88);
     // Common random numbers: one seed per experiment and replicate, whatever
     // the team, factor cell or team size.
     let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
@@ -184,7 +212,7 @@ fn thesis_quick_writes_every_file_and_valid_plots() {
         let prev = seeds.insert((r[ce].to_string(), r[cr].to_string()), r[cs].to_string());
         assert!(prev.is_none_or(|p| p == r[cs]), "{r:?}");
     }
-    assert_eq!(seeds.len(), 5 * 2);
+    assert_eq!(seeds.len(), 5 * 4);
     assert_eq!(teams.len(), 4 * 2 + 1);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     for s in [
@@ -199,7 +227,15 @@ fn thesis_quick_writes_every_file_and_valid_plots() {
         "N_opt",
         "## Stability",
         "### E5 over the unstated factors",
-        "Raw verdicts that flip",
+        "Verdicts that differ between sets",
+        "seeds 1-2 against 3-4",
+        "Analysis plan: `crates/forage-lab/src/studies/thesis/plan.toml` (thesis v",
+        "The runs' manifest records the same plan.",
+        "## Which cell is the reproduction: fidelity",
+        "**(headline)**",
+        "**Too few seeds.** 2 seeds per set cannot resolve any verdict",
+        "motion=missionlab",
+        "the dissertation does not state its robots' speed",
         "## Time scale",
         "bootstrap",
         "129.34",

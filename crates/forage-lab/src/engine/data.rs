@@ -42,6 +42,12 @@ impl Data {
     /// Rows whose columns equal the given values (and whose replicate is
     /// at most `max_rep`, if given).
     pub fn select(&self, filter: &[(&str, &str)], max_rep: Option<u64>) -> Vec<&Vec<String>> {
+        self.select_reps(filter, max_rep.map(|m| (1, m)))
+    }
+
+    /// Rows whose columns equal the given values (and whose replicate lies
+    /// in `reps` = (first, last), if given).
+    pub fn select_reps(&self, filter: &[(&str, &str)], reps: Option<(u64, u64)>) -> Vec<&Vec<String>> {
         let cols: Vec<Option<usize>> = filter.iter().map(|(c, _)| self.runs.col(c)).collect();
         let rep = self.runs.col("rep");
         self.runs
@@ -53,8 +59,8 @@ impl Data {
                     .zip(&cols)
                     .all(|((_, v), c)| c.is_some_and(|c| r[c] == *v))
             })
-            .filter(|r| match (max_rep, rep) {
-                (Some(m), Some(c)) => r[c].parse::<u64>().is_ok_and(|x| x <= m),
+            .filter(|r| match (reps, rep) {
+                (Some((lo, hi)), Some(c)) => r[c].parse::<u64>().is_ok_and(|x| (lo..=hi).contains(&x)),
                 _ => true,
             })
             .collect()

@@ -242,6 +242,29 @@ fn earlier_rows(
     Ok((rows, repaired))
 }
 
+static ANALYSIS_PROGRESS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
+/// Whether a report's analysis may draw a progress bar on stderr (it stays
+/// hidden anyway when stderr is not a terminal); the CLI's `-q` turns it off.
+pub fn set_analysis_progress(show: bool) {
+    ANALYSIS_PROGRESS.store(show, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// A progress bar of `steps` analysis steps on stderr, hidden when
+/// switched off or when stderr is not a terminal.
+pub fn analysis_bar(steps: usize, what: &str) -> ProgressBar {
+    if !ANALYSIS_PROGRESS.load(std::sync::atomic::Ordering::Relaxed) {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::with_draw_target(Some(steps as u64), ProgressDrawTarget::stderr());
+    b.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    b.set_message(what.to_string());
+    b
+}
+
 /// A progress bar over the shard's runs (hidden unless asked for).
 fn progress(show: bool, runs: usize, done: usize) -> ProgressBar {
     if !show {

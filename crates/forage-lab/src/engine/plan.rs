@@ -47,6 +47,9 @@ pub struct Plan {
     pub groups: Vec<Group>,
     /// Groups in order, each with its replicates in `seeds` order.
     pub runs: Vec<Run>,
+    /// The analysis plan the study fixed before its runs (name, version,
+    /// hash), recorded in the manifest; None for a study without one.
+    pub analysis_plan: Option<String>,
 }
 
 /// How a parameter value is written in keys and CSV cells: strings bare,

@@ -115,6 +115,9 @@ pub struct Manifest {
     /// Folders a merge combined.
     #[serde(default)]
     pub merged_from: Vec<String>,
+    /// The analysis plan the runs were made under (see [`Plan::analysis_plan`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analysis_plan: Option<String>,
 }
 
 impl Manifest {
@@ -149,6 +152,7 @@ impl Manifest {
             elapsed_s: 0.0,
             threads,
             merged_from: Vec::new(),
+            analysis_plan: plan.analysis_plan.clone(),
         }
     }
 

@@ -66,6 +66,21 @@ pub trait Study {
 /// command's shared flags.
 pub trait Experiment: Study {
     fn options(s: &Settings) -> Result<Self::Options, LabError>;
+
+    /// `--dry-run`'s text: what would run (by default, how many runs).
+    fn describe(_o: &Self::Options, plan: &Plan) -> Result<String, LabError> {
+        Ok(format!(
+            "{} runs ({} configurations)\n",
+            plan.runs.len(),
+            plan.groups.len()
+        ))
+    }
+
+    /// Warnings to give before anything runs (say, too few seeds for any
+    /// verdict).
+    fn warnings(_o: &Self::Options) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// The flags `forage experiment NAME` shares between its experiments; each

@@ -35,6 +35,10 @@ type ExecuteFn = dyn Fn(&Plan, &exec::Options) -> Result<exec::Outcome, LabError
 /// An experiment's plan, ready to run.
 pub struct Prepared {
     pub plan: Plan,
+    /// `--dry-run`'s text (see [`Experiment::describe`]).
+    pub description: String,
+    /// Warnings to give before the runs (see [`Experiment::warnings`]).
+    pub warnings: Vec<String>,
     execute: Box<ExecuteFn>,
 }
 
@@ -56,6 +60,8 @@ where
     let o = S::options(s)?;
     let plan = S::plan(&o)?;
     Ok(Prepared {
+        description: S::describe(&o, &plan)?,
+        warnings: S::warnings(&o),
         plan,
         execute: Box::new(move |plan, run| S::execute(plan, &o, run)),
     })

@@ -14,11 +14,14 @@ pub struct Args {
     /// `lerman` (Lerman et al. 2006: kind fractions, history length h)
     #[arg(value_parser = clap::builder::PossibleValuesParser::new(registry::experiment_names()))]
     name: String,
-    /// Seeds per configuration (default: thesis 400, strategies 20, lerman
-    /// 20 per history length; the thesis and lerman reports check their
-    /// verdicts at half of them)
+    /// Seeds per configuration (default: thesis: its analysis plan's, per
+    /// each of two disjoint seed sets; strategies 20; lerman 20 per history
+    /// length, its report checking its verdicts at half of them)
     #[arg(long)]
     reps: Option<u64>,
+    /// Print the plan (cells, runs, a time estimate) without running it
+    #[arg(long)]
+    dry_run: bool,
     /// strategies: seeds of the 1 000-robot scale mission (20 resolve its
     /// ranking; each run is about 2 s of CPU)
     #[arg(long, default_value_t = 20)]
@@ -56,6 +59,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let prepared = study
         .prepare(&settings)
         .map_err(|e| Failure::input(e.to_string()))?;
+    if a.dry_run {
+        crate::out::print(&prepared.description)?;
+        return Ok(());
+    }
+    for w in &prepared.warnings {
+        warn!("{w}");
+    }
     let o = a.run.execute_with(&out, |opts| prepared.execute(opts))?;
     note!(
         "{}: {} runs ({} already done, {} run now in {:.1} s)",

@@ -46,11 +46,38 @@ pub fn gn_n_opt(b: f64, c: f64) -> f64 {
 }
 
 /// Fits G(N) to points (N, G) by least squares with c >= 0 and a positive
-/// denominator over the data's range. For given (b, c) the best a is
-/// linear, so only (b, c) are searched (Nelder-Mead from several starts).
-/// The fit only depends on each N's count and mean, so points are pooled
-/// per N first. None for fewer than 3 distinct N or non-finite values.
+/// denominator over the data's range.
+///
+/// For given (b, c) the best a is linear, so the residual is a function of
+/// (b, c) alone. It is minimised as a profile over c: c = 0 and a
+/// log-spaced grid from 1e-9 to 10, each with its best b (a grid over b's
+/// feasible range refined by golden section), then a golden-section
+/// refinement of c between the best grid point's neighbours. A boundary
+/// optimum (c = 0) is thus found only when no c > 0 does better, and an
+/// interior one cannot be lost to a simplex resting on the boundary (what
+/// the Nelder-Mead search this replaces did). The fit only depends on each
+/// N's count and mean, so points are pooled per N first. None for fewer
+/// than 3 distinct N or non-finite values.
 pub fn fit_gn(points: &[(f64, f64)]) -> Option<GnFit> {
+    fit_gn_at(points, Precision::Fine)
+}
+
+/// How finely [`fit_gn_at`] searches: `Fine` for a fit that is reported,
+/// `Coarse` (one grid point per decade of c, looser refinement, about a
+/// tenth of the work) for the refits of a bootstrap, whose percentiles
+/// need a few digits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    Fine,
+    Coarse,
+}
+
+/// [`fit_gn`] at a chosen precision.
+pub fn fit_gn_at(points: &[(f64, f64)], precision: Precision) -> Option<GnFit> {
+    let (b_points, c_per_decade, tol) = match precision {
+        Precision::Fine => (24, 4, 1e-10),
+        Precision::Coarse => (12, 1, 1e-7),
+    };
     let mut pooled: BTreeMap<u64, (f64, f64, f64, f64)> = BTreeMap::new();
     for &(n, g) in points {
         if !(n.is_finite() && g.is_finite() && n >= 1.0) {
@@ -67,105 +94,112 @@ pub fn fit_gn(points: &[(f64, f64)]) -> Option<GnFit> {
     // (N, weight, mean); SSE = Σ w (mean - f)² + Σ within-group squares.
     let groups: Vec<(f64, f64, f64)> = pooled.values().map(|&(n, w, s, _)| (n, w, s / w)).collect();
     let within: f64 = pooled.values().map(|&(_, w, s, q)| q - s * s / w).sum();
+    let syy: f64 = groups.iter().map(|&(_, w, y)| w * y * y).sum();
     let m_max = groups.iter().map(|g| g.0 - 1.0).fold(0.0, f64::max);
-    let best_a = |b: f64, c: f64| -> Option<(f64, f64)> {
-        // The denominator must stay positive on [0, m_max].
-        if c < 0.0 || 1.0 + b * m_max + c * m_max * m_max <= 0.0 {
-            return None;
-        }
-        let vertex = -b / (2.0 * c);
-        if c > 0.0 && vertex > 0.0 && vertex < m_max && 1.0 - b * b / (4.0 * c) <= 0.0 {
-            return None;
-        }
+    // Σ w (y - a x)² at the best a = Sxy / Sxx is Syy - Sxy² / Sxx.
+    let sse = |b: f64, c: f64| -> f64 {
         let (mut xy, mut xx) = (0.0, 0.0);
         for &(n, w, y) in &groups {
             let x = gn(1.0, b, c, n);
             xy += w * x * y;
             xx += w * x * x;
         }
-        let a = xy / xx;
-        let sse: f64 = groups
-            .iter()
-            .map(|&(n, w, y)| w * (y - a * gn(1.0, b, c, n)).powi(2))
-            .sum();
-        Some((a, sse))
+        if xx > 0.0 && xx.is_finite() {
+            (syy - xy * xy / xx).max(0.0)
+        } else {
+            f64::INFINITY
+        }
     };
-    let obj = |p: [f64; 2]| best_a(p[0], p[1]).map_or(f64::INFINITY, |x| x.1);
-    let mut best: Option<([f64; 2], f64)> = None;
-    for start in [
-        [0.0, 0.0],
-        [0.1, 0.01],
-        [0.5, 0.05],
-        [-0.2, 0.05],
-        [1.0, 0.2],
-        [0.0, 1.0],
-    ] {
-        let p = nelder_mead(&obj, start);
-        let v = obj(p);
-        if v.is_finite() && best.is_none_or(|b| v < b.1) {
-            best = Some((p, v));
+    let best_b = |c: f64| -> (f64, f64) {
+        let lo = b_min(c, m_max);
+        // Just inside the feasible edge, out to a loss far beyond any
+        // team's (b = 50: the second robot costs 50 times its work).
+        let lo = lo + 1e-9 * (1.0 + lo.abs());
+        let at = |t: f64| lo + (50.0 - lo) * t * t;
+        minimise(|t| sse(at(t), c), 0.0, 1.0, b_points, tol).map_or((lo, f64::INFINITY), |(t, v)| (at(t), v))
+    };
+    // The profile over c: 0, then 1e-9 .. 10 at `c_per_decade` points per decade,
+    // refined between the best point's neighbours (in log c; next to 0,
+    // in c).
+    let to_c = |t: f64| {
+        if t <= 0.0 {
+            0.0
+        } else {
+            10f64.powf(-9.0 + 10.0 * t)
+        }
+    };
+    let from_c = |c: f64| if c <= 0.0 { 0.0 } else { (c.log10() + 9.0) / 10.0 };
+    let (mut t, mut best) = minimise(|t| best_b(to_c(t)).1, 0.0, 1.0, 10 * c_per_decade, tol)?;
+    // minimise's grid point 0 is c = 0 and point 1 is c = 1e-9 .. : look
+    // between c = 0 and the first positive grid value too.
+    let first = to_c(1.0 / (10 * c_per_decade) as f64);
+    if let Some((c0, v)) = minimise(|c| best_b(c).1, 0.0, first, 8, tol) {
+        if v < best && c0 > 0.0 && c0 < first {
+            (t, best) = (from_c(c0), v);
         }
     }
-    let ([b, c], sse) = best?;
-    let (a, _) = best_a(b, c)?;
+    let c = to_c(t);
+    let b = best_b(c).0;
+    if !best.is_finite() {
+        return None;
+    }
+    let (mut xy, mut xx) = (0.0, 0.0);
+    for &(n, w, y) in &groups {
+        let x = gn(1.0, b, c, n);
+        xy += w * x * y;
+        xx += w * x * x;
+    }
     Some(GnFit {
-        a,
+        a: xy / xx,
         b,
         c,
-        sse: sse + within.max(0.0),
+        sse: best + within.max(0.0),
         n_opt: gn_n_opt(b, c),
     })
 }
 
-/// Nelder-Mead in two dimensions (standard coefficients), with c clamped
-/// at 0 so the search can rest on the boundary.
-fn nelder_mead(f: &dyn Fn([f64; 2]) -> f64, start: [f64; 2]) -> [f64; 2] {
-    let clamp = |p: [f64; 2]| [p[0], p[1].max(0.0)];
-    let step = |x: f64| if x.abs() > 1e-3 { 0.2 * x.abs() } else { 0.05 };
-    let mut s = [
-        clamp(start),
-        clamp([start[0] + step(start[0]), start[1]]),
-        clamp([start[0], start[1] + step(start[1])]),
-    ];
-    let mut v = s.map(f);
-    for _ in 0..2000 {
-        let mut order = [0, 1, 2];
-        order.sort_by(|&i, &j| v[i].total_cmp(&v[j]));
-        s = order.map(|i| s[i]);
-        v = order.map(|i| v[i]);
-        let spread = (s[2][0] - s[0][0]).abs().max((s[2][1] - s[0][1]).abs());
-        if spread < 1e-12 && (v[2] - v[0]).abs() <= 1e-15 * v[0].abs().max(1e-300) {
-            break;
-        }
-        let cen = [(s[0][0] + s[1][0]) / 2.0, (s[0][1] + s[1][1]) / 2.0];
-        let at = |t: f64| clamp([cen[0] + t * (s[2][0] - cen[0]), cen[1] + t * (s[2][1] - cen[1])]);
-        let r = at(-1.0);
-        let vr = f(r);
-        if vr < v[0] {
-            let e = at(-2.0);
-            let ve = f(e);
-            if ve < vr {
-                (s[2], v[2]) = (e, ve);
-            } else {
-                (s[2], v[2]) = (r, vr);
-            }
-        } else if vr < v[1] {
-            (s[2], v[2]) = (r, vr);
+/// The smallest b for which 1 + b m + c m² > 0 on [0, m_max] (c >= 0): the
+/// denominator's vertex m = 1/√c binds when it lies inside the range,
+/// otherwise its value at m_max.
+fn b_min(c: f64, m_max: f64) -> f64 {
+    if c > 0.0 && c.sqrt() * m_max >= 1.0 {
+        -2.0 * c.sqrt()
+    } else {
+        -(1.0 + c * m_max * m_max) / m_max
+    }
+}
+
+/// The minimum of `f` on [lo, hi]: the best of `points` + 1 evenly spaced
+/// values, refined by golden section between that point's neighbours
+/// down to `tol` of the range.
+/// None when `f` is nowhere finite.
+fn minimise(f: impl Fn(f64) -> f64, lo: f64, hi: f64, points: usize, tol: f64) -> Option<(f64, f64)> {
+    let xs: Vec<f64> = (0..=points)
+        .map(|k| lo + (hi - lo) * k as f64 / points as f64)
+        .collect();
+    let vs: Vec<f64> = xs.iter().map(|&x| f(x)).collect();
+    let i = (0..xs.len()).min_by(|&i, &j| vs[i].total_cmp(&vs[j]))?;
+    if !vs[i].is_finite() {
+        return None;
+    }
+    let (mut a, mut b) = (xs[i.saturating_sub(1)], xs[(i + 1).min(points)]);
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    while b - a > tol * (hi - lo) {
+        if f1 <= f2 {
+            (b, x2, f2) = (x2, x1, f1);
+            x1 = b - r * (b - a);
+            f1 = f(x1);
         } else {
-            let k = if vr < v[2] { at(-0.5) } else { at(0.5) };
-            let vk = f(k);
-            if vk < v[2].min(vr) {
-                (s[2], v[2]) = (k, vk);
-            } else {
-                for i in 1..3 {
-                    s[i] = clamp([(s[0][0] + s[i][0]) / 2.0, (s[0][1] + s[i][1]) / 2.0]);
-                    v[i] = f(s[i]);
-                }
-            }
+            (a, x1, f1) = (x1, x2, f2);
+            x2 = a + r * (b - a);
+            f2 = f(x2);
         }
     }
-    let i = (0..3).min_by(|&i, &j| v[i].total_cmp(&v[j])).unwrap_or(0);
-    s[i]
+    [(xs[i], vs[i]), (x1, f1), (x2, f2)]
+        .into_iter()
+        .min_by(|p, q| p.1.total_cmp(&q.1))
 }
 
 /// A G(N) fit with a bootstrap interval of its optimum N_opt.
@@ -208,7 +242,7 @@ pub fn bootstrap_gn(
     let mut opts: Vec<f64> = (0..resamples)
         .filter_map(|_| {
             let idx = resample_indices(&lens, how, &mut rng);
-            fit_gn(&points(Some(&idx))).map(|f| f.n_opt)
+            fit_gn_at(&points(Some(&idx)), Precision::Coarse).map(|f| f.n_opt)
         })
         .collect();
     opts.sort_by(f64::total_cmp);

@@ -103,7 +103,7 @@ pub struct Wilcoxon {
 
 /// Mid-ranks (1-based) of `xs`, ties sharing the mean of their positions,
 /// and the sizes of the tie groups.
-fn mid_ranks(xs: &[f64]) -> (Vec<f64>, Vec<usize>) {
+pub fn mid_ranks(xs: &[f64]) -> (Vec<f64>, Vec<usize>) {
     let mut idx: Vec<usize> = (0..xs.len()).collect();
     idx.sort_by(|&i, &j| xs[i].total_cmp(&xs[j]));
     let mut ranks = vec![0.0; xs.len()];

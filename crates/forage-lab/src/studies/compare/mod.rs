@@ -278,6 +278,7 @@ pub fn plan(opts: &Options) -> Result<Plan, LabError> {
         param_columns,
         groups,
         runs: Vec::new(),
+        analysis_plan: None,
     }
     .expand_paired(&reps))
 }

@@ -260,6 +260,7 @@ pub fn plan(o: &Options) -> Result<Plan, LabError> {
         param_columns: vec!["allocation.lerman.history".into()],
         groups,
         runs: Vec::new(),
+        analysis_plan: None,
     }
     .expand_paired(&reps))
 }

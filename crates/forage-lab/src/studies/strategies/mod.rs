@@ -87,18 +87,9 @@ impl Default for Options {
     }
 }
 
-/// E5's time limit: one robot must be able to deliver all 54 pucks.
-pub const E5_MAX_TIME: f64 = 12000.0;
-
-/// E5's team sizes: 1-12 (the dissertation's 3-8 and beyond, so that the
-/// G(N) curve's turn is inside the data).
-pub fn e5_sizes(quick: bool) -> Vec<u64> {
-    if quick {
-        vec![1, 2, 3]
-    } else {
-        (1..=12).collect()
-    }
-}
+/// E5's team sizes and time limit: the thesis plan's (one set of facts,
+/// owned by the thesis study).
+pub use crate::studies::thesis::{e5_max_time, e5_sizes};
 
 /// The scale scenario and its time limit: 1 000 robots on E4's world grown
 /// 169 times, to completion (its own 3 000 s limit).
@@ -149,7 +140,7 @@ pub fn plan(opts: &Options) -> Result<Plan, LabError> {
     let (origin, text) = builtin("e5-team-6")?;
     let e5_set = vec![(
         "max_time".to_string(),
-        toml::Value::Float(if opts.quick { 600.0 } else { E5_MAX_TIME }),
+        toml::Value::Float(if opts.quick { 600.0 } else { e5_max_time() }),
     )];
     for n in e5_sizes(opts.quick) {
         let block = format!("E5, {n} robot{}", if n == 1 { "" } else { "s" });
@@ -194,12 +185,14 @@ pub fn plan(opts: &Options) -> Result<Plan, LabError> {
         param_columns: vec!["robots.count".into(), "allocation.strategy".into()],
         groups,
         runs: Vec::new(),
+        analysis_plan: None,
     }
     .expand_paired(&reps);
     // The scale block has its own (smaller) number of replicates.
     let scale_plan = Plan {
         groups: scale_groups,
         runs: Vec::new(),
+        analysis_plan: None,
         ..main.clone()
     }
     .expand_paired(&(1..=opts.scale_reps).collect::<Vec<_>>());

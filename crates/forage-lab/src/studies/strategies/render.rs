@@ -1,7 +1,7 @@
 //! `forage experiment strategies` in words and pictures.
 
 use super::analyse::{Analysis, ArmMeans, Interference};
-use super::{E5_MAX_TIME, SCALE};
+use super::{e5_max_time, SCALE};
 use crate::analysis::fmt::{fixed as f, pfmt, ALPHA};
 use crate::analysis::plot::{self, Curve};
 use crate::analysis::stats::Summary;
@@ -20,9 +20,11 @@ pub fn report(dir: &Path, a: &Analysis) -> Result<(String, Vec<String>), LabErro
     let _ = writeln!(
         md,
         "Missions: E1-E4 as the dissertation's built-in scenarios (homogeneous and heterogeneous teams), E5 (`e5-team-6`, \
-54 pucks, one home per colour) at every team size with a {E5_MAX_TIME} s limit, and `{}` (1 000 robots, E4's world copied 169 times) with a limit of {} simulated \
+54 pucks, one home per colour) at every team size with a {} s limit, and `{}` (1 000 robots, E4's world copied 169 times) with a limit of {} simulated \
 seconds (its completion time is its slowest copy's). Strategies are described in docs/allocation.md.\n",
-        SCALE.0, SCALE.1
+        e5_max_time(),
+        SCALE.0,
+        SCALE.1
     );
     let _ = writeln!(md, "{}", compare::method_text(an.comparisons));
     let mut lines = rankings(&mut md, a);

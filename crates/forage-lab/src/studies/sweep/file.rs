@@ -242,6 +242,7 @@ pub fn parse_sweep(text: &str, origin: &str, dir: Option<&Path>) -> Result<Plan,
         param_columns: all.iter().map(|p| p.path.clone()).collect(),
         groups,
         runs: Vec::new(),
+        analysis_plan: None,
     };
     Ok(plan.expand(&f.reps))
 }

@@ -79,6 +79,25 @@ pub fn cluster_square(width: f64, height: f64, home: (f64, f64)) -> ((f64, f64),
     ((cx - half, cy - half), (cx + half, cy + half))
 }
 
+/// How robots move and meet.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motion {
+    /// forage's own: solid robots that avoid each other.
+    Forage,
+    /// MissionLab 7.0's (`profile = "missionlab"`): robots pass through
+    /// each other (docs/experiments.md).
+    MissionLab,
+}
+
+impl Motion {
+    pub fn name(self) -> &'static str {
+        match self {
+            Motion::Forage => "forage",
+            Motion::MissionLab => "missionlab",
+        }
+    }
+}
+
 /// One combination of the choices the dissertation leaves unstated (or
 /// states in a way forage can read two ways): the factors of the report's
 /// tables.
@@ -90,51 +109,57 @@ pub struct Cell {
     pub stop: StopRule,
     /// `allocation.claims`: "global" (Algorithm 3.1's task pool) or "none".
     pub claims: &'static str,
+    pub motion: Motion,
 }
 
-/// The reproduction's own cell. Where the dissertation is explicit:
-/// Algorithm 3.1's task pool (global claims) and a robot that stops when
-/// nothing it may take is available; MissionLab's `Detect` trigger range
-/// (15 m). Where it is silent: the literal "scattered randomly" (uniform).
-///
-/// The stop rule is the *global* reading of section 3.3's "DetectObject =
-/// 0": MissionLab's `Detect` sees 15 m, a robot at a corner home sees only
-/// about 27 % of the object area from there (E1's home 56 %), so the local
-/// reading abandons pucks in almost every run, while the dissertation
-/// reports finished missions and Algorithm 3.1 loops "while a task is
-/// available in the environment". docs/experiments.md gives the evidence;
-/// the local reading stays a factor of every table.
+/// The pilot's cell (the plan's power calculation ran in it), and the
+/// quick plan's first: what the dissertation states -- Algorithm 3.1's
+/// task pool (global claims), a robot that stops when nothing it may take
+/// is available anywhere (the global reading of "DetectObject = 0"),
+/// MissionLab's `Detect` range (15 m) -- and the literal "scattered
+/// randomly" (uniform). Which cell the report's headline uses is decided
+/// by fidelity ([`super::fidelity`]), not by this.
 pub const MAIN: Cell = Cell {
     layout: Layout::Uniform,
     sensing: 15.0,
     stop: StopRule::Global,
     claims: "global",
+    motion: Motion::Forage,
 };
 
 impl Cell {
     /// The factor labels, in table order.
-    pub fn labels(&self) -> [(&'static str, String); 4] {
+    pub fn labels(&self) -> [(&'static str, String); 5] {
         [
             ("layout", self.layout.name().to_string()),
             ("sensing", format!("{}", self.sensing)),
             ("stop", self.stop.name().to_string()),
             ("claims", self.claims.to_string()),
+            ("motion", self.motion.name().to_string()),
         ]
+    }
+
+    /// The labels as owned pairs (how results carry them).
+    pub fn owned_labels(&self) -> Vec<(String, String)> {
+        self.labels()
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.clone()))
+            .collect()
     }
 }
 
 /// The factor names, as label columns.
-pub const FACTORS: [&str; 4] = ["layout", "sensing", "stop", "claims"];
+pub const FACTORS: [&str; 5] = ["layout", "sensing", "stop", "claims", "motion"];
 
 /// A result of one factor cell (an E1-E4 team comparison, an E5 curve),
 /// known by its factor labels.
 pub trait Labelled {
-    /// The factor labels (layout, sensing, stop, claims), in table order.
+    /// The factor labels (layout, sensing, stop, claims, motion), in table order.
     fn labels(&self) -> &[(String, String)];
 
-    /// Whether this is the reproduction's cell, [`MAIN`].
-    fn is_main(&self) -> bool {
-        is_main(self.labels())
+    /// Whether this is the cell with these labels.
+    fn is_cell(&self, labels: &[(String, String)]) -> bool {
+        self.labels() == labels
     }
 
     /// `layout=uniform, sensing=15, ...`.
@@ -155,7 +180,7 @@ pub trait Labelled {
     }
 }
 
-/// Whether factor labels are those of the reproduction's cell, [`MAIN`].
+/// Whether factor labels are those of the pilot's cell, [`MAIN`].
 pub fn is_main(labels: &[(String, String)]) -> bool {
     labels
         .iter()
@@ -163,35 +188,60 @@ pub fn is_main(labels: &[(String, String)]) -> bool {
         .all(|((_, a), (_, b))| a == b)
 }
 
-/// Every cell of the factor grid (2 x 2 x 2 x 2), the reproduction's first.
+fn layout(name: &str) -> Layout {
+    if name == "clustered" {
+        Layout::Clustered
+    } else {
+        Layout::Uniform
+    }
+}
+
+fn stop(name: &str) -> StopRule {
+    if name == "local" {
+        StopRule::Local
+    } else {
+        StopRule::Global
+    }
+}
+
+/// Every cell of the plan: the factor grid in the plan's order, then the
+/// MissionLab-literal cell; the quick plan has the pilot's cell and the
+/// literal one only.
 pub fn cells(quick: bool) -> Vec<Cell> {
-    let mut all = vec![MAIN];
-    for layout in [Layout::Uniform, Layout::Clustered] {
-        for sensing in [8.0, 15.0] {
-            for stop in [StopRule::Local, StopRule::Global] {
-                for claims in ["global", "none"] {
-                    let c = Cell {
-                        layout,
+    let c = &super::plan::get().cells;
+    let lit = &c.literal;
+    let literal = Cell {
+        layout: layout(&lit.layout),
+        sensing: lit.sensing,
+        stop: stop(&lit.stop),
+        claims: lit.claims.as_str(),
+        motion: if lit.motion == "missionlab" {
+            Motion::MissionLab
+        } else {
+            Motion::Forage
+        },
+    };
+    if quick {
+        return vec![MAIN, literal];
+    }
+    let mut all = Vec::new();
+    for l in &c.layout {
+        for &sensing in &c.sensing {
+            for s in &c.stop {
+                for claims in &c.claims {
+                    all.push(Cell {
+                        layout: layout(l),
                         sensing,
-                        stop,
-                        claims,
-                    };
-                    if c != MAIN {
-                        all.push(c);
-                    }
+                        stop: stop(s),
+                        claims: claims.as_str(),
+                        motion: Motion::Forage,
+                    });
                 }
             }
         }
     }
-    if quick {
-        all.retain(|c| {
-            *c == MAIN
-                || *c
-                    == Cell {
-                        layout: Layout::Clustered,
-                        ..MAIN
-                    }
-        });
+    if !all.contains(&literal) {
+        all.push(literal);
     }
     all
 }
@@ -212,6 +262,9 @@ pub(super) fn cell_params(scenario: &str, cell: &Cell) -> Result<Vec<(String, to
             toml::Value::String(cell.claims.into()),
         ),
     ];
+    if cell.motion == Motion::MissionLab {
+        p.push(("profile".to_string(), toml::Value::String("missionlab".into())));
+    }
     if cell.layout == Layout::Clustered {
         let b = forage_scenario::builtin(scenario)
             .ok_or_else(|| LabError::new(format!("no built-in scenario `{scenario}`")))?;

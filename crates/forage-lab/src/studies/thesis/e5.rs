@@ -27,6 +27,10 @@ pub struct E5 {
     pub argmin_total: Option<stats::ArgminCi>,
     pub fit: Option<stats::GnFitCi>,
     pub verdict: Verdict,
+    /// How often one run per size of the dissertation's 3-8 (as in Table
+    /// 4.10) puts its smallest completion time, and its smallest Total, at
+    /// the claimed size 6, over [`SINGLE_RUN_DRAWS`] draws of our runs.
+    pub single_run_at_claim: Option<(f64, f64)>,
     /// Per team size, in `sizes` order: the summaries a report shows.
     pub rows: Vec<SizeRow>,
 }
@@ -45,32 +49,36 @@ pub struct SizeRow {
     pub unfinished: usize,
 }
 
-/// Bootstrap resamples for the argmin and N_opt intervals.
-pub const RESAMPLES: usize = 1000;
+/// Draws of one run per size for [`E5::single_run_at_claim`].
+pub const SINGLE_RUN_DRAWS: usize = 20_000;
 
-/// E5 in every factor cell of the data, in plan order (replicates up to
-/// `max_rep`).
-pub fn analyse(data: &Data, max_rep: Option<u64>) -> Vec<E5> {
+/// E5 in every factor cell of the data, in plan order (replicates in
+/// `reps`, all: None).
+pub fn analyse(data: &Data, reps: Option<(u64, u64)>) -> Vec<E5> {
+    analyse_with(data, reps, &|| {})
+}
+
+/// [`analyse`], calling `tick` after each cell (a progress bar).
+pub fn analyse_with(data: &Data, reps: Option<(u64, u64)>, tick: &(dyn Fn() + Sync)) -> Vec<E5> {
     // Cells are independent and each bootstrap has its own fixed seed, so
     // a parallel pass (collected in plan order) gives the same report.
     cells(false)
         .par_iter()
         .filter_map(|c| {
-            let labels: Vec<(String, String)> = c
-                .labels()
-                .iter()
-                .map(|(k, v)| (k.to_string(), v.clone()))
-                .collect();
-            analyse_cell(data, labels, max_rep)
+            let r = analyse_cell(data, c.owned_labels(), reps);
+            tick();
+            r
         })
         .collect()
 }
 
 /// E5 in one factor cell, None when the data has no run of it.
-pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<u64>) -> Option<E5> {
+pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, reps: Option<(u64, u64)>) -> Option<E5> {
+    let plan = &super::plan::get().e5;
+    let resamples = plan.resamples;
     let mut f = vec![("experiment", "E5")];
     f.extend(labels.iter().map(|(k, v)| (k.as_str(), v.as_str())));
-    let rows = data.select(&f, max_rep);
+    let rows = data.select_reps(&f, reps);
     if rows.is_empty() {
         return None;
     }
@@ -116,27 +124,40 @@ pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<
         .iter()
         .map(|v| v.iter().map(|o| o.1.time).collect())
         .collect();
-    let argmin = stats::bootstrap_argmin_ci(&times, how, RESAMPLES, LEVEL, 55);
-    let argmin_total = stats::bootstrap_argmin_ci(&total, how, RESAMPLES, LEVEL, 56);
+    let argmin = stats::bootstrap_argmin_ci(&times, how, resamples, LEVEL, 55);
+    let argmin_total = stats::bootstrap_argmin_ci(&total, how, resamples, LEVEL, 56);
     let groups: Vec<(f64, Vec<f64>)> = sizes
         .iter()
         .map(|&n| n as f64)
         .zip(throughput.iter().cloned())
         .collect();
-    let fit = stats::bootstrap_gn(&groups, how, RESAMPLES, LEVEL, 57);
-    let (lo, hi) = (
-        sizes.first().copied().unwrap_or(0) as f64,
-        sizes.last().copied().unwrap_or(0) as f64,
-    );
+    let fit = stats::bootstrap_gn(&groups, how, resamples, LEVEL, 57);
     // A run that stalled or expired did not forage the mission: its
     // throughput (pucks over time) is not the team's G(N), so a cell with
-    // any unfinished run gets no verdict either way.
+    // any unfinished run gets no verdict either way. Otherwise the claim
+    // (an optimum near 6 among 3-8) is supported when N_opt's interval
+    // holds 6 and lies within 3-8, contradicted when it excludes 6.
     let censored = completion.iter().flatten().any(|o| !o.1.finished);
+    let (claim, [lo, hi]) = (plan.claim as f64, plan.claim_sizes.map(|x| x as f64));
     let verdict = match &fit {
         _ if censored => Verdict::Inconclusive,
-        Some(f) if sizes.len() >= 3 && f.n_opt_lo > lo && f.n_opt_hi < hi => Verdict::Supported,
-        Some(f) if sizes.len() >= 3 && f.n_opt_lo >= hi => Verdict::Contradicted,
+        Some(f) if f.n_opt_lo <= claim && claim <= f.n_opt_hi && lo <= f.n_opt_lo && f.n_opt_hi <= hi => {
+            Verdict::Supported
+        }
+        Some(f) if f.n_opt_hi < claim || f.n_opt_lo > claim => Verdict::Contradicted,
         _ => Verdict::Inconclusive,
+    };
+    let single_run_at_claim = {
+        let at = |n: u64| sizes.iter().position(|&x| x == n);
+        let idx: Option<Vec<usize>> = (plan.claim_sizes[0]..=plan.claim_sizes[1]).map(at).collect();
+        let claim_at = (plan.claim - plan.claim_sizes[0]) as usize;
+        idx.map(|idx| {
+            let pick = |v: &[Vec<f64>], seed| {
+                let groups: Vec<Vec<f64>> = idx.iter().map(|&i| v[i].clone()).collect();
+                single_run_argmin_share(&groups, claim_at, seed)
+            };
+            (pick(&times, 58), pick(&total, 59))
+        })
     };
     let rows = (0..sizes.len())
         .map(|i| {
@@ -166,7 +187,30 @@ pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<
         argmin_total,
         fit,
         verdict,
+        single_run_at_claim,
     })
+}
+
+/// The share of [`SINGLE_RUN_DRAWS`] draws of one value per group (each
+/// group on its own, uniformly) whose smallest value is group `at`'s.
+pub fn single_run_argmin_share(groups: &[Vec<f64>], at: usize, seed: u64) -> f64 {
+    use rand::{RngExt, SeedableRng};
+    if groups.iter().any(|g| g.is_empty()) || at >= groups.len() {
+        return f64::NAN;
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut hits = 0usize;
+    for _ in 0..SINGLE_RUN_DRAWS {
+        let mut best = (f64::INFINITY, usize::MAX);
+        for (i, g) in groups.iter().enumerate() {
+            let x = g[rng.random_range(0..g.len())];
+            if x < best.0 {
+                best = (x, i);
+            }
+        }
+        hits += usize::from(best.1 == at);
+    }
+    hits as f64 / SINGLE_RUN_DRAWS as f64
 }
 
 impl Labelled for E5 {

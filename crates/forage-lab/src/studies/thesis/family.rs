@@ -1,6 +1,7 @@
-//! Every test of one report, with Holm's adjustment across all of them;
-//! the verdicts at all the seeds and at the first half; the verdicts that
-//! flip between two seed counts.
+//! Every test of one seed set, with Holm's adjustment in the plan's two
+//! families (the headline cell's tests; every test of the factor tables);
+//! the verdicts on the two disjoint seed sets; the verdicts that differ
+//! between them.
 
 use super::cells::Labelled;
 use super::e5::E5;
@@ -9,19 +10,39 @@ use super::verdict::{deciding_factor, settle, verdict_of, Decider, Verdict};
 use crate::analysis::stats;
 use std::collections::BTreeMap;
 
-/// Every test of one report, with Holm's adjustment across all of them.
+/// Every test of one seed set, with Holm's adjustment in each family.
 pub struct Family {
     pub teams: Vec<Experiment>,
     /// E5 per factor cell, in plan order.
     pub e5: Vec<E5>,
-    /// Adjusted p by (experiment, cell, measure): measure 0 = Total, 1 = completion.
+    /// Adjusted p by (experiment, cell, measure) over every test (the
+    /// factor tables' family): measure 0 = Total, 1 = completion.
     holm: BTreeMap<(usize, usize, usize), f64>,
-    /// How many tests the correction covered.
+    /// How many tests that correction covered.
     pub m: usize,
+    /// Adjusted p by (experiment, measure) over the headline cell's tests
+    /// only (the headline family), and how many.
+    headline_holm: BTreeMap<(usize, usize), f64>,
+    pub headline_m: usize,
+    /// The headline cell's labels.
+    pub headline: Vec<(String, String)>,
 }
 
 impl Family {
-    pub fn new(teams: Vec<Experiment>, e5: Vec<E5>) -> Family {
+    pub fn new(teams: Vec<Experiment>, e5: Vec<E5>, headline: &[(String, String)]) -> Family {
+        let mut hk = Vec::new();
+        let mut hp = Vec::new();
+        for (ei, e) in teams.iter().enumerate() {
+            if let Some(c) = e.index_of(headline) {
+                let c = &e.cells[c];
+                for (mi, t) in [&c.total, &c.completion].into_iter().enumerate() {
+                    hk.push((ei, mi));
+                    hp.push(t.p);
+                }
+            }
+        }
+        let headline_m = hp.iter().filter(|p| !p.is_nan()).count();
+        let headline_holm = hk.into_iter().zip(stats::holm(&hp)).collect();
         let mut keys = Vec::new();
         let mut ps = Vec::new();
         for (ei, e) in teams.iter().enumerate() {
@@ -39,7 +60,25 @@ impl Family {
             e5,
             holm: keys.into_iter().zip(adj).collect(),
             m,
+            headline_holm,
+            headline_m,
+            headline: headline.to_vec(),
         }
+    }
+
+    /// The headline family's adjusted p of experiment `e` on a measure.
+    pub fn p_headline(&self, e: usize, measure: usize) -> f64 {
+        self.headline_holm.get(&(e, measure)).copied().unwrap_or(f64::NAN)
+    }
+
+    /// The headline verdict of experiment `e` on a measure (headline family).
+    pub fn headline_verdict(&self, e: usize, measure: usize) -> Verdict {
+        let Some(ci) = self.teams[e].index_of(&self.headline) else {
+            return Verdict::Inconclusive;
+        };
+        let c = &self.teams[e].cells[ci];
+        let t = if measure == 0 { &c.total } else { &c.completion };
+        verdict_of(t, self.p_headline(e, measure))
     }
 
     pub fn p_holm(&self, e: usize, cell: usize, measure: usize) -> f64 {
@@ -103,24 +142,41 @@ pub fn flips(fewer: &Family, more: &Family) -> (Vec<Flip>, usize) {
     (out, b.len())
 }
 
-/// The report's verdicts: every test at all the seeds, at the first half
-/// of them, and the verdicts the stability rule lets stand.
+/// The report's verdicts: every test on the two disjoint seed sets, and
+/// the verdicts the stability rule lets stand.
 pub struct Judged {
+    /// Set A: replicates `a_reps` (the verdicts shown).
     pub full: Family,
-    /// The same tests on replicates 1..=half_reps (None below 4 seeds).
+    /// Set B: the replication on `b_reps` (None when the folder has no
+    /// second set).
     pub half: Option<Family>,
-    pub max_rep: u64,
-    pub half_reps: u64,
+    /// (first, last) replicate of each set, for E1-E4 and E5.
+    pub a_reps: (u64, u64),
+    pub b_reps: Option<(u64, u64)>,
+    pub a_e5: (u64, u64),
+    pub b_e5: Option<(u64, u64)>,
 }
 
 impl Judged {
-    /// The settled verdict of experiment `e` (E1-E4) in `cell`.
+    /// The settled verdict of experiment `e` (E1-E4) in `cell` (factor
+    /// family).
     pub fn verdict(&self, e: usize, cell: usize, measure: usize) -> Verdict {
         let half = self.half.as_ref().and_then(|h| {
-            (h.teams.len() == self.full.teams.len() && cell < h.teams[e].cells.len())
-                .then(|| h.verdict(e, cell, measure))
+            let labels = &self.full.teams[e].cells[cell].labels;
+            let he = h.teams.iter().position(|x| x.p.id == self.full.teams[e].p.id)?;
+            let hc = h.teams[he].index_of(labels)?;
+            Some(h.verdict(he, hc, measure))
         });
         settle(self.full.verdict(e, cell, measure), half)
+    }
+
+    /// The settled headline verdict of experiment `e` (headline family).
+    pub fn headline_verdict(&self, e: usize, measure: usize) -> Verdict {
+        let half = self.half.as_ref().and_then(|h| {
+            let he = h.teams.iter().position(|x| x.p.id == self.full.teams[e].p.id)?;
+            Some(h.headline_verdict(he, measure))
+        });
+        settle(self.full.headline_verdict(e, measure), half)
     }
 
     /// The settled E5 verdict of cell `i` (of `full.e5`).

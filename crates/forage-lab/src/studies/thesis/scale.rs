@@ -7,7 +7,7 @@ use super::family::Family;
 use super::published::PUBLISHED_E5;
 use crate::analysis::stats;
 
-/// One ratio of E1-E4: a team's mean over its finished runs (reproduction's
+/// One ratio of E1-E4: a team's mean over its finished runs (headline
 /// cell) against the dissertation's single run.
 pub struct ScaleRow {
     pub experiment: &'static str,
@@ -47,11 +47,11 @@ impl TimeScale {
     }
 }
 
-/// The ratios in the reproduction's cell of `f`.
-pub fn time_scale(f: &Family) -> TimeScale {
+/// The ratios in the cell of `f` with the labels `cell`.
+pub fn time_scale(f: &Family, cell: &[(String, String)]) -> TimeScale {
     let mut rows = Vec::new();
     for e in &f.teams {
-        let Some(mi) = e.main_index() else { continue };
+        let Some(mi) = e.index_of(cell) else { continue };
         let c = &e.cells[mi];
         let last = |xs: &[f64]| xs.iter().cloned().fold(0.0, f64::max);
         for (team, n, runs, ours, theirs, ours_c, theirs_c) in [
@@ -92,7 +92,7 @@ pub fn time_scale(f: &Family) -> TimeScale {
         }
     }
     let mut e5s = Vec::new();
-    if let Some(e5) = f.e5.iter().find(|e| e.is_main()) {
+    if let Some(e5) = f.e5.iter().find(|e| e.is_cell(cell)) {
         // Table 4.10's "Total Time": read as completion time and as Total
         // (its 6-robot value, 174.4 s, is neither E4's Total, 468.9 s, nor
         // E4's last robot, 96.0 s, in the same world).

@@ -2,7 +2,7 @@
 //! paired by seed, on Total and on completion time; the reproduction's cell
 //! in detail beside the dissertation's table.
 
-use super::cells::{cells, is_main, Labelled};
+use super::cells::{cells, Labelled};
 use super::obs;
 use super::published::{Published, PUBLISHED};
 use super::verdict::{paired_test, PairedTest};
@@ -29,17 +29,19 @@ pub struct CellResult {
     /// Total / (robots x completion time), mean over finished runs of
     /// each team: 1 when every robot works until the last delivery.
     pub spread: (f64, f64),
-    /// The reproduction's cell only: both teams in detail.
-    pub detail: Option<[TeamDetail; 2]>,
+    /// Both teams in detail (homogeneous, heterogeneous).
+    pub detail: [TeamDetail; 2],
 }
 
-/// One team of the reproduction's cell, every seed: each robot's foraging
-/// time (one per robot of the dissertation's table), Total, and the
-/// completion time of the runs that finished.
+/// One team of a cell, every seed of the set: each robot's foraging time
+/// (one per robot of the dissertation's table), Total, the completion time
+/// of the runs that finished, and the share of pucks delivered.
 pub struct TeamDetail {
     pub robots: Vec<Summary>,
     pub total: Summary,
     pub completion_finished: Summary,
+    /// Pucks delivered over pucks, summed over the runs.
+    pub delivered: f64,
 }
 
 impl Labelled for CellResult {
@@ -55,8 +57,9 @@ pub struct Experiment {
 }
 
 impl Experiment {
-    pub fn main_index(&self) -> Option<usize> {
-        self.cells.iter().position(|c| c.is_main())
+    /// The index of the cell with these labels.
+    pub fn index_of(&self, labels: &[(String, String)]) -> Option<usize> {
+        self.cells.iter().position(|c| c.is_cell(labels))
     }
 }
 
@@ -71,11 +74,7 @@ fn filter<'a>(p: &'a Published, labels: &'a [(String, String)], team: &'a str) -
 fn cells_in(data: &Data, id: &str) -> Vec<Vec<(String, String)>> {
     let mut out: Vec<Vec<(String, String)>> = Vec::new();
     for c in cells(false) {
-        let labels: Vec<(String, String)> = c
-            .labels()
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.clone()))
-            .collect();
+        let labels = c.owned_labels();
         let mut f = vec![("experiment", id)];
         f.extend(labels.iter().map(|(k, v)| (k.as_str(), v.as_str())));
         if !data.select(&f, None).is_empty() {
@@ -85,13 +84,13 @@ fn cells_in(data: &Data, id: &str) -> Vec<Vec<(String, String)>> {
     out
 }
 
-/// Every E1-E4 comparison of the data (replicates up to `max_rep`).
-pub fn analyse(data: &Data, max_rep: Option<u64>) -> Vec<Experiment> {
+/// Every E1-E4 comparison of the data (replicates in `reps`, all: None).
+pub fn analyse(data: &Data, reps: Option<(u64, u64)>) -> Vec<Experiment> {
     let mut out = Vec::new();
     for p in &PUBLISHED {
         let mut cells = Vec::new();
         for labels in cells_in(data, p.id) {
-            let rows = |team: &str| data.select(&filter(p, &labels, team), max_rep);
+            let rows = |team: &str| data.select_reps(&filter(p, &labels, team), reps);
             let (hom, het) = (rows("homogeneous"), rows("heterogeneous"));
             let (a, b) = if p.hom_faster { (&hom, &het) } else { (&het, &hom) };
             let total = paired_test(
@@ -125,9 +124,8 @@ pub fn analyse(data: &Data, max_rep: Option<u64>) -> Vec<Experiment> {
             };
             let (ht, hn) = finished_mean(&hom, "total_foraging_time_s");
             let (et, en) = finished_mean(&het, "total_foraging_time_s");
-            let is_main = is_main(&labels);
-            let detail = is_main
-                .then(|| ["homogeneous", "heterogeneous"].map(|team| team_detail(data, p, &labels, team)));
+            let detail =
+                [(&hom, p.hom), (&het, p.het)].map(|(rows, published)| team_detail(data, rows, published));
             cells.push(CellResult {
                 detail,
                 labels,
@@ -154,21 +152,22 @@ pub fn analyse(data: &Data, max_rep: Option<u64>) -> Vec<Experiment> {
     out
 }
 
-/// One team of a cell in detail, over every seed.
-fn team_detail(data: &Data, p: &Published, labels: &[(String, String)], team: &str) -> TeamDetail {
-    let rows = data.select(&filter(p, labels, team), None);
-    let published = if team == "homogeneous" { p.hom } else { p.het };
+/// One team of a cell in detail, over the given runs.
+fn team_detail(data: &Data, rows: &[&Vec<String>], published: &[f64]) -> TeamDetail {
     let robots = (0..published.len())
-        .map(|i| stats::summary(&data.robot_values(&rows, i as u64), LEVEL))
+        .map(|i| stats::summary(&data.robot_values(rows, i as u64), LEVEL))
         .collect();
-    let fin: Vec<f64> = obs(data, &rows, "completion_time_s")
+    let fin: Vec<f64> = obs(data, rows, "completion_time_s")
         .iter()
         .filter(|o| o.1.finished)
         .map(|o| o.1.time)
         .collect();
+    let delivered: f64 = data.values(rows, "delivered").iter().sum();
+    let pucks: f64 = data.values(rows, "pucks").iter().sum();
     TeamDetail {
         robots,
-        total: stats::summary(&data.values(&rows, "total_foraging_time_s"), LEVEL),
+        total: stats::summary(&data.values(rows, "total_foraging_time_s"), LEVEL),
         completion_finished: stats::summary(&fin, LEVEL),
+        delivered: delivered / pucks,
     }
 }

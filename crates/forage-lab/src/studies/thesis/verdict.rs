@@ -15,9 +15,9 @@ pub enum Verdict {
     Supported,
     Contradicted,
     Inconclusive,
-    /// Supported, contradicted or not resolved at all the seeds, but not
-    /// the same at the first half of them: the report does not count it
-    /// either way.
+    /// Supported, contradicted or not resolved on the first seed set, but
+    /// not the same on the second, disjoint one: the report does not count
+    /// it either way.
     Unstable,
 }
 
@@ -121,8 +121,8 @@ pub fn verdict_of(t: &PairedTest, p_holm: f64) -> Verdict {
     }
 }
 
-/// The stability rule: a verdict stands only when the first half of the
-/// seeds gives the same one; otherwise it is [`Verdict::Unstable`].
+/// The stability rule: a verdict stands only when the second, disjoint
+/// seed set gives the same one; otherwise it is [`Verdict::Unstable`].
 pub fn settle(full: Verdict, half: Option<Verdict>) -> Verdict {
     match half {
         Some(h) if h != full => Verdict::Unstable,

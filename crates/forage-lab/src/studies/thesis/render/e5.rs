@@ -1,4 +1,4 @@
-//! E5's section: the reproduction's cell in detail (per team size, the
+//! E5's section: the headline cell in detail (per team size, the
 //! optimum, the fitted curve, the plots) and the factor table.
 
 use super::{levels_list, word, Finding};
@@ -6,21 +6,21 @@ use crate::analysis::fmt::{ci, f1};
 use crate::analysis::plot::{self, Curve};
 use crate::analysis::stats::{self, Summary};
 use crate::studies::thesis::cells::{Labelled, FACTORS};
-use crate::studies::thesis::e5::{E5, RESAMPLES};
+use crate::studies::thesis::e5::{E5, SINGLE_RUN_DRAWS};
 use crate::studies::thesis::family::Judged;
 use crate::studies::thesis::verdict::{deciding_factor, Verdict};
-use crate::studies::thesis::{E5_MAX_TIME, PUBLISHED_E5};
+use crate::studies::thesis::{e5_max_time, plan, PUBLISHED_E5};
 use crate::LabError;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// A team size from the fit: "> 1000" for an optimum the fitted curve
-/// puts far beyond any team run (c ≈ 0), "∞" when it never turns down.
+/// A team size from the fit, in words past 1000 robots (c ≈ 0: the
+/// curve still rises) or when it never turns down.
 fn big(n: f64) -> String {
     if n.is_infinite() {
-        "∞".into()
+        "never (c = 0)".into()
     } else if n > 1000.0 {
-        "> 1000".into()
+        "beyond 1000".into()
     } else {
         format!("{n:.1}")
     }
@@ -57,10 +57,10 @@ pub fn verdict_text_total(e: &E5) -> String {
     format!("smallest at {}", interval(e, &e.argmin_total))
 }
 
-/// The E5 section: the reproduction's cell in detail, then the factor
-/// table over every cell.
+/// The E5 section: the headline cell in detail, then the factor table
+/// over every cell.
 pub fn section(dir: &Path, j: &Judged) -> Result<String, LabError> {
-    let Some(mi) = j.full.e5.iter().position(|e| e.is_main()) else {
+    let Some(mi) = j.full.e5.iter().position(|e| e.is_cell(&j.full.headline)) else {
         return Ok(String::new());
     };
     let mut md = main_cell(dir, &j.full.e5[mi], j.e5_verdict(mi))?;
@@ -74,9 +74,9 @@ pub fn section(dir: &Path, j: &Judged) -> Result<String, LabError> {
 pub fn factor_table(j: &Judged) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "### E5 over the unstated factors\n");
-    let _ = writeln!(md, "The first row is the reproduction's cell. Per cell: runs (over every team size) that did not deliver every puck; the team size with the smallest mean completion time and the smallest mean Total, each with its bootstrap 95% interval (an unfinished run enters at its end time, a lower bound); the fitted G(N) and its optimum N_opt with the bootstrap 95% CI; the verdict (settled by the stability rule). A cell with unfinished runs is *not resolved* whatever its fit: a run that stalled or expired did not forage the whole mission, so its throughput is not the team's G(N).\n");
-    let _ = writeln!(md, "| layout | sensing (m) | stop | claims | unfinished | fastest completion | smallest Total | a | b | c | N_opt [95% CI] | verdict |");
-    let _ = writeln!(md, "|---|---:|---|---|---:|---|---|---:|---:|---:|---|---|");
+    let _ = writeln!(md, "Every cell in plan order. Per cell: runs (over every team size) that did not deliver every puck; the team size with the smallest mean completion time and the smallest mean Total, each with its bootstrap 95% interval (an unfinished run enters at its end time, a lower bound); the fitted G(N) and its optimum N_opt with the bootstrap 95% CI; the verdict (settled by the stability rule). A cell with unfinished runs is *not resolved* whatever its fit: a run that stalled or expired did not forage the whole mission, so its throughput is not the team's G(N).\n");
+    let _ = writeln!(md, "| layout | sensing (m) | stop | claims | motion | unfinished | fastest completion | smallest Total | a | b | c | N_opt [95% CI] | verdict |");
+    let _ = writeln!(md, "|---|---:|---|---|---|---:|---|---|---:|---:|---:|---|---|");
     for (i, e) in j.full.e5.iter().enumerate() {
         let l: Vec<&str> = FACTORS.iter().map(|k| e.label(k)).collect();
         let (un, all) = e.unfinished();
@@ -89,16 +89,17 @@ pub fn factor_table(j: &Judged) -> String {
             (
                 format!("{:.4}", f.fit.a),
                 format!("{:.3}", f.fit.b),
-                format!("{:.4}", f.fit.c),
+                format!("{:.6}", f.fit.c),
             )
         });
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {un}/{all} | {} | {} | {fa} | {fb} | {fc} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {un}/{all} | {} | {} | {fa} | {fb} | {fc} | {} | {} |",
             l[0],
             l[1],
             l[2],
             l[3],
+            l[4],
             short(&e.argmin),
             short(&e.argmin_total),
             n_opt_text(e),
@@ -113,7 +114,7 @@ pub fn factor_table(j: &Judged) -> String {
         Some(d) => {
             let _ = writeln!(
                 md,
-                "The factor that decides whether E5 has an interior optimum is **{}**: cells supported per level {}.\n",
+                "The factor that decides whether E5 supports an optimum near 6 is **{}**: cells supported per level {}.\n",
                 d.factor,
                 levels_list(&d)
             );
@@ -134,10 +135,9 @@ fn main_cell(dir: &Path, e: &E5, verdict: Verdict) -> Result<String, LabError> {
     );
     let _ = writeln!(
         md,
-        "The dissertation ran team sizes 3-8; we run {}-{} in every factor cell, every size on the same seeds (time limit {} s so that even one robot can finish). The reproduction's cell ({}) in detail:\n",
-        sz.first().copied().unwrap_or(0),
-        sz.last().copied().unwrap_or(0),
-        E5_MAX_TIME,
+        "The dissertation ran team sizes 3-8, one run each; we run {:?} in every cell, every size on the same seeds (time limit {} s so that even one robot can finish). The headline cell ({}) in detail:\n",
+        sz,
+        e5_max_time(),
         e.cell_text()
     );
     let _ = writeln!(md, "| Robots | Dissertation (s) | Completion mean (s) | 95% CI | KM median (s) | Total mean (s) | 95% CI | Interference (s) | Proximity (s) | Throughput (pucks/min) | unfinished | n |");
@@ -172,14 +172,23 @@ fn main_cell(dir: &Path, e: &E5, verdict: Verdict) -> Result<String, LabError> {
     let _ = writeln!(md, "**Dissertation:** completion time falls from 3 to 6 robots and rises after: an interior optimum at 6, caused by interference.\n");
     let _ = writeln!(
         md,
-        "**Where is the optimum?** Completion time is smallest at {}; Total (the sum of foraging times) at {} (bootstrap over seeds, {RESAMPLES} resamples, resampling the shared seeds jointly across sizes).\n",
+        "**Where is the optimum?** Completion time is smallest at {}; Total (the sum of foraging times) at {} (bootstrap over seeds, {} resamples, resampling the shared seeds jointly across sizes).\n",
         interval(e, &e.argmin),
-        interval(e, &e.argmin_total)
+        interval(e, &e.argmin_total),
+        plan::get().e5.resamples
     );
+    if let Some((c, t)) = e.single_run_at_claim {
+        let _ = writeln!(
+            md,
+            "**One run per size, as Table 4.10 had.** Drawing one of our runs at each of the sizes 3-8 ({SINGLE_RUN_DRAWS} draws), the smallest completion time falls at 6 robots in {:.1} % of the draws and the smallest Total in {:.1} % (1 in 6 = 16.7 % if the sizes were alike): a single run per size says little about where the optimum lies.\n",
+            100.0 * c,
+            100.0 * t
+        );
+    }
     if let Some(f) = &e.fit {
         let _ = writeln!(
             md,
-            "**Fitted curve.** Team throughput G(N) (pucks per second) fitted by least squares to G(N) = aN / (1 + b(N−1) + c(N−1)²): a = {:.4}, b = {:.3}, c = {:.4}; the optimum N_opt = sqrt(1 + (1 − b)/c) = {}, bootstrap 95% CI [{}, {}] ({} resamples refitted). An *interior optimum* needs that interval strictly inside {}-{} → {}.\n",
+            "**Fitted curve.** Team throughput G(N) (pucks per second) fitted by least squares to G(N) = aN / (1 + b(N−1) + c(N−1)²): a = {:.4}, b = {:.3}, c = {:.4}; the optimum N_opt = sqrt(1 + (1 − b)/c) = {}, bootstrap 95% CI [{}, {}] ({} resamples refitted, the seeds resampled jointly across sizes). The dissertation's claim, an optimum near 6 among its 3-8, is *supported* when that interval holds 6 and lies within 3-8, *contradicted* when it excludes 6 → {}. The points fitted are in `e5-fit-points.csv` (team size, throughput per run) for an independent fit.\n",
             f.fit.a,
             f.fit.b,
             f.fit.c,
@@ -187,8 +196,6 @@ fn main_cell(dir: &Path, e: &E5, verdict: Verdict) -> Result<String, LabError> {
             big(f.n_opt_lo),
             big(f.n_opt_hi),
             f.resamples,
-            sz.first().copied().unwrap_or(0),
-            sz.last().copied().unwrap_or(0),
             word(verdict)
         );
     } else {
@@ -202,6 +209,13 @@ fn main_cell(dir: &Path, e: &E5, verdict: Verdict) -> Result<String, LabError> {
         md,
         "**Interference** (robot-seconds lost to other robots: the shortfall of each step against the step a robot would have made alone) and *proximity* (robot-seconds with another robot within avoidance range, the old measure) are team totals.\n"
     );
+    let mut points = String::from("robots,throughput_per_s\n");
+    for (n, g) in sz.iter().zip(&e.throughput) {
+        for y in g {
+            let _ = writeln!(points, "{n},{y}");
+        }
+    }
+    forage_scenario::output::write(&dir.join("e5-fit-points.csv"), points.as_bytes())?;
     let xs: Vec<f64> = sz.iter().map(|&n| n as f64).collect();
     let publ: Vec<(f64, f64)> = PUBLISHED_E5.iter().map(|&(n, t)| (n as f64, t)).collect();
     plot::curve_chart(
@@ -244,16 +258,16 @@ fn main_cell(dir: &Path, e: &E5, verdict: Verdict) -> Result<String, LabError> {
     Ok(md)
 }
 
-/// The CLI's finding for E5 (the reproduction's cell).
+/// The CLI's finding for E5 (the headline cell).
 pub fn finding(j: &Judged) -> Option<Finding> {
-    let mi = j.full.e5.iter().position(|e| e.is_main())?;
+    let mi = j.full.e5.iter().position(|e| e.is_cell(&j.full.headline))?;
     let e = &j.full.e5[mi];
     let v = j.e5_verdict(mi);
     let sup = (0..j.full.e5.len())
         .filter(|&c| j.e5_verdict(c) == Verdict::Supported)
         .count();
     Some(Finding {
-        claim: "E5: an interior optimum team size".into(),
+        claim: "E5: an optimum team size near 6".into(),
         verdict: v,
         evidence: format!(
             "fitted G(N): {}; completion smallest at {}; supported in {sup} of {} factor cells",

@@ -1,4 +1,4 @@
-//! E1-E4's sections: the reproduction's cell in detail (the dissertation's
+//! E1-E4's sections: the headline (most faithful) cell in detail (the dissertation's
 //! table beside ours, the paired tests, censoring) and the factor table.
 
 use super::{claim, decider_text, levels_list, word, Finding};
@@ -78,16 +78,15 @@ pub fn section(dir: &Path, e: &Experiment, f: &Judged, ei: usize) -> Result<Stri
         if p.hom_faster { p.hom_total } else { p.het_total },
         if p.hom_faster { p.het_total } else { p.hom_total }
     );
-    if let Some(mi) = e.main_index() {
-        main_cell(dir, &mut md, e, &e.cells[mi], f, ei, mi, order)?;
+    if let Some(mi) = e.index_of(&f.full.headline) {
+        main_cell(dir, &mut md, e, &e.cells[mi], f, ei, order)?;
     }
     factor_table(&mut md, e, f, ei, order);
     Ok(md)
 }
 
-/// The reproduction's cell in detail: per robot, Total and completion
-/// beside the dissertation's numbers, both tests, and the bar chart.
-#[allow(clippy::too_many_arguments)]
+/// The headline cell in detail: per robot, Total and completion beside
+/// the dissertation's numbers, both tests, and the bar chart.
 fn main_cell(
     dir: &Path,
     md: &mut String,
@@ -95,11 +94,16 @@ fn main_cell(
     c: &CellResult,
     f: &Judged,
     ei: usize,
-    mi: usize,
     order: &str,
 ) -> Result<(), LabError> {
     let p = e.p;
-    let _ = writeln!(md, "### The reproduction's cell ({})\n", c.cell_text());
+    let _ = writeln!(
+        md,
+        "### The most faithful cell ({}): pucks delivered {:.1} % (homogeneous), {:.1} % (heterogeneous)\n",
+        c.cell_text(),
+        100.0 * c.detail[0].delivered,
+        100.0 * c.detail[1].delivered
+    );
     let _ = writeln!(
         md,
         "| Team | Measure | Dissertation (s) | Mean (s) | SD | 95% CI | n |"
@@ -114,7 +118,7 @@ fn main_cell(
         ("Heterogeneous", p.het, p.het_total),
     ]
     .into_iter()
-    .zip(c.detail.iter().flatten())
+    .zip(c.detail.iter())
     {
         let mut bars = Vec::new();
         for (i, (pv, s)) in publ.iter().zip(&d.robots).enumerate() {
@@ -165,14 +169,14 @@ fn main_cell(
     let _ = writeln!(
         md,
         "**Total:** {} → {}.\n",
-        describe(&c.total, f.p_holm(ei, mi, 0), order),
-        word(f.verdict(ei, mi, 0))
+        describe(&c.total, f.full.p_headline(ei, 0), order),
+        word(f.headline_verdict(ei, 0))
     );
     let _ = writeln!(
         md,
         "**Completion time:** {} → {}.\n",
-        describe(&c.completion, f.p_holm(ei, mi, 1), order),
-        word(f.verdict(ei, mi, 1))
+        describe(&c.completion, f.full.p_headline(ei, 1), order),
+        word(f.headline_verdict(ei, 1))
     );
     let stem = dir.join(format!("{}-bars", p.id.to_lowercase()));
     plot::bar_chart(
@@ -195,22 +199,23 @@ fn factor_table(md: &mut String, e: &Experiment, f: &Judged, ei: usize, order: &
     let _ = writeln!(md, "### {} over the unstated factors\n", p.id);
     let _ = writeln!(
         md,
-        "The first row is the reproduction's cell. Mean Total per team over every run (a run whose robots stopped with pucks left has a short Total: read it with the unfinished count); Δ = mean paired difference ({order}) over pairs where both finished; p Holm-adjusted; verdicts settled by the stability rule; unfinished = runs (hom/het) that did not deliver every puck, counted as slower by the sign test.\n"
+        "Every cell, in plan order (the factor tables' Holm family: p here is adjusted over every test of every cell). Mean Total per team over every run (a run whose robots stopped with pucks left has a short Total: read it with the unfinished count); Δ = mean paired difference ({order}) over pairs where both finished; p Holm-adjusted; verdicts settled by the stability rule; unfinished = runs (hom/het) that did not deliver every puck, counted as slower by the sign test.\n"
     );
-    let _ = writeln!(md, "| layout | sensing (m) | stop | claims | Total hom (s) | Total het (s) | Δ Total (s) | p | Total verdict | Δ completion (s) | p | Completion verdict | unfinished |");
+    let _ = writeln!(md, "| layout | sensing (m) | stop | claims | motion | Total hom (s) | Total het (s) | Δ Total (s) | p | Total verdict | Δ completion (s) | p | Completion verdict | unfinished |");
     let _ = writeln!(
         md,
-        "|---|---:|---|---|---:|---:|---:|---:|---|---:|---:|---|---:|"
+        "|---|---:|---|---|---|---:|---:|---:|---:|---|---:|---:|---|---:|"
     );
     for (ci_, c) in e.cells.iter().enumerate() {
         let l: Vec<&str> = FACTORS.iter().map(|k| c.label(k)).collect();
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} |",
             l[0],
             l[1],
             l[2],
             l[3],
+            l[4],
             f1(c.mean_total.0),
             f1(c.mean_total.1),
             f1(c.total.t.diff),
@@ -249,9 +254,9 @@ fn factor_table(md: &mut String, e: &Experiment, f: &Judged, ei: usize, order: &
     }
 }
 
-/// The CLI's findings for one experiment (the reproduction's cell).
+/// The CLI's findings for one experiment (the headline cell).
 pub fn findings(e: &Experiment, f: &Judged, ei: usize) -> Vec<Finding> {
-    let Some(mi) = e.main_index() else {
+    let Some(mi) = e.index_of(&f.full.headline) else {
         return Vec::new();
     };
     let c = &e.cells[mi];
@@ -260,13 +265,13 @@ pub fn findings(e: &Experiment, f: &Judged, ei: usize) -> Vec<Finding> {
         .count();
     vec![Finding {
         claim: format!("{}: {}", e.p.id, claim(e.p)),
-        verdict: f.verdict(ei, mi, 0),
+        verdict: f.headline_verdict(ei, 0),
         evidence: format!(
             "Total: {}, Holm p = {}; completion: {} (Holm p = {}); supported on Total in {sup} of {} factor cells{}",
             c.total.method,
-            pfmt(f.p_holm(ei, mi, 0)),
-            f.verdict(ei, mi, 1).plain(),
-            pfmt(f.p_holm(ei, mi, 1)),
+            pfmt(f.full.p_headline(ei, 0)),
+            f.headline_verdict(ei, 1).plain(),
+            pfmt(f.full.p_headline(ei, 1)),
             e.cells.len(),
             f.decider(ei, 0).map_or(String::new(), |d| format!("; decided by {}", decider_text(&d)))
         ),
