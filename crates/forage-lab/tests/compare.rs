@@ -3,9 +3,12 @@
 //! small comparison.
 
 use forage_core::Simulation;
+use forage_lab::analysis::fmt::LEVEL;
+use forage_lab::analysis::paired::{self, Better, Obs, Side};
 use forage_lab::analysis::stats;
 use forage_lab::engine::exec::{self, Options as ExecOptions};
-use forage_lab::studies::compare::{self, compare_arms, Compare, Measure, Obs, Options};
+use forage_lab::engine::table::Table;
+use forage_lab::studies::compare::{self, Compare, Measure, Options};
 use forage_lab::studies::report;
 use forage_lab::studies::strategies::Strategies;
 use proptest::prelude::*;
@@ -95,64 +98,124 @@ fn bad_options_get_messages_naming_the_option() {
     assert!(compare::plan(&o).unwrap_err().to_string().contains("--reps"));
 }
 
-fn obs(rep: u64, value: f64, finished: bool) -> Obs {
-    Obs { rep, value, finished }
+/// A runs table of one block: (arm, rep, completion time, finished).
+fn runs_table(runs: &[(&str, u64, f64, bool)]) -> Table {
+    Table {
+        header: ["block", "arm", "rep", "end_reason", "completion_time_s"]
+            .map(String::from)
+            .to_vec(),
+        rows: runs
+            .iter()
+            .map(|(arm, rep, t, fin)| {
+                vec![
+                    "E1".to_string(),
+                    arm.to_string(),
+                    rep.to_string(),
+                    if *fin { "all_delivered" } else { "stalled" }.to_string(),
+                    t.to_string(),
+                ]
+            })
+            .collect(),
+        damaged: Vec::new(),
+    }
 }
 
-/// Censored runs are never counted as finished: a run that did not
-/// deliver every puck loses to any that did, two unfinished runs decide
-/// nothing, and the test is then the sign test over the decided pairs.
+/// The comparison reads each pair by the lab's paired policy: a strategy
+/// that stalls in most runs and is faster in the rest loses on finishing
+/// and wins on time, both verdicts in one Holm family, and the report says
+/// in words that the time verdict rests on few pairs.
 #[test]
-fn censored_pairs_are_scored_by_what_is_certain() {
-    let a = vec![
-        obs(1, 100.0, true),
-        obs(2, 300.0, false),
-        obs(3, 300.0, false),
-        obs(4, 120.0, true),
-        obs(5, 90.0, true),
-    ];
-    let b = vec![
-        obs(1, 300.0, false),
-        obs(2, 200.0, true),
-        obs(3, 300.0, false),
-        obs(4, 150.0, true),
-        obs(5, 80.0, true),
-    ];
-    let p = compare_arms(&a, &b, Measure::Completion, 300.0);
-    assert_eq!(p.test, "paired sign (censoring-aware)");
-    assert_eq!((p.a_better, p.b_better, p.undecided), (2, 2, 1));
-    assert!((p.p - stats::sign_test_p(2, 4)).abs() < 1e-12);
-    // Restricted differences: -200, +100, 0, -30, +10.
-    assert!((p.diff - (-120.0 / 5.0)).abs() < 1e-9);
-    // Replicates only one arm ran are not paired.
-    let p = compare_arms(&a[..2], &b, Measure::Completion, 300.0);
-    assert_eq!(p.pairs, 2);
-    // For throughput higher is better.
-    let hi = vec![obs(1, 5.0, true), obs(2, 6.0, true), obs(3, 7.0, true)];
-    let lo = vec![obs(1, 4.0, true), obs(2, 4.5, true), obs(3, 6.0, true)];
-    let p = compare_arms(&hi, &lo, Measure::Throughput, f64::NAN);
-    assert_eq!((p.a_better, p.b_better, p.test), (3, 0, "paired t"));
-    assert!(p.diff > 0.0);
+fn compare_judges_failure_apart_from_speed() {
+    let mut runs = Vec::new();
+    for rep in 1..=12u64 {
+        let r = rep as f64;
+        if rep <= 7 {
+            runs.push(("fast", rep, 100.0 + r, true));
+            runs.push(("steady", rep, 130.0 + 2.0 * r, true));
+        } else {
+            runs.push(("fast", rep, 40.0 + r, false));
+            runs.push(("steady", rep, 150.0 + r, true));
+        }
+    }
+    // 12 pairs: 5 where only `steady` finished, 7 where both did and `fast`
+    // was faster in every one.
+    let an = compare::analyse::analyse(&runs_table(&runs)).unwrap();
+    let b = &an.blocks[0];
+    assert_eq!(b.pairs.len(), 1);
+    let p = &b.pairs[0];
+    let (fast, steady) = (&b.arms[p.a].arm, &b.arms[p.b].arm);
+    // The ranking by restricted means puts `fast` first here.
+    assert_eq!((fast.as_str(), steady.as_str()), ("fast", "steady"));
+    let f = p.cmp.finishing;
+    assert_eq!((f.only_a, f.only_b, f.both), (0, 5, 7));
+    // McNemar exact: scipy.stats.binomtest(0, 5).pvalue = 0.0625; Wilcoxon
+    // exact on 7 one-sided distinct differences: 2 / 2^7 = 0.015625
+    // (scipy.stats.wilcoxon). Holm over the two: 0.03125 and 0.0625.
+    assert!((f.p - 0.0625).abs() < 1e-15);
+    assert!((p.cmp.time.p() - 0.015625).abs() < 1e-15);
+    assert_eq!(an.tests, 2);
+    assert!((p.time_holm - 0.03125).abs() < 1e-15 && (p.finishing_holm - 0.0625).abs() < 1e-15);
+    assert_eq!(p.verdicts(), (Side::Neither, Side::A));
+    let text = compare::render::render_text(&an);
+    assert!(
+        text.contains("fast faster than steady: on the 7 pairs where both finished"),
+        "{text}"
+    );
+    assert!(
+        !text.contains("finishes more"),
+        "the finishing test is not significant here: {text}"
+    );
+    // 5 of 12 is not most runs: no note. With 7 stalls of 12 it is.
+    assert!(!text.contains("note:"), "{text}");
+    let mut more = runs.clone();
+    for r in more
+        .iter_mut()
+        .filter(|r| r.0 == "fast" && (r.1 == 6 || r.1 == 7))
+    {
+        r.3 = false;
+    }
+    let an = compare::analyse::analyse(&runs_table(&more)).unwrap();
+    let text = compare::render::render_text(&an);
+    assert!(
+        text.contains(
+            "note: fast did not finish 7 of 12 runs; time is compared on the 5 pairs where both finished"
+        ),
+        "{text}"
+    );
+    let mut md = String::new();
+    compare::render::write_blocks_md(&mut md, &an);
+    assert!(
+        md.contains("| Only first / only second finished | Finishing p |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("- fast − steady: fast did not finish 7 of 12 runs"),
+        "{md}"
+    );
 }
 
 proptest! {
-    /// Without censoring the comparison is the paired t-test of the
-    /// differences, antisymmetric in its arms, and its counts of better pairs mirror each other.
+    /// Without censoring a comparison is the Wilcoxon test of the paired
+    /// differences with the paired t interval, the same p whichever arm
+    /// comes first, its counts mirrored; no finishing test exists.
     #[test]
-    fn uncensored_comparison_is_the_paired_t_test(
-        xs in proptest::collection::vec((1.0f64..1000.0, 1.0f64..1000.0), 2..30)
+    fn uncensored_comparison_is_the_wilcoxon_test(
+        xs in proptest::collection::vec((1u32..1000, 1u32..1000), 2..30)
     ) {
-        let a: Vec<Obs> = xs.iter().enumerate().map(|(i, x)| obs(i as u64, x.0, true)).collect();
-        let b: Vec<Obs> = xs.iter().enumerate().map(|(i, x)| obs(i as u64, x.1, true)).collect();
-        let ab = compare_arms(&a, &b, Measure::Completion, f64::NAN);
-        let ba = compare_arms(&b, &a, Measure::Completion, f64::NAN);
-        let (xa, xb): (Vec<f64>, Vec<f64>) = xs.iter().copied().unzip();
-        let p = stats::paired_t(&xa, &xb).p;
-        prop_assert_eq!(ab.test, "paired t");
-        prop_assert!((ab.p - p).abs() < 1e-12 || (ab.p.is_nan() && p.is_nan()));
-        prop_assert!((ab.p - ba.p).abs() < 1e-12 || ab.p.is_nan());
-        prop_assert!((ab.diff + ba.diff).abs() < 1e-9);
-        prop_assert_eq!(ab.a_better, ba.b_better);
+        let arm = |f: fn(&(u32, u32)) -> u32| -> Vec<Obs> {
+            xs.iter().enumerate().map(|(i, x)| Obs::finished(i as u64, f(x) as f64)).collect()
+        };
+        let (a, b) = (arm(|x| x.0), arm(|x| x.1));
+        let ab = paired::compare(&a, &b, Better::Lower);
+        let ba = paired::compare(&b, &a, Better::Lower);
+        let (xa, xb): (Vec<f64>, Vec<f64>) = xs.iter().map(|x| (x.0 as f64, x.1 as f64)).unzip();
+        let w = stats::wilcoxon(&xa, &xb).p;
+        prop_assert!(ab.finishing.p.is_nan());
+        prop_assert!(ab.time.p() == w || (ab.time.p().is_nan() && w.is_nan()));
+        prop_assert!((ab.time.p() - ba.time.p()).abs() < 1e-12 || ab.time.p().is_nan());
+        prop_assert!((ab.time.t.diff - stats::paired_t(&xa, &xb, LEVEL).diff).abs() < 1e-9);
+        prop_assert!((ab.time.t.diff + ba.time.t.diff).abs() < 1e-9);
+        prop_assert_eq!(ab.time.a_better, ba.time.b_better);
     }
 }
 
@@ -194,10 +257,15 @@ fn a_small_comparison_runs_ranks_and_reports() {
         }
     }
     assert_eq!(an.blocks[0].robots, Some(2));
+    // Every E1 run finishes: no finishing test exists, and a time test
+    // wherever two strategies' times differ in some replicate.
+    let pairs: Vec<_> = an.blocks.iter().flat_map(|b| &b.pairs).collect();
+    assert!(pairs.iter().all(|p| p.cmp.finishing.p.is_nan()));
     assert_eq!(
-        an.comparisons,
-        an.blocks.iter().map(|b| b.pairs.len()).sum::<usize>()
+        an.tests,
+        pairs.iter().filter(|p| !p.cmp.time.p().is_nan()).count()
     );
+    assert!(an.tests > pairs.len() / 2, "{} of {}", an.tests, pairs.len());
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         md.contains("## e1-homogeneous, 2 robots") && md.contains("common random numbers"),
@@ -270,12 +338,13 @@ fn strategies_quick_plan_runs_and_reports() {
     assert_eq!(scale.measure, Measure::Completion);
     assert_eq!(scale.robots, Some(100));
     // 20 s cannot finish 864 pucks: every scale run is censored, none
-    // counted as finished, and no pair can be decided.
+    // counted as finished, and no pair can be tested at all.
     for a in &scale.arms {
         assert_eq!(a.finished, 0, "{}", a.arm);
     }
     for p in &scale.pairs {
-        assert_eq!((p.a_better, p.b_better, p.p), (0, 0, 1.0));
+        assert_eq!((p.cmp.finishing.neither, p.cmp.time.n), (1, 0));
+        assert!(p.cmp.finishing.p.is_nan() && p.cmp.time.p().is_nan());
     }
     assert!(
         lines

@@ -9,6 +9,12 @@ pub const ALPHA: f64 = 0.05;
 /// The confidence level of every interval.
 pub const LEVEL: f64 = 0.95;
 
+/// The confidence level as a report writes it: `95%`.
+pub fn level_pct() -> String {
+    // Rounded to a tenth of a percent, so 0.95 reads 95, not 94.99999999999999.
+    format!("{}%", (LEVEL * 1000.0).round() / 10.0)
+}
+
 /// A p-value for a report: 4 decimals, or scientific below 1e-4; `—` when
 /// there is none.
 pub fn pfmt(p: f64) -> String {

@@ -4,5 +4,6 @@
 //! no study and reads no results folder.
 
 pub mod fmt;
+pub mod paired;
 pub mod plot;
 pub mod stats;

@@ -1,58 +1,40 @@
-//! Times that may be censored (runs that did not finish): the
-//! censoring-aware paired sign test, Kaplan-Meier with its median and
-//! interval, and the log-rank test.
+//! Times that may be censored (runs that did not finish): the observation
+//! of a run, Kaplan-Meier with its median and interval, and the log-rank
+//! test.
 
 use super::distributions::{normal_quantile, normal_two_sided_p};
-use super::paired::sign_test_p;
 
-/// A time-to-finish that may be censored: `finished = false` means the run
-/// ended (at its time limit, or stalled) without finishing, so its true
-/// finishing time is only known to exceed `time`.
+/// One run of one arm as every analysis sees it: its replicate (the seed
+/// it shares with the other arms), its measure and whether it finished.
+/// For a time, `finished = false` means the run ended (at its time limit,
+/// or stalled) without finishing: its true time is only known to exceed
+/// `value` (censored). Measures that cannot be censored (a throughput, a
+/// standard deviation) are `finished` always. The one observation type of
+/// the lab: [`crate::analysis::paired`] compares two arms of them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Obs {
-    pub time: f64,
+    pub rep: u64,
+    pub value: f64,
     pub finished: bool,
 }
 
-/// The paired sign test for times with censoring. A pair's order is known
-/// when at least one run finished (a run that did not finish is slower
-/// than any that did, whatever their recorded times); pairs where neither
-/// finished, or both finished at the same time, are ties and dropped.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SignTest {
-    /// Pairs where a was faster.
-    pub a_faster: usize,
-    /// Pairs where b was faster.
-    pub b_faster: usize,
-    pub ties: usize,
-    /// Exact two-sided binomial p over the ordered pairs.
-    pub p: f64,
-}
-
-/// The censoring-aware paired sign test of a against b (see [`SignTest`]);
-/// NaN p when the lengths differ.
-pub fn paired_sign_test(a: &[Obs], b: &[Obs]) -> SignTest {
-    let (mut af, mut bf, mut ties) = (0, 0, 0);
-    for (x, y) in a.iter().zip(b) {
-        match (x.finished, y.finished) {
-            (true, false) => af += 1,
-            (false, true) => bf += 1,
-            (false, false) => ties += 1,
-            (true, true) if x.time < y.time => af += 1,
-            (true, true) if y.time < x.time => bf += 1,
-            (true, true) => ties += 1,
+impl Obs {
+    /// A run that finished with measure `value`.
+    pub fn finished(rep: u64, value: f64) -> Obs {
+        Obs {
+            rep,
+            value,
+            finished: true,
         }
     }
-    let p = if a.len() == b.len() {
-        sign_test_p(af, af + bf)
-    } else {
-        f64::NAN
-    };
-    SignTest {
-        a_faster: af,
-        b_faster: bf,
-        ties,
-        p,
+
+    /// A run that stopped at `value` without finishing.
+    pub fn censored(rep: u64, value: f64) -> Obs {
+        Obs {
+            rep,
+            value,
+            finished: false,
+        }
     }
 }
 
@@ -74,8 +56,8 @@ pub struct KaplanMeier {
 /// Estimates S(t) from possibly censored times. A run censored at the same
 /// time as a finish is counted at risk at that time (the usual convention).
 pub fn kaplan_meier(obs: &[Obs]) -> KaplanMeier {
-    let mut sorted: Vec<Obs> = obs.iter().copied().filter(|o| !o.time.is_nan()).collect();
-    sorted.sort_by(|x, y| x.time.total_cmp(&y.time));
+    let mut sorted: Vec<Obs> = obs.iter().copied().filter(|o| !o.value.is_nan()).collect();
+    sorted.sort_by(|x, y| x.value.total_cmp(&y.value));
     let mut km = KaplanMeier {
         n: sorted.len(),
         finished: sorted.iter().filter(|o| o.finished).count(),
@@ -87,10 +69,10 @@ pub fn kaplan_meier(obs: &[Obs]) -> KaplanMeier {
     let mut at_risk = sorted.len();
     let mut i = 0;
     while i < sorted.len() {
-        let t = sorted[i].time;
+        let t = sorted[i].value;
         let mut j = i;
         let mut d = 0;
-        while j < sorted.len() && sorted[j].time == t {
+        while j < sorted.len() && sorted[j].value == t {
             d += usize::from(sorted[j].finished);
             j += 1;
         }
@@ -174,8 +156,8 @@ pub struct LogRank {
 pub fn logrank(a: &[Obs], b: &[Obs]) -> LogRank {
     let mut all: Vec<(f64, bool, bool)> = a
         .iter()
-        .map(|o| (o.time, o.finished, true))
-        .chain(b.iter().map(|o| (o.time, o.finished, false)))
+        .map(|o| (o.value, o.finished, true))
+        .chain(b.iter().map(|o| (o.value, o.finished, false)))
         .filter(|o| !o.0.is_nan())
         .collect();
     all.sort_by(|x, y| x.0.total_cmp(&y.0));
@@ -229,8 +211,10 @@ mod tests {
     fn obs(ts: &[f64], finished: &[u8]) -> Vec<Obs> {
         ts.iter()
             .zip(finished)
-            .map(|(&time, &e)| Obs {
-                time,
+            .enumerate()
+            .map(|(i, (&value, &e))| Obs {
+                rep: i as u64,
+                value,
                 finished: e == 1,
             })
             .collect()
@@ -313,7 +297,7 @@ mod tests {
             fn kaplan_meier_without_censoring_is_the_empirical_survival(
                 ts in prop::collection::vec(0u32..50, 1..40),
             ) {
-                let obs: Vec<Obs> = ts.iter().map(|&t| Obs { time: t as f64, finished: true }).collect();
+                let obs: Vec<Obs> = ts.iter().enumerate().map(|(i, &t)| Obs::finished(i as u64, t as f64)).collect();
                 let km = kaplan_meier(&obs);
                 for (t, s) in km.times.iter().zip(&km.survival) {
                     let above = ts.iter().filter(|&&x| x as f64 > *t).count() as f64;

@@ -19,15 +19,16 @@ pub struct PairedT {
     pub df: f64,
     /// Two-sided p-value.
     pub p: f64,
-    /// 95% interval of the mean difference.
+    /// The `level` interval of the mean difference.
     pub ci_lo: f64,
     pub ci_hi: f64,
 }
 
-/// The paired t-test (SciPy's `ttest_rel`). NaN fields when the samples
-/// differ in length or have fewer than 2 pairs; differences with zero
-/// spread give p = 1 if their mean is 0, and p = 0 otherwise.
-pub fn paired_t(a: &[f64], b: &[f64]) -> PairedT {
+/// The paired t-test (SciPy's `ttest_rel`) with a `level` (e.g. 0.95)
+/// interval of the mean difference. NaN fields when the samples differ in
+/// length or have fewer than 2 pairs; differences with zero spread give
+/// p = 1 if their mean is 0, and p = 0 otherwise.
+pub fn paired_t(a: &[f64], b: &[f64], level: f64) -> PairedT {
     let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
     let n = d.len();
     let (diff, s) = (mean(&d), sd(&d));
@@ -61,7 +62,7 @@ pub fn paired_t(a: &[f64], b: &[f64]) -> PairedT {
     }
     let se = s / (n as f64).sqrt();
     let t = diff / se;
-    let h = t_quantile(0.975, df) * se;
+    let h = t_quantile(0.5 + level / 2.0, df) * se;
     PairedT {
         t,
         df,
@@ -237,7 +238,9 @@ pub fn sign_test_p(k: usize, n: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::stats::{close, paired_sign_test, Obs};
+    use crate::analysis::stats::close;
+
+    const LEVEL: f64 = 0.95;
 
     // Reference values below come from SciPy 1.17.1 (numpy 2), computed
     // offline; each test names the call.
@@ -247,16 +250,16 @@ mod tests {
     #[test]
     fn paired_t_matches_scipy() {
         // r = scipy.stats.ttest_rel(PA, PB); r.confidence_interval()
-        let t = paired_t(&PA, &PB);
+        let t = paired_t(&PA, &PB, LEVEL);
         assert_eq!(t.n, 10);
         close(t.t, -1.914159745544682, 1e-10);
         close(t.df, 9.0, 0.0);
         close(t.p, 0.08787453227292077, 1e-10);
         close(t.ci_lo, -6.85085720913284, 1e-9);
         close(t.ci_hi, 0.5708572091328388, 1e-9);
-        assert!(paired_t(&PA, &PB[..9]).p.is_nan());
-        assert_eq!(paired_t(&[1.0, 2.0], &[0.0, 1.0]).p, 0.0);
-        assert_eq!(paired_t(&[1.0, 2.0], &[1.0, 2.0]).p, 1.0);
+        assert!(paired_t(&PA, &PB[..9], LEVEL).p.is_nan());
+        assert_eq!(paired_t(&[1.0, 2.0], &[0.0, 1.0], LEVEL).p, 0.0);
+        assert_eq!(paired_t(&[1.0, 2.0], &[1.0, 2.0], LEVEL).p, 1.0);
     }
 
     #[test]
@@ -342,21 +345,6 @@ mod tests {
         close(sign_test_p(3, 15), 0.03515625, 1e-14);
         close(sign_test_p(12, 20), 0.5034446716308594, 1e-13);
         close(sign_test_p(10, 20), 1.0, 0.0);
-        let f = |t| Obs {
-            time: t,
-            finished: true,
-        };
-        let cens = |t| Obs {
-            time: t,
-            finished: false,
-        };
-        // A run that did not finish is slower than one that did, even
-        // when it stalled earlier; two unfinished runs tie.
-        let a = [f(10.0), f(20.0), cens(5.0), cens(100.0), f(7.0)];
-        let b = [f(12.0), cens(100.0), f(50.0), cens(100.0), f(7.0)];
-        let s = paired_sign_test(&a, &b);
-        assert_eq!((s.a_faster, s.b_faster, s.ties), (2, 1, 2));
-        close(s.p, 1.0, 1e-12);
     }
 
     mod props {
@@ -388,7 +376,7 @@ mod tests {
                 let (w1, w2) = (wilcoxon(&a, &b), wilcoxon(&b, &a));
                 prop_assert!(w1.p.is_nan() && w2.p.is_nan() || (w1.p - w2.p).abs() < 1e-12);
                 prop_assert!(w1.p.is_nan() || (0.0..=1.0).contains(&w1.p));
-                let (t1, t2) = (paired_t(&a, &b), paired_t(&b, &a));
+                let (t1, t2) = (paired_t(&a, &b, 0.9), paired_t(&b, &a, 0.9));
                 prop_assert!(t1.p.is_nan() && t2.p.is_nan() || (t1.p - t2.p).abs() < 1e-12);
             }
 

@@ -4,11 +4,11 @@
 //! report.
 
 use crate::analysis::fmt::LEVEL;
+use crate::analysis::paired::{self, Better, Obs, Paired, Side};
 use crate::analysis::stats::{self, Summary};
 use crate::engine::results::Manifest;
 use crate::engine::table::Table;
 use crate::LabError;
-use std::collections::BTreeMap;
 
 /// Which measure ranks the arms.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,18 +42,13 @@ impl Measure {
     fn lower_is_better(self) -> bool {
         self == Measure::Completion
     }
-}
-
-/// One run of an arm, as the analysis sees it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Obs {
-    pub rep: u64,
-    /// The measure (for a censored completion time: the time it stopped).
-    pub value: f64,
-    /// For completion time: whether every puck was delivered. A run that hit
-    /// `max_time`, stalled or lost every robot is censored: its completion
-    /// time is only known to exceed the time limit (or to be infinite).
-    pub finished: bool,
+    /// The direction the paired policy compares in.
+    pub fn better(self) -> Better {
+        match self {
+            Measure::Completion => Better::Lower,
+            Measure::Throughput => Better::Higher,
+        }
+    }
 }
 
 /// An arm's summary within one block.
@@ -68,25 +63,31 @@ pub struct ArmResult {
     pub summary: Summary,
 }
 
-/// One pairwise comparison within a block.
+/// One pairwise comparison within a block: the two verdicts of the paired
+/// policy ([`paired`]) and their Holm-adjusted p-values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PairResult {
     pub a: usize,
     pub b: usize,
-    /// Replicates both arms ran.
-    pub pairs: usize,
-    /// The test used: `paired t` or `paired sign (censoring-aware)`.
-    pub test: &'static str,
-    /// mean(a - b) over the pairs (restricted times when censored).
-    pub diff: f64,
-    pub ci: (f64, f64),
-    /// Pairs where a was certainly better / b was certainly better / undecided.
-    pub a_better: usize,
-    pub b_better: usize,
-    pub undecided: usize,
-    pub p: f64,
-    /// Holm-adjusted over every comparison in the report.
-    pub p_holm: f64,
+    pub cmp: Paired,
+    /// Holm-adjusted over every test of the report (NaN where there is no test).
+    pub finishing_holm: f64,
+    pub time_holm: f64,
+}
+
+impl PairResult {
+    /// The finishing and the time verdict.
+    pub fn verdicts(&self) -> (Side, Side) {
+        (
+            self.cmp.finishing_verdict(self.finishing_holm),
+            self.cmp.time_verdict(self.time_holm),
+        )
+    }
+
+    /// Whether either verdict is significant.
+    pub fn significant(&self) -> bool {
+        self.verdicts() != (Side::Neither, Side::Neither)
+    }
 }
 
 /// One block: one scenario at one team size, every arm on common seeds.
@@ -107,62 +108,13 @@ pub struct Block {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Analysis {
     pub blocks: Vec<Block>,
-    pub comparisons: usize,
+    /// The tests Holm's correction covered: every finishing and every time
+    /// test of every pair of every block that could be run.
+    pub tests: usize,
     /// The folder's manifest, when it has a readable one.
     pub manifest: Option<Manifest>,
     /// Rows of `runs.csv`.
     pub runs: usize,
-}
-
-/// Compares arm a with arm b over their common replicates. Without
-/// censoring: the paired t-test of the differences ([`stats::paired_t`]).
-/// With censored runs (completion time only): the censoring-aware paired
-/// sign test ([`stats::paired_sign_test`]): a run that did not finish is
-/// slower than any that did (every run of a comparison shares one time
-/// limit, and a stalled run never finishes); pairs where neither finished
-/// are undecided. The mean difference and its interval are then of the
-/// restricted times min(T, tau).
-pub fn compare_arms(a: &[Obs], b: &[Obs], measure: Measure, tau: f64) -> PairResult {
-    let bmap: BTreeMap<u64, &Obs> = b.iter().map(|o| (o.rep, o)).collect();
-    let both: Vec<(&Obs, &Obs)> = a
-        .iter()
-        .filter_map(|x| bmap.get(&x.rep).map(|y| (x, *y)))
-        .collect();
-    let censored = both.iter().any(|(x, y)| !x.finished || !y.finished);
-    let restricted = |o: &Obs| if o.finished { o.value } else { tau };
-    let xa: Vec<f64> = both.iter().map(|(x, _)| restricted(x)).collect();
-    let xb: Vec<f64> = both.iter().map(|(_, y)| restricted(y)).collect();
-    let t = stats::paired_t(&xa, &xb);
-    let as_obs = |o: &Obs| stats::Obs {
-        // Higher throughput is better: negate so that "faster" = better.
-        time: if measure.lower_is_better() {
-            o.value
-        } else {
-            -o.value
-        },
-        finished: o.finished,
-    };
-    let sa: Vec<stats::Obs> = both.iter().map(|(x, _)| as_obs(x)).collect();
-    let sb: Vec<stats::Obs> = both.iter().map(|(_, y)| as_obs(y)).collect();
-    let sign = stats::paired_sign_test(&sa, &sb);
-    let (test, p) = if censored {
-        ("paired sign (censoring-aware)", sign.p)
-    } else {
-        ("paired t", t.p)
-    };
-    PairResult {
-        a: 0,
-        b: 0,
-        pairs: both.len(),
-        test,
-        diff: t.diff,
-        ci: (t.ci_lo, t.ci_hi),
-        a_better: sign.a_faster,
-        b_better: sign.b_faster,
-        undecided: sign.ties,
-        p,
-        p_holm: f64::NAN,
-    }
 }
 
 fn col(t: &Table, name: &str) -> Result<usize, LabError> {
@@ -305,11 +257,16 @@ pub fn analyse(runs: &Table) -> Result<Analysis, LabError> {
         for i in 0..rank.len() {
             for j in i + 1..rank.len() {
                 let (x, y) = (rank[i], rank[j]);
-                let mut pr = compare_arms(&b.arms[x].obs, &b.arms[y].obs, measure, b.tau);
-                pr.a = x;
-                pr.b = y;
-                all_p.push(pr.p);
-                b.pairs.push(pr);
+                let cmp = paired::compare(&b.arms[x].obs, &b.arms[y].obs, measure.better());
+                all_p.push(cmp.finishing.p);
+                all_p.push(cmp.time.p());
+                b.pairs.push(PairResult {
+                    a: x,
+                    b: y,
+                    cmp,
+                    finishing_holm: f64::NAN,
+                    time_holm: f64::NAN,
+                });
             }
         }
     }
@@ -317,13 +274,14 @@ pub fn analyse(runs: &Table) -> Result<Analysis, LabError> {
     let mut k = 0;
     for b in &mut blocks {
         for p in &mut b.pairs {
-            p.p_holm = adj[k];
-            k += 1;
+            p.finishing_holm = adj[k];
+            p.time_holm = adj[k + 1];
+            k += 2;
         }
     }
     Ok(Analysis {
         blocks,
-        comparisons: all_p.len(),
+        tests: all_p.iter().filter(|p| !p.is_nan()).count(),
         manifest: None,
         runs: runs.rows.len(),
     })

@@ -10,7 +10,7 @@
 pub mod analyse;
 pub mod render;
 
-pub use analyse::{compare_arms, measure_of, Analysis, ArmResult, Block, Measure, Obs, PairResult};
+pub use analyse::{measure_of, Analysis, ArmResult, Block, Measure, PairResult};
 
 use super::{Rendered, Study};
 use crate::engine::plan::{self, sha256_hex, Group, Plan};

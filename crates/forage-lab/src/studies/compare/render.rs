@@ -2,7 +2,8 @@
 //! report's tables and method, and the plots.
 
 use super::analyse::{Analysis, Block, Measure, PairResult};
-use crate::analysis::fmt::{pfmt, ALPHA, LEVEL};
+use crate::analysis::fmt::{level_pct, pfmt, ALPHA, LEVEL};
+use crate::analysis::paired::{Paired, Side};
 use crate::analysis::plot::{self, BarSeries, Curve};
 use crate::analysis::stats::{self, Summary};
 use crate::LabError;
@@ -44,7 +45,11 @@ pub fn render_text(an: &Analysis) -> String {
         let _ = writeln!(
             s,
             "{:>4}  {:<w$}  {:>8}  {:>9}  {:>20}",
-            "Rank", "Strategy", "Finished", "Mean", "95% CI"
+            "Rank",
+            "Strategy",
+            "Finished",
+            "Mean",
+            format!("{} CI", level_pct())
         );
         let lo = b
             .arms
@@ -89,36 +94,24 @@ pub fn render_text(an: &Analysis) -> String {
                 num(b.tau, u)
             );
         }
-        let sig: Vec<&PairResult> = b.pairs.iter().filter(|p| p.p_holm < ALPHA).collect();
+        let sig: Vec<&PairResult> = b.pairs.iter().filter(|p| p.significant()).collect();
         if b.arms.len() >= 2 {
+            let family = format!(
+                "paired tests, Holm-corrected over {} test(s), {}% level",
+                an.tests,
+                ALPHA * 100.0
+            );
             if sig.is_empty() {
-                let _ = writeln!(
-                    s,
-                    "No difference is significant (paired tests, Holm-corrected over {} comparison(s), {}% level).",
-                    an.comparisons,
-                    ALPHA * 100.0
-                );
+                let _ = writeln!(s, "No difference is significant ({family}).");
             } else {
-                let _ = writeln!(
-                    s,
-                    "Significant differences (paired tests, Holm-corrected over {} comparison(s), {}% level):",
-                    an.comparisons,
-                    ALPHA * 100.0
-                );
+                let _ = writeln!(s, "Significant differences ({family}):");
                 for p in sig {
-                    let (x, y) = if p.a_better >= p.b_better {
-                        (p.a, p.b)
-                    } else {
-                        (p.b, p.a)
-                    };
-                    let _ = writeln!(
-                        s,
-                        "  {} {} {}: {}",
-                        b.arms[x].arm,
-                        better_word(b),
-                        b.arms[y].arm,
-                        pair_evidence(b, p, x == p.a)
-                    );
+                    let _ = writeln!(s, "  {}", verdict_words(b, p));
+                }
+            }
+            for p in &b.pairs {
+                if let Some(w) = p.cmp.stalls_in_words(&b.arms[p.a].arm, &b.arms[p.b].arm) {
+                    let _ = writeln!(s, "  note: {w}");
                 }
             }
         }
@@ -127,28 +120,52 @@ pub fn render_text(an: &Analysis) -> String {
     s
 }
 
-fn pair_evidence(b: &Block, p: &PairResult, forward: bool) -> String {
+/// "x finishes more runs than y (6 vs 0 of the discordant pairs, Holm p =
+/// 0.03); y faster than x (mean difference ..., Holm p = ...)": each
+/// significant verdict of a pair in words.
+fn verdict_words(b: &Block, p: &PairResult) -> String {
+    let (fin, time) = p.verdicts();
+    let mut parts = Vec::new();
+    let name = |s: Side| match s {
+        Side::A => (&b.arms[p.a].arm, &b.arms[p.b].arm, p.cmp),
+        _ => (&b.arms[p.b].arm, &b.arms[p.a].arm, p.cmp.swapped()),
+    };
+    if fin != Side::Neither {
+        let (x, y, c) = name(fin);
+        parts.push(format!(
+            "{x} finishes more runs than {y}: {x} alone finished in {} pairs, {y} alone in {} (McNemar exact p = {}, Holm p = {})",
+            c.finishing.only_a,
+            c.finishing.only_b,
+            pfmt(c.finishing.p),
+            pfmt(p.finishing_holm)
+        ));
+    }
+    if time != Side::Neither {
+        let (x, y, c) = name(time);
+        parts.push(format!(
+            "{x} {} {y}: {}",
+            better_word(b),
+            time_evidence(b, &c, p.time_holm)
+        ));
+    }
+    parts.join("; ")
+}
+
+fn time_evidence(b: &Block, c: &Paired, holm: f64) -> String {
     let u = b.measure.unit();
-    let (d, lo, hi) = if forward {
-        (p.diff, p.ci.0, p.ci.1)
-    } else {
-        (-p.diff, -p.ci.1, -p.ci.0)
-    };
-    let (wins, losses) = if forward {
-        (p.a_better, p.b_better)
-    } else {
-        (p.b_better, p.a_better)
-    };
+    let t = &c.time;
     format!(
-        "mean difference {} {u} (95% CI [{}, {}]), better in {wins} of {} pairs (worse in {losses}, undecided {}), {} p = {}, Holm p = {}",
-        num(d, u),
-        num(lo, u),
-        num(hi, u),
-        p.pairs,
-        p.undecided,
-        p.test,
-        pfmt(p.p),
-        pfmt(p.p_holm)
+        "on the {} pairs where both finished, mean difference {} {u} ({} CI [{}, {}]), better in {} (worse in {}, tied {}), Wilcoxon p = {}, Holm p = {}",
+        t.n,
+        num(t.t.diff, u),
+        level_pct(),
+        num(t.t.ci_lo, u),
+        num(t.t.ci_hi, u),
+        t.a_better,
+        t.b_better,
+        t.ties,
+        pfmt(t.p()),
+        pfmt(holm)
     )
 }
 
@@ -184,7 +201,7 @@ pub fn report(dir: &Path, an: &Analysis) -> Result<String, LabError> {
         .map_or("comparison".to_string(), |m| m.name.clone());
     let _ = writeln!(md, "# forage: {title}\n");
     crate::studies::produced_by(&mut md, an.manifest.as_ref(), an.runs);
-    let _ = writeln!(md, "{}", method_text(an.comparisons));
+    let _ = writeln!(md, "{}", method_text(an.tests));
     write_blocks_md(&mut md, an);
     plot_blocks(dir, &an.blocks.iter().collect::<Vec<_>>(), "compare", &mut md)?;
     let _ = writeln!(md, "Files: `runs.csv` (one row per run), `robots.csv` (one row per robot per run), `manifest.json`, plots as SVG and PNG. Regenerate this report with `forage report DIR`.");
@@ -224,20 +241,23 @@ pub fn bar_series(arms: &[String], blocks: &[&Block]) -> Vec<BarSeries> {
 }
 
 /// How the statistics were done, for a report.
-pub fn method_text(comparisons: usize) -> String {
+pub fn method_text(tests: usize) -> String {
+    let level = level_pct();
     format!(
         "**Design.** Every strategy runs on the same replicates: a replicate's seed depends only on the scenario and the \
 replicate number, so within a replicate every strategy sees the same puck layout and the same robot start poses \
 (common random numbers). Comparisons are therefore paired by replicate.\n\n\
-**Statistics.** Each table gives the number of runs that finished (delivered every puck), the mean and the t-based 95% \
+**Statistics.** Each table gives the number of runs that finished (delivered every puck), the mean and the t-based {level} \
 confidence interval. A run that hit `max_time`, stalled or lost every robot is *censored*, never counted as finished: its \
 completion time is only known to exceed the time it stopped. Where a block has censored runs, means are of the restricted \
-time min(T, τ) with unfinished runs counted as τ (the longest run of the block) — a lower bound of the true mean — and \
-pairs are compared with a censoring-aware paired sign test: within a pair, a run that did not finish is slower than one \
-that did (all runs share the time limit; a stalled run never finishes), pairs where neither finished are undecided and \
-dropped, and the exact binomial test runs on the rest. Without censoring, pairs are \
-compared with the paired t-test of the differences. Every p-value is Holm-corrected over all {comparisons} comparison(s) \
-of the report; a difference is significant when its corrected p < {ALPHA}.\n"
+time min(T, τ) with unfinished runs counted as τ (the longest run of the block) — a lower bound of the true mean. \
+Every pair of strategies gets two verdicts, failure judged apart from speed. *Finishing*: on the pairs where exactly one \
+of the two finished, McNemar's exact test (the two-sided binomial test at 1/2) of which one it was; no such pair, no test. \
+*Time*: on the pairs where both finished, Wilcoxon's signed-rank test of the paired differences (exact for small samples), \
+with the mean difference and its t-based {level} interval on the same pairs; a run that did not finish has no time and \
+never decides a time verdict. Where a strategy did not finish most of its runs the report says so: its time verdict \
+rests on the few pairs where both finished. Every p-value (both verdicts of every pair) is Holm-corrected over all \
+{tests} test(s) of the report; a verdict is significant when its corrected p < {ALPHA}.\n"
     )
 }
 
@@ -247,7 +267,11 @@ pub fn write_blocks_md(md: &mut String, an: &Analysis) {
         let u = b.measure.unit();
         let _ = writeln!(md, "## {}\n", b.name);
         let _ = writeln!(md, "Measure: {}.\n", b.measure.what());
-        let _ = writeln!(md, "| Rank | Strategy | Finished | Mean | SD | 95% CI | n |");
+        let _ = writeln!(
+            md,
+            "| Rank | Strategy | Finished | Mean | SD | {} CI | n |",
+            level_pct()
+        );
         let _ = writeln!(md, "|---:|---|---:|---:|---:|---:|---:|");
         for (rank, &ai) in b.ranking.iter().enumerate() {
             let a = &b.arms[ai];
@@ -282,29 +306,67 @@ pub fn write_blocks_md(md: &mut String, an: &Analysis) {
             );
         }
         if !b.pairs.is_empty() {
-            let _ = writeln!(md, "| Pair | Pairs | Mean difference | 95% CI | Better / worse / undecided | Test | p | Holm p | |");
-            let _ = writeln!(md, "|---|---:|---:|---:|---:|---|---:|---:|---|");
-            for p in &b.pairs {
-                let sig = if p.p_holm < ALPHA { "**significant**" } else { "" };
-                let _ = writeln!(
-                    md,
-                    "| {} − {} | {} | {} {u} | [{}, {}] | {} / {} / {} | {} | {} | {} | {sig} |",
-                    b.arms[p.a].arm,
-                    b.arms[p.b].arm,
-                    p.pairs,
-                    num(p.diff, u),
-                    num(p.ci.0, u),
-                    num(p.ci.1, u),
-                    p.a_better,
-                    p.b_better,
-                    p.undecided,
-                    p.test,
-                    pfmt(p.p),
-                    pfmt(p.p_holm)
-                );
-            }
-            let _ = writeln!(md);
+            pairs_md(md, b);
         }
+    }
+}
+
+/// A verdict in a table cell: the favoured arm, or `—`.
+fn side_cell(b: &Block, p: &PairResult, s: Side) -> String {
+    match s {
+        Side::A => format!("**{}**", b.arms[p.a].arm),
+        Side::B => format!("**{}**", b.arms[p.b].arm),
+        Side::Neither => "—".into(),
+    }
+}
+
+/// The pairs of a block: the finishing and the time test of each, and the
+/// notes on pairs where one strategy did not finish most runs.
+fn pairs_md(md: &mut String, b: &Block) {
+    let u = b.measure.unit();
+    let _ = writeln!(md, "| Pair | Pairs | Only first / only second finished | Finishing p | Holm p | Finishes more | Both finished | Mean difference | {} CI | Better / worse / tied | Time p | Holm p | {} |", level_pct(), faster_head(b));
+    let _ = writeln!(
+        md,
+        "|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---|"
+    );
+    let mut notes = Vec::new();
+    for p in &b.pairs {
+        let (c, t) = (&p.cmp, &p.cmp.time);
+        let (fin, time) = p.verdicts();
+        let (x, y) = (&b.arms[p.a].arm, &b.arms[p.b].arm);
+        let _ = writeln!(
+            md,
+            "| {x} − {y} | {} | {} / {} | {} | {} | {} | {} | {} {u} | [{}, {}] | {} / {} / {} | {} | {} | {} |",
+            c.pairs,
+            c.finishing.only_a,
+            c.finishing.only_b,
+            pfmt(c.finishing.p),
+            pfmt(p.finishing_holm),
+            side_cell(b, p, fin),
+            t.n,
+            num(t.t.diff, u),
+            num(t.t.ci_lo, u),
+            num(t.t.ci_hi, u),
+            t.a_better,
+            t.b_better,
+            t.ties,
+            pfmt(t.p()),
+            pfmt(p.time_holm),
+            side_cell(b, p, time),
+        );
+        notes.extend(c.stalls_in_words(x, y).map(|w| format!("{x} − {y}: {w}.")));
+    }
+    let _ = writeln!(md);
+    for n in notes {
+        let _ = writeln!(md, "- {n}");
+    }
+    let _ = writeln!(md);
+}
+
+fn faster_head(b: &Block) -> &'static str {
+    match b.measure {
+        Measure::Completion => "Faster",
+        Measure::Throughput => "Delivers more",
     }
 }
 
@@ -356,8 +418,9 @@ pub fn plot_blocks(dir: &Path, blocks: &[&Block], stem: &str, md: &mut String) -
             plot::curve_chart(
                 &dir.join(&file),
                 &format!(
-                    "{sc}: {} against team size (mean, 95% CI band)",
-                    measure_short(measure)
+                    "{sc}: {} against team size (mean, {} CI band)",
+                    measure_short(measure),
+                    level_pct()
                 ),
                 &curves,
                 None,
@@ -369,7 +432,11 @@ pub fn plot_blocks(dir: &Path, blocks: &[&Block], stem: &str, md: &mut String) -
             let series = bar_series(&arms, &blocks);
             plot::bar_chart(
                 &dir.join(&file),
-                &format!("{sc}: {} by strategy (mean, 95% CI)", measure_short(measure)),
+                &format!(
+                    "{sc}: {} by strategy (mean, {} CI)",
+                    measure_short(measure),
+                    level_pct()
+                ),
                 &cats,
                 &series,
                 ylabel,

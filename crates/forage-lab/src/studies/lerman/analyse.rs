@@ -8,6 +8,7 @@ use super::model::{self, Model};
 use super::run::{read_options, Sample, SERIES};
 use super::Options;
 use crate::analysis::fmt::{ALPHA, LEVEL};
+use crate::analysis::paired::{self, Better, Obs, Paired, Side};
 use crate::analysis::stats::{self, Summary};
 use crate::engine::results::Manifest;
 use crate::engine::table::{read_table, Table};
@@ -106,7 +107,7 @@ pub struct HRow {
     pub sd_before: BTreeMap<u64, f64>,
     /// Time after the step for n (a 10 s trailing mean) to cross half-way
     /// to the new mix, by replicate; censored where it never did.
-    pub half: BTreeMap<u64, stats::Obs>,
+    pub half: BTreeMap<u64, Obs>,
     /// The SDs of n before the step summarised over replicates.
     pub sd_summary: Summary,
     /// The mean half-way time of the runs that crossed, and how many did.
@@ -171,7 +172,7 @@ pub fn analyse(o: &Options, per: &[PerH]) -> Result<Analysis, LabError> {
             .iter()
             .map(|(rep, s)| (*rep, window_sd(s, pre.0, pre.1)))
             .collect();
-        let half: BTreeMap<u64, stats::Obs> = p
+        let half: BTreeMap<u64, Obs> = p
             .runs
             .iter()
             .map(|(rep, s)| {
@@ -184,14 +185,8 @@ pub fn analyse(o: &Options, per: &[PerH]) -> Result<Analysis, LabError> {
                     .find(|(_, &v)| if level >= start { v >= level } else { v <= level })
                     .map(|(x, _)| x.t);
                 let obs = match t {
-                    Some(t) => stats::Obs {
-                        time: t - o.t_step,
-                        finished: true,
-                    },
-                    None => stats::Obs {
-                        time: o.t_end - o.t_step,
-                        finished: false,
-                    },
+                    Some(t) => Obs::finished(*rep, t - o.t_step),
+                    None => Obs::censored(*rep, o.t_end - o.t_step),
                 };
                 (*rep, obs)
             })
@@ -199,8 +194,8 @@ pub fn analyse(o: &Options, per: &[PerH]) -> Result<Analysis, LabError> {
         let sd_summary = stats::summary(&sd_before.values().copied().collect::<Vec<_>>(), LEVEL);
         let crossed: Vec<f64> = half
             .values()
-            .filter(|x: &&stats::Obs| x.finished)
-            .map(|x| x.time)
+            .filter(|x: &&Obs| x.finished)
+            .map(|x| x.value)
             .collect();
         rows.push(HRow {
             h: p.h,
@@ -257,17 +252,20 @@ pub struct Judgement {
     pub outside: Vec<(u64, &'static str, f64)>,
     pub intervals: usize,
     /// Claim 2: the smallest and largest h, the SDs of n paired by
-    /// replicate, the paired t-test and its Holm p.
+    /// replicate, their paired comparison (every SD "finished": only its
+    /// time test, on the SDs, exists) and its Holm p.
     pub first_h: u64,
     pub last_h: u64,
     pub sd_first: Vec<f64>,
     pub sd_last: Vec<f64>,
-    pub fluctuations: stats::PairedT,
+    pub fluctuations: Paired,
     pub fluctuations_holm: f64,
-    /// Claim 3: the censoring-aware paired sign test on the half-way times
-    /// and its Holm p.
-    pub adaptation: stats::SignTest,
-    pub adaptation_holm: f64,
+    /// Claim 3: the half-way times of the smallest against the largest h
+    /// by the paired policy (a run that never crossed is censored): which
+    /// crosses in more runs, and which is faster where both crossed; the
+    /// Holm p of each (finishing, time).
+    pub adaptation: Paired,
+    pub adaptation_holm: (f64, f64),
 }
 
 /// The three verdicts from the per-h measures. Claim 1 is an equivalence
@@ -275,8 +273,12 @@ pub struct Judgement {
 /// lies inside +-margin (an intersection-union test, level 5% without
 /// correction), contradicted when one Bonferroni-corrected CI lies wholly
 /// outside. Claims 2 and 3 compare the smallest and the largest h, paired
-/// by replicate (paired t on the SDs; the censoring-aware paired sign test
-/// on the half-way times), Holm-corrected over the two.
+/// by replicate with the lab's paired policy ([`paired`]): the SDs by their
+/// time test; the half-way times by both tests, claim 3 supported when one
+/// of them favours the smallest h (it crosses in more runs, or faster
+/// where both crossed) and neither favours the largest, contradicted the
+/// other way round, not resolved otherwise. Holm's correction covers the
+/// three tests.
 pub fn judge(o: &Options, rows: &[HRow]) -> Judgement {
     let k = 2 * rows.len();
     let mut all_within = true;
@@ -314,25 +316,33 @@ pub fn judge(o: &Options, rows: &[HRow]) -> Judgement {
         .filter(|(a, b)| a.is_finite() && b.is_finite())
         .collect();
     let (a, b): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
-    let t2 = stats::paired_t(&a, &b);
+    let as_obs = |v: &[f64]| -> Vec<Obs> {
+        v.iter()
+            .enumerate()
+            .map(|(i, x)| Obs::finished(i as u64, *x))
+            .collect()
+    };
+    let t2 = paired::compare(&as_obs(&a), &as_obs(&b), Better::Lower);
     let common3: Vec<u64> = first
         .half
         .keys()
         .filter(|r| last.half.contains_key(r))
         .copied()
         .collect();
-    let sa: Vec<stats::Obs> = common3.iter().map(|r| first.half[r]).collect();
-    let sb: Vec<stats::Obs> = common3.iter().map(|r| last.half[r]).collect();
-    let t3 = stats::paired_sign_test(&sa, &sb);
-    let holm = stats::holm(&[t2.p, t3.p]);
-    let v2 = match (holm[0] < ALPHA, t2.diff > 0.0) {
-        (true, true) => "supported",
-        (true, false) => "contradicted",
-        _ => "not resolved",
+    let sa: Vec<Obs> = common3.iter().map(|r| first.half[r]).collect();
+    let sb: Vec<Obs> = common3.iter().map(|r| last.half[r]).collect();
+    let t3 = paired::compare(&sa, &sb, Better::Lower);
+    let holm = stats::holm(&[t2.time.p(), t3.finishing.p, t3.time.p()]);
+    // Smaller SDs at the largest h (b) support claim 2.
+    let v2 = match t2.time_verdict(holm[0]) {
+        Side::B => "supported",
+        Side::A => "contradicted",
+        Side::Neither => "not resolved",
     };
-    let v3 = match (holm[1] < ALPHA, t3.a_faster > t3.b_faster) {
-        (true, true) => "supported",
-        (true, false) => "contradicted",
+    let sides = [t3.finishing_verdict(holm[1]), t3.time_verdict(holm[2])];
+    let v3 = match (sides.contains(&Side::A), sides.contains(&Side::B)) {
+        (true, false) => "supported",
+        (false, true) => "contradicted",
         _ => "not resolved",
     };
     Judgement {
@@ -347,7 +357,7 @@ pub fn judge(o: &Options, rows: &[HRow]) -> Judgement {
         fluctuations: t2,
         fluctuations_holm: holm[0],
         adaptation: t3,
-        adaptation_holm: holm[1],
+        adaptation_holm: (holm[1], holm[2]),
     }
 }
 
@@ -524,7 +534,10 @@ mod tests {
     fn options() -> Options {
         Options {
             histories: vec![2, 20],
-            reps: 12,
+            // 16: the half check's 8 pairs can reach an exact Wilcoxon p of
+            // 2 / 2^8, significant after Holm over the three tests (6 pairs
+            // cannot: 2 / 2^6 x 3 > 0.05).
+            reps: 16,
             t_step: 200.0,
             t_end: 400.0,
             ..Options::full()
@@ -552,7 +565,10 @@ mod tests {
         // The half-way times: every h = 2 run crossed before its h = 20 pair.
         for (rep, x) in &a.rows[0].half {
             let y = a.rows[1].half[rep];
-            assert!(x.finished && y.finished && x.time < y.time, "{rep}: {x:?} {y:?}");
+            assert!(
+                x.finished && y.finished && x.value < y.value,
+                "{rep}: {x:?} {y:?}"
+            );
         }
     }
 
@@ -592,11 +608,14 @@ mod tests {
         );
         let c = claims(&o, &a);
         assert_eq!(c[2].verdict, "supported", "{}", c[2].evidence);
-        assert!(
-            c[2].evidence.contains("h = 2 faster in 12 pairs"),
-            "{}",
-            c[2].evidence
-        );
+        // The finishing test decides (h = 2 alone crossed in every pair);
+        // no time is compared, and the evidence says so.
+        for want in [
+            "only h = 2 crossed in 16 pairs, only h = 20 in 0",
+            "h = 20 did not cross in 16 of 16 runs; no pair where both crossed",
+        ] {
+            assert!(c[2].evidence.contains(want), "{want}: {}", c[2].evidence);
+        }
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use super::analyse::{windows, Analysis, Report, SMOOTH_S};
 use super::Options;
-use crate::analysis::fmt::{fixed as fmt, pfmt, ALPHA};
+use crate::analysis::fmt::{fixed as fmt, level_pct, pfmt, ALPHA};
 use crate::analysis::plot::{self, Curve};
 use crate::analysis::stats::{self, Summary};
 use crate::LabError;
@@ -43,8 +43,9 @@ pub fn claims(o: &Options, an: &Analysis) -> Vec<Claim> {
             format!("; outside it (Bonferroni over {}): {}", j.intervals, outside.join(", "))
         }
     );
+    let t2 = &j.fluctuations.time;
     let e2 = format!(
-        "SD of n in [{}, {}) s: h = {} {} vs h = {} {} ({} pairs); paired t p = {} (Holm {})",
+        "SD of n in [{}, {}) s: h = {} {} vs h = {} {} ({} pairs; lower at h = {} in {}, at h = {} in {}); Wilcoxon signed-rank p = {} (Holm {})",
         pre.0,
         pre.1,
         j.first_h,
@@ -52,20 +53,42 @@ pub fn claims(o: &Options, an: &Analysis) -> Vec<Claim> {
         j.last_h,
         fmt(stats::mean(&j.sd_last), 4),
         j.sd_first.len(),
-        pfmt(j.fluctuations.p),
+        j.last_h,
+        t2.b_better,
+        j.first_h,
+        t2.a_better,
+        pfmt(t2.p()),
         pfmt(j.fluctuations_holm)
     );
-    let t3 = &j.adaptation;
-    let e3 = format!(
-        "time to cross half-way to the new mix after the step: h = {} faster in {} pairs, h = {} faster in {} ({} undecided: neither crossed, or a tie); censoring-aware paired sign test p = {} (Holm {})",
+    let c3 = &j.adaptation;
+    let (f3, t3) = (&c3.finishing, &c3.time);
+    let mut e3 = format!(
+        "time to cross half-way to the new mix after the step. Crossing at all: only h = {} crossed in {} pairs, only h = {} in {}, neither in {}; McNemar exact p = {} (Holm {}). Where both crossed ({} pairs): h = {} faster in {}, h = {} in {}, {} ties; Wilcoxon signed-rank p = {} (Holm {})",
         j.first_h,
-        t3.a_faster,
+        f3.only_a,
         j.last_h,
-        t3.b_faster,
+        f3.only_b,
+        f3.neither,
+        pfmt(f3.p),
+        pfmt(j.adaptation_holm.0),
+        t3.n,
+        j.first_h,
+        t3.a_better,
+        j.last_h,
+        t3.b_better,
         t3.ties,
-        pfmt(t3.p),
-        pfmt(j.adaptation_holm)
+        pfmt(t3.p()),
+        pfmt(j.adaptation_holm.1)
     );
+    let (ha, hb) = (format!("h = {}", j.first_h), format!("h = {}", j.last_h));
+    if let Some(w) = c3.stalls_in_words(&ha, &hb) {
+        let _ = write!(
+            e3,
+            "; {}",
+            w.replace("did not finish", "did not cross in")
+                .replace("both finished", "both crossed")
+        );
+    }
     vec![
         Claim {
             claim: "the fraction of robots on each kind tracks the fraction of pucks of that kind",
@@ -154,12 +177,16 @@ fn verdicts(md: &mut String, o: &Options, an: &Analysis, claims: &[Claim]) {
     }
     let _ = writeln!(
         md,
-        "\nClaim 1 is an equivalence test: supported when every 95% CI of the mean of n − μ (each h, both windows) lies \
+        "\nClaim 1 is an equivalence test: supported when every {pct} CI of the mean of n − μ (each h, both windows) lies \
 inside ±{m}, contradicted when a Bonferroni-corrected CI lies wholly outside it. Claims 2 and 3 compare the smallest and \
-the largest h pairwise by replicate (paired t on the SDs; the censoring-aware paired sign test on the half-way times, a \
-run whose n never crossed being censored at the end, never counted as adapted), Holm-corrected over the two; significant \
+the largest h pairwise by replicate with the lab's paired policy: the SDs by Wilcoxon's signed-rank test; the half-way \
+times by two tests, failure apart from speed -- whether one h crosses in more runs (McNemar's exact test on the pairs \
+where one alone crossed; a run whose n never crossed is censored at the end, never counted as adapted) and whether one is \
+faster where both crossed (Wilcoxon signed-rank); claim 3 is supported when one of them favours the smallest h and \
+neither the largest. Holm-corrected over the three tests; significant \
 at corrected p < {a}. The half-way time is the first sample at or after the step where the {s} s trailing mean of n has \
 crossed {lvl} (half-way between the two steady μ).\n",
+        pct = level_pct(),
         m = o.margin,
         a = ALPHA,
         s = SMOOTH_S,

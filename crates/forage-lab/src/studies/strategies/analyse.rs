@@ -3,6 +3,7 @@
 //! and the interference curve G(N) per strategy on E5.
 
 use crate::analysis::fmt::LEVEL;
+use crate::analysis::paired::{self, Better, Obs, Paired};
 use crate::analysis::stats::{self, Summary};
 use crate::engine::table::Table;
 use crate::studies::compare::{Analysis as Comparison, Block};
@@ -118,8 +119,10 @@ pub struct Interference {
     pub last_rate: f64,
     /// The fitted G(N) on a fine grid of N from 1 to 12, to draw.
     pub fit_curve: Vec<(f64, f64)>,
-    /// Paired t-test of the per-robot rate at the smallest vs the largest N.
-    pub falls: stats::PairedT,
+    /// The per-robot rate at the smallest N against the largest, paired by
+    /// replicate (every run counts: a rate is never censored), by the
+    /// paired policy; Holm-adjusted over the strategies.
+    pub falls: Paired,
     pub p_holm: f64,
 }
 
@@ -171,8 +174,13 @@ pub fn interference(runs: &Table, an: &Comparison, seed: u64) -> Vec<Interferenc
             };
             let last = points.len().saturating_sub(1);
             let (a, b) = (per_robot(0), per_robot(last));
-            let k = a.len().min(b.len());
-            let falls = stats::paired_t(&a[..k], &b[..k]);
+            let as_obs = |v: &[f64]| -> Vec<Obs> {
+                v.iter()
+                    .enumerate()
+                    .map(|(i, x)| Obs::finished(i as u64, *x))
+                    .collect()
+            };
+            let falls = paired::compare(&as_obs(&a), &as_obs(&b), Better::Higher);
             let rate = |p: Option<&(u64, Vec<f64>)>| p.map_or(f64::NAN, |(n, g)| stats::mean(g) / *n as f64);
             let fit_curve = fit.as_ref().map_or(Vec::new(), |g| {
                 (0..=44)
@@ -193,7 +201,7 @@ pub fn interference(runs: &Table, an: &Comparison, seed: u64) -> Vec<Interferenc
             }
         })
         .collect();
-    let adj = stats::holm(&out.iter().map(|i| i.falls.p).collect::<Vec<_>>());
+    let adj = stats::holm(&out.iter().map(|i| i.falls.time.p()).collect::<Vec<_>>());
     for (i, p) in out.iter_mut().zip(adj) {
         i.p_holm = p;
     }

@@ -2,10 +2,11 @@
 
 use super::analyse::{Analysis, ArmMeans, Interference};
 use super::{E5_MAX_TIME, SCALE};
-use crate::analysis::fmt::{fixed as f, pfmt, ALPHA};
+use crate::analysis::fmt::{fixed as f, pfmt};
+use crate::analysis::paired::Side;
 use crate::analysis::plot::{self, Curve};
 use crate::analysis::stats::Summary;
-use crate::studies::compare::{render as compare, Block, Measure};
+use crate::studies::compare::{render as compare, Block, Measure, PairResult};
 use crate::LabError;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -24,7 +25,7 @@ pub fn report(dir: &Path, a: &Analysis) -> Result<(String, Vec<String>), LabErro
 seconds (its completion time is its slowest copy's). Strategies are described in docs/allocation.md.\n",
         SCALE.0, SCALE.1
     );
-    let _ = writeln!(md, "{}", compare::method_text(an.comparisons));
+    let _ = writeln!(md, "{}", compare::method_text(an.tests));
     let mut lines = rankings(&mut md, a);
     compare::write_blocks_md(&mut md, an);
     let _ = writeln!(md, "## Other measures (means per strategy)\n");
@@ -50,7 +51,7 @@ fn rankings(md: &mut String, a: &Analysis) -> Vec<String> {
     let _ = writeln!(md, "## Summary: rankings\n");
     let _ = writeln!(
         md,
-        "| Mission | Measure | Ranking (best first; `<` significant, `~` not) |"
+        "| Mission | Measure | Ranking (best first; `<` significant, `~` not, `≷` split, `>` reversed) |"
     );
     let _ = writeln!(md, "|---|---|---|");
     for b in &an.blocks {
@@ -58,7 +59,7 @@ fn rankings(md: &mut String, a: &Analysis) -> Vec<String> {
         let _ = writeln!(md, "| {} | {} | {r} |", b.name, short(b.measure));
         lines.push(format!("{}: {r}", b.name));
     }
-    let _ = writeln!(md, "\n`<` between neighbours: the better one is significantly better (paired test, Holm-corrected over all {} comparisons); `~`: not significant.\n", an.comparisons);
+    let _ = writeln!(md, "\n`<` between neighbours: a verdict (finishing or time; paired tests, Holm-corrected over all {} tests) favours the better-ranked one and none favours the other; `~`: neither verdict is significant; `≷`: one verdict favours each (one finishes more, the other is faster when both finish); `>`: the only significant verdicts favour the later one (the ranking is by restricted means, which mix failures and speed).\n", an.tests);
     lines
 }
 
@@ -123,18 +124,16 @@ fn interference(
     let _ = writeln!(md, "G(N) is the team's delivery rate (pucks per simulated minute until the last delivery); G(N)/N the per-robot rate. \
 The fit is least squares of G(N) = aN / (1 + b(N-1) + c(N-1)²) over every run; N_opt = sqrt(1 + (1-b)/c) maximises it; its 95% \
 interval is a percentile bootstrap (500 resamples of the replicates, paired across team sizes when every size has every replicate). \
-N_opt = ∞ means the fitted G(N) still rises at the largest team. *Falls* tests that the per-robot rate at the largest team is below that of the smallest (paired t, Holm-corrected over strategies).\n");
+N_opt = ∞ means the fitted G(N) still rises at the largest team. *Falls* tests that the per-robot rate at the largest team is below that of the smallest (Wilcoxon signed-rank on the replicates, the paired policy; Holm-corrected over strategies).\n");
     let _ = writeln!(md, "| Strategy | a (/min) | b | c | N_opt | 95% CI | per-robot rate, smallest → largest team (/min) | Falls: p (Holm) | |");
     let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---|");
     let mut curves = Vec::new();
     let mut fit_curves = Vec::new();
     for i in inter {
-        let verdict = if i.p_holm < ALPHA && i.falls.diff > 0.0 {
-            "**falls**"
-        } else if i.p_holm < ALPHA {
-            "**rises**"
-        } else {
-            "not resolved"
+        let verdict = match i.falls.time_verdict(i.p_holm) {
+            Side::A => "**falls**",
+            Side::B => "**rises**",
+            Side::Neither => "not resolved",
         };
         let (a, b, c, n_opt, ci) = match &i.fit {
             Some(g) => (
@@ -223,6 +222,25 @@ fn short(m: Measure) -> &'static str {
     }
 }
 
+/// The sign between two neighbours of a ranking, `better` the index of the
+/// better-ranked arm.
+fn between(p: &PairResult, better: usize) -> &'static str {
+    let (fin, time) = p.verdicts();
+    let favours = |s: Side| match s {
+        Side::A => Some(p.a == better),
+        Side::B => Some(p.b == better),
+        Side::Neither => None,
+    };
+    match (favours(fin), favours(time)) {
+        (None, None) => " ~ ",
+        (Some(x), Some(y)) if x != y => " ≷ ",
+        (Some(true), _) | (_, Some(true)) => " < ",
+        // Only verdicts against the ranking's order (the restricted mean
+        // ranks it better, a test says worse).
+        _ => " > ",
+    }
+}
+
 /// `a (412.3) < b (450.1) ~ c (455.0)`: the ranking with the measure's
 /// mean, `<` where neighbours differ significantly.
 pub fn ranking_line(b: &Block) -> String {
@@ -232,12 +250,14 @@ pub fn ranking_line(b: &Block) -> String {
         let a = &b.arms[ai];
         if k > 0 {
             let prev = b.ranking[k - 1];
-            let sig = b
+            let pair = b
                 .pairs
                 .iter()
-                .find(|p| (p.a == prev && p.b == ai) || (p.a == ai && p.b == prev))
-                .is_some_and(|p| p.p_holm < ALPHA);
-            s.push_str(if sig { " < " } else { " ~ " });
+                .find(|p| (p.a == prev && p.b == ai) || (p.a == ai && p.b == prev));
+            s.push_str(match pair {
+                Some(p) => between(p, prev),
+                None => " ~ ",
+            });
         }
         let bound = if a.finished < a.obs.len() && b.measure == Measure::Completion {
             "≥"

@@ -7,7 +7,8 @@ use super::cells::{cells, Labelled};
 use super::obs;
 use super::verdict::Verdict;
 use crate::analysis::fmt::LEVEL;
-use crate::analysis::stats::{self, Obs, Resample, Summary};
+use crate::analysis::paired::Obs;
+use crate::analysis::stats::{self, Resample, Summary};
 use crate::engine::data::Data;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -17,7 +18,7 @@ pub struct E5 {
     /// The factor labels (layout, sensing, stop, claims).
     pub labels: Vec<(String, String)>,
     pub sizes: Vec<u64>,
-    pub completion: Vec<Vec<(u64, Obs)>>,
+    pub completion: Vec<Vec<Obs>>,
     pub total: Vec<Vec<f64>>,
     pub interference: Vec<Vec<f64>>,
     pub proximity: Vec<Vec<f64>>,
@@ -82,7 +83,7 @@ pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<
         }
     }
     let sizes: Vec<u64> = by.keys().copied().collect();
-    let completion: Vec<Vec<(u64, Obs)>> = by.values().map(|r| obs(data, r, "completion_time_s")).collect();
+    let completion: Vec<Vec<Obs>> = by.values().map(|r| obs(data, r, "completion_time_s")).collect();
     let total: Vec<Vec<f64>> = by
         .values()
         .map(|r| data.values(r, "total_foraging_time_s"))
@@ -103,7 +104,7 @@ pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<
     // size has the same replicates.
     let reps: Vec<Vec<u64>> = completion
         .iter()
-        .map(|v| v.iter().map(|o| o.0).collect())
+        .map(|v| v.iter().map(|o| o.rep).collect())
         .collect();
     let how = if reps.windows(2).all(|w| w[0] == w[1]) {
         Resample::Paired
@@ -114,7 +115,7 @@ pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<
     // counts them).
     let times: Vec<Vec<f64>> = completion
         .iter()
-        .map(|v| v.iter().map(|o| o.1.time).collect())
+        .map(|v| v.iter().map(|o| o.value).collect())
         .collect();
     let argmin = stats::bootstrap_argmin_ci(&times, how, RESAMPLES, LEVEL, 55);
     let argmin_total = stats::bootstrap_argmin_ci(&total, how, RESAMPLES, LEVEL, 56);
@@ -131,7 +132,7 @@ pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<
     // A run that stalled or expired did not forage the mission: its
     // throughput (pucks over time) is not the team's G(N), so a cell with
     // any unfinished run gets no verdict either way.
-    let censored = completion.iter().flatten().any(|o| !o.1.finished);
+    let censored = completion.iter().flatten().any(|o| !o.finished);
     let verdict = match &fit {
         _ if censored => Verdict::Inconclusive,
         Some(f) if sizes.len() >= 3 && f.n_opt_lo > lo && f.n_opt_hi < hi => Verdict::Supported,
@@ -140,11 +141,11 @@ pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<
     };
     let rows = (0..sizes.len())
         .map(|i| {
-            let obs: Vec<Obs> = completion[i].iter().map(|o| o.1).collect();
-            let times: Vec<f64> = obs.iter().map(|o| o.time).collect();
+            let obs: &[Obs] = &completion[i];
+            let times: Vec<f64> = obs.iter().map(|o| o.value).collect();
             SizeRow {
                 completion: stats::summary(&times, LEVEL),
-                km_median: stats::kaplan_meier(&obs).median(),
+                km_median: stats::kaplan_meier(obs).median(),
                 total: stats::summary(&total[i], LEVEL),
                 interference: stats::summary(&interference[i], LEVEL),
                 proximity: stats::mean(&proximity[i]),
@@ -179,7 +180,7 @@ impl E5 {
     /// Runs that did not deliver every puck, over every team size.
     pub fn unfinished(&self) -> (usize, usize) {
         let all: usize = self.completion.iter().map(|v| v.len()).sum();
-        let un = self.completion.iter().flatten().filter(|o| !o.1.finished).count();
+        let un = self.completion.iter().flatten().filter(|o| !o.finished).count();
         (un, all)
     }
 }

@@ -6,15 +6,21 @@ use super::cells::Labelled;
 use super::e5::E5;
 use super::teams::Experiment;
 use super::verdict::{deciding_factor, settle, verdict_of, Decider, Verdict};
+use crate::analysis::paired::Side;
 use crate::analysis::stats;
 use std::collections::BTreeMap;
+
+/// The measure index of a cell's finishing test in [`Family::p_holm`].
+pub const FINISHING: usize = 2;
 
 /// Every test of one report, with Holm's adjustment across all of them.
 pub struct Family {
     pub teams: Vec<Experiment>,
     /// E5 per factor cell, in plan order.
     pub e5: Vec<E5>,
-    /// Adjusted p by (experiment, cell, measure): measure 0 = Total, 1 = completion.
+    /// Adjusted p by (experiment, cell, measure): measure 0 = Total's time
+    /// test, 1 = completion's, [`FINISHING`] = the finishing test (one per
+    /// cell: Total and completion share which runs finished).
     holm: BTreeMap<(usize, usize, usize), f64>,
     /// How many tests the correction covered.
     pub m: usize,
@@ -28,8 +34,10 @@ impl Family {
             for (ci, c) in e.cells.iter().enumerate() {
                 for (mi, t) in [&c.total, &c.completion].into_iter().enumerate() {
                     keys.push((ei, ci, mi));
-                    ps.push(t.p);
+                    ps.push(t.p());
                 }
+                keys.push((ei, ci, FINISHING));
+                ps.push(c.completion.cmp.finishing.p);
             }
         }
         let adj = stats::holm(&ps);
@@ -52,6 +60,16 @@ impl Family {
         let c = &self.teams[e].cells[cell];
         let t = if measure == 0 { &c.total } else { &c.completion };
         verdict_of(t, self.p_holm(e, cell, measure))
+    }
+
+    /// Which team of experiment `e` finishes more runs in `cell` (the
+    /// first of its comparison: the dissertation's faster team), if either
+    /// does significantly.
+    pub fn finishing(&self, e: usize, cell: usize) -> Side {
+        let c = &self.teams[e].cells[cell];
+        c.completion
+            .cmp
+            .finishing_verdict(self.p_holm(e, cell, FINISHING))
     }
 
     /// Every verdict of the family, keyed by (experiment, cell text,

@@ -25,7 +25,7 @@ pub use render::Finding;
 pub use verdict::Verdict;
 
 use super::{Experiment, Rendered, Settings, Study};
-use crate::analysis::stats::Obs;
+use crate::analysis::paired::Obs;
 use crate::engine::data::Data;
 use crate::engine::plan::Plan;
 use crate::engine::results::Manifest;
@@ -177,7 +177,7 @@ pub fn plan(opts: Options) -> Result<Plan, LabError> {
 
 /// `col` of each row as a possibly censored observation, by replicate:
 /// a run that did not deliver every puck did not finish.
-pub fn obs(data: &Data, rows: &[&Vec<String>], col: &str) -> Vec<(u64, Obs)> {
+pub fn obs(data: &Data, rows: &[&Vec<String>], col: &str) -> Vec<Obs> {
     let (Some(c), Some(rep), Some(end)) = (
         data.runs.col(col),
         data.runs.col("rep"),
@@ -187,13 +187,11 @@ pub fn obs(data: &Data, rows: &[&Vec<String>], col: &str) -> Vec<(u64, Obs)> {
     };
     rows.iter()
         .filter_map(|r| {
-            Some((
-                r[rep].parse().ok()?,
-                Obs {
-                    time: r[c].parse().ok()?,
-                    finished: r[end] == "all_delivered",
-                },
-            ))
+            Some(Obs {
+                rep: r[rep].parse().ok()?,
+                value: r[c].parse().ok()?,
+                finished: r[end] == "all_delivered",
+            })
         })
         .collect()
 }

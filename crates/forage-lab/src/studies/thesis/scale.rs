@@ -103,8 +103,8 @@ pub fn time_scale(f: &Family) -> TimeScale {
                     let times: Vec<f64> = e5.completion[i]
                         .iter()
                         .zip(&e5.total[i])
-                        .filter(|(o, _)| o.1.finished)
-                        .map(|(o, tot)| if total { *tot } else { o.1.time })
+                        .filter(|(o, _)| o.finished)
+                        .map(|(o, tot)| if total { *tot } else { o.value })
                         .collect();
                     n += times.len();
                     all += e5.completion[i].len();

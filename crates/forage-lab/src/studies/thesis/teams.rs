@@ -110,16 +110,16 @@ pub fn analyse(data: &Data, max_rep: Option<u64>) -> Vec<Experiment> {
                     .iter()
                     .zip(&c)
                     .zip(&n)
-                    .filter(|((t, _), _)| t.1.finished)
-                    .map(|((t, c), n)| t.1.time / (n * c.1.time))
+                    .filter(|((t, _), _)| t.finished)
+                    .map(|((t, c), n)| t.value / (n * c.value))
                     .collect();
                 stats::mean(&v)
             };
             let finished_mean = |rows: &[&Vec<String>], col: &str| {
                 let v: Vec<f64> = obs(data, rows, col)
                     .iter()
-                    .filter(|o| o.1.finished)
-                    .map(|o| o.1.time)
+                    .filter(|o| o.finished)
+                    .map(|o| o.value)
                     .collect();
                 (stats::mean(&v), v.len())
             };
@@ -163,8 +163,8 @@ fn team_detail(data: &Data, p: &Published, labels: &[(String, String)], team: &s
         .collect();
     let fin: Vec<f64> = obs(data, &rows, "completion_time_s")
         .iter()
-        .filter(|o| o.1.finished)
-        .map(|o| o.1.time)
+        .filter(|o| o.finished)
+        .map(|o| o.value)
         .collect();
     TeamDetail {
         robots,

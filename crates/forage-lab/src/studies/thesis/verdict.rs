@@ -1,13 +1,14 @@
-//! Verdicts: the paired, censoring-aware comparison of two teams run on
-//! common seeds, the verdict a Holm-adjusted p gives, the stability rule (a
+//! Verdicts: the comparison of two teams run on common seeds (the lab's
+//! paired policy, [`crate::analysis::paired`]), the verdict a Holm-adjusted
+//! p of its time test gives, the stability rule (a
 //! verdict stands only when the first half of the seeds gives it too) and
 //! the factor that decides a verdict. A leaf of the thesis study: the
 //! analyses of E1-E4 and E5 use it, [`super::family`] gathers them.
 
 use super::cells::FACTORS;
-use crate::analysis::fmt::{ALPHA, LEVEL};
-use crate::analysis::stats::{self, Obs};
-use std::collections::BTreeMap;
+use crate::analysis::fmt::LEVEL;
+use crate::analysis::paired::{self, Better, Obs, Paired, Side};
+use crate::analysis::stats;
 
 /// What our runs say about one of the dissertation's conclusions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -33,29 +34,23 @@ impl Verdict {
     }
 }
 
-/// "a is faster than b", tested on pairs of runs that share a seed.
+/// "a is faster than b", tested on pairs of runs that share a seed by the
+/// lab's paired policy ([`paired`]): a finishing test and a time test.
 #[derive(Clone, Debug)]
 pub struct PairedTest {
-    pub pairs: usize,
-    /// Runs of each side that did not deliver every puck (censored).
-    pub unfinished_a: usize,
-    pub unfinished_b: usize,
-    /// The paired t-test over the pairs where both finished: the mean
-    /// difference a - b and its interval.
-    pub t: stats::PairedT,
-    /// Wilcoxon's signed-rank test (when every run finished).
-    pub wilcoxon: Option<stats::Wilcoxon>,
-    /// The censoring-aware sign test (always computed).
-    pub sign: stats::SignTest,
-    /// The test the verdict uses and its raw p: Wilcoxon when every run
-    /// finished, the sign test otherwise.
-    pub method: &'static str,
-    pub p: f64,
-    /// Whether the verdict test's direction is "a faster".
-    pub a_faster: bool,
-    /// Kaplan-Meier medians with 95% intervals (meaningful with censoring).
+    pub cmp: Paired,
+    /// Kaplan-Meier medians with their intervals at [`LEVEL`] (meaningful
+    /// with censoring).
     pub km_a: (f64, f64, f64),
     pub km_b: (f64, f64, f64),
+}
+
+impl PairedTest {
+    /// The raw p of the time test, the one the dissertation's claims
+    /// ("a is faster") are judged on.
+    pub fn p(&self) -> f64 {
+        self.cmp.time.p()
+    }
 }
 
 fn km(obs: &[Obs]) -> (f64, f64, f64) {
@@ -65,59 +60,27 @@ fn km(obs: &[Obs]) -> (f64, f64, f64) {
 }
 
 /// Pairs `a` and `b` by replicate and tests "a faster".
-pub fn paired_test(a: &[(u64, Obs)], b: &[(u64, Obs)]) -> PairedTest {
-    let bm: BTreeMap<u64, Obs> = b.iter().copied().collect();
-    let pairs: Vec<(Obs, Obs)> = a
-        .iter()
-        .filter_map(|(r, x)| bm.get(r).map(|y| (*x, *y)))
-        .collect();
-    let (pa, pb): (Vec<Obs>, Vec<Obs>) = pairs.iter().copied().unzip();
-    let both: Vec<(f64, f64)> = pairs
-        .iter()
-        .filter(|(x, y)| x.finished && y.finished)
-        .map(|(x, y)| (x.time, y.time))
-        .collect();
-    let (fa, fb): (Vec<f64>, Vec<f64>) = both.iter().copied().unzip();
-    let censored = both.len() < pairs.len();
-    let t = stats::paired_t(&fa, &fb);
-    let sign = stats::paired_sign_test(&pa, &pb);
-    let (wilcoxon, method, p, a_faster) = if censored {
-        (
-            None,
-            "paired sign test (censoring-aware)",
-            sign.p,
-            sign.a_faster > sign.b_faster,
-        )
-    } else {
-        let w = stats::wilcoxon(&fa, &fb);
-        let n = w.n as f64;
-        let a_faster = w.w_plus < n * (n + 1.0) / 4.0;
-        let p = w.p;
-        (Some(w), "Wilcoxon signed-rank", p, a_faster)
+pub fn paired_test(a: &[Obs], b: &[Obs]) -> PairedTest {
+    let cmp = paired::compare(a, b, Better::Lower);
+    let in_pairs = |x: &[Obs], y: &[Obs]| -> Vec<Obs> {
+        x.iter()
+            .filter(|o| y.iter().any(|p| p.rep == o.rep))
+            .copied()
+            .collect()
     };
     PairedTest {
-        pairs: pairs.len(),
-        unfinished_a: pa.iter().filter(|o| !o.finished).count(),
-        unfinished_b: pb.iter().filter(|o| !o.finished).count(),
-        t,
-        wilcoxon,
-        sign,
-        method,
-        p,
-        a_faster,
-        km_a: km(&pa),
-        km_b: km(&pb),
+        cmp,
+        km_a: km(&in_pairs(a, b)),
+        km_b: km(&in_pairs(b, a)),
     }
 }
 
-/// The verdict on "a faster" from a Holm-adjusted p.
+/// The verdict on "a faster" from the time test's Holm-adjusted p.
 pub fn verdict_of(t: &PairedTest, p_holm: f64) -> Verdict {
-    if p_holm.is_nan() || p_holm >= ALPHA {
-        Verdict::Inconclusive
-    } else if t.a_faster {
-        Verdict::Supported
-    } else {
-        Verdict::Contradicted
+    match t.cmp.time_verdict(p_holm) {
+        Side::A => Verdict::Supported,
+        Side::B => Verdict::Contradicted,
+        Side::Neither => Verdict::Inconclusive,
     }
 }
 

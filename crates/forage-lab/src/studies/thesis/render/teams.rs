@@ -2,59 +2,69 @@
 //! table beside ours, the paired tests, censoring) and the factor table.
 
 use super::{claim, decider_text, levels_list, word, Finding};
-use crate::analysis::fmt::{ci, f1, pfmt};
+use crate::analysis::fmt::{ci, f1, level_pct, pfmt};
+use crate::analysis::paired::Side;
 use crate::analysis::plot::{self, BarSeries};
 use crate::studies::thesis::cells::{Labelled, FACTORS};
-use crate::studies::thesis::family::Judged;
+use crate::studies::thesis::family::{Judged, FINISHING};
 use crate::studies::thesis::teams::{CellResult, Experiment};
 use crate::studies::thesis::verdict::{PairedTest, Verdict};
 use crate::LabError;
 use std::fmt::Write as _;
 use std::path::Path;
 
-fn describe(t: &PairedTest, p_holm: f64, order: &str) -> String {
+/// A comparison's two tests in words: the finishing test on the pairs
+/// where one team alone finished, the time test on the pairs where both
+/// did, and the Kaplan-Meier medians when some runs did not finish.
+fn describe(t: &PairedTest, p_time: f64, p_finishing: f64, order: &str) -> String {
+    let c = &t.cmp;
+    let f = &c.finishing;
     let mut s = format!(
         "{} pairs ({order}); unfinished runs {} / {}. ",
-        t.pairs, t.unfinished_a, t.unfinished_b
+        c.pairs, c.unfinished_a, c.unfinished_b
     );
-    if t.t.n >= 2 {
+    if f.only_a + f.only_b > 0 {
         let _ = write!(
             s,
-            "Mean paired difference over the {} pairs where both finished: {} s (95% CI [{}, {}]), paired t p = {}. ",
-            t.t.n,
-            f1(t.t.diff),
-            f1(t.t.ci_lo),
-            f1(t.t.ci_hi),
-            pfmt(t.t.p)
+            "Finishing: only the first finished in {} pairs, only the second in {}; McNemar exact p = {}, Holm-adjusted p = {}. ",
+            f.only_a,
+            f.only_b,
+            pfmt(f.p),
+            pfmt(p_finishing)
         );
+    } else {
+        let _ = write!(s, "Finishing: both teams finished the same runs (no test). ");
     }
-    if let Some(w) = &t.wilcoxon {
+    let tt = &c.time;
+    if tt.t.n >= 2 {
         let _ = write!(
             s,
-            "Wilcoxon signed-rank: W = {:.1}, p = {}. ",
-            w.statistic,
-            pfmt(w.p)
+            "Time, on the {} pairs where both finished: mean paired difference {} s ({} CI [{}, {}]); first faster in {}, second in {}, {} ties; ",
+            tt.n,
+            f1(tt.t.diff),
+            level_pct(),
+            f1(tt.t.ci_lo),
+            f1(tt.t.ci_hi),
+            tt.a_better,
+            tt.b_better,
+            tt.ties
         );
     }
     let _ = write!(
         s,
-        "Sign test (an unfinished run is slower than a finished one): first faster in {}, second in {}, {} ties, p = {}. ",
-        t.sign.a_faster,
-        t.sign.b_faster,
-        t.sign.ties,
-        pfmt(t.sign.p)
+        "Wilcoxon signed-rank W = {}, p = {}, Holm-adjusted p = {}. ",
+        f1(tt.wilcoxon.statistic),
+        pfmt(tt.p()),
+        pfmt(p_time)
     );
-    if t.unfinished_a + t.unfinished_b > 0 {
+    if let Some(w) = c.stalls_in_words("the first team", "the second team") {
+        let _ = write!(s, "Note: {w}. ");
+    }
+    if c.unfinished_a + c.unfinished_b > 0 {
         let m = |k: (f64, f64, f64)| format!("{} s [{}, {}]", f1(k.0), f1(k.1), f1(k.2));
-        let _ = write!(s, "Kaplan-Meier medians: {} vs {}. ", m(t.km_a), m(t.km_b));
+        let _ = write!(s, "Kaplan-Meier medians: {} vs {}", m(t.km_a), m(t.km_b));
     }
-    let _ = write!(
-        s,
-        "Verdict test: {}, Holm-adjusted p = {}",
-        t.method,
-        pfmt(p_holm)
-    );
-    s
+    s.trim_end().trim_end_matches('.').to_string()
 }
 
 /// The report section of experiment `ei`.
@@ -165,13 +175,18 @@ fn main_cell(
     let _ = writeln!(
         md,
         "**Total:** {} → {}.\n",
-        describe(&c.total, f.p_holm(ei, mi, 0), order),
+        describe(&c.total, f.p_holm(ei, mi, 0), f.p_holm(ei, mi, FINISHING), order),
         word(f.verdict(ei, mi, 0))
     );
     let _ = writeln!(
         md,
         "**Completion time:** {} → {}.\n",
-        describe(&c.completion, f.p_holm(ei, mi, 1), order),
+        describe(
+            &c.completion,
+            f.p_holm(ei, mi, 1),
+            f.p_holm(ei, mi, FINISHING),
+            order
+        ),
         word(f.verdict(ei, mi, 1))
     );
     let stem = dir.join(format!("{}-bars", p.id.to_lowercase()));
@@ -195,40 +210,41 @@ fn factor_table(md: &mut String, e: &Experiment, f: &Judged, ei: usize, order: &
     let _ = writeln!(md, "### {} over the unstated factors\n", p.id);
     let _ = writeln!(
         md,
-        "The first row is the reproduction's cell. Mean Total per team over every run (a run whose robots stopped with pucks left has a short Total: read it with the unfinished count); Δ = mean paired difference ({order}) over pairs where both finished; p Holm-adjusted; verdicts settled by the stability rule; unfinished = runs (hom/het) that did not deliver every puck, counted as slower by the sign test.\n"
+        "The first row is the reproduction's cell. Mean Total per team over every run (a run whose robots stopped with pucks left has a short Total: read it with the unfinished count); Δ = mean paired difference ({order}) over pairs where both finished; p Holm-adjusted; verdicts settled by the stability rule (a time verdict comes from the pairs where both finished only); unfinished = runs (hom/het) that did not deliver every puck; finishes more = the team that finished significantly more runs (McNemar's exact test, Holm-adjusted), `—` when neither.\n"
     );
-    let _ = writeln!(md, "| layout | sensing (m) | stop | claims | Total hom (s) | Total het (s) | Δ Total (s) | p | Total verdict | Δ completion (s) | p | Completion verdict | unfinished |");
+    let _ = writeln!(md, "| layout | sensing (m) | stop | claims | Total hom (s) | Total het (s) | Δ Total (s) | p | Total verdict | Δ completion (s) | p | Completion verdict | unfinished | finishes more |");
     let _ = writeln!(
         md,
-        "|---|---:|---|---|---:|---:|---:|---:|---|---:|---:|---|---:|"
+        "|---|---:|---|---|---:|---:|---:|---:|---|---:|---:|---|---:|---|"
     );
     for (ci_, c) in e.cells.iter().enumerate() {
         let l: Vec<&str> = FACTORS.iter().map(|k| c.label(k)).collect();
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} | {} |",
             l[0],
             l[1],
             l[2],
             l[3],
             f1(c.mean_total.0),
             f1(c.mean_total.1),
-            f1(c.total.t.diff),
+            f1(c.total.cmp.time.t.diff),
             pfmt(f.p_holm(ei, ci_, 0)),
             f.verdict(ei, ci_, 0).plain(),
-            f1(c.completion.t.diff),
+            f1(c.completion.cmp.time.t.diff),
             pfmt(f.p_holm(ei, ci_, 1)),
             f.verdict(ei, ci_, 1).plain(),
             if p.hom_faster {
-                c.completion.unfinished_a
+                c.completion.cmp.unfinished_a
             } else {
-                c.completion.unfinished_b
+                c.completion.cmp.unfinished_b
             },
             if p.hom_faster {
-                c.completion.unfinished_b
+                c.completion.cmp.unfinished_b
             } else {
-                c.completion.unfinished_a
+                c.completion.cmp.unfinished_a
             },
+            finisher(p.hom_faster, f.full.finishing(ei, ci_)),
         );
     }
     let _ = writeln!(md);
@@ -249,6 +265,16 @@ fn factor_table(md: &mut String, e: &Experiment, f: &Judged, ei: usize, order: &
     }
 }
 
+/// The team a finishing verdict names (the comparison's first team is the
+/// dissertation's faster one), or `—`.
+fn finisher(hom_first: bool, s: Side) -> &'static str {
+    match (s, hom_first) {
+        (Side::Neither, _) => "—",
+        (Side::A, true) | (Side::B, false) => "homogeneous",
+        _ => "heterogeneous",
+    }
+}
+
 /// The CLI's findings for one experiment (the reproduction's cell).
 pub fn findings(e: &Experiment, f: &Judged, ei: usize) -> Vec<Finding> {
     let Some(mi) = e.main_index() else {
@@ -262,11 +288,12 @@ pub fn findings(e: &Experiment, f: &Judged, ei: usize) -> Vec<Finding> {
         claim: format!("{}: {}", e.p.id, claim(e.p)),
         verdict: f.verdict(ei, mi, 0),
         evidence: format!(
-            "Total: {}, Holm p = {}; completion: {} (Holm p = {}); supported on Total in {sup} of {} factor cells{}",
-            c.total.method,
+            "Total: Wilcoxon on the {} pairs where both finished, Holm p = {}; completion: {} (Holm p = {}); finishes more: {}; supported on Total in {sup} of {} factor cells{}",
+            c.total.cmp.time.n,
             pfmt(f.p_holm(ei, mi, 0)),
             f.verdict(ei, mi, 1).plain(),
             pfmt(f.p_holm(ei, mi, 1)),
+            finisher(e.p.hom_faster, f.full.finishing(ei, mi)),
             e.cells.len(),
             f.decider(ei, 0).map_or(String::new(), |d| format!("; decided by {}", decider_text(&d)))
         ),
