@@ -42,7 +42,9 @@ fn compare_prints_a_ranking_and_keeps_files_with_out() {
         "e1-homogeneous, 2 robots",
         "max_priority, claims=global",
         "max_priority, claims=none",
-        "Holm-corrected over 2 comparison(s)",
+        // One robot runs the same with and without claims: identical
+        // times, no test; the 2-robot pair is the family's one test.
+        "Holm-corrected over 1 test,",
     ] {
         assert!(text.contains(want), "missing `{want}` in\n{text}");
     }

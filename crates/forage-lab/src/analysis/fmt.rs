@@ -9,6 +9,15 @@ pub const ALPHA: f64 = 0.05;
 /// The confidence level of every interval.
 pub const LEVEL: f64 = 0.95;
 
+/// `n` and the noun, plural unless `n` is 1: `1 test`, `3 tests`.
+pub fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 /// The confidence level as a report writes it: `95%`.
 pub fn level_pct() -> String {
     // Rounded to a tenth of a percent, so 0.95 reads 95, not 94.99999999999999.

@@ -2,7 +2,7 @@
 //! report's tables and method, and the plots.
 
 use super::analyse::{Analysis, Block, Measure, PairResult};
-use crate::analysis::fmt::{level_pct, pfmt, ALPHA, LEVEL};
+use crate::analysis::fmt::{count, level_pct, pfmt, ALPHA, LEVEL};
 use crate::analysis::paired::{Paired, Side};
 use crate::analysis::plot::{self, BarSeries, Curve};
 use crate::analysis::stats::{self, Summary};
@@ -97,8 +97,8 @@ pub fn render_text(an: &Analysis) -> String {
         let sig: Vec<&PairResult> = b.pairs.iter().filter(|p| p.significant()).collect();
         if b.arms.len() >= 2 {
             let family = format!(
-                "paired tests, Holm-corrected over {} test(s), {}% level",
-                an.tests,
+                "paired tests, Holm-corrected over {}, {}% level",
+                count(an.tests, "test"),
                 ALPHA * 100.0
             );
             if sig.is_empty() {
@@ -257,7 +257,8 @@ of the two finished, McNemar's exact test (the two-sided binomial test at 1/2) o
 with the mean difference and its t-based {level} interval on the same pairs; a run that did not finish has no time and \
 never decides a time verdict. Where a strategy did not finish most of its runs the report says so: its time verdict \
 rests on the few pairs where both finished. Every p-value (both verdicts of every pair) is Holm-corrected over all \
-{tests} test(s) of the report; a verdict is significant when its corrected p < {ALPHA}.\n"
+{} of the report; a verdict is significant when its corrected p < {ALPHA}.\n",
+        count(tests, "test")
     )
 }
 
