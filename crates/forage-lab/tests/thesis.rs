@@ -244,7 +244,7 @@ fn e5_factor_table_fits_each_cell() {
     // errors ~ 0.008).
     let e = &j.full.e5[ci];
     let at = |n: u64| e.sizes.iter().position(|&s| s == n).unwrap();
-    let times = |n: u64| -> Vec<f64> { e.completion[at(n)].iter().map(|o| o.1.time).collect() };
+    let times = |n: u64| -> Vec<f64> { e.completion[at(n)].iter().map(|o| o.value).collect() };
     let exact: f64 = times(6)
         .iter()
         .map(|&x| {

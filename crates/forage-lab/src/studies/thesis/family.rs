@@ -7,8 +7,12 @@ use super::cells::Labelled;
 use super::e5::E5;
 use super::teams::Experiment;
 use super::verdict::{deciding_factor, settle, verdict_of, Decider, Verdict};
+use crate::analysis::paired::Side;
 use crate::analysis::stats;
 use std::collections::BTreeMap;
+
+/// The measure index of a cell's finishing test in [`Family::p_holm`].
+pub const FINISHING: usize = 2;
 
 /// Every test of one seed set, with Holm's adjustment in each family.
 pub struct Family {
@@ -16,7 +20,9 @@ pub struct Family {
     /// E5 per factor cell, in plan order.
     pub e5: Vec<E5>,
     /// Adjusted p by (experiment, cell, measure) over every test (the
-    /// factor tables' family): measure 0 = Total, 1 = completion.
+    /// factor tables' family): measure 0 = Total's time test, 1 =
+    /// completion's, [`FINISHING`] = the finishing test (one per cell:
+    /// Total and completion share which runs finished).
     holm: BTreeMap<(usize, usize, usize), f64>,
     /// How many tests that correction covered.
     pub m: usize,
@@ -37,8 +43,10 @@ impl Family {
                 let c = &e.cells[c];
                 for (mi, t) in [&c.total, &c.completion].into_iter().enumerate() {
                     hk.push((ei, mi));
-                    hp.push(t.p);
+                    hp.push(t.p());
                 }
+                hk.push((ei, FINISHING));
+                hp.push(c.completion.cmp.finishing.p);
             }
         }
         let headline_m = hp.iter().filter(|p| !p.is_nan()).count();
@@ -49,8 +57,10 @@ impl Family {
             for (ci, c) in e.cells.iter().enumerate() {
                 for (mi, t) in [&c.total, &c.completion].into_iter().enumerate() {
                     keys.push((ei, ci, mi));
-                    ps.push(t.p);
+                    ps.push(t.p());
                 }
+                keys.push((ei, ci, FINISHING));
+                ps.push(c.completion.cmp.finishing.p);
             }
         }
         let adj = stats::holm(&ps);
@@ -91,6 +101,28 @@ impl Family {
         let c = &self.teams[e].cells[cell];
         let t = if measure == 0 { &c.total } else { &c.completion };
         verdict_of(t, self.p_holm(e, cell, measure))
+    }
+
+    /// Which team of experiment `e` finishes more runs in the headline
+    /// cell, by the headline family.
+    pub fn headline_finishing(&self, e: usize) -> Side {
+        let Some(ci) = self.teams[e].index_of(&self.headline) else {
+            return Side::Neither;
+        };
+        self.teams[e].cells[ci]
+            .completion
+            .cmp
+            .finishing_verdict(self.p_headline(e, FINISHING))
+    }
+
+    /// Which team of experiment `e` finishes more runs in `cell` (the
+    /// first of its comparison: the dissertation's faster team), if either
+    /// does significantly.
+    pub fn finishing(&self, e: usize, cell: usize) -> Side {
+        let c = &self.teams[e].cells[cell];
+        c.completion
+            .cmp
+            .finishing_verdict(self.p_holm(e, cell, FINISHING))
     }
 
     /// Every verdict of the family, keyed by (experiment, cell text,

@@ -27,7 +27,7 @@ pub use render::Finding;
 pub use verdict::Verdict;
 
 use super::{Experiment, Rendered, Settings, Study};
-use crate::analysis::stats::Obs;
+use crate::analysis::paired::Obs;
 use crate::engine::data::Data;
 use crate::engine::plan::{Group, Plan};
 use crate::engine::results::Manifest;
@@ -216,7 +216,8 @@ pub fn plan(opts: Options) -> Result<Plan, LabError> {
 pub fn too_few_seeds(n: u64, cells: usize) -> Option<String> {
     let alpha = plan::get().tests.alpha;
     let headline = plan::get().seeds.power.family as f64;
-    let factor = (cells * PUBLISHED.len() * 2) as f64;
+    // Per cell and experiment: one finishing test and two time tests.
+    let factor = (cells * PUBLISHED.len() * 3) as f64;
     let smallest = 2.0 * 0.5f64.powi(n.min(1000) as i32);
     let (h, f) = (smallest * headline, smallest * factor);
     if h >= alpha {
@@ -312,7 +313,7 @@ fn estimate_s(p: &Plan) -> f64 {
 
 /// `col` of each row as a possibly censored observation, by replicate:
 /// a run that did not deliver every puck did not finish.
-pub fn obs(data: &Data, rows: &[&Vec<String>], col: &str) -> Vec<(u64, Obs)> {
+pub fn obs(data: &Data, rows: &[&Vec<String>], col: &str) -> Vec<Obs> {
     let (Some(c), Some(rep), Some(end)) = (
         data.runs.col(col),
         data.runs.col("rep"),
@@ -322,13 +323,11 @@ pub fn obs(data: &Data, rows: &[&Vec<String>], col: &str) -> Vec<(u64, Obs)> {
     };
     rows.iter()
         .filter_map(|r| {
-            Some((
-                r[rep].parse().ok()?,
-                Obs {
-                    time: r[c].parse().ok()?,
-                    finished: r[end] == "all_delivered",
-                },
-            ))
+            Some(Obs {
+                rep: r[rep].parse().ok()?,
+                value: r[c].parse().ok()?,
+                finished: r[end] == "all_delivered",
+            })
         })
         .collect()
 }
@@ -463,9 +462,9 @@ mod tests {
     }
 
     /// The smallest exact p on n pairs is 2 / 2^n: at 4 seeds (0.125) no
-    /// verdict of the 16-test headline family can reach 0.05; at 10 (0.00195
-    /// x 16 = 0.031) it can, while the factor family (17 cells x 8 = 136
-    /// tests: 0.27) cannot; at 14 both can (1.2e-4 x 136 = 0.017).
+    /// verdict of the 12-test headline family can reach 0.05; at 10 (0.00195
+    /// x 12 = 0.023) it can, while the factor family (17 cells x 12 = 204
+    /// tests: 0.40) cannot; at 14 both can (1.2e-4 x 204 = 0.025).
     #[test]
     fn too_few_seeds_is_said_with_the_reason() {
         let w = too_few_seeds(4, 17).unwrap();
@@ -474,7 +473,7 @@ mod tests {
             "{w}"
         );
         let w = too_few_seeds(10, 17).unwrap();
-        assert!(w.contains("factor tables") && w.contains("136 tests"), "{w}");
+        assert!(w.contains("factor tables") && w.contains("204 tests"), "{w}");
         assert_eq!(too_few_seeds(14, 17), None);
     }
 }

@@ -19,7 +19,7 @@ pub const PATH: &str = "crates/forage-lab/src/studies/thesis/plan.toml";
 /// The SHA-256 of [`TEXT`] when its newest changelog entry was written. A
 /// test fails when they differ: a change to the plan must be a new version
 /// with a changelog entry, and this constant updated with it.
-pub const SHA256: &str = "507d9585bb4d2226bf408e479392f98c3ec215f1aae4cc54e700affbe2465e2d";
+pub const SHA256: &str = "57c0f92179414edc223be8a98f2dc294f6bf300e4ad0b6ed0403eca345fdeddb";
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -170,10 +170,10 @@ mod tests {
     fn the_plans_n_follows_from_its_pilot() {
         let p = get();
         let pw = &p.seeds.power;
-        // scipy.stats.norm.ppf(1 - 0.05 / 32) = 2.955166847497834,
+        // scipy.stats.norm.ppf(1 - 0.05 / 24) = 2.8652602385321346,
         // norm.ppf(0.9) = 1.2815515655446004.
-        let z = 2.955166847497834 + 1.2815515655446004;
-        assert_eq!(pw.family, 16);
+        let z = 2.8652602385321346 + 1.2815515655446004;
+        assert_eq!(pw.family, 12);
         assert_eq!((pw.effect, pw.power, p.tests.alpha), (0.05, 0.90, 0.05));
         for (e, cv) in &pw.pilot_cv {
             let n = ((z * cv / pw.effect).powi(2) / (3.0 / std::f64::consts::PI)).ceil() as u64;

@@ -109,16 +109,16 @@ pub fn analyse(data: &Data, reps: Option<(u64, u64)>) -> Vec<Experiment> {
                     .iter()
                     .zip(&c)
                     .zip(&n)
-                    .filter(|((t, _), _)| t.1.finished)
-                    .map(|((t, c), n)| t.1.time / (n * c.1.time))
+                    .filter(|((t, _), _)| t.finished)
+                    .map(|((t, c), n)| t.value / (n * c.value))
                     .collect();
                 stats::mean(&v)
             };
             let finished_mean = |rows: &[&Vec<String>], col: &str| {
                 let v: Vec<f64> = obs(data, rows, col)
                     .iter()
-                    .filter(|o| o.1.finished)
-                    .map(|o| o.1.time)
+                    .filter(|o| o.finished)
+                    .map(|o| o.value)
                     .collect();
                 (stats::mean(&v), v.len())
             };
@@ -159,8 +159,8 @@ fn team_detail(data: &Data, rows: &[&Vec<String>], published: &[f64]) -> TeamDet
         .collect();
     let fin: Vec<f64> = obs(data, rows, "completion_time_s")
         .iter()
-        .filter(|o| o.1.finished)
-        .map(|o| o.1.time)
+        .filter(|o| o.finished)
+        .map(|o| o.value)
         .collect();
     let delivered: f64 = data.values(rows, "delivered").iter().sum();
     let pucks: f64 = data.values(rows, "pucks").iter().sum();
