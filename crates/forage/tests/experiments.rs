@@ -216,10 +216,15 @@ fn thesis_quick_writes_every_file_and_valid_plots() {
         "e5-interference",
         "e5-total",
     ] {
-        assert_eq!(png_size(&out.join(format!("{stem}.png"))), (900, 540), "{stem}");
+        // The data area is 900 x 540; the legend widens it, wrapped
+        // category labels heighten it. SVG and PNG have one size.
+        let (w, h) = png_size(&out.join(format!("{stem}.png")));
+        assert!(w >= 900 && h >= 540, "{stem}: {w} x {h}");
         let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
         assert!(
-            svg.contains("<svg") && svg.contains("width=\"900\"") && svg.contains("height=\"540\""),
+            svg.contains("<svg")
+                && svg.contains(&format!("width=\"{w}\""))
+                && svg.contains(&format!("height=\"{h}\"")),
             "{stem}"
         );
         assert!(svg.trim_end().ends_with("</svg>"), "{stem}");

@@ -20,7 +20,7 @@ pub fn count(n: usize, noun: &str) -> String {
 
 /// The confidence level as a report writes it: `95%`.
 pub fn level_pct() -> String {
-    // Rounded to a tenth of a percent, so 0.95 reads 95, not 94.99999999999999.
+    // Rounded to a tenth of a percent: 95, not 94.99999999999999.
     format!("{}%", (LEVEL * 1000.0).round() / 10.0)
 }
 

@@ -206,6 +206,7 @@ pub fn logrank(a: &[Obs], b: &[Obs]) -> LogRank {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::fmt::LEVEL;
     use crate::analysis::stats::close;
 
     fn obs(ts: &[f64], finished: &[u8]) -> Vec<Obs> {
@@ -241,7 +242,7 @@ mod tests {
             close(*x, y, 1e-15);
         }
         assert_eq!((km.n, km.finished), (12, 7));
-        // scipy.stats.ecdf(CensoredData(...)).sf.confidence_interval(0.95, method="log-log")
+        // scipy.stats.ecdf(CensoredData(...)).sf.confidence_interval(LEVEL, method="log-log") with LEVEL = the lab's level
         let lo = [
             0.5389771805707412,
             0.4817149421953787,
@@ -260,14 +261,14 @@ mod tests {
             0.7058499692798322,
             0.6130623337263243,
         ];
-        for (b, (l, h)) in km.band(0.95).iter().zip(lo.iter().zip(hi)) {
+        for (b, (l, h)) in km.band(LEVEL).iter().zip(lo.iter().zip(hi)) {
             close(b.0, *l, 1e-12);
             close(b.1, h, 1e-12);
         }
         // Median: S first <= 1/2 at 15 (0.444). CI: the lower band reaches
         // 1/2 at 5 (0.482); the upper band never does -> unbounded.
         close(km.median(), 15.0, 0.0);
-        assert_eq!(km.median_ci(0.95), (5.0, f64::INFINITY));
+        assert_eq!(km.median_ci(LEVEL), (5.0, f64::INFINITY));
         // More than half unfinished: no median.
         let km = kaplan_meier(&obs(&[1., 2., 3.], &[1, 0, 0]));
         assert!(km.median().is_infinite());

@@ -28,13 +28,13 @@ pub fn sd(xs: &[f64]) -> f64 {
     variance(xs).sqrt()
 }
 
-/// A sample's summary: n, mean, sd and the t-based 95% interval of the mean.
+/// A sample's summary: n, mean, sd and the t-based interval of the mean.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Summary {
     pub n: usize,
     pub mean: f64,
     pub sd: f64,
-    /// Lower and upper ends of the 95% confidence interval of the mean
+    /// Lower and upper ends of the confidence interval of the mean
     /// (NaN for fewer than 2 values).
     pub ci_lo: f64,
     pub ci_hi: f64,
@@ -53,7 +53,8 @@ impl Summary {
     }
 }
 
-/// Summarises a sample with a `level` (e.g. 0.95) t interval for the mean.
+/// Summarises a sample with a `level` t interval for the mean (the
+/// reports use [`crate::analysis::fmt::LEVEL`]).
 pub fn summary(xs: &[f64], level: f64) -> Summary {
     let n = xs.len();
     let m = mean(xs);
@@ -83,7 +84,7 @@ pub struct Welch {
     pub df: f64,
     /// Two-sided p-value.
     pub p: f64,
-    /// 95% interval of the difference.
+    /// The 95% interval of the difference.
     pub ci_lo: f64,
     pub ci_hi: f64,
 }
@@ -135,7 +136,7 @@ pub fn welch(a: &[f64], b: &[f64]) -> Welch {
     }
 }
 
-/// Percentile bootstrap interval (`level`, e.g. 0.95) of mean(a) - mean(b),
+/// Percentile bootstrap interval (at `level`) of mean(a) - mean(b),
 /// with `resamples` resamples drawn from a ChaCha8 stream seeded by `seed`.
 pub fn bootstrap_diff_ci(a: &[f64], b: &[f64], resamples: usize, level: f64, seed: u64) -> (f64, f64) {
     if a.is_empty() || b.is_empty() || resamples == 0 {
@@ -174,6 +175,7 @@ pub fn percentile(sorted: &[f64], q: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::fmt::LEVEL;
     use crate::analysis::stats::close;
 
     #[test]
@@ -194,7 +196,7 @@ mod tests {
 
     #[test]
     fn t_interval_matches_scipy() {
-        let s = summary(&A, 0.95);
+        let s = summary(&A, LEVEL);
         assert_eq!(s.n, 10);
         close(s.mean, 19.37, 1e-12);
         close(s.sd, 1.2037441588643325, 1e-12);
@@ -222,11 +224,11 @@ mod tests {
 
     #[test]
     fn bootstrap_interval_brackets_the_difference_and_is_reproducible() {
-        let (lo, hi) = bootstrap_diff_ci(&A, &B, 4000, 0.95, 7);
+        let (lo, hi) = bootstrap_diff_ci(&A, &B, 4000, LEVEL, 7);
         let d = mean(&A) - mean(&B);
         assert!(lo < d && d < hi, "{lo} {d} {hi}");
         // Close to Welch's interval for samples this regular.
         assert!((lo - -4.28).abs() < 0.6 && (hi - -0.16).abs() < 0.6, "{lo} {hi}");
-        assert_eq!((lo, hi), bootstrap_diff_ci(&A, &B, 4000, 0.95, 7));
+        assert_eq!((lo, hi), bootstrap_diff_ci(&A, &B, 4000, LEVEL, 7));
     }
 }

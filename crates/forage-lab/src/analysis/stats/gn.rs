@@ -236,6 +236,7 @@ pub fn bootstrap_gn(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::fmt::LEVEL;
     use crate::analysis::stats::close;
 
     /// Three noisy runs per team size 1-16 around G = 0.05N / (1 + 0.1(N-1)
@@ -333,14 +334,14 @@ mod tests {
         let groups: Vec<(f64, Vec<f64>)> = (0..16)
             .map(|n| ((n + 1) as f64, GY[3 * n..3 * n + 3].to_vec()))
             .collect();
-        let ci = bootstrap_gn(&groups, Resample::Independent, 300, 0.95, 4).unwrap();
+        let ci = bootstrap_gn(&groups, Resample::Independent, 300, LEVEL, 4).unwrap();
         assert!(ci.resamples >= 290);
         // True optimum sqrt(1 + 0.9 / 0.02) = 6.78; fitted 6.67.
         assert!(ci.n_opt_lo < 6.67 && 6.78 < ci.n_opt_hi, "{ci:?}");
         assert!(ci.n_opt_lo > 4.0 && ci.n_opt_hi < 10.0, "{ci:?}");
         assert_eq!(
             Some(ci),
-            bootstrap_gn(&groups, Resample::Independent, 300, 0.95, 4)
+            bootstrap_gn(&groups, Resample::Independent, 300, LEVEL, 4)
         );
     }
 }

@@ -120,6 +120,7 @@ pub fn bootstrap_argmin_ci(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::fmt::LEVEL;
     use crate::analysis::stats::{close, percentile};
 
     #[test]
@@ -143,17 +144,20 @@ mod tests {
             .map(|(i, m)| noise.iter().map(|e| m + e * (1.0 + i as f64 * 0.1)).collect())
             .collect();
         for how in [Resample::Paired, Resample::Independent] {
-            let ci = bootstrap_argmin_ci(&groups, how, 2000, 0.95, 9).unwrap();
+            let ci = bootstrap_argmin_ci(&groups, how, 2000, LEVEL, 9).unwrap();
             assert_eq!(ci.best, 1);
             assert_eq!(ci.counts.iter().sum::<usize>(), 2000);
             assert_eq!((ci.counts[0], ci.counts[3]), (0, 0));
             assert!(ci.lo >= 1 && ci.hi <= 2 && ci.lo <= ci.hi, "{ci:?}");
-            assert_eq!(Some(ci.clone()), bootstrap_argmin_ci(&groups, how, 2000, 0.95, 9));
+            assert_eq!(
+                Some(ci.clone()),
+                bootstrap_argmin_ci(&groups, how, 2000, LEVEL, 9)
+            );
         }
         // A clear minimum gives a one-point interval.
         let groups = vec![vec![10.0, 11.0], vec![1.0, 2.0], vec![10.0, 12.0]];
-        let ci = bootstrap_argmin_ci(&groups, Resample::Independent, 100, 0.95, 1).unwrap();
+        let ci = bootstrap_argmin_ci(&groups, Resample::Independent, 100, LEVEL, 1).unwrap();
         assert_eq!((ci.lo, ci.hi, ci.best), (1, 1, 1));
-        assert!(bootstrap_argmin_ci(&[vec![], vec![1.0]], Resample::Paired, 10, 0.95, 1).is_none());
+        assert!(bootstrap_argmin_ci(&[vec![], vec![1.0]], Resample::Paired, 10, LEVEL, 1).is_none());
     }
 }

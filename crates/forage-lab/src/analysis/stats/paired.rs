@@ -24,7 +24,7 @@ pub struct PairedT {
     pub ci_hi: f64,
 }
 
-/// The paired t-test (SciPy's `ttest_rel`) with a `level` (e.g. 0.95)
+/// The paired t-test (SciPy's `ttest_rel`) with a `level`
 /// interval of the mean difference. NaN fields when the samples differ in
 /// length or have fewer than 2 pairs; differences with zero spread give
 /// p = 1 if their mean is 0, and p = 0 otherwise.
@@ -238,9 +238,8 @@ pub fn sign_test_p(k: usize, n: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::fmt::LEVEL;
     use crate::analysis::stats::close;
-
-    const LEVEL: f64 = 0.95;
 
     // Reference values below come from SciPy 1.17.1 (numpy 2), computed
     // offline; each test names the call.

@@ -2,7 +2,7 @@
 
 use super::analyse::{Analysis, ArmMeans, Interference};
 use super::{E5_MAX_TIME, SCALE};
-use crate::analysis::fmt::{fixed as f, pfmt};
+use crate::analysis::fmt::{fixed as f, level_pct, pfmt};
 use crate::analysis::paired::Side;
 use crate::analysis::plot::{self, Curve};
 use crate::analysis::stats::Summary;
@@ -95,7 +95,7 @@ fn plots(dir: &Path, a: &Analysis, md: &mut String) -> Result<(), LabError> {
         let cats: Vec<String> = e14.iter().map(|b| b.name.clone()).collect();
         plot::bar_chart(
             &dir.join("strategies-e1-e4"),
-            "E1-E4: completion time by strategy (mean, 95% CI)",
+            &format!("E1-E4: completion time by strategy (mean, {} CI)", level_pct()),
             &cats,
             &series,
             "completion time (simulated s)",
@@ -124,7 +124,7 @@ fn interference(
     let _ = writeln!(md, "G(N) is the team's delivery rate (pucks per simulated minute until the last delivery); G(N)/N the per-robot rate. \
 The fit is least squares of G(N) = aN / (1 + b(N-1) + c(N-1)²) over every run; N_opt = sqrt(1 + (1-b)/c) maximises it; its 95% \
 interval is a percentile bootstrap (500 resamples of the replicates, paired across team sizes when every size has every replicate). \
-N_opt = ∞ means the fitted G(N) still rises at the largest team. *Falls* tests that the per-robot rate at the largest team is below that of the smallest (Wilcoxon signed-rank on the replicates, the paired policy; Holm-corrected over strategies).\n");
+N_opt *none (still rising)* means the fitted G(N) still rises at the largest team. *Falls* tests that the per-robot rate at the largest team is below that of the smallest (Wilcoxon signed-rank on the replicates, the paired policy; Holm-corrected over strategies).\n");
     let _ = writeln!(md, "| Strategy | a (/min) | b | c | N_opt | 95% CI | per-robot rate, smallest → largest team (/min) | Falls: p (Holm) | |");
     let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---|");
     let mut curves = Vec::new();
@@ -154,12 +154,13 @@ N_opt = ∞ means the fitted G(N) still rises at the largest team. *Falls* tests
             pfmt(i.p_holm)
         );
         lines.push(format!(
-            "interference, {}: per-robot rate {} -> {} /min ({}, Holm p = {}); N_opt = {n_opt} {ci}",
+            "interference, {}: per-robot rate {} -> {} /min ({}, Holm p = {}); optimum team size {n_opt}, {} CI {ci}",
             i.arm,
             f(i.first_rate, 3),
             f(i.last_rate, 3),
             verdict.trim_matches('*'),
-            pfmt(i.p_holm)
+            pfmt(i.p_holm),
+            level_pct()
         ));
         curves.push(Curve {
             name: format!("{} (data)", i.arm),
@@ -178,7 +179,10 @@ N_opt = ∞ means the fitted G(N) still rises at the largest team. *Falls* tests
     let _ = writeln!(md);
     plot::curve_chart(
         &dir.join("strategies-gn"),
-        "E5: team delivery rate G(N) against team size (mean, 95% CI band)",
+        &format!(
+            "E5: team delivery rate G(N) against team size (mean, {} CI band)",
+            level_pct()
+        ),
         &curves,
         None,
         "robots",
@@ -203,13 +207,14 @@ N_opt = ∞ means the fitted G(N) still rises at the largest team. *Falls* tests
     Ok(())
 }
 
-/// An optimum team size: infinite when the fitted G(N) never turns down,
-/// "> 1000" when it turns so late that only the order matters.
+/// An optimum team size in words: "none" when the fitted G(N) never
+/// turns down, "beyond 1000" when it turns so late that only the order
+/// matters.
 fn n_fmt(x: f64) -> String {
     if x == f64::INFINITY {
-        "∞".into()
+        "none (still rising)".into()
     } else if x > 1000.0 {
-        "> 1000".into()
+        "beyond 1000".into()
     } else {
         f(x, 1)
     }
