@@ -69,6 +69,14 @@ macro_rules! id {
                 $name(index as u32)
             }
 
+            /// The id a user typed as a number: past any id there can be
+            /// it names none (`u32::MAX`, which a check refuses) rather
+            /// than wrapping round to a small one.
+            #[inline]
+            pub fn saturating(n: u64) -> $name {
+                $name(u32::try_from(n).unwrap_or(u32::MAX))
+            }
+
             /// Its index in its set (e.g. `world.robots.as_slice()[id.index()]`).
             #[inline]
             pub fn index(self) -> usize {

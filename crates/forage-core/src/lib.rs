@@ -10,8 +10,6 @@
 pub mod allocation;
 pub mod assignment;
 pub mod contacts;
-pub mod edit;
-pub mod events;
 pub mod fsa;
 pub mod geom;
 pub mod grid;

@@ -245,7 +245,7 @@ impl PuckGroup {
     /// How many pucks the group places.
     pub fn count(&self) -> usize {
         match &self.placement {
-            Placement::At(ps) => ps.len(),
+            Placement::At(ps) | Placement::Drawn { at: ps, .. } => ps.len(),
             Placement::Random { count, .. } => *count,
         }
     }
@@ -257,6 +257,10 @@ impl PuckGroup {
             Placement::Random { count, region } => Placement::Random {
                 count: *count,
                 region: region.translated(by),
+            },
+            Placement::Drawn { at, from } => Placement::Drawn {
+                at: at.iter().map(|&p| p + by).collect(),
+                from: from.translated(by),
             },
         };
         PuckGroup {
@@ -274,6 +278,13 @@ pub enum Placement {
     Random {
         count: usize,
         region: Region,
+    },
+    /// Random pucks already drawn (a scheduled event's, drawn when the
+    /// mission is built): at these positions, from the region `from`,
+    /// where a continuous mission respawns them.
+    Drawn {
+        at: Vec<Vec2>,
+        from: Region,
     },
 }
 
@@ -550,15 +561,20 @@ impl Default for AuctionParams {
     }
 }
 
-/// Something that happens at simulated time `at`.
+/// A change at simulated time `at`: one of the scenario's `[[events]]`
+/// (or, in a mission's schedule, the same with its random pucks drawn).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Event {
     pub at: f64,
-    pub action: EventAction,
+    pub change: Change,
 }
 
+/// A change to a mission: what a scenario's timed event does, and what a
+/// live change (the viewer's, the Python module's `inject`) does -- one
+/// vocabulary, checked by the same rules (`mission::change::rules`) and
+/// carried out by `mission::change::apply`.
 #[derive(Clone, Debug, PartialEq)]
-pub enum EventAction {
+pub enum Change {
     AddPucks(PuckGroup),
     AddObstacle(Obstacle),
     /// Robots of the team's body and FSA, placed around `near` without overlap.

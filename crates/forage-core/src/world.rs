@@ -265,6 +265,15 @@ pub fn describe(r: &Region) -> String {
     }
 }
 
+/// The positions of a group placed at given positions (fixed or already
+/// drawn), if it is.
+fn fixed(g: &PuckGroup) -> Option<&[Vec2]> {
+    match &g.placement {
+        Placement::At(ps) | Placement::Drawn { at: ps, .. } => Some(ps),
+        Placement::Random { .. } => None,
+    }
+}
+
 /// Tolerance for "bodies do not overlap" in metres.
 pub const OVERLAP_TOLERANCE: f64 = 1e-6;
 
@@ -339,7 +348,7 @@ impl World {
             })
             .collect();
         let all: Vec<&PuckGroup> = groups.iter().map(|(_, g)| g).collect();
-        w.add_puck_groups(&all, None, 0.0, &mut puck_rng)
+        w.add_puck_groups(&all, 0.0, &mut puck_rng)
             .map_err(|(k, detail)| BuildError::NoRoom {
                 what: format!("pucks[{}]", groups[k].0),
                 detail,
@@ -353,18 +362,13 @@ impl World {
         Ok(w)
     }
 
-    /// Adds a group of pucks at time `now`. `spawn` is the region they
-    /// respawn in (continuous missions) when it is not the group's own:
-    /// an event's random pucks are drawn up front and arrive at fixed
-    /// positions, but come back anywhere in the event's region.
-    pub fn add_pucks(
-        &mut self,
-        g: &PuckGroup,
-        spawn: Option<&Region>,
-        now: f64,
-        rng: &mut SimRng,
-    ) -> Result<(), String> {
-        self.add_puck_groups(&[g], spawn, now, rng).map_err(|(_, e)| e)
+    /// Adds a group of pucks at time `now`. In a continuous mission they
+    /// respawn in the region they were placed from: a random group's, a
+    /// drawn group's `from` (an event's random pucks are drawn up front and
+    /// arrive at fixed positions, but come back anywhere in the event's
+    /// region), or a fixed puck's own place.
+    pub fn add_pucks(&mut self, g: &PuckGroup, now: f64, rng: &mut SimRng) -> Result<(), String> {
+        self.add_puck_groups(&[g], now, rng).map_err(|(_, e)| e)
     }
 
     /// Adds groups of pucks at time `now`; on failure, which group and why.
@@ -372,18 +376,17 @@ impl World {
     fn add_puck_groups(
         &mut self,
         groups: &[&PuckGroup],
-        spawn: Option<&Region>,
         now: f64,
         rng: &mut SimRng,
     ) -> Result<(), (usize, String)> {
         // Pucks at given positions are not checked against the others, so
-        // groups of them only (a live `add_puck`, a saved session's events)
-        // skip indexing every puck on the ground: adding one puck costs the
-        // same however many there are.
-        if groups.iter().all(|g| matches!(g.placement, Placement::At(_))) {
+        // groups of them only (a live `add_puck`, a saved session's events,
+        // a scheduled event's drawn pucks) skip indexing every puck on the
+        // ground: adding one puck costs the same however many there are.
+        if groups.iter().all(|g| fixed(g).is_some()) {
             for g in groups {
-                if let Placement::At(ps) = &g.placement {
-                    self.push_pucks(g, ps, spawn, now);
+                if let Some(ps) = fixed(g) {
+                    self.push_pucks(g, ps, now);
                 }
             }
             return Ok(());
@@ -409,7 +412,7 @@ impl World {
                     && !taken.overlaps(p, g.radius, reach, None, 0.0)
             };
             let positions: Vec<Vec2> = match &g.placement {
-                Placement::At(ps) => ps.clone(),
+                Placement::At(ps) | Placement::Drawn { at: ps, .. } => ps.clone(),
                 Placement::Random { count, region } => {
                     let mut out = Vec::with_capacity(*count);
                     for n in 0..*count {
@@ -428,24 +431,24 @@ impl World {
                     out
                 }
             };
-            if matches!(g.placement, Placement::At(_)) {
+            if fixed(g).is_some() {
                 for (i, &pos) in positions.iter().enumerate() {
                     taken.insert(PuckId::new(self.pucks.len() + i), pos, g.radius);
                 }
             }
-            self.push_pucks(g, &positions, spawn, now);
+            self.push_pucks(g, &positions, now);
         }
         Ok(())
     }
 
     /// Adds group `g`'s pucks at `positions`, appearing at `now`, each with
-    /// where it respawns: `spawn` if given, else the group's random region,
-    /// else its own place.
-    fn push_pucks(&mut self, g: &PuckGroup, positions: &[Vec2], spawn: Option<&Region>, now: f64) {
-        let spawn = match (spawn, &g.placement) {
-            (Some(r), _) => Some(*r),
-            (None, Placement::Random { region, .. }) => Some(*region),
-            (None, Placement::At(_)) => None,
+    /// where it respawns: the region the group was placed from, else its
+    /// own place.
+    fn push_pucks(&mut self, g: &PuckGroup, positions: &[Vec2], now: f64) {
+        let spawn = match &g.placement {
+            Placement::Random { region, .. } => Some(*region),
+            Placement::Drawn { from, .. } => Some(*from),
+            Placement::At(_) => None,
         };
         if let Some(r) = spawn {
             self.spawns.push(r);

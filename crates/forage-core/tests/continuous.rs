@@ -9,7 +9,7 @@ use forage_core::id::KindId;
 use forage_core::id::PuckId;
 use forage_core::metrics::EndReason;
 use forage_core::respawn;
-use forage_core::scenario::{Event, EventAction, MissionMode, Placement, Scenario, TeamKind};
+use forage_core::scenario::{Change, Event, MissionMode, Placement, Scenario, TeamKind};
 use forage_core::world::PuckState;
 use forage_core::Simulation;
 
@@ -138,7 +138,7 @@ fn step_change(redraw: bool, seed: u64) -> Scenario {
     sc.max_time = 800.0;
     sc.events.push(Event {
         at: 100.0,
-        action: EventAction::SetKindFractions {
+        change: Change::SetKindFractions {
             fractions: vec![0.8, 0.2],
             redraw,
         },
@@ -201,7 +201,7 @@ fn a_fixed_puck_whose_spot_is_covered_respawns_at_the_nearest_clear_spot() {
     sc.max_time = 200.0;
     sc.events.push(Event {
         at: 0.0,
-        action: EventAction::AddObstacle(forage_core::geom::Obstacle::Rect {
+        change: Change::AddObstacle(forage_core::geom::Obstacle::Rect {
             rect: Rect {
                 min: Vec2::new(0.0, 8.0),
                 max: Vec2::new(14.0, 14.0),

@@ -5,7 +5,7 @@ mod common;
 
 use forage_core::geom::Vec2;
 use forage_core::id::RobotId;
-use forage_core::scenario::{Claims, Event, EventAction, TeamKind};
+use forage_core::scenario::{Change, Claims, Event, TeamKind};
 use forage_core::{Report, Scenario, Simulation};
 
 fn json(sc: &Scenario) -> String {
@@ -23,7 +23,7 @@ fn busy(seed: u64, team: TeamKind, claims: Claims) -> Scenario {
     sc.events = vec![
         Event {
             at: 20.0,
-            action: EventAction::AddPucks(forage_core::scenario::PuckGroup {
+            change: Change::AddPucks(forage_core::scenario::PuckGroup {
                 placement: forage_core::scenario::Placement::Random {
                     count: 2,
                     region: forage_core::geom::Region::Rect {
@@ -38,14 +38,14 @@ fn busy(seed: u64, team: TeamKind, claims: Claims) -> Scenario {
         },
         Event {
             at: 30.0,
-            action: EventAction::AddRobots {
+            change: Change::AddRobots {
                 count: 1,
                 near: Vec2::new(9.0, 8.0),
             },
         },
         Event {
             at: 45.0,
-            action: EventAction::FailRobot { robot: RobotId(1) },
+            change: Change::FailRobot { robot: RobotId(1) },
         },
     ];
     sc

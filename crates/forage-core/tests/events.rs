@@ -7,7 +7,7 @@ use forage_core::fsa::Behaviour;
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::id::{PuckId, RobotId};
 use forage_core::metrics::EndReason;
-use forage_core::scenario::{Event, EventAction, Placement, Scenario, TeamKind};
+use forage_core::scenario::{Change, Event, Placement, Scenario, TeamKind};
 use forage_core::world::PuckState;
 use forage_core::Simulation;
 
@@ -35,11 +35,11 @@ fn added_pucks_appear_on_time_and_are_delivered() {
         sc.events = vec![
             Event {
                 at: t,
-                action: EventAction::AddPucks(pucks_at(0, &[(8.0, 8.0), (12.0, 10.0), (6.0, 11.0)])),
+                change: Change::AddPucks(pucks_at(0, &[(8.0, 8.0), (12.0, 10.0), (6.0, 11.0)])),
             },
             Event {
                 at: t,
-                action: EventAction::AddPucks(forage_core::scenario::PuckGroup {
+                change: Change::AddPucks(forage_core::scenario::PuckGroup {
                     placement: Placement::Random {
                         count: 2,
                         region: Region::Rect {
@@ -114,7 +114,7 @@ fn an_obstacle_dropped_on_robots_and_pucks_pushes_them_out() {
         };
         sc.events.push(Event {
             at: 0.0,
-            action: EventAction::AddObstacle(block),
+            change: Change::AddObstacle(block),
         });
         let mut sim = Simulation::new(sc).unwrap();
         let covered = sim
@@ -199,7 +199,7 @@ fn an_obstacle_dropped_mid_mission_pushes_out_what_it_covers() {
         for o in [on_robot, on_puck] {
             sc.events.push(Event {
                 at: t,
-                action: EventAction::AddObstacle(o),
+                change: Change::AddObstacle(o),
             });
         }
         let mut sim = Simulation::new(sc).unwrap();
@@ -239,7 +239,7 @@ fn an_obstacle_grazing_a_robot_nudges_it_only_a_little() {
     };
     sc.events.push(Event {
         at: 0.0,
-        action: EventAction::AddObstacle(graze),
+        change: Change::AddObstacle(graze),
     });
     let mut sim = Simulation::new(sc).unwrap();
     assert_eq!(sim.world().robots[RobotId(0)].pos, start);
@@ -260,7 +260,7 @@ fn added_robots_join_and_deliver() {
         let near = Vec2::new(9.0, 8.0);
         sc.events.push(Event {
             at: t,
-            action: EventAction::AddRobots { count: 2, near },
+            change: Change::AddRobots { count: 2, near },
         });
         let mut sim = Simulation::new(sc).unwrap();
         let mut c = Checker::new(&sim);
@@ -310,7 +310,7 @@ fn added_robots_specialise_by_id() {
     sc.robots.switch = forage_core::scenario::Switch::Never;
     sc.events.push(Event {
         at: 5.0,
-        action: EventAction::AddRobots {
+        change: Change::AddRobots {
             count: 2,
             near: Vec2::new(9.0, 8.0),
         },

@@ -6,7 +6,7 @@ mod common;
 use common::{first_carry, run_checked};
 use forage_core::id::{PuckId, RobotId};
 use forage_core::metrics::EndReason;
-use forage_core::scenario::{Claims, Event, EventAction, Scenario, TeamKind};
+use forage_core::scenario::{Change, Claims, Event, Scenario, TeamKind};
 use forage_core::world::PuckState;
 use forage_core::Simulation;
 
@@ -26,7 +26,7 @@ fn fail_a_carrier(sc: &Scenario) -> (RobotId, PuckId, f64, Simulation) {
     let mut sc = sc.clone();
     sc.events.push(Event {
         at,
-        action: EventAction::FailRobot { robot },
+        change: Change::FailRobot { robot },
     });
     let mut sim = Simulation::new(sc).unwrap();
     // The rerun is the same mission up to the event.
@@ -123,7 +123,7 @@ fn a_failed_claimer_releases_its_claim() {
     let mut sc = sc;
     sc.events.push(Event {
         at,
-        action: EventAction::FailRobot { robot },
+        change: Change::FailRobot { robot },
     });
     let mut sim = Simulation::new(sc).unwrap();
     while sim.time() < at - 1e-9 {
@@ -146,7 +146,7 @@ fn no_robot_left_ends_the_mission() {
     for robot in 0..4u32 {
         sc.events.push(Event {
             at: 10.0 + robot as f64,
-            action: EventAction::FailRobot {
+            change: Change::FailRobot {
                 robot: RobotId(robot),
             },
         });
@@ -167,7 +167,7 @@ fn no_robot_left_ends_the_mission() {
     for robot in [1, 1, 9] {
         sc.events.push(Event {
             at: 1.0,
-            action: EventAction::FailRobot {
+            change: Change::FailRobot {
                 robot: RobotId(robot),
             },
         });
@@ -193,7 +193,7 @@ fn a_carrier_failing_inside_the_home() {
         let mut sc = sc;
         sc.events.push(Event {
             at,
-            action: EventAction::FailRobot {
+            change: Change::FailRobot {
                 robot: RobotId::new(first.robot),
             },
         });

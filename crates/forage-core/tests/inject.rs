@@ -3,11 +3,11 @@
 mod common;
 
 use common::{mission, pucks_at};
-use forage_core::edit::EditError;
 use forage_core::geom::Vec2;
 use forage_core::id::{PuckId, RobotId};
 use forage_core::metrics::EndReason;
-use forage_core::scenario::{EventAction, TeamKind};
+use forage_core::mission::change::ChangeError;
+use forage_core::scenario::{Change, TeamKind};
 use forage_core::Simulation;
 
 #[test]
@@ -15,7 +15,7 @@ fn a_puck_dropped_after_the_end_reopens_the_mission_and_is_delivered() {
     let mut sim = Simulation::new(mission(2, &[3], false, TeamKind::Homogeneous, 4)).unwrap();
     let first = sim.run();
     assert_eq!(first.mission.end_reason, EndReason::AllDelivered);
-    sim.inject(EventAction::AddPucks(pucks_at(0, &[(12.0, 12.0)])))
+    sim.inject(Change::AddPucks(pucks_at(0, &[(12.0, 12.0)])))
         .unwrap();
     assert_eq!(sim.ended(), None, "the mission resumes");
     let r = sim.run();
@@ -32,13 +32,13 @@ fn a_puck_dropped_after_the_end_reopens_the_mission_and_is_delivered() {
 fn bad_injections_are_refused_and_change_nothing() {
     let mut sim = Simulation::new(mission(2, &[3], false, TeamKind::Homogeneous, 4)).unwrap();
     let before = sim.world().pucks.len();
-    let outside = sim.inject(EventAction::AddPucks(pucks_at(0, &[(40.0, 12.0)])));
-    assert_eq!(outside, Err(EditError::OutsideArena(Vec2::new(40.0, 12.0))));
+    let outside = sim.inject(Change::AddPucks(pucks_at(0, &[(40.0, 12.0)])));
+    assert_eq!(outside, Err(ChangeError::OutsideArena(Vec2::new(40.0, 12.0))));
     assert_eq!(
         outside.unwrap_err().to_string(),
         "(40.00, 12.00) is outside the arena"
     );
-    let kind = sim.inject(EventAction::AddPucks(pucks_at(5, &[(10.0, 12.0)])));
+    let kind = sim.inject(Change::AddPucks(pucks_at(5, &[(10.0, 12.0)])));
     assert_eq!(
         kind.unwrap_err().to_string(),
         "there is no kind 5; kinds are 0..1"
@@ -46,12 +46,12 @@ fn bad_injections_are_refused_and_change_nothing() {
     let mut heavy = pucks_at(0, &[(10.0, 12.0)]);
     heavy.size = 9.0;
     assert!(sim
-        .inject(EventAction::AddPucks(heavy))
+        .inject(Change::AddPucks(heavy))
         .unwrap_err()
         .to_string()
         .contains("capacity"));
     assert!(sim
-        .inject(EventAction::FailRobot { robot: RobotId(9) })
+        .inject(Change::FailRobot { robot: RobotId(9) })
         .unwrap_err()
         .to_string()
         .contains("no robot 9"));
@@ -59,7 +59,7 @@ fn bad_injections_are_refused_and_change_nothing() {
 }
 
 /// `Simulation::inject` is the one check of a live change: each refusal is
-/// its own `EditError`, with the message the viewer and Python show, and
+/// its own `ChangeError`, with the message the viewer and Python show, and
 /// leaves the mission exactly as it was.
 #[test]
 fn every_refusal_is_typed_and_changes_nothing() {
@@ -74,14 +74,14 @@ fn every_refusal_is_typed_and_changes_nothing() {
             max: Vec2::new(22.0, 22.0),
         },
     };
-    assert_eq!(sim.inject(EventAction::AddObstacle(wall)), Ok(None));
-    assert_eq!(sim.inject(EventAction::FailRobot { robot: RobotId(1) }), Ok(None));
+    assert_eq!(sim.inject(Change::AddObstacle(wall)), Ok(None));
+    assert_eq!(sim.inject(Change::FailRobot { robot: RobotId(1) }), Ok(None));
     let before = format!("{:?}", sim.world());
-    let puck = |x: f64, y: f64| EventAction::AddPucks(pucks_at(0, &[(x, y)]));
+    let puck = |x: f64, y: f64| Change::AddPucks(pucks_at(0, &[(x, y)]));
     let mut flat = pucks_at(0, &[(10.0, 10.0)]);
     flat.radius = 0.0;
     let circle = |x: f64, y: f64, radius: f64| {
-        EventAction::AddObstacle(Obstacle::Circle {
+        Change::AddObstacle(Obstacle::Circle {
             centre: Vec2::new(x, y),
             radius,
         })
@@ -89,45 +89,45 @@ fn every_refusal_is_typed_and_changes_nothing() {
     let cases = [
         (
             puck(f64::NAN, 3.0),
-            EditError::PositionNotANumber,
+            ChangeError::PositionNotANumber,
             "the puck position is not a number",
         ),
         (
-            EventAction::AddPucks(flat),
-            EditError::PuckNotPositive,
+            Change::AddPucks(flat),
+            ChangeError::PuckNotPositive,
             "puck radius and size must be greater than 0",
         ),
         (
             puck(21.0, 21.0),
-            EditError::InsideObstacle(Vec2::new(21.0, 21.0)),
+            ChangeError::InsideObstacle(Vec2::new(21.0, 21.0)),
             "(21.00, 21.00) is inside an obstacle",
         ),
         (
             circle(30.5, 15.0, 1.0),
-            EditError::BadObstacle,
+            ChangeError::BadObstacle,
             "an obstacle must have a positive size and lie inside the arena",
         ),
         (
             circle(10.0, 15.0, 0.0),
-            EditError::BadObstacle,
+            ChangeError::BadObstacle,
             "an obstacle must have a positive size and lie inside the arena",
         ),
         (
             circle(15.5, 3.0, 1.0),
-            EditError::ObstacleOverHome,
+            ChangeError::ObstacleOverHome,
             "an obstacle must not cover a home",
         ),
         (
-            EventAction::FailRobot { robot: RobotId(1) },
-            EditError::RobotFailed(RobotId(1)),
+            Change::FailRobot { robot: RobotId(1) },
+            ChangeError::RobotFailed(RobotId(1)),
             "fail_robot: robot 1 has already failed",
         ),
         (
-            EventAction::SetKindFractions {
+            Change::SetKindFractions {
                 fractions: vec![0.5],
                 redraw: true,
             },
-            EditError::KindFractions { kinds: 1 },
+            ChangeError::KindFractions { kinds: 1 },
             "kind fractions must be 1 numbers in [0, 1] summing to 1",
         ),
     ];
@@ -149,7 +149,7 @@ fn every_refusal_is_typed_and_changes_nothing() {
     let mut sim = Simulation::new(sc).unwrap();
     assert_eq!(sim.run().mission.end_reason, EndReason::MaxTime);
     let e = sim.inject(puck(10.0, 10.0)).unwrap_err();
-    assert_eq!(e, EditError::Ended(EndReason::MaxTime));
+    assert_eq!(e, ChangeError::Ended(EndReason::MaxTime));
     assert_eq!(
         e.to_string(),
         "the mission has ended (max_time); restart to run it again"
@@ -180,7 +180,7 @@ fn an_obstacle_that_traps_a_robot_is_added_with_a_warning() {
             max: Vec2::new(3.99, 2.9),
         },
     };
-    let warning = sim.inject(EventAction::AddObstacle(slab)).unwrap();
+    let warning = sim.inject(Change::AddObstacle(slab)).unwrap();
     assert_eq!(warning.as_deref(), Some("robot 0 is trapped by the new obstacle"));
     assert_eq!(sim.world().obstacles.as_slice(), [slab]);
     assert!(

@@ -16,7 +16,7 @@ use forage_core::id::KindId;
 use forage_core::id::RobotId;
 use forage_core::metrics::EndReason;
 use forage_core::scenario::{
-    defaults, Claims, Contacts, Event, EventAction, Kinematics, MissionMode, Placement, PuckGroup, Scenario,
+    defaults, Change, Claims, Contacts, Event, Kinematics, MissionMode, Placement, PuckGroup, Scenario,
     Shape, Switch, TeamKind,
 };
 use forage_core::Simulation;
@@ -239,13 +239,13 @@ fn build(p: &Params) -> Scenario {
         }
         sc.events.push(Event {
             at,
-            action: EventAction::SetKindFractions { fractions, redraw },
+            change: Change::SetKindFractions { fractions, redraw },
         });
     }
     if let Some((at, robot)) = p.fail {
         sc.events.push(Event {
             at: (at * 10.0).round() / 10.0,
-            action: EventAction::FailRobot {
+            change: Change::FailRobot {
                 robot: RobotId::new(robot % p.robots),
             },
         });
@@ -253,13 +253,13 @@ fn build(p: &Params) -> Scenario {
     if let Some((at, o)) = &p.add_obstacle {
         sc.events.push(Event {
             at: *at,
-            action: EventAction::AddObstacle(to_obstacle(o)),
+            change: Change::AddObstacle(to_obstacle(o)),
         });
     }
     if let Some((at, count)) = p.add_pucks {
         sc.events.push(Event {
             at,
-            action: EventAction::AddPucks(PuckGroup {
+            change: Change::AddPucks(PuckGroup {
                 kind: KindId(0),
                 shape: Shape::Square,
                 size: 1.0,

@@ -10,7 +10,7 @@ mod common;
 use common::{mission, pucks_at};
 use forage_core::id::RobotId;
 use forage_core::log::{Event, Logged};
-use forage_core::scenario::{Claims, EventAction, TeamKind, Tiles};
+use forage_core::scenario::{Change, Claims, TeamKind, Tiles};
 use forage_core::sim::PARALLEL_MIN_ROBOTS;
 use forage_core::Simulation;
 
@@ -36,7 +36,7 @@ fn each_robots_events_add_up_to_its_counters() {
         sc.allocation.claims = claims;
         sc.events = vec![forage_core::scenario::Event {
             at: 60.0,
-            action: EventAction::FailRobot { robot: RobotId(2) },
+            change: Change::FailRobot { robot: RobotId(2) },
         }];
         let (sim, log) = run_kept(Simulation::new(sc).unwrap(), 40_000);
         let rep = sim.report();
@@ -121,9 +121,9 @@ fn a_live_change_belongs_to_the_step_that_runs_next() {
     let mut sim = Simulation::new(mission(2, &[3], false, TeamKind::Homogeneous, 4)).unwrap();
     sim.advance(10);
     let cursor = sim.log().cursor();
-    sim.inject(EventAction::AddPucks(pucks_at(0, &[(12.0, 12.0)])))
+    sim.inject(Change::AddPucks(pucks_at(0, &[(12.0, 12.0)])))
         .unwrap();
-    sim.inject(EventAction::FailRobot { robot: RobotId(1) }).unwrap();
+    sim.inject(Change::FailRobot { robot: RobotId(1) }).unwrap();
     let (new, missed) = sim.log().since(cursor);
     assert_eq!(missed, 0);
     let new = new.to_vec();

@@ -7,7 +7,7 @@ use forage_core::fsa::Behaviour;
 use forage_core::id::PuckId;
 use forage_core::id::RobotId;
 use forage_core::metrics::EndReason;
-use forage_core::scenario::{Claims, Event, EventAction, Scenario, Switch, TeamKind};
+use forage_core::scenario::{Change, Claims, Event, Scenario, Switch, TeamKind};
 use forage_core::world::PuckState;
 use forage_core::Simulation;
 
@@ -37,14 +37,14 @@ fn scenarios() -> Vec<(&'static str, Scenario)> {
     failing.robots.switch = Switch::WhenExhausted;
     failing.events.push(Event {
         at: 12.0,
-        action: EventAction::FailRobot { robot: RobotId(3) },
+        change: Change::FailRobot { robot: RobotId(3) },
     });
     v.push(("het with a failure", failing));
     let mut stalled = common::arena_mission(20.0, 18.0, 2, &[3, 3], true, TeamKind::Heterogeneous, 7);
     stalled.robots.switch = Switch::Never;
     stalled.events.push(Event {
         at: 0.0,
-        action: EventAction::FailRobot { robot: RobotId(1) },
+        change: Change::FailRobot { robot: RobotId(1) },
     });
     v.push(("stalled", stalled));
     for (_, sc) in &mut v {

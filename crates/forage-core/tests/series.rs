@@ -5,7 +5,7 @@
 mod common;
 
 use forage_core::id::{KindId, RobotId};
-use forage_core::scenario::{Claims, Event, EventAction, Scenario, Switch, TeamKind};
+use forage_core::scenario::{Change, Claims, Event, Scenario, Switch, TeamKind};
 use forage_core::series::Series;
 use forage_core::world::PuckState;
 use forage_core::{Report, Simulation};
@@ -29,11 +29,11 @@ fn eventful(seed: u64, team: TeamKind, claims: Claims) -> Scenario {
     sc.max_time = 900.0;
     sc.events.push(Event {
         at: 15.0,
-        action: EventAction::FailRobot { robot: RobotId(1) },
+        change: Change::FailRobot { robot: RobotId(1) },
     });
     sc.events.push(Event {
         at: 40.0,
-        action: EventAction::AddPucks(common::pucks_at(1, &[(10.0, 9.0), (12.0, 9.0)])),
+        change: Change::AddPucks(common::pucks_at(1, &[(10.0, 9.0), (12.0, 9.0)])),
     });
     sc
 }

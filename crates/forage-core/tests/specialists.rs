@@ -7,7 +7,7 @@ mod common;
 use common::run_checked;
 use forage_core::id::{KindId, RobotId};
 use forage_core::metrics::EndReason;
-use forage_core::scenario::{Event, EventAction, Scenario, Switch, TeamKind};
+use forage_core::scenario::{Change, Event, Scenario, Switch, TeamKind};
 use forage_core::world::PuckState;
 use forage_core::{Report, Simulation};
 
@@ -159,7 +159,7 @@ fn a_kind_nobody_may_take_stalls_the_mission() {
         sc.max_time = 3000.0;
         sc.events.push(Event {
             at: 0.0,
-            action: EventAction::FailRobot { robot: RobotId(1) },
+            change: Change::FailRobot { robot: RobotId(1) },
         });
         let mut sim = Simulation::new(sc).unwrap();
         run_checked(&mut sim, usize::MAX);

@@ -9,7 +9,7 @@ mod common;
 use forage_core::fsa::{self, Behaviour, StopRule};
 use forage_core::id::RobotId;
 use forage_core::metrics::EndReason;
-use forage_core::scenario::{EventAction, Scenario, Switch, TeamKind};
+use forage_core::scenario::{Change, Scenario, Switch, TeamKind};
 use forage_core::world::PuckState;
 use forage_core::Simulation;
 
@@ -115,7 +115,7 @@ fn a_new_puck_wakes_a_global_robot_but_not_a_local_one() {
         }
         let base = sim.world().robots[RobotId(0)].base;
         let g = common::pucks_at(0, &[(base.x + 4.0, base.y + 3.0)]);
-        sim.inject(EventAction::AddPucks(g)).unwrap();
+        sim.inject(Change::AddPucks(g)).unwrap();
         let (_, resumed) = run(&mut sim);
         let rep = sim.report();
         match stop {

@@ -6,10 +6,10 @@
 use crate::allocator::{step_holding_gil, PyAllocator, Shared};
 use crate::scenario::Scenario;
 use crate::{json_loads, scenario_error};
-use forage_core::edit::{rect_obstacle, Edit};
 use forage_core::geom::{Obstacle, Vec2};
-use forage_core::id::Id;
-use forage_core::scenario::Strategy;
+use forage_core::id::{Id, KindId, RobotId};
+use forage_core::mission::change::rect_obstacle;
+use forage_core::scenario::{Change, Strategy};
 use forage_core::world::PuckState;
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
@@ -389,7 +389,7 @@ impl Simulation {
                 .map(|v| v.extract::<(f64, f64)>().map(|(x, y)| Vec2::new(x, y)))
                 .transpose()
         };
-        let edit = match event {
+        let change = match event {
             "add_puck" => {
                 let (Some(kind), Some(x), Some(y)) = (get("kind")?, num("x")?, num("y")?) else {
                     return Err(PyTypeError::new_err("add_puck needs kind, x and y"));
@@ -399,8 +399,9 @@ impl Simulation {
                         .sim
                         .world()
                         .kinds
-                        .iter()
-                        .position(|k| *k == name)
+                        .iter_ids()
+                        .find(|(_, k)| **k == name)
+                        .map(|(k, _)| k)
                         .ok_or_else(|| {
                             PyValueError::new_err(format!(
                                 "there is no kind `{}`; kinds are {}",
@@ -408,16 +409,16 @@ impl Simulation {
                                 self.sim.world().kinds.as_slice().join(", ")
                             ))
                         })?,
-                    Err(_) => kind.extract::<usize>().map_err(|_| {
+                    Err(_) => KindId::saturating(kind.extract::<u64>().map_err(|_| {
                         PyTypeError::new_err("add_puck: kind is a kind index (int) or name (str)")
-                    })?,
+                    })?),
                 };
-                Edit::AddPuck { kind, x, y }
+                Change::add_puck(self.sim.scenario(), kind, Vec2::new(x, y))
             }
             "add_obstacle" => match (point("min")?, point("max")?, point("centre")?, num("radius")?) {
-                (Some(a), Some(b), None, None) => Edit::AddObstacle(rect_obstacle(a, b)),
+                (Some(a), Some(b), None, None) => Change::AddObstacle(rect_obstacle(a, b)),
                 (None, None, Some(centre), Some(radius)) => {
-                    Edit::AddObstacle(Obstacle::Circle { centre, radius })
+                    Change::AddObstacle(Obstacle::Circle { centre, radius })
                 }
                 _ => {
                     return Err(PyTypeError::new_err(
@@ -429,13 +430,15 @@ impl Simulation {
                 let Some(r) = get("robot")? else {
                     return Err(PyTypeError::new_err("fail_robot needs robot"));
                 };
-                Edit::FailRobot(
-                    r.extract::<usize>()
-                        .map_err(|_| PyTypeError::new_err("fail_robot: robot is a robot id (int >= 0)"))?,
-                )
+                let robot = r
+                    .extract::<u64>()
+                    .map_err(|_| PyTypeError::new_err("fail_robot: robot is a robot id (int >= 0)"))?;
+                Change::FailRobot {
+                    robot: RobotId::saturating(robot),
+                }
             }
         };
-        match self.sim.apply_edit(&edit) {
+        match self.sim.inject(change) {
             Ok(None) => Ok(()),
             // Applied: a warning, not an error (the change was made).
             Ok(Some(warning)) => {

@@ -16,7 +16,7 @@
 //!
 //! Documented in `docs/scenario-format.md` ("Size limits").
 
-use forage_core::scenario::{EventAction, Placement, Scenario};
+use forage_core::scenario::{Change, Placement, Scenario};
 use forage_core::world::{Puck, Robot};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -139,12 +139,12 @@ impl Cost {
         let mut pucks = group_pucks * tiles;
         let mut obstacles = sc.obstacles.len() as f64 * tiles;
         for e in &sc.events {
-            match &e.action {
-                EventAction::AddPucks(g) => pucks += placed(&g.placement),
-                EventAction::AddRobots { count, .. } => robots += *count as f64,
-                EventAction::AddObstacle(_) => obstacles += 1.0,
+            match &e.change {
+                Change::AddPucks(g) => pucks += placed(&g.placement),
+                Change::AddRobots { count, .. } => robots += *count as f64,
+                Change::AddObstacle(_) => obstacles += 1.0,
                 // A step change re-draws pucks' kinds: no new pucks.
-                EventAction::FailRobot { .. } | EventAction::SetKindFractions { .. } => {}
+                Change::FailRobot { .. } | Change::SetKindFractions { .. } => {}
             }
         }
         let homes = sc.homes.len() as f64 * tiles;
@@ -311,7 +311,7 @@ impl Cost {
 
 fn placed(p: &Placement) -> f64 {
     match p {
-        Placement::At(ps) => ps.len() as f64,
+        Placement::At(ps) | Placement::Drawn { at: ps, .. } => ps.len() as f64,
         Placement::Random { count, .. } => *count as f64,
     }
 }

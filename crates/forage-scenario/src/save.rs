@@ -4,10 +4,8 @@
 //! while the mission ran added as an `[[events]]` entry at the simulated
 //! time it was made.
 
-use forage_core::edit::{puck_look, Edit};
-use forage_core::geom::Obstacle;
-use forage_core::id::KindId;
-use forage_core::scenario::Scenario;
+use forage_core::geom::{Obstacle, Region, Vec2};
+use forage_core::scenario::{Change, Placement, Scenario};
 
 /// The largest seed a file can hold: a scenario file's seed is a TOML
 /// integer, and TOML integers stop at `i64::MAX`.
@@ -24,16 +22,16 @@ pub fn check_seed(seed: u64) -> Result<(), String> {
 }
 
 /// `text` (the scenario file `sc` was read from, named `origin` in
-/// messages) with its seed set to `sc.seed` and `edits` -- (time, change),
-/// in the order they were made -- as `[[events]]`, placed before the file's
-/// own: an event at the same time as one of the file's fires in file order,
+/// messages) with its seed set to `sc.seed` and `changes` -- (time,
+/// change), in the order they were made -- as `[[events]]`, placed before
+/// the file's own: an event at the same time as one of the file's fires in file order,
 /// and a live change was made before the file's events due at that time
 /// fired. Read back, it gives `sc` with those events (a test checks this).
 pub fn session_toml(
     text: &str,
     origin: &str,
     sc: &Scenario,
-    edits: &[(f64, Edit)],
+    changes: &[(f64, Change)],
 ) -> Result<String, String> {
     let mut doc: toml_edit::DocumentMut = text
         .parse()
@@ -41,39 +39,8 @@ pub fn session_toml(
     check_seed(sc.seed)?;
     doc["seed"] = toml_edit::value(sc.seed as i64); // at most MAX_SEED: checked
     let mut added = Vec::new();
-    for (at, edit) in edits {
-        let action = match *edit {
-            Edit::AddPuck { kind, x, y } => {
-                let (shape, size, radius) = puck_look(sc, KindId::new(kind));
-                let kind = sc
-                    .kinds
-                    .get(kind)
-                    .ok_or_else(|| format!("cannot write an event: there is no kind {kind}"))?;
-                format!(
-                    "add_pucks = {{ kind = \"{}\", shape = \"{}\", size = {}, radius = {}, positions = [[{}, {}]] }}",
-                    kind.name,
-                    shape.name(),
-                    num(size),
-                    num(radius),
-                    num(x),
-                    num(y)
-                )
-            }
-            Edit::AddObstacle(Obstacle::Circle { centre, radius }) => format!(
-                "add_obstacle = {{ circle = {{ centre = [{}, {}], radius = {} }} }}",
-                num(centre.x),
-                num(centre.y),
-                num(radius)
-            ),
-            Edit::AddObstacle(Obstacle::Rect { rect }) => format!(
-                "add_obstacle = {{ rect = {{ min = [{}, {}], max = [{}, {}] }} }}",
-                num(rect.min.x),
-                num(rect.min.y),
-                num(rect.max.x),
-                num(rect.max.y)
-            ),
-            Edit::FailRobot(r) => format!("fail_robot = {r}"),
-        };
+    for (at, change) in changes {
+        let action = event_toml(sc, change)?;
         let snippet: toml_edit::DocumentMut = format!("at = {}\n{action}\n", num(*at))
             .parse()
             .map_err(|e| format!("cannot write an event: {e}"))?;
@@ -111,6 +78,76 @@ pub fn session_toml(
     );
     out += &doc.to_string();
     Ok(out)
+}
+
+/// The action of an `[[events]]` entry that makes `change` (the fields
+/// after `at`), as TOML.
+fn event_toml(sc: &Scenario, change: &Change) -> Result<String, String> {
+    let point = |p: Vec2| format!("[{}, {}]", num(p.x), num(p.y));
+    Ok(match change {
+        Change::AddPucks(g) => {
+            let kind = sc
+                .kinds
+                .get(g.kind.index())
+                .ok_or_else(|| format!("cannot write an event: there is no kind {}", g.kind))?;
+            let placement = match &g.placement {
+                Placement::At(ps) => format!(
+                    "positions = [{}]",
+                    ps.iter().map(|&p| point(p)).collect::<Vec<_>>().join(", ")
+                ),
+                Placement::Random { count, region } => {
+                    let region = match *region {
+                        Region::Rect { rect } => format!("{{ min = {}, max = {} }}", point(rect.min), point(rect.max)),
+                        Region::Disc { centre, radius } => {
+                            format!("{{ centre = {}, radius = {} }}", point(centre), num(radius))
+                        }
+                    };
+                    format!("count = {count}, region = {region}")
+                }
+                Placement::Drawn { .. } => {
+                    return Err(
+                        "cannot write an event: pucks already drawn from a region have no form in a scenario file"
+                            .to_string(),
+                    )
+                }
+            };
+            format!(
+                "add_pucks = {{ kind = \"{}\", shape = \"{}\", size = {}, radius = {}, {placement} }}",
+                kind.name,
+                g.shape.name(),
+                num(g.size),
+                num(g.radius),
+            )
+        }
+        Change::AddObstacle(Obstacle::Circle { centre, radius }) => format!(
+            "add_obstacle = {{ circle = {{ centre = {}, radius = {} }} }}",
+            point(*centre),
+            num(*radius)
+        ),
+        Change::AddObstacle(Obstacle::Rect { rect }) => format!(
+            "add_obstacle = {{ rect = {{ min = {}, max = {} }} }}",
+            point(rect.min),
+            point(rect.max)
+        ),
+        Change::AddRobots { count, near } => {
+            format!("add_robots = {{ count = {count}, near = {} }}", point(*near))
+        }
+        Change::FailRobot { robot } => format!("fail_robot = {robot}"),
+        Change::SetKindFractions { fractions, redraw } => {
+            let mut shares = Vec::new();
+            for (k, f) in fractions.iter().enumerate() {
+                let kind = sc
+                    .kinds
+                    .get(k)
+                    .ok_or_else(|| format!("cannot write an event: there is no kind {k}"))?;
+                shares.push(format!("{} = {}", kind.name, num(*f)));
+            }
+            format!(
+                "kind_fractions = {{ {} }}\nredraw_free = {redraw}",
+                shares.join(", ")
+            )
+        }
+    })
 }
 
 /// A number as TOML: always with a decimal point, shortest round-trip digits.

@@ -1,16 +1,10 @@
 //! Every shipped scenario parses, validates and says what it is.
 
-use forage_core::scenario::{Placement, TeamKind};
+use forage_core::scenario::TeamKind;
 use forage_scenario::{builtin, builtins, load, parse_str, DEFAULT_SCENARIO};
 
 fn puck_count(s: &forage_core::scenario::Scenario) -> usize {
-    s.pucks
-        .iter()
-        .map(|g| match &g.placement {
-            Placement::At(v) => v.len(),
-            Placement::Random { count, .. } => *count,
-        })
-        .sum()
+    s.pucks.iter().map(|g| g.count()).sum()
 }
 
 #[test]

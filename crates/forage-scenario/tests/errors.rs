@@ -187,13 +187,13 @@ add_obstacle = { rect = { min = [20.0, 20.0], max = [22.0, 21.0] } }
     let at: Vec<f64> = s.events.iter().map(|e| e.at).collect();
     assert_eq!(at, vec![10.0, 20.0, 50.0]);
     assert_eq!(
-        s.events[0].action,
-        EventAction::AddRobots {
+        s.events[0].change,
+        Change::AddRobots {
             count: 1,
             near: Vec2::new(5.0, 5.0)
         }
     );
-    assert_eq!(s.events[2].action, EventAction::FailRobot { robot: RobotId(2) });
+    assert_eq!(s.events[2].change, Change::FailRobot { robot: RobotId(2) });
 }
 
 #[test]

@@ -165,8 +165,8 @@ fn the_cost_counts_tiles_and_events() {
     let added_robots: usize = sc
         .events
         .iter()
-        .map(|e| match &e.action {
-            forage_core::scenario::EventAction::AddRobots { count, .. } => *count,
+        .map(|e| match &e.change {
+            forage_core::scenario::Change::AddRobots { count, .. } => *count,
             _ => 0,
         })
         .sum();

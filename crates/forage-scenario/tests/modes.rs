@@ -1,7 +1,7 @@
 //! `mission = "continuous"` and the `kind_fractions` event: what they read
 //! into and the errors a user sees.
 
-use forage_core::scenario::{EventAction, MissionMode};
+use forage_core::scenario::{Change, MissionMode};
 use forage_scenario::parse_str;
 
 const WORLD: &str = r#"
@@ -32,13 +32,13 @@ fn continuous_missions_and_step_changes_read_into_core_types() {
     let s = parse_str(&text, "m.toml").unwrap();
     assert_eq!(s.mission, MissionMode::Continuous);
     assert_eq!(
-        s.events.iter().map(|e| e.action.clone()).collect::<Vec<_>>(),
+        s.events.iter().map(|e| e.change.clone()).collect::<Vec<_>>(),
         vec![
-            EventAction::SetKindFractions {
+            Change::SetKindFractions {
                 fractions: vec![0.25, 0.75],
                 redraw: true
             },
-            EventAction::SetKindFractions {
+            Change::SetKindFractions {
                 fractions: vec![0.0, 1.0],
                 redraw: false
             },

@@ -1,34 +1,67 @@
 //! A saved live session round-trips: written, parsed and validated, it is
 //! the scenario it came from with its seed and the changes as events.
 
-use forage_core::edit::Edit;
 use forage_core::geom::{Obstacle, Rect, Vec2};
 use forage_core::id::{KindId, RobotId};
-use forage_core::scenario::{defaults, Event, EventAction, Placement, PuckGroup, Scenario};
+use forage_core::scenario::{defaults, Change, Event, Placement, PuckGroup, Scenario};
 use forage_scenario::save::{session_toml, MAX_SEED};
 use proptest::prelude::*;
 
-/// The event a change becomes, worked out here from the scenario's own
-/// puck groups (the first group of the kind gives an added puck's look).
-fn event(sc: &Scenario, at: f64, edit: &Edit) -> Event {
-    let action = match *edit {
-        Edit::AddPuck { kind, x, y } => {
+/// A change as a session makes one: what the viewer's or a program's
+/// user asks for.
+#[derive(Clone, Debug)]
+enum Ask {
+    AddPuck { kind: usize, x: f64, y: f64 },
+    AddObstacle(Obstacle),
+    AddRobots { count: usize, x: f64, y: f64 },
+    FailRobot(usize),
+    Fractions { first: f64, redraw: bool },
+}
+
+/// The change `ask` becomes, worked out here from the scenario's own puck
+/// groups (the first group of the kind gives an added puck's look).
+fn change(sc: &Scenario, ask: &Ask) -> Change {
+    match *ask {
+        Ask::AddPuck { kind, x, y } => {
             let kind = KindId::new(kind);
             let g = sc.pucks.iter().find(|g| g.kind == kind);
-            EventAction::AddPucks(PuckGroup {
+            let c = Change::AddPucks(PuckGroup {
                 kind,
                 shape: g.map_or(defaults::PUCK_SHAPE, |g| g.shape),
                 size: g.map_or(defaults::PUCK_SIZE, |g| g.size),
                 radius: g.map_or(defaults::PUCK_RADIUS, |g| g.radius),
                 placement: Placement::At(vec![Vec2::new(x, y)]),
-            })
+            });
+            // The viewer's and Python's "add a puck" makes the same.
+            assert_eq!(Change::add_puck(sc, kind, Vec2::new(x, y)), c);
+            c
         }
-        Edit::AddObstacle(o) => EventAction::AddObstacle(o),
-        Edit::FailRobot(robot) => EventAction::FailRobot {
+        Ask::AddObstacle(o) => Change::AddObstacle(o),
+        Ask::AddRobots { count, x, y } => Change::AddRobots {
+            count,
+            near: Vec2::new(x, y),
+        },
+        Ask::FailRobot(robot) => Change::FailRobot {
             robot: RobotId::new(robot),
         },
-    };
-    Event { at, action }
+        Ask::Fractions { first, redraw } => {
+            // The first kind `first`, the others sharing the rest.
+            let k = sc.kinds.len();
+            let fractions = match k {
+                1 => vec![1.0],
+                _ => (0..k)
+                    .map(|i| {
+                        if i == 0 {
+                            first
+                        } else {
+                            (1.0 - first) / (k - 1) as f64
+                        }
+                    })
+                    .collect(),
+            };
+            Change::SetKindFractions { fractions, redraw }
+        }
+    }
 }
 
 /// `example-events` keeps its events as `[[events]]`; the same file with
@@ -56,16 +89,16 @@ fn sources() -> Vec<(String, String)> {
     ]
 }
 
-fn an_edit() -> impl Strategy<Value = Edit> {
+fn an_ask() -> impl Strategy<Value = Ask> {
     prop_oneof![
-        (0usize..3, 4.0f64..27.0, 4.0f64..26.0).prop_map(|(kind, x, y)| Edit::AddPuck { kind, x, y }),
-        (6.0f64..24.0, 6.0f64..24.0, 0.1f64..3.0).prop_map(|(x, y, radius)| Edit::AddObstacle(
+        (0usize..3, 4.0f64..27.0, 4.0f64..26.0).prop_map(|(kind, x, y)| Ask::AddPuck { kind, x, y }),
+        (6.0f64..24.0, 6.0f64..24.0, 0.1f64..3.0).prop_map(|(x, y, radius)| Ask::AddObstacle(
             Obstacle::Circle {
                 centre: Vec2::new(x, y),
                 radius
             }
         )),
-        (1.0f64..25.0, 1.0f64..25.0, 0.1f64..5.0, 0.1f64..4.0).prop_map(|(x, y, w, h)| Edit::AddObstacle(
+        (1.0f64..25.0, 1.0f64..25.0, 0.1f64..5.0, 0.1f64..4.0).prop_map(|(x, y, w, h)| Ask::AddObstacle(
             Obstacle::Rect {
                 rect: Rect {
                     min: Vec2::new(x, y),
@@ -73,7 +106,9 @@ fn an_edit() -> impl Strategy<Value = Edit> {
                 },
             }
         )),
-        (0usize..6).prop_map(Edit::FailRobot),
+        (1usize..4, 4.0f64..27.0, 4.0f64..26.0).prop_map(|(count, x, y)| Ask::AddRobots { count, x, y }),
+        (0usize..6).prop_map(Ask::FailRobot),
+        (0.0f64..1.0, any::<bool>()).prop_map(|(first, redraw)| Ask::Fractions { first, redraw }),
     ]
 }
 
@@ -84,7 +119,7 @@ proptest! {
     fn a_saved_session_reads_back_as_the_scenario_and_its_changes(
         source in 0usize..3,
         seed in 0..=MAX_SEED,
-        changes in proptest::collection::vec((0u8..3, an_edit()), 0..8),
+        asks in proptest::collection::vec((0u8..3, an_ask()), 0..8),
     ) {
         let (name, text) = &sources()[source];
         let mut sc = forage_scenario::parse_str(text, name).unwrap();
@@ -95,28 +130,31 @@ proptest! {
         let mut failed: Vec<usize> = sc
             .events
             .iter()
-            .filter_map(|e| match e.action {
-                EventAction::FailRobot { robot } => Some(robot.index()),
+            .filter_map(|e| match e.change {
+                Change::FailRobot { robot } => Some(robot.index()),
                 _ => None,
             })
             .collect();
-        let mut edits = Vec::new();
-        for (dt, e) in changes {
+        let mut changes = Vec::new();
+        for (dt, a) in asks {
             at += 10.0 * f64::from(dt); // often at the same time as a file's event
-            match e {
-                Edit::FailRobot(r) if failed.contains(&r) || r >= sc.robots.count => continue,
-                Edit::FailRobot(r) => failed.push(r),
-                Edit::AddPuck { kind, .. } if kind >= sc.kinds.len() => continue,
-                Edit::AddPuck { x, y, .. } if sc.obstacles.iter().any(|o| o.surface(Vec2::new(x, y)).0 < 1.0) => continue,
+            match a {
+                Ask::FailRobot(r) if failed.contains(&r) || r >= sc.robots.count => continue,
+                Ask::FailRobot(r) => failed.push(r),
+                Ask::AddPuck { kind, .. } if kind >= sc.kinds.len() => continue,
+                Ask::AddPuck { x, y, .. } if sc.obstacles.iter().any(|o| o.surface(Vec2::new(x, y)).0 < 1.0) => continue,
                 _ => {}
             }
-            edits.push((at, e));
+            changes.push((at, change(&sc, &a)));
         }
-        let saved = session_toml(text, name, &sc, &edits).unwrap();
+        let saved = session_toml(text, name, &sc, &changes).unwrap();
         let back = forage_scenario::parse_str(&saved, name)
             .map_err(|e| TestCaseError::fail(format!("the saved file does not validate:\n{e}\n{saved}")))?;
         let mut want = sc.clone();
-        let mut events: Vec<Event> = edits.iter().map(|(at, e)| event(&sc, *at, e)).collect();
+        let mut events: Vec<Event> = changes
+            .iter()
+            .map(|(at, change)| Event { at: *at, change: change.clone() })
+            .collect();
         events.extend(sc.events.iter().cloned());
         events.sort_by(|a, b| a.at.total_cmp(&b.at)); // stable: changes first on ties
         want.events = events;

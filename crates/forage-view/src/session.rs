@@ -15,7 +15,8 @@ pub use forage_scenario::save::{check_seed, MAX_SEED};
 /// saved scenario) for the rest of the session; a restart clears them.
 pub const MAX_EDITS: usize = 100_000;
 
-pub use forage_core::edit::{puck_look, rect_obstacle, Edit};
+pub use forage_core::mission::change::{puck_look, rect_obstacle};
+use forage_core::scenario::Change;
 
 pub struct Session {
     origin: String,
@@ -25,7 +26,7 @@ pub struct Session {
     recorder: Recorder,
     opts: RecordOptions,
     /// (time, change), in the order they were made.
-    edits: Vec<(f64, Edit)>,
+    edits: Vec<(f64, Change)>,
     /// Changes applied since the last recorded frame (shown by [`Session::flush`]).
     unshown: bool,
     /// What the saved session will cost (see `forage_scenario::limits`),
@@ -72,7 +73,7 @@ impl Session {
         self.recorder.frames()
     }
 
-    pub fn edits(&self) -> &[(f64, Edit)] {
+    pub fn edits(&self) -> &[(f64, Change)] {
         &self.edits
     }
 
@@ -91,21 +92,22 @@ impl Session {
     /// records a frame showing it. Recording a frame costs as much as the
     /// world is large, so a burst of changes is shown in one frame rather
     /// than one frame each. The change itself is checked by
-    /// `Simulation::inject` (see `forage_core::edit::check`); the session
+    /// `Simulation::inject` (see `forage_core::mission::change::check`); the session
     /// adds its own limits: how many changes it keeps and what the saved file
     /// may cost. `Ok(Some(warning))`: applied (and kept), but something a new
     /// obstacle covers found no free place nearby.
-    pub fn apply(&mut self, edit: Edit) -> Result<Option<String>, String> {
+    pub fn apply(&mut self, change: Change) -> Result<Option<String>, String> {
         if self.edits.len() >= MAX_EDITS {
             return Err(format!(
                 "this session already holds {MAX_EDITS} changes, the most it keeps; save it and run the saved scenario, or restart"
             ));
         }
         let mut cost = self.cost;
-        match edit {
-            Edit::AddPuck { .. } => cost.pucks += 1.0,
-            Edit::AddObstacle(_) => cost.obstacles += 1.0,
-            Edit::FailRobot(_) => {}
+        match &change {
+            Change::AddPucks(g) => cost.pucks += g.count() as f64,
+            Change::AddRobots { count, .. } => cost.robots += *count as f64,
+            Change::AddObstacle(_) => cost.obstacles += 1.0,
+            Change::FailRobot { .. } | Change::SetKindFractions { .. } => {}
         }
         let sc = self.sim.scenario();
         if let Some((_, why)) = cost
@@ -115,9 +117,9 @@ impl Session {
         {
             return Err(format!("refused: the saved session would not load: {why}"));
         }
-        let warning = self.sim.apply_edit(&edit).map_err(|e| e.to_string())?;
+        let warning = self.sim.inject(change.clone()).map_err(|e| e.to_string())?;
         self.cost = cost;
-        self.edits.push((self.sim.time(), edit));
+        self.edits.push((self.sim.time(), change));
         self.unshown = true;
         Ok(warning)
     }

@@ -2,9 +2,21 @@
 //! events, and the saved scenario reproduces the session exactly.
 
 use forage_core::geom::{Obstacle, Vec2};
+use forage_core::id::{KindId, RobotId};
+use forage_core::scenario::Change;
 use forage_core::Simulation;
 use forage_view::replay::{self, RecordOptions, Replay};
-use forage_view::session::{rect_obstacle, Edit, Session};
+use forage_view::session::{rect_obstacle, Session};
+
+/// The change a page's "add a puck of `kind` at (x, y)" makes.
+fn puck(s: &Session, kind: u32, x: f64, y: f64) -> Change {
+    Change::add_puck(s.sim().scenario(), KindId(kind), Vec2::new(x, y))
+}
+
+/// The change a page's "fail robot `r`" makes.
+fn fail(r: u32) -> Change {
+    Change::FailRobot { robot: RobotId(r) }
+}
 
 fn session(name: &str) -> Session {
     let (sc, text) = forage_scenario::load(name).unwrap();
@@ -23,22 +35,17 @@ fn saved_session_reproduces_the_run() {
         let mut s = session(name);
         steps(&mut s, 300);
         let total = s.sim().world().pucks.len();
-        s.apply(Edit::AddPuck {
-            kind: 1,
-            x: 15.5,
-            y: 15.0,
-        })
-        .unwrap();
+        s.apply(puck(&s, 1, 15.5, 15.0)).unwrap();
         assert_eq!(s.sim().world().pucks.len(), total + 1, "the total rises by one");
         steps(&mut s, 101);
-        s.apply(Edit::AddObstacle(rect_obstacle(
+        s.apply(Change::AddObstacle(rect_obstacle(
             Vec2::new(11.0, 19.5),
             Vec2::new(9.0, 21.0),
         )))
         .unwrap();
         steps(&mut s, 57);
-        s.apply(Edit::FailRobot(2)).unwrap();
-        s.apply(Edit::AddObstacle(Obstacle::Circle {
+        s.apply(fail(2)).unwrap();
+        s.apply(Change::AddObstacle(Obstacle::Circle {
             centre: Vec2::new(20.0, 8.0),
             radius: 1.0,
         }))
@@ -72,12 +79,7 @@ fn saved_session_reproduces_the_run() {
 fn a_restart_takes_a_new_seed_and_drops_the_changes() {
     let mut s = session("e1-homogeneous");
     steps(&mut s, 50);
-    s.apply(Edit::AddPuck {
-        kind: 0,
-        x: 10.0,
-        y: 10.0,
-    })
-    .unwrap();
+    s.apply(puck(&s, 0, 10.0, 10.0)).unwrap();
     s.restart(9).unwrap();
     assert_eq!(s.sim().scenario().seed, 9);
     assert_eq!(s.sim().steps(), 0);
@@ -90,37 +92,16 @@ fn bad_changes_are_refused_with_a_reason() {
     let mut s = session("e4-homogeneous");
     steps(&mut s, 10);
     let cases = [
+        (puck(&s, 9, 10.0, 10.0), "kind"),
+        (puck(&s, 0, -3.0, 10.0), "outside the arena"),
+        (puck(&s, 0, f64::NAN, 10.0), "not a number"),
+        (fail(99), "robot 99"),
         (
-            Edit::AddPuck {
-                kind: 9,
-                x: 10.0,
-                y: 10.0,
-            },
-            "kind",
-        ),
-        (
-            Edit::AddPuck {
-                kind: 0,
-                x: -3.0,
-                y: 10.0,
-            },
-            "outside the arena",
-        ),
-        (
-            Edit::AddPuck {
-                kind: 0,
-                x: f64::NAN,
-                y: 10.0,
-            },
-            "not a number",
-        ),
-        (Edit::FailRobot(99), "robot 99"),
-        (
-            Edit::AddObstacle(rect_obstacle(Vec2::new(-5.0, 1.0), Vec2::new(3.0, 4.0))),
+            Change::AddObstacle(rect_obstacle(Vec2::new(-5.0, 1.0), Vec2::new(3.0, 4.0))),
             "inside the arena",
         ),
         (
-            Edit::AddObstacle(Obstacle::Circle {
+            Change::AddObstacle(Obstacle::Circle {
                 centre: Vec2::new(2.5, 27.0),
                 radius: 1.0,
             }),
@@ -138,12 +119,7 @@ fn bad_changes_are_refused_with_a_reason() {
 fn the_live_recording_is_a_valid_replay_at_any_moment() {
     let mut s = session("e4-homogeneous");
     steps(&mut s, 200);
-    s.apply(Edit::AddPuck {
-        kind: 2,
-        x: 20.0,
-        y: 20.0,
-    })
-    .unwrap();
+    s.apply(puck(&s, 2, 20.0, 20.0)).unwrap();
     steps(&mut s, 10);
     // What a page has received so far, plus an end record, reads back.
     let bytes = s.bytes().to_vec();
@@ -184,7 +160,9 @@ mod edit_sequences {
     #[derive(Clone, Debug)]
     enum Op {
         Steps(usize),
-        Edit(Edit),
+        /// Add a puck of a kind at (x, y).
+        Puck(u32, f64, f64),
+        Change(Change),
         Restart(u64),
     }
 
@@ -192,21 +170,17 @@ mod edit_sequences {
         let coord = -2.0f64..32.0;
         prop_oneof![
             (1usize..150).prop_map(Op::Steps),
-            (0usize..3, coord.clone(), coord.clone()).prop_map(|(kind, x, y)| Op::Edit(Edit::AddPuck {
-                kind,
-                x,
-                y
-            })),
-            (coord.clone(), coord.clone(), 0.2f64..4.0, 0.2f64..4.0).prop_map(|(x, y, w, h)| Op::Edit(
-                Edit::AddObstacle(rect_obstacle(Vec2::new(x, y), Vec2::new(x + w, y + h)))
+            (0u32..3, coord.clone(), coord.clone()).prop_map(|(kind, x, y)| Op::Puck(kind, x, y)),
+            (coord.clone(), coord.clone(), 0.2f64..4.0, 0.2f64..4.0).prop_map(|(x, y, w, h)| Op::Change(
+                Change::AddObstacle(rect_obstacle(Vec2::new(x, y), Vec2::new(x + w, y + h)))
             )),
-            (coord.clone(), coord, 0.1f64..2.0).prop_map(|(x, y, radius)| Op::Edit(Edit::AddObstacle(
+            (coord.clone(), coord, 0.1f64..2.0).prop_map(|(x, y, radius)| Op::Change(Change::AddObstacle(
                 Obstacle::Circle {
                     centre: Vec2::new(x, y),
                     radius
                 }
             ))),
-            (0usize..4).prop_map(|r| Op::Edit(Edit::FailRobot(r))),
+            (0u32..4).prop_map(|r| Op::Change(fail(r))),
             prop_oneof![
                 0u64..100,
                 Just(MAX_SEED),
@@ -216,6 +190,17 @@ mod edit_sequences {
             ]
             .prop_map(Op::Restart),
         ]
+    }
+
+    /// Applies `c`: kept if it was applied, gone without a trace if refused.
+    fn kept_once_applied(s: &mut Session, c: Change) -> Result<(), TestCaseError> {
+        let before = s.edits().len();
+        match s.apply(c) {
+            Ok(_) => prop_assert_eq!(s.edits().len(), before + 1),
+            Err(_) => prop_assert_eq!(s.edits().len(), before),
+        }
+        s.flush();
+        Ok(())
     }
 
     proptest! {
@@ -229,14 +214,11 @@ mod edit_sequences {
             for o in ops {
                 match o {
                     Op::Steps(n) => steps(&mut s, n),
-                    Op::Edit(e) => {
-                        let before = s.edits().len();
-                        match s.apply(e) {
-                            Ok(_) => prop_assert_eq!(s.edits().len(), before + 1),
-                            Err(_) => prop_assert_eq!(s.edits().len(), before),
-                        }
-                        s.flush();
+                    Op::Puck(kind, x, y) => {
+                        let c = puck(&s, kind, x, y);
+                        kept_once_applied(&mut s, c)?;
                     }
+                    Op::Change(c) => kept_once_applied(&mut s, c)?,
                     Op::Restart(seed) => {
                         let was = s.sim().scenario().seed;
                         match s.restart(seed) {

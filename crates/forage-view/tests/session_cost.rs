@@ -8,8 +8,16 @@
 //! global allocator) follow every per-add copy or rebuild of the world, and
 //! do not depend on the machine's load.
 
+use forage_core::geom::Vec2;
+use forage_core::id::KindId;
+use forage_core::scenario::Change;
 use forage_view::replay::RecordOptions;
-use forage_view::session::{Edit, Session};
+use forage_view::session::Session;
+/// The change a page's "add a puck of `kind` at (x, y)" makes.
+fn puck(s: &Session, kind: u32, x: f64, y: f64) -> Change {
+    Change::add_puck(s.sim().scenario(), KindId(kind), Vec2::new(x, y))
+}
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -55,7 +63,7 @@ fn session() -> Session {
 fn add(s: &mut Session, n: usize) {
     for i in 0..n {
         let (x, y) = (3.0 + (i % 97) as f64 * 0.25, 8.0 + (i / 97 % 61) as f64 * 0.25);
-        s.apply(Edit::AddPuck { kind: 0, x, y }).unwrap();
+        s.apply(puck(s, 0, x, y)).unwrap();
     }
     assert!(s.flush().is_some(), "the added pucks are shown");
     assert!(s.flush().is_none(), "once");
@@ -119,22 +127,11 @@ fn a_session_keeps_at_most_max_edits_changes() {
     use forage_view::session::MAX_EDITS;
     let mut s = session();
     add(&mut s, MAX_EDITS);
-    let e = s
-        .apply(Edit::AddPuck {
-            kind: 0,
-            x: 10.0,
-            y: 10.0,
-        })
-        .expect_err("one change too many");
+    let e = s.apply(puck(&s, 0, 10.0, 10.0)).expect_err("one change too many");
     assert!(e.contains(&format!("{MAX_EDITS} changes")), "{e}");
     assert_eq!(s.edits().len(), MAX_EDITS);
     s.restart(2).unwrap();
-    s.apply(Edit::AddPuck {
-        kind: 0,
-        x: 10.0,
-        y: 10.0,
-    })
-    .expect("a restart clears them");
+    s.apply(puck(&s, 0, 10.0, 10.0)).expect("a restart clears them");
 }
 
 /// A saved session always loads: a change with which it would exceed a
@@ -146,7 +143,7 @@ fn changes_beyond_a_scenario_limit_are_refused_so_the_saved_session_loads() {
     let mut s = session();
     let base = s.sim().world().obstacles.len();
     let circle = |i: usize| {
-        Edit::AddObstacle(Obstacle::Circle {
+        Change::AddObstacle(Obstacle::Circle {
             centre: Vec2::new(3.0 + (i % 100) as f64 * 0.2, 8.0 + (i / 100 % 100) as f64 * 0.2),
             radius: 0.01,
         })

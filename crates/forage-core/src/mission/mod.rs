@@ -5,17 +5,17 @@
 //! ([`crate::step::Pipeline`]) advances a `Mission`, and
 //! [`crate::Simulation`] holds the two with the allocator.
 
+pub mod change;
 pub mod clock;
 pub mod schedule;
 
 use crate::allocation::Memory;
-use crate::edit::EditError;
-use crate::events;
 use crate::id::{IdVec, RobotId};
 use crate::log::EventLog;
-use crate::scenario::{EventAction, Scenario};
+use crate::scenario::{Change, Scenario};
 use crate::series::Recorder;
 use crate::world::{BuildError, World};
+use change::check::ChangeError;
 use clock::{Clock, EndReason};
 use schedule::Schedule;
 
@@ -60,27 +60,23 @@ impl Mission {
         })
     }
 
-    /// Applies a live change that [`crate::edit::check`] accepted, now,
+    /// Whether the mission takes `change` now (see [`change::check`]).
+    pub fn check(&self, change: &Change) -> Result<(), ChangeError> {
+        change::check::check(&self.clock, &self.scenario, &self.world, change)
+    }
+
+    /// Carries out a live change that [`Mission::check`] accepted, now,
     /// as part of the step that runs next. A mission that had ended with
     /// everything delivered (or stalled) resumes. `Ok(Some(warning))`: a
     /// new obstacle stands, but something it covers found no free place.
-    pub(crate) fn apply_live(&mut self, action: EventAction) -> Result<Option<String>, EditError> {
-        let scheduled = match action {
-            EventAction::AddPucks(group) => events::Action::AddPucks { group, spawn: None },
-            EventAction::AddObstacle(o) => events::Action::AddObstacle(o),
-            EventAction::AddRobots { count, near } => events::Action::AddRobots { count, near },
-            EventAction::FailRobot { robot } => events::Action::FailRobot { robot },
-            EventAction::SetKindFractions { fractions, redraw } => {
-                events::Action::SetKindFractions { fractions, redraw }
-            }
-        };
-        if let events::Action::SetKindFractions { fractions, .. } = &scheduled {
+    pub(crate) fn apply_live(&mut self, change: Change) -> Result<Option<String>, ChangeError> {
+        if let Change::SetKindFractions { fractions, .. } = &change {
             self.schedule.kind_fractions = Some(fractions.clone());
         }
         // A change between steps belongs to the step that runs next.
         let (log, clock) = (&mut self.log, self.clock);
-        let warning = events::apply(
-            &scheduled,
+        let warning = change::apply(
+            &change,
             &self.scenario,
             &mut self.world,
             clock.time,
@@ -89,8 +85,8 @@ impl Mission {
         );
         match warning {
             // The obstacle stands; what it covers stayed where it was.
-            Some(w) if !matches!(scheduled, events::Action::AddObstacle(_)) => {
-                return Err(EditError::NotCarriedOut(w))
+            Some(w) if !matches!(change, Change::AddObstacle(_)) => {
+                return Err(ChangeError::NotCarriedOut(w))
             }
             _ => {}
         }

@@ -5,13 +5,13 @@
 //! [`crate::mission`] and [`crate::step`].
 
 use crate::allocation::{self, Allocator, Candidate, Memory};
-use crate::edit::{self, Edit, EditError};
 use crate::id::{IdVec, RobotId};
 use crate::log::EventLog;
 use crate::metrics::Report;
+use crate::mission::change::check::ChangeError;
 use crate::mission::clock::EndReason;
 use crate::mission::Mission;
-use crate::scenario::{EventAction, Scenario};
+use crate::scenario::{Change, Scenario};
 use crate::series::Series;
 use crate::step::Pipeline;
 use crate::world::{BuildError, World};
@@ -129,31 +129,18 @@ impl Simulation {
         self.mission.schedule.respawned
     }
 
-    /// Applies an event now, outside the scenario's schedule: live mode drops
+    /// Makes a change now, outside the scenario's schedule: live mode drops
     /// pucks, obstacles and robots into a running mission, or fails a robot.
     /// A mission that had ended with everything delivered (or stalled)
-    /// resumes. Bad requests are refused by [`crate::edit::check`] -- the one
-    /// check of a live change -- and change nothing; never clamped.
-    /// `Ok(Some(warning))`: applied, but a robot or puck a new obstacle
-    /// covers found no free place nearby.
-    pub fn inject(&mut self, action: EventAction) -> Result<Option<String>, EditError> {
-        edit::check(&self.mission, &action)?;
-        let applied = self.mission.apply_live(action);
+    /// resumes. Bad requests are refused by [`Mission::check`] -- the one
+    /// check of a live change, holding it to a scenario file's rules -- and
+    /// change nothing; never clamped. `Ok(Some(warning))`: applied, but a
+    /// robot or puck a new obstacle covers found no free place nearby.
+    pub fn inject(&mut self, change: Change) -> Result<Option<String>, ChangeError> {
+        self.mission.check(&change)?;
+        let applied = self.mission.apply_live(change);
         self.pipeline.touched();
         applied
-    }
-
-    /// The event `edit` becomes ([`Simulation::inject`] checks it).
-    pub fn edit_action(&self, edit: &Edit) -> EventAction {
-        edit::action(&self.mission.scenario, edit)
-    }
-
-    /// Checks `edit` and applies it now ([`Simulation::inject`]); nothing
-    /// changes when it is refused. `Ok(Some(warning))`: applied, but a robot
-    /// or puck the new obstacle covers found no free place nearby.
-    pub fn apply_edit(&mut self, edit: &Edit) -> Result<Option<String>, EditError> {
-        let action = self.edit_action(edit);
-        self.inject(action)
     }
 
     /// Runs until the mission ends and returns the report.

@@ -1,11 +1,11 @@
 //! Phase 1: the scenario's events that are due fire, in schedule order.
 
 use super::scratch::{PuckCache, RobotSnapshot};
-use crate::events;
 use crate::log::EventLog;
+use crate::mission::change;
 use crate::mission::clock::Clock;
 use crate::mission::schedule::Schedule;
-use crate::scenario::Scenario;
+use crate::scenario::{Change, Scenario};
 use crate::world::World;
 
 /// Fires every event due at `clock.time`; what could not be carried out
@@ -25,10 +25,10 @@ pub(super) fn fire_due(
         if e.at > clock.time + 1e-9 {
             break;
         }
-        if let events::Action::SetKindFractions { fractions, .. } = &e.action {
+        if let Change::SetKindFractions { fractions, .. } = &e.change {
             schedule.kind_fractions = Some(fractions.clone());
         }
-        if let Some(w) = events::apply(&e.action, sc, world, clock.time, &mut schedule.rng, &mut |e| {
+        if let Some(w) = change::apply(&e.change, sc, world, clock.time, &mut schedule.rng, &mut |e| {
             log.push(clock.step, clock.time, e)
         }) {
             warnings.push(format!("t = {:.1} s: {w}", clock.time));

@@ -6,6 +6,7 @@
 use crate::file::{Point, RectFile};
 use forage_core::geom::{Rect, Vec2};
 use forage_core::id::KindId;
+use forage_core::mission::change::rules;
 use forage_core::scenario::Arena;
 
 /// Upper bound on every count (robots, pucks): far beyond any mission
@@ -144,12 +145,13 @@ impl Ctx {
             list(&names)
         }
     }
-    /// Whether the circle lies wholly inside the arena.
+    /// Whether the circle lies wholly inside the arena (the rule a live
+    /// change is held to as well).
     pub(super) fn circle_inside(&self, c: Vec2, r: f64) -> bool {
-        c.x - r >= 0.0 && c.y - r >= 0.0 && c.x + r <= self.arena.width && c.y + r <= self.arena.height
+        rules::disc_inside(&self.arena.rect(), c, r)
     }
     pub(super) fn rect_inside(&self, r: &Rect) -> bool {
-        r.min.x >= 0.0 && r.min.y >= 0.0 && r.max.x <= self.arena.width && r.max.y <= self.arena.height
+        rules::rect_inside(&self.arena.rect(), r)
     }
     pub(super) fn size(&self) -> String {
         format!("{} x {} m arena", self.arena.width, self.arena.height)

@@ -7,7 +7,8 @@ use super::pucks::puck_group;
 use crate::file::EventFile;
 use forage_core::geom::Obstacle;
 use forage_core::id::RobotId;
-use forage_core::scenario::{defaults, Event, EventAction, HomeSpec};
+use forage_core::mission::change::rules;
+use forage_core::scenario::{defaults, Change, Event, HomeSpec};
 use std::collections::HashMap;
 
 /// The events in the order they fire; `robot_count` is the team at the start.
@@ -67,9 +68,9 @@ pub(super) fn check(
         let e = &events_file[i];
         let p = format!("events[{i}]");
         let action = if let Some(g) = &e.add_pucks {
-            puck_group(c, &format!("{p}.add_pucks"), g, ctx, obstacles, homes).map(EventAction::AddPucks)
+            puck_group(c, &format!("{p}.add_pucks"), g, ctx, obstacles, homes).map(Change::AddPucks)
         } else if let Some(o) = &e.add_obstacle {
-            obstacle(c, &format!("{p}.add_obstacle"), o, ctx).map(EventAction::AddObstacle)
+            obstacle(c, &format!("{p}.add_obstacle"), o, ctx).map(Change::AddObstacle)
         } else if let Some(r) = &e.add_robots {
             let rp = format!("{p}.add_robots");
             if r.count.is_none() {
@@ -89,7 +90,7 @@ pub(super) fn check(
                 }
             }
             robots_so_far += count;
-            near.map(|near| EventAction::AddRobots { count, near })
+            near.map(|near| Change::AddRobots { count, near })
         } else if let Some(fr) = &e.kind_fractions {
             kind_fractions(c, &p, fr, e.redraw_free, ctx)
         } else if let Some(id) = e.fail_robot {
@@ -108,7 +109,7 @@ pub(super) fn check(
                 if let Some(j) = failed.insert(id, i) {
                     c.err(&fp, format!("robot {id} already fails in events[{j}]"));
                 }
-                Some(EventAction::FailRobot {
+                Some(Change::FailRobot {
                     robot: RobotId::new(id),
                 })
             }
@@ -122,7 +123,7 @@ pub(super) fn check(
             );
         }
         if let (Some(a), Some(t)) = (action, e.at) {
-            built[i] = Some(Event { at: t, action: a });
+            built[i] = Some(Event { at: t, change: a });
         }
     }
     order.iter().filter_map(|&(_, i)| built[i].take()).collect()
@@ -136,7 +137,7 @@ fn kind_fractions(
     fr: &std::collections::BTreeMap<String, f64>,
     redraw: Option<bool>,
     ctx: &Ctx,
-) -> Option<EventAction> {
+) -> Option<Change> {
     let fp = format!("{p}.kind_fractions");
     let mut fractions = vec![0.0; ctx.kind_names.len()];
     let mut ok = true;
@@ -152,22 +153,21 @@ fn kind_fractions(
         };
         if !c.finite(&kp, v) {
             ok = false;
-        } else if !(0.0..=1.0).contains(&v) {
+        } else if rules::fraction(v).is_err() {
             c.err(&kp, format!("a fraction must be between 0 and 1, got {v:?}"));
             ok = false;
         } else {
             fractions[k.index()] = v;
         }
     }
-    let sum: f64 = fractions.iter().sum();
-    if ok && (sum - 1.0).abs() > 1e-6 {
+    if let (true, Err(rules::Broken::FractionsSum(sum))) = (ok, rules::fractions_sum(&fractions)) {
         c.err(
             &fp,
             format!("the fractions sum to {sum:?}; they must sum to 1 (kinds left out count as 0)"),
         );
         ok = false;
     }
-    ok.then(|| EventAction::SetKindFractions {
+    ok.then(|| Change::SetKindFractions {
         fractions,
         redraw: redraw.unwrap_or(defaults::REDRAW_FREE),
     })

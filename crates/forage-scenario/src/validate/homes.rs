@@ -5,6 +5,7 @@ use super::checker::{pt, rect, Checker, Ctx};
 use super::obstacles::obstacle_name;
 use crate::file::{Accepts, HomeFile};
 use forage_core::geom::{Obstacle, Region, Vec2};
+use forage_core::mission::change::rules;
 use forage_core::scenario::{defaults, HomeSpec};
 
 pub(super) fn check(
@@ -208,7 +209,7 @@ fn home_region(
         }
     };
     for (oi, o) in obstacles {
-        if region.overlaps_obstacle(o) {
+        if rules::covers_home(o, &region) {
             c.err(&at, format!("home `{name}` overlaps {}", obstacle_name(*oi, o)));
         }
     }

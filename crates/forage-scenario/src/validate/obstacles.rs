@@ -4,6 +4,7 @@
 use super::checker::{pt, rect, Checker, Ctx};
 use crate::file::ObstacleFile;
 use forage_core::geom::Obstacle;
+use forage_core::mission::change::rules::{self, Broken};
 
 /// The obstacles that are sound, with their index in the file.
 pub(super) fn check(c: &mut Checker, obstacles: &[ObstacleFile], ctx: &Ctx) -> Vec<(usize, Obstacle)> {
@@ -28,12 +29,16 @@ pub(super) fn obstacle(c: &mut Checker, p: &str, o: &ObstacleFile, ctx: &Ctx) ->
             if !c.finite(&rp, ci.radius) {
                 return None;
             }
-            if ci.radius <= 0.0 {
-                c.err(rp, format!("must be greater than 0, got {:?}", ci.radius));
-                return None;
-            }
-            if !ctx.circle_inside(centre, ci.radius) {
-                c.err(
+            let circle = Obstacle::Circle {
+                centre,
+                radius: ci.radius,
+            };
+            match rules::obstacle(&circle, &ctx.arena.rect()) {
+                Err(Broken::NotPositive) => {
+                    c.err(rp, format!("must be greater than 0, got {:?}", ci.radius));
+                    return None;
+                }
+                Err(_) => c.err(
                     format!("{p}.circle.centre"),
                     format!(
                         "circle at {} with radius {} does not lie inside the {}",
@@ -41,16 +46,15 @@ pub(super) fn obstacle(c: &mut Checker, p: &str, o: &ObstacleFile, ctx: &Ctx) ->
                         ci.radius,
                         ctx.size()
                     ),
-                );
+                ),
+                Ok(()) => {}
             }
-            Obstacle::Circle {
-                centre,
-                radius: ci.radius,
-            }
+            circle
         }
         (None, Some(r)) => {
             let rect = rect(c, &format!("{p}.rect"), r)?;
-            if !ctx.rect_inside(&rect) {
+            // `rect` has refused a rectangle of no size: only the arena is left.
+            if rules::obstacle(&Obstacle::Rect { rect }, &ctx.arena.rect()).is_err() {
                 c.err(
                     format!("{p}.rect"),
                     format!(

@@ -6,6 +6,7 @@ use super::obstacles::obstacle_name;
 use crate::file::{EventFile, PuckFile, RectFile, RegionFile};
 use forage_core::geom::{Obstacle, Rect, Region, Vec2};
 use forage_core::id::KindId;
+use forage_core::mission::change::rules;
 use forage_core::scenario::{defaults, HomeSpec, Placement, PuckGroup, Shape};
 
 /// The sound groups; a mission needs pucks, from a group or from an event.
@@ -71,7 +72,7 @@ pub(super) fn puck_group(
         ],
     );
     let size = c.positive(&format!("{p}.size"), g.size, defaults::PUCK_SIZE);
-    if size > ctx.capacity {
+    if !rules::liftable(size, ctx.capacity) {
         c.err(
             format!("{p}.size"),
             format!("size {size:?} is above the robots' gripper capacity {:?}, so no robot can lift it; make it at most {0:?} or raise robots.capacity", ctx.capacity),
@@ -116,7 +117,7 @@ pub(super) fn puck_group(
                     );
                 }
                 for (oi, o) in obstacles {
-                    if o.surface(v).0 < radius {
+                    if rules::overlaps(o, v, radius) {
                         c.err(
                             &jp,
                             format!("puck at {} overlaps {}", pt(v), obstacle_name(*oi, o)),

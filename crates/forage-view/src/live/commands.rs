@@ -2,8 +2,10 @@
 //! restarts and live changes to the session.
 
 use super::shared::{lock, Shared};
-use crate::session::{check_seed, rect_obstacle, Edit};
+use crate::session::{check_seed, rect_obstacle};
 use forage_core::geom::{Obstacle, Vec2};
+use forage_core::id::{KindId, RobotId};
+use forage_core::scenario::Change;
 use serde_json::{json, Value};
 
 fn num(v: &Value, k: &str) -> Option<f64> {
@@ -53,7 +55,7 @@ pub(super) fn command(shared: &Shared, text: &str) -> Option<String> {
         return error("a command must be JSON");
     };
     let cmd = v.get("cmd").and_then(Value::as_str).unwrap_or("");
-    let edit = match cmd {
+    let (change, what) = match cmd {
         "pause" | "resume" => {
             lock(&shared.control).paused = cmd == "pause";
             let s = lock(&shared.session);
@@ -111,26 +113,37 @@ pub(super) fn command(shared: &Shared, text: &str) -> Option<String> {
             else {
                 return error("add_puck needs kind, x and y");
             };
-            Edit::AddPuck {
-                kind: kind as usize,
-                x,
-                y,
-            }
+            let s = lock(&shared.session);
+            let sc = s.sim().scenario();
+            let name = usize::try_from(kind)
+                .ok()
+                .and_then(|k| sc.kinds.get(k))
+                .map_or("?", |k| k.name.as_str());
+            (
+                Change::add_puck(sc, KindId::saturating(kind), Vec2::new(x, y)),
+                format!("added a {name} puck at ({x:.1}, {y:.1})"),
+            )
         }
         "add_obstacle" => {
-            if let (Some(a), Some(b)) = (point(&v, "min"), point(&v, "max")) {
-                Edit::AddObstacle(rect_obstacle(a, b))
+            let o = if let (Some(a), Some(b)) = (point(&v, "min"), point(&v, "max")) {
+                rect_obstacle(a, b)
             } else if let (Some(c), Some(r)) = (point(&v, "centre"), num(&v, "radius")) {
-                Edit::AddObstacle(Obstacle::Circle { centre: c, radius: r })
+                Obstacle::Circle { centre: c, radius: r }
             } else {
                 return error("add_obstacle needs min and max, or centre and radius");
-            }
+            };
+            (Change::AddObstacle(o), "added an obstacle".to_string())
         }
         "fail_robot" => {
             let Some(r) = v.get("robot").and_then(Value::as_u64) else {
                 return error("fail_robot needs robot");
             };
-            Edit::FailRobot(r as usize)
+            (
+                Change::FailRobot {
+                    robot: RobotId::saturating(r),
+                },
+                format!("robot {r} failed"),
+            )
         }
         other => {
             let shown: String = other.chars().flat_map(char::escape_debug).take(60).collect();
@@ -138,19 +151,7 @@ pub(super) fn command(shared: &Shared, text: &str) -> Option<String> {
         }
     };
     let mut s = lock(&shared.session);
-    let what = match &edit {
-        Edit::AddPuck { kind, x, y } => format!(
-            "added a {} puck at ({x:.1}, {y:.1})",
-            s.sim()
-                .scenario()
-                .kinds
-                .get(*kind)
-                .map_or("?", |k| k.name.as_str())
-        ),
-        Edit::AddObstacle(_) => "added an obstacle".to_string(),
-        Edit::FailRobot(r) => format!("robot {r} failed"),
-    };
-    match s.apply(edit) {
+    match s.apply(change) {
         Ok(warning) => {
             // The run loop shows the change at its next tick (within 25 ms).
             shared.send_status(&s);

@@ -2,7 +2,7 @@
 
 use crate::table::count;
 use crate::Failure;
-use forage_core::scenario::EventAction;
+use forage_core::scenario::Change;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -22,8 +22,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
                     .scenario()
                     .events
                     .iter()
-                    .map(|e| match &e.action {
-                        EventAction::AddPucks(g) => g.count(),
+                    .map(|e| match &e.change {
+                        Change::AddPucks(g) => g.count(),
                         _ => 0,
                     })
                     .sum();
