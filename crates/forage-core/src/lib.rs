@@ -8,25 +8,24 @@
 //! and its allocator behind one handle. This crate does no I/O.
 
 pub mod allocation;
-pub mod assignment;
-pub mod contacts;
-pub mod fsa;
 pub mod geom;
 pub mod grid;
 pub mod id;
-pub mod log;
 pub mod metrics;
 pub mod mission;
-pub mod motion;
-pub mod respawn;
 pub mod rng;
+pub mod robot;
 pub mod scenario;
-pub mod sensing;
-pub mod series;
 pub mod sim;
 pub mod step;
 pub mod text;
 pub mod world;
+
+// The paths the forage command, the Python module, the viewer and the lab
+// have always used, kept for them: the modules live in their rooms.
+pub use allocation::assignment;
+pub use mission::{log, respawn, series};
+pub use robot::{contacts, fsa, motion, sensing};
 
 pub use metrics::Report;
 pub use mission::Mission;

@@ -165,7 +165,7 @@ pub struct Report {
     pub warnings: Vec<String>,
     /// The time series, when the scenario's `output.every` asked for one.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub series: Option<crate::series::Series>,
+    pub series: Option<crate::mission::series::Series>,
 }
 
 /// The report of mission `m` as of now (final once it has ended):

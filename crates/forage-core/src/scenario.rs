@@ -2,9 +2,9 @@
 //! every default already filled in. The `forage-scenario` crate builds this
 //! from TOML; tests and tools can also build it directly.
 
-use crate::fsa::Fsa;
 use crate::geom::{Obstacle, Rect, Region, Vec2};
 use crate::id::{KindId, RobotId};
+use crate::robot::fsa::Fsa;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
@@ -39,7 +39,7 @@ pub struct Scenario {
 /// `[output]`: extra data a run records.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Output {
-    /// Sample the time series ([`crate::series`]) every this many simulated
+    /// Sample the time series ([`crate::mission::series`]) every this many simulated
     /// seconds; `None` records none.
     pub every: Option<f64>,
 }

@@ -7,17 +7,20 @@
 
 pub mod change;
 pub mod clock;
+pub mod log;
+pub mod respawn;
 pub mod schedule;
+pub mod series;
 
 use crate::allocation::Memory;
 use crate::id::{IdVec, RobotId};
-use crate::log::EventLog;
 use crate::scenario::{Change, Scenario};
-use crate::series::Recorder;
 use crate::world::{BuildError, World};
 use change::check::ChangeError;
 use clock::{Clock, EndReason};
+use log::EventLog;
 use schedule::Schedule;
+use series::Recorder;
 
 /// Everything that defines a running mission (see the module doc).
 #[derive(Clone, Debug)]
@@ -28,7 +31,7 @@ pub struct Mission {
     pub memories: IdVec<RobotId, Memory>,
     pub clock: Clock,
     pub schedule: Schedule,
-    /// What happened, step by step (see [`crate::log`]).
+    /// What happened, step by step (see [`log`]).
     pub log: EventLog,
     /// Events that could not be carried out as written.
     pub warnings: Vec<String>,

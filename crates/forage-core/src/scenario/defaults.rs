@@ -9,7 +9,7 @@
 //! defaults and are not listed here.
 
 use super::*;
-use crate::fsa::StopRule;
+use crate::robot::fsa::StopRule;
 
 // --- top level ----------------------------------------------------------
 

@@ -6,13 +6,13 @@
 
 use crate::allocation::{self, Allocator, Candidate, Memory};
 use crate::id::{IdVec, RobotId};
-use crate::log::EventLog;
 use crate::metrics::Report;
 use crate::mission::change::check::ChangeError;
 use crate::mission::clock::EndReason;
+use crate::mission::log::EventLog;
+use crate::mission::series::Series;
 use crate::mission::Mission;
 use crate::scenario::{Change, Scenario};
-use crate::series::Series;
 use crate::step::Pipeline;
 use crate::world::{BuildError, World};
 
@@ -169,7 +169,7 @@ impl Simulation {
 
     /// What happened in the mission, step by step: the last step's events
     /// (and live changes made since), every delivery, and every event if
-    /// [`Simulation::keep_log`] asked for them (see [`crate::log`]).
+    /// [`Simulation::keep_log`] asked for them (see [`crate::mission::log`]).
     pub fn log(&self) -> &EventLog {
         &self.mission.log
     }

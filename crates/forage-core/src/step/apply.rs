@@ -4,10 +4,10 @@
 use super::scratch::{HomeCache, PassOut, Pool, PuckCache};
 use crate::geom::Vec2;
 use crate::id::{IdVec, PuckId, RobotId};
-use crate::log::{Delivered, Event, EventLog};
 use crate::mission::clock::Clock;
+use crate::mission::log::{Delivered, Event, EventLog};
+use crate::mission::respawn;
 use crate::mission::schedule::Schedule;
-use crate::respawn;
 use crate::scenario::{Claims, MissionMode, Scenario};
 use crate::world::{Puck, PuckState, Robot, World};
 

@@ -3,14 +3,14 @@
 
 use super::scratch::Intent;
 use crate::allocation::{self, Allocator, Bid, Candidate, Chooser, Memory, Observation, Teammates};
-use crate::fsa::{Behaviour, CompiledFsa};
 use crate::geom::{Rect, Vec2};
 use crate::grid::Grid;
 use crate::id::{IdVec, RobotId};
-use crate::log::Event;
-use crate::motion::{self, GoalKey, Seek};
+use crate::mission::log::Event;
+use crate::robot::fsa::{Behaviour, CompiledFsa};
+use crate::robot::motion::{self, GoalKey, Seek};
+use crate::robot::sensing::{HomeGoal, View};
 use crate::scenario::{MotionParams, Scenario};
-use crate::sensing::{HomeGoal, View};
 use crate::world::Robot;
 
 /// What deciding one robot may read.

@@ -1,11 +1,11 @@
 //! Phase 7: whether the mission has ended, and the time series sample.
 
 use super::scratch::{PassOut, Pool, PuckCache};
-use crate::log::EventLog;
 use crate::mission::clock::{Clock, EndReason};
+use crate::mission::log::EventLog;
 use crate::mission::schedule::Schedule;
+use crate::mission::series::Recorder;
 use crate::scenario::{Scenario, Switch};
-use crate::series::Recorder;
 use crate::world::{PuckState, World};
 
 /// Why the mission ends after this step, if it does: everything

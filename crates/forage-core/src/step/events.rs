@@ -1,9 +1,9 @@
 //! Phase 1: the scenario's events that are due fire, in schedule order.
 
 use super::scratch::{PuckCache, RobotSnapshot};
-use crate::log::EventLog;
 use crate::mission::change;
 use crate::mission::clock::Clock;
+use crate::mission::log::EventLog;
 use crate::mission::schedule::Schedule;
 use crate::scenario::{Change, Scenario};
 use crate::world::World;

@@ -3,12 +3,12 @@
 
 use super::contact_reach;
 use super::scratch::{Intent, PassOut, RobotSnapshot};
-use crate::contacts;
-use crate::fsa::Behaviour;
 use crate::geom::{Rect, Vec2};
 use crate::grid::Grid;
 use crate::id::RobotId;
-use crate::motion;
+use crate::robot::contacts;
+use crate::robot::fsa::Behaviour;
+use crate::robot::motion;
 use crate::scenario::{Contacts, Scenario};
 use crate::world::{Robot, World};
 

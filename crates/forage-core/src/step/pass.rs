@@ -11,7 +11,7 @@ use crate::allocation::{Allocator, Memory};
 use crate::geom::Vec2;
 use crate::grid::Grid;
 use crate::id::{IdVec, PuckId, RobotId};
-use crate::motion;
+use crate::robot::motion;
 use crate::scenario::Scenario;
 use crate::world::{Robot, Scene, World};
 

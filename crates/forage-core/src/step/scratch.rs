@@ -10,7 +10,7 @@ use crate::allocation::{Awards, Bid, Candidate};
 use crate::geom::{Region, Vec2};
 use crate::grid::Grid;
 use crate::id::{HomeId, IdVec, KindId, PuckId, RobotId};
-use crate::log::Event;
+use crate::mission::log::Event;
 use crate::scenario::Scenario;
 use crate::world::{HomeIndex, PuckState, World};
 

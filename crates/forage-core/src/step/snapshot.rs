@@ -5,11 +5,11 @@ use super::scratch::{Pool, PuckCache, RobotSnapshot, Shown};
 use super::workers::{Scatter, Shards, Workers};
 use super::{block_size, PUCK_GRID_REFRESH};
 use crate::allocation::{self, Allocator, Memory};
-use crate::fsa::{Behaviour, CompiledFsa};
 use crate::geom::Vec2;
 use crate::grid::Grid;
 use crate::id::{IdVec, KindId, PuckId, RobotId};
-use crate::respawn;
+use crate::mission::respawn;
+use crate::robot::fsa::{Behaviour, CompiledFsa};
 use crate::scenario::{Claims, Scenario};
 use crate::world::{Puck, PuckState, Robot, World};
 

@@ -2,9 +2,9 @@
 
 use super::*;
 use crate::allocation::MaxPriority;
-use crate::fsa;
 use crate::geom::Vec2;
 use crate::id::RobotId;
+use crate::robot::fsa;
 use crate::scenario::*;
 
 /// Two robots and nothing to forage in an open 31 x 30 m arena, base at

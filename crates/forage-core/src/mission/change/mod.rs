@@ -11,7 +11,7 @@ pub use check::{check, ChangeError};
 
 use crate::geom::{Obstacle, Rect, Vec2};
 use crate::id::{KindId, RobotId};
-use crate::log;
+use crate::mission::log;
 use crate::rng::SimRng;
 use crate::scenario::{defaults, Change, Placement, PuckGroup, Scenario, Shape};
 use crate::world::{PuckState, World};
@@ -57,7 +57,7 @@ pub fn rect_obstacle(a: Vec2, b: Vec2) -> Obstacle {
 }
 
 /// Carries `change` out in `world` at time `now`, telling `publish` what
-/// happened (see [`crate::log`]). Returns a warning when it could not be
+/// happened (see [`crate::mission::log`]). Returns a warning when it could not be
 /// carried out as written (it is also reported). Checking is not done
 /// here: a scenario's events were checked when its file was read, a live
 /// change by [`check::check`].
@@ -100,7 +100,7 @@ pub fn apply(
         Change::FailRobot { robot } => fail_robot(world, *robot, now, rng, publish),
         Change::SetKindFractions { fractions, redraw } => {
             let redrawn = match *redraw {
-                true => crate::respawn::redraw(world, fractions, rng),
+                true => crate::mission::respawn::redraw(world, fractions, rng),
                 false => 0,
             };
             publish(log::Event::KindFractionsChanged {

@@ -2,12 +2,12 @@
 //! by id. Building a world from a scenario places the random pucks and the
 //! robots; nothing here steps time (see `sim`).
 
-use crate::fsa::CompiledFsa;
 use crate::geom::{Obstacle, Rect, Region, Vec2};
 use crate::grid::{Buckets, Grid};
 use crate::id::{HomeId, IdVec, KindId, ObstacleId, PuckId, RobotId};
 use crate::metrics::RobotMetrics;
 use crate::rng::{self, SimRng};
+use crate::robot::fsa::CompiledFsa;
 use crate::scenario::{Placement, PuckGroup, Scenario, Shape, TeamKind};
 use rand::RngExt;
 use std::fmt;
@@ -97,7 +97,7 @@ pub struct Robot {
     pub wander: Vec2,
     pub wander_left: u32,
     /// Whether its goal-seeking is getting anywhere.
-    pub progress: crate::motion::Progress,
+    pub progress: crate::robot::motion::Progress,
     /// A puck it gave up on as unreachable, and until when it ignores it.
     pub ignoring: Option<(PuckId, f64)>,
     pub rng: rng::RobotRng,

@@ -2,8 +2,8 @@
 //! target is still valid, the home it should head for, and the truth of
 //! every trigger. Reads an immutable view of the world.
 
+use super::fsa::{fact, CompiledFsa, Facts, Lazy};
 use crate::allocation::Candidate;
-use crate::fsa::{fact, CompiledFsa, Facts, Lazy};
 use crate::geom::{wrap_angle, Obstacle, Region, Vec2};
 use crate::grid::Grid;
 use crate::id::{HomeId, IdVec, KindId, PuckId, RobotId};

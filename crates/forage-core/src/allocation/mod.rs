@@ -11,7 +11,8 @@
 //! what -- are the step loop's, set by `Claims`. docs/allocation.md
 //! describes every strategy and how to add one.
 
-use crate::assignment::{self, Arc, Problem};
+pub mod assignment;
+
 use crate::geom::Vec2;
 use crate::grid::Grid;
 use crate::id::{IdVec, KindId, PuckId, RobotId};
@@ -20,6 +21,7 @@ use crate::scenario::{
     AllianceParams, AllocationSpec, AuctionKind, AuctionParams, Claims, LermanParams, Strategy,
     ThresholdParams,
 };
+use assignment::{Arc, Problem};
 use rand::RngExt;
 
 /// A puck the robot may take, as it perceives it.

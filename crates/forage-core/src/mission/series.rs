@@ -7,7 +7,7 @@
 //! made since the last sample. It does no I/O: the CLI and the lab write
 //! the samples out.
 
-use crate::log::Delivered;
+use super::log::Delivered;
 use crate::world::{PuckState, World};
 use serde::Serialize;
 
