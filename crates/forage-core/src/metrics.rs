@@ -3,56 +3,8 @@
 use crate::id::PuckId;
 pub use crate::mission::clock::EndReason;
 use crate::mission::Mission;
+pub use crate::world::RobotMetrics;
 use serde::Serialize;
-
-/// Running figures for one robot, updated by the step loop.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RobotMetrics {
-    pub joined_at: f64,
-    /// Time the robot last entered a Stop state; `None` while it works.
-    pub stopped_at: Option<f64>,
-    pub failed_at: Option<f64>,
-    pub delivered: usize,
-    pub distance: f64,
-    /// Seconds spent in each FSA state, by state index, over the states it
-    /// has left: the current one's time is added when it leaves it (or
-    /// fails), so the step loop never touches this (see
-    /// `Robot::time_in_state`).
-    pub time_in_state: Vec<f64>,
-    /// Robot-seconds lost to other robots: over the steps where another
-    /// robot deflected or blocked it, the shortfall of the step's progress
-    /// along the direction it would have driven alone, at full speed.
-    pub interference: f64,
-    /// Seconds spent with another robot within avoidance range or blocking
-    /// it (Balch's proximity measure; forage's `interference` before 0.2).
-    pub proximity: f64,
-    /// Times the target puck was grasped by another robot first.
-    pub conflicts: usize,
-    pub claims: usize,
-    /// Targets given up as unreachable.
-    pub abandoned: usize,
-    /// Messages its allocation strategy sent (bids, broadcasts).
-    pub messages: u64,
-}
-
-impl RobotMetrics {
-    pub fn new(states: usize, now: f64) -> Self {
-        RobotMetrics {
-            joined_at: now,
-            stopped_at: None,
-            failed_at: None,
-            delivered: 0,
-            distance: 0.0,
-            time_in_state: vec![0.0; states],
-            interference: 0.0,
-            proximity: 0.0,
-            conflicts: 0,
-            claims: 0,
-            abandoned: 0,
-            messages: 0,
-        }
-    }
-}
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]

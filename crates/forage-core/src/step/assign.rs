@@ -2,7 +2,7 @@
 //! for every robot that bid in the pass.
 
 use super::scratch::{JointScratch, PassOut, RobotSnapshot, Shown};
-use super::teammates;
+use super::shared::teammates;
 use crate::allocation::Joint;
 use crate::id::{IdVec, PuckId, RobotId};
 use crate::scenario::Scenario;

@@ -1,8 +1,8 @@
 //! Driving and moving: the free move in the per-robot pass (phase 3) and
 //! the contested robots' moves, one at a time in id order (phase 6).
 
-use super::contact_reach;
 use super::scratch::{Intent, PassOut, RobotSnapshot};
+use super::shared::contact_reach;
 use crate::geom::{Rect, Vec2};
 use crate::grid::Grid;
 use crate::id::RobotId;

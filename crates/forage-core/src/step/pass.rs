@@ -5,8 +5,8 @@
 use super::decide::{decide_robot, Decide};
 use super::moves::{move_free, Act};
 use super::scratch::{Block, HomeCache, Intent, PassOut, Pool, RobotSnapshot, Shown};
+use super::shared::{block_size, contact_reach, teammates, view};
 use super::workers::{Shards, Workers};
-use super::{block_size, contact_reach, teammates, view};
 use crate::allocation::{Allocator, Memory};
 use crate::geom::Vec2;
 use crate::grid::Grid;

@@ -163,7 +163,7 @@ pub(crate) struct PassOut {
     /// (swapped with the snapshot's at its end).
     pub next_positions: IdVec<RobotId, Vec2>,
     pub next_parked: IdVec<RobotId, bool>,
-    /// One per block of robots (see `step::block_size`).
+    /// One per block of robots (see `step::shared::block_size`).
     pub blocks: Vec<Block>,
     /// Robots alive, and alive in a Stop state, as of the last move pass.
     pub working: usize,

@@ -2,8 +2,8 @@
 //! the step, read (never written) by the per-robot pass.
 
 use super::scratch::{Pool, PuckCache, RobotSnapshot, Shown};
+use super::shared::{block_size, PUCK_GRID_REFRESH};
 use super::workers::{Scatter, Shards, Workers};
-use super::{block_size, PUCK_GRID_REFRESH};
 use crate::allocation::{self, Allocator, Memory};
 use crate::geom::Vec2;
 use crate::grid::Grid;

@@ -1,0 +1,200 @@
+//! The strategies against hand-worked cases.
+
+use super::bids::components;
+use super::*;
+use crate::geom::Vec2;
+use crate::grid::Grid;
+use crate::id::{IdVec, KindId, PuckId, RobotId};
+use crate::scenario::LermanRule;
+use crate::scenario::{AuctionParams, LermanParams, ThresholdParams};
+
+fn c(puck: u32, x: f64, y: f64) -> Candidate {
+    Candidate {
+        puck: PuckId(puck),
+        pos: Vec2::new(x, y),
+        kind: KindId(0),
+    }
+}
+
+fn at(pos: Vec2, at_home: Option<Vec2>) -> Chooser {
+    Chooser {
+        id: RobotId(0),
+        pos,
+        at_home,
+        now: 0.0,
+    }
+}
+
+fn max_priority(robot: &Chooser, cands: &[Candidate]) -> Option<PuckId> {
+    let mut rng = crate::rng::robot_stream(1, 0);
+    MaxPriority.choose(robot, &mut Memory::default(), cands, &mut rng)
+}
+
+/// Lerman's transition function, against hand-worked values.
+#[test]
+fn lerman_transition_function() {
+    let mut p = LermanParams::default();
+    // Default: the deficit itself, never negative.
+    for (d, f) in [(-0.5, 0.0), (0.0, 0.0), (0.3, 0.3), (1.0, 1.0)] {
+        assert_eq!(p.switch_probability(d), f, "d = {d}");
+    }
+    // Linear with a floor and a gain: 0.05 + 2 d, clipped to [0, 1].
+    p.epsilon = 0.05;
+    p.alpha = 2.0;
+    for (d, f) in [(-0.5, 0.0), (-0.01, 0.03), (0.0, 0.05), (0.2, 0.45), (0.6, 1.0)] {
+        assert!((p.switch_probability(d) - f).abs() < 1e-12, "d = {d}");
+    }
+    // Step: epsilon without a deficit, epsilon + alpha with one.
+    p.rule = LermanRule::Step;
+    p.alpha = 0.5;
+    for (d, f) in [(-0.5, 0.05), (0.0, 0.05), (0.01, 0.55), (0.9, 0.55)] {
+        assert!((p.switch_probability(d) - f).abs() < 1e-12, "d = {d}");
+    }
+}
+
+#[test]
+fn rule_one_nearest_to_robot_away_from_home() {
+    // Robot at (10, 10); home at (0, 0). Puck 1 is nearest the robot,
+    // puck 0 nearest the home.
+    let cands = [c(0, 2.0, 2.0), c(1, 11.0, 10.5), c(2, 14.0, 14.0)];
+    assert_eq!(
+        max_priority(&at(Vec2::new(10.0, 10.0), None), &cands),
+        Some(PuckId(1))
+    );
+}
+
+#[test]
+fn rule_two_nearest_to_home_when_at_home() {
+    // Same pucks, robot standing in the home at (0, 0) but slightly
+    // off-centre towards puck 1: rule II measures from the home centre.
+    let cands = [c(0, 3.0, 1.0), c(1, 0.5, 3.5), c(2, 14.0, 14.0)];
+    // |(3,1)| = 3.162, |(0.5,3.5)| = 3.536 from the home centre;
+    // from the robot at (0.4, 1.0): 2.6 vs 2.51 -> rule I would pick 1.
+    assert_eq!(
+        max_priority(&at(Vec2::new(0.4, 1.0), None), &cands),
+        Some(PuckId(1))
+    );
+    assert_eq!(
+        max_priority(&at(Vec2::new(0.4, 1.0), Some(Vec2::ZERO)), &cands),
+        Some(PuckId(0))
+    );
+}
+
+#[test]
+fn ties_go_to_the_lower_id_and_empty_gives_none() {
+    let cands = [c(5, 1.0, 0.0), c(3, -1.0, 0.0)];
+    assert_eq!(max_priority(&at(Vec2::ZERO, None), &cands), Some(PuckId(3)));
+    assert_eq!(max_priority(&at(Vec2::ZERO, None), &[]), None);
+}
+
+#[test]
+fn random_choice_is_uniform_over_the_candidates() {
+    let cands = [c(0, 1.0, 0.0), c(4, 2.0, 0.0), c(9, 3.0, 0.0)];
+    let mut rng = crate::rng::robot_stream(3, 1);
+    let mut counts = [0usize; 10];
+    let n = 30_000;
+    for _ in 0..n {
+        let p = RandomChoice.choose(&at(Vec2::ZERO, None), &mut Memory::default(), &cands, &mut rng);
+        counts[p.unwrap().index()] += 1;
+    }
+    // Each third within 4 standard deviations (sd = sqrt(n * 1/3 * 2/3) ~ 82).
+    for p in [0, 4, 9] {
+        assert!((counts[p] as f64 - n as f64 / 3.0).abs() < 330.0, "{counts:?}");
+    }
+    assert_eq!(
+        RandomChoice.choose(&at(Vec2::ZERO, None), &mut Memory::default(), &[], &mut rng),
+        None
+    );
+}
+
+#[test]
+fn threshold_response_is_the_quadratic_rule_and_engagement_follows_it() {
+    assert_eq!(Threshold::response(0.0, 1.0), 0.0);
+    assert!((Threshold::response(2.0, 2.0) - 0.5).abs() < 1e-12);
+    assert!((Threshold::response(1.0, 3.0) - 0.1).abs() < 1e-12);
+    // One puck in view, theta = 3 for every robot: engaged 1 time in 10.
+    let t = Threshold(ThresholdParams {
+        theta: 3.0,
+        spread: 0.0,
+        ..ThresholdParams::default()
+    });
+    let mut rng = crate::rng::robot_stream(5, 2);
+    let n = 20_000;
+    let engaged = (0..n)
+        .filter(|_| {
+            t.choose(
+                &at(Vec2::ZERO, None),
+                &mut Memory::default(),
+                &[c(7, 1.0, 1.0)],
+                &mut rng,
+            )
+            .is_some()
+        })
+        .count();
+    // sd = sqrt(n * 0.1 * 0.9) ~ 42.
+    assert!((engaged as f64 - 2000.0).abs() < 170.0, "{engaged}");
+}
+
+fn bid(robot: u32, puck: u32, benefit: f64) -> Bid {
+    Bid {
+        robot: RobotId(robot),
+        puck: PuckId(puck),
+        benefit,
+    }
+}
+
+#[test]
+fn bids_split_into_components_that_share_no_puck() {
+    // Robots 1 and 4 share puck 7; robot 2 is alone; robot 9 shares puck 3 with 4.
+    let bids = [
+        bid(1, 7, 5.0),
+        bid(2, 8, 1.0),
+        bid(4, 3, 2.0),
+        bid(4, 7, 1.0),
+        bid(9, 3, 4.0),
+    ];
+    let groups = components(&bids);
+    let robots: Vec<Vec<u32>> = groups
+        .iter()
+        .map(|g| g.iter().map(|b| b.robot.0).collect())
+        .collect();
+    assert_eq!(robots, vec![vec![1, 4, 4, 9], vec![2]]);
+    // Optimal over the components: 1 takes 7, 9 takes 3, 2 takes 8 (4 idle).
+    let grid = Grid::new(10.0, 10.0, 1.0);
+    let positions = IdVec::from(vec![Vec2::ZERO; 10]);
+    let team = Teammates {
+        grid: &grid,
+        positions: &positions,
+        shown: &IdVec::new(),
+        shown_by_kind: &[],
+        sensor_range: 1.0,
+        comm_range: f64::INFINITY,
+    };
+    let mut out = Awards::default();
+    Optimal(AuctionParams::default()).assign(&bids, &team, &mut out);
+    out.awards.sort();
+    let award = |r, p| (RobotId(r), PuckId(p));
+    assert_eq!(out.awards, vec![award(1, 7), award(2, 8), award(9, 3)]);
+    let mut greedy = Awards::default();
+    Auction(AuctionParams::default()).assign(&bids, &team, &mut greedy);
+    greedy.awards.sort();
+    assert_eq!(greedy.awards, vec![award(1, 7), award(2, 8), award(9, 3)]);
+    // One message per bid.
+    assert_eq!(greedy.messages.iter().map(|m| m.1).sum::<u64>(), 5);
+}
+
+#[test]
+fn window_keeps_the_last_h_observations() {
+    let mut w = Window::default();
+    for k in [0, 0, 1, 1, 1] {
+        w.push(KindId(k), 4);
+    }
+    // Holds 0, 1, 1, 1.
+    assert_eq!(w.len(), 4);
+    assert!((w.fraction(KindId(1)) - 0.75).abs() < 1e-12);
+    w.push(KindId(2), 4);
+    w.push(KindId(2), 4);
+    // Holds 1, 1, 2, 2.
+    assert!((w.fraction(KindId(2)) - 0.5).abs() < 1e-12);
+    assert_eq!(w.fraction(KindId(0)), 0.0);
+}
