@@ -1,172 +1,19 @@
-//! The world: arena, obstacles, homes, pucks and robots, each a set indexed
-//! by id. Building a world from a scenario places the random pucks and the
-//! robots; nothing here steps time (see `sim`).
+//! Building a world: homes, obstacles and pucks copied to every tile,
+//! random pucks drawn, robots placed around their start points without
+//! overlap (grid-backed, with an exhaustive reference), and the free
+//! spots respawns and events ask for.
 
-use crate::fsa::CompiledFsa;
+use super::home::{describe, Home, HomeIndex};
+use super::puck::{Puck, PuckState};
+use super::robot::{Robot, RobotMetrics};
+use super::World;
 use crate::geom::{Obstacle, Rect, Region, Vec2};
-use crate::grid::{Buckets, Grid};
-use crate::id::{HomeId, IdVec, KindId, ObstacleId, PuckId, RobotId};
-use crate::metrics::RobotMetrics;
+use crate::grid::Buckets;
+use crate::id::{IdVec, KindId, PuckId, RobotId};
 use crate::rng::{self, SimRng};
-use crate::scenario::{Placement, PuckGroup, Scenario, Shape, TeamKind};
+use crate::scenario::{Placement, PuckGroup, Scenario, TeamKind};
 use rand::RngExt;
 use std::fmt;
-
-/// Where a puck is in its life. Exactly one at any time: the invariant
-/// "no puck lost or duplicated" is this enum plus the robots agreeing with it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PuckState {
-    Free,
-    Claimed(RobotId),
-    Carried(RobotId),
-    Delivered(HomeId),
-}
-
-impl PuckState {
-    /// Lying in the arena (free or claimed), so it can be seen and grasped.
-    pub fn on_ground(self) -> bool {
-        matches!(self, PuckState::Free | PuckState::Claimed(_))
-    }
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct Puck {
-    pub id: PuckId,
-    pub kind: KindId,
-    pub shape: Shape,
-    pub size: f64,
-    pub radius: f64,
-    /// Where it lies; while carried, where it was picked up (see
-    /// [`World::puck_position`]).
-    pub pos: Vec2,
-    pub state: PuckState,
-    /// When the puck entered the mission (0, its event's time, or when it
-    /// respawned).
-    pub appeared_at: f64,
-    /// Where it was placed from: an index into [`World::spawns`]. In a
-    /// continuous mission a delivered puck comes back there.
-    pub spawn: u32,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct Home {
-    pub id: HomeId,
-    pub name: String,
-    /// The centre of its region.
-    pub pos: Vec2,
-    /// A disc or a rectangle.
-    pub region: Region,
-    pub accepts: Option<Vec<KindId>>,
-}
-
-impl Home {
-    pub fn accepts(&self, kind: KindId) -> bool {
-        self.accepts.as_ref().is_none_or(|k| k.contains(&kind))
-    }
-}
-
-#[derive(Clone, Debug)]
-pub struct Robot {
-    pub id: RobotId,
-    pub pos: Vec2,
-    /// The home base it parks at when done (its tile's start point).
-    pub base: Vec2,
-    /// The unit vector it faces (see [`Robot::heading`]). Kept as a vector:
-    /// a holonomic robot faces where it drives, and normalising is far
-    /// cheaper than the atan2 an angle would cost every step.
-    pub facing: Vec2,
-    pub radius: f64,
-    /// The kind it specialises in; `None` = homogeneous (any kind).
-    pub speciality: Option<KindId>,
-    pub alive: bool,
-    /// Current FSA state index and the time it was entered.
-    pub state: usize,
-    pub state_since: f64,
-    pub target: Option<PuckId>,
-    /// Where its target lies and the target's radius (meaningful while
-    /// `target` is set): copied when the target is chosen, and after events
-    /// that move pucks, so chasing it never reads the puck array.
-    pub target_disc: (Vec2, f64),
-    pub carrying: Option<PuckId>,
-    /// The home it takes the carried puck to, once found.
-    pub home_goal: Option<HomeId>,
-    /// That home's region (homes never move), so heading there never
-    /// reads the home array.
-    pub home_area: Region,
-    pub wander: Vec2,
-    pub wander_left: u32,
-    /// Whether its goal-seeking is getting anywhere.
-    pub progress: crate::motion::Progress,
-    /// A puck it gave up on as unreachable, and until when it ignores it.
-    pub ignoring: Option<(PuckId, f64)>,
-    pub rng: rng::RobotRng,
-    pub metrics: RobotMetrics,
-    /// The velocity it would have driven this step with no other robot
-    /// about (its behaviour plus wall and obstacle avoidance; zero when it
-    /// does not move on purpose): interference is the shortfall of the
-    /// step actually made against this one.
-    pub free_velocity: Vec2,
-}
-
-impl Robot {
-    /// The direction it faces, in radians from +x.
-    pub fn heading(&self) -> f64 {
-        self.facing.angle()
-    }
-
-    /// Credits the time since it entered its current state to that state;
-    /// called when it leaves the state or fails.
-    pub fn close_state(&mut self, now: f64) {
-        self.metrics.time_in_state[self.state] += now - self.state_since;
-        self.state_since = now;
-    }
-
-    /// Seconds spent in each FSA state up to `now`, the current state's
-    /// open stretch included (a failed robot's stopped at its failure).
-    pub fn time_in_state(&self, now: f64) -> Vec<f64> {
-        let mut t = self.metrics.time_in_state.clone();
-        if self.alive {
-            t[self.state] += now - self.state_since;
-        }
-        t
-    }
-
-    /// Where a puck of `puck_radius` held in its gripper is: just in front of it.
-    pub fn gripper_point(&self, puck_radius: f64) -> Vec2 {
-        self.pos + self.facing * (self.radius + puck_radius)
-    }
-}
-
-/// Everything that exists in the mission at one instant.
-#[derive(Clone, Debug)]
-pub struct World {
-    pub arena: Rect,
-    /// Tile 0's start point (the scenario's `arena.start`).
-    pub start: Vec2,
-    /// Every tile's start point: the home bases robots start and park around.
-    pub bases: Vec<Vec2>,
-    pub kinds: IdVec<KindId, String>,
-    pub homes: IdVec<HomeId, Home>,
-    pub obstacles: IdVec<ObstacleId, Obstacle>,
-    pub pucks: IdVec<PuckId, Puck>,
-    /// The regions pucks were placed in (a puck group's region, or a
-    /// zero-radius disc at a fixed position), by [`Puck::spawn`].
-    pub spawns: Vec<Region>,
-    pub robots: IdVec<RobotId, Robot>,
-    pub fsa: CompiledFsa,
-}
-
-/// What a robot senses of the world besides the other robots: the
-/// world's parts a decision reads while the robots themselves are being
-/// written.
-#[derive(Clone, Copy)]
-pub struct Scene<'a> {
-    pub kinds: &'a IdVec<KindId, String>,
-    pub homes: &'a IdVec<HomeId, Home>,
-    pub obstacles: &'a [Obstacle],
-    pub pucks: &'a IdVec<PuckId, Puck>,
-}
 
 /// The scenario describes a world that cannot be built.
 #[derive(Clone, Debug, PartialEq)]
@@ -224,44 +71,12 @@ impl FullRings {
     }
 }
 
-/// The homes by position, for asking whether a disc would lie on one.
-pub struct HomeIndex {
-    grid: Grid<HomeId>,
-    /// The largest distance from a home's centre to its edge.
-    max_extent: f64,
-}
-
-impl HomeIndex {
-    pub fn new(w: &World) -> HomeIndex {
-        let mut grid = Grid::new(w.arena.width(), w.arena.height(), 8.0);
-        grid.rebuild(w.homes.iter().map(|h| (h.id, h.pos)));
-        HomeIndex {
-            grid,
-            max_extent: w.homes.iter().map(|h| h.region.extent()).fold(0.0, f64::max),
-        }
-    }
-
-    /// Whether a disc of `radius` at `p` overlaps a home of `w`.
-    pub fn covers(&self, w: &World, p: Vec2, radius: f64) -> bool {
-        let mut on = false;
-        self.grid.for_each_within(p, self.max_extent + radius, |h, _| {
-            on |= w.homes[h].region.overlaps_disc(p, radius);
-        });
-        on
-    }
-}
-
-/// A region as an error message names it.
-pub fn describe(r: &Region) -> String {
-    match r {
-        Region::Rect { rect } => format!(
-            "region [{:.2}, {:.2}]-[{:.2}, {:.2}]",
-            rect.min.x, rect.min.y, rect.max.x, rect.max.y
-        ),
-        Region::Disc { centre, radius } => format!(
-            "the disc of radius {radius:.2} around ({:.2}, {:.2})",
-            centre.x, centre.y
-        ),
+/// The positions of a group placed at given positions (fixed or already
+/// drawn), if it is.
+fn fixed(g: &PuckGroup) -> Option<&[Vec2]> {
+    match &g.placement {
+        Placement::At(ps) | Placement::Drawn { at: ps, .. } => Some(ps),
+        Placement::Random { .. } => None,
     }
 }
 
@@ -339,7 +154,7 @@ impl World {
             })
             .collect();
         let all: Vec<&PuckGroup> = groups.iter().map(|(_, g)| g).collect();
-        w.add_puck_groups(&all, None, 0.0, &mut puck_rng)
+        w.add_puck_groups(&all, 0.0, &mut puck_rng)
             .map_err(|(k, detail)| BuildError::NoRoom {
                 what: format!("pucks[{}]", groups[k].0),
                 detail,
@@ -353,18 +168,13 @@ impl World {
         Ok(w)
     }
 
-    /// Adds a group of pucks at time `now`. `spawn` is the region they
-    /// respawn in (continuous missions) when it is not the group's own:
-    /// an event's random pucks are drawn up front and arrive at fixed
-    /// positions, but come back anywhere in the event's region.
-    pub fn add_pucks(
-        &mut self,
-        g: &PuckGroup,
-        spawn: Option<&Region>,
-        now: f64,
-        rng: &mut SimRng,
-    ) -> Result<(), String> {
-        self.add_puck_groups(&[g], spawn, now, rng).map_err(|(_, e)| e)
+    /// Adds a group of pucks at time `now`. In a continuous mission they
+    /// respawn in the region they were placed from: a random group's, a
+    /// drawn group's `from` (an event's random pucks are drawn up front and
+    /// arrive at fixed positions, but come back anywhere in the event's
+    /// region), or a fixed puck's own place.
+    pub fn add_pucks(&mut self, g: &PuckGroup, now: f64, rng: &mut SimRng) -> Result<(), String> {
+        self.add_puck_groups(&[g], now, rng).map_err(|(_, e)| e)
     }
 
     /// Adds groups of pucks at time `now`; on failure, which group and why.
@@ -372,18 +182,17 @@ impl World {
     fn add_puck_groups(
         &mut self,
         groups: &[&PuckGroup],
-        spawn: Option<&Region>,
         now: f64,
         rng: &mut SimRng,
     ) -> Result<(), (usize, String)> {
         // Pucks at given positions are not checked against the others, so
-        // groups of them only (a live `add_puck`, a saved session's events)
-        // skip indexing every puck on the ground: adding one puck costs the
-        // same however many there are.
-        if groups.iter().all(|g| matches!(g.placement, Placement::At(_))) {
+        // groups of them only (a live `add_puck`, a saved session's events,
+        // a scheduled event's drawn pucks) skip indexing every puck on the
+        // ground: adding one puck costs the same however many there are.
+        if groups.iter().all(|g| fixed(g).is_some()) {
             for g in groups {
-                if let Placement::At(ps) = &g.placement {
-                    self.push_pucks(g, ps, spawn, now);
+                if let Some(ps) = fixed(g) {
+                    self.push_pucks(g, ps, now);
                 }
             }
             return Ok(());
@@ -409,7 +218,7 @@ impl World {
                     && !taken.overlaps(p, g.radius, reach, None, 0.0)
             };
             let positions: Vec<Vec2> = match &g.placement {
-                Placement::At(ps) => ps.clone(),
+                Placement::At(ps) | Placement::Drawn { at: ps, .. } => ps.clone(),
                 Placement::Random { count, region } => {
                     let mut out = Vec::with_capacity(*count);
                     for n in 0..*count {
@@ -428,24 +237,24 @@ impl World {
                     out
                 }
             };
-            if matches!(g.placement, Placement::At(_)) {
+            if fixed(g).is_some() {
                 for (i, &pos) in positions.iter().enumerate() {
                     taken.insert(PuckId::new(self.pucks.len() + i), pos, g.radius);
                 }
             }
-            self.push_pucks(g, &positions, spawn, now);
+            self.push_pucks(g, &positions, now);
         }
         Ok(())
     }
 
     /// Adds group `g`'s pucks at `positions`, appearing at `now`, each with
-    /// where it respawns: `spawn` if given, else the group's random region,
-    /// else its own place.
-    fn push_pucks(&mut self, g: &PuckGroup, positions: &[Vec2], spawn: Option<&Region>, now: f64) {
-        let spawn = match (spawn, &g.placement) {
-            (Some(r), _) => Some(*r),
-            (None, Placement::Random { region, .. }) => Some(*region),
-            (None, Placement::At(_)) => None,
+    /// where it respawns: the region the group was placed from, else its
+    /// own place.
+    fn push_pucks(&mut self, g: &PuckGroup, positions: &[Vec2], now: f64) {
+        let spawn = match &g.placement {
+            Placement::Random { region, .. } => Some(*region),
+            Placement::Drawn { from, .. } => Some(*from),
+            Placement::At(_) => None,
         };
         if let Some(r) = spawn {
             self.spawns.push(r);
@@ -784,77 +593,5 @@ impl World {
             covered = f64::max(covered, hi);
         }
         covered >= TAU
-    }
-
-    /// Everything but the robots, as a robot senses it.
-    pub fn scene(&self) -> Scene<'_> {
-        Scene {
-            kinds: &self.kinds,
-            homes: &self.homes,
-            obstacles: self.obstacles.as_slice(),
-            pucks: &self.pucks,
-        }
-    }
-
-    /// Counts of pucks by state: (free, claimed, carried, delivered).
-    pub fn puck_counts(&self) -> (usize, usize, usize, usize) {
-        let mut c = (0, 0, 0, 0);
-        for p in &self.pucks {
-            match p.state {
-                PuckState::Free => c.0 += 1,
-                PuckState::Claimed(_) => c.1 += 1,
-                PuckState::Carried(_) => c.2 += 1,
-                PuckState::Delivered(_) => c.3 += 1,
-            }
-        }
-        c
-    }
-
-    /// Where puck `id` is now. A carried puck's stored `pos` is not updated
-    /// while it is carried (the step loop would pay a cache miss per carrier
-    /// per step); it rides at its carrier's gripper.
-    pub fn puck_position(&self, id: PuckId) -> Vec2 {
-        let p = &self.pucks[id];
-        match p.state {
-            PuckState::Carried(r) => self.robots[r].gripper_point(p.radius),
-            _ => p.pos,
-        }
-    }
-
-    /// Every way robots and pucks can disagree, as messages; empty when consistent.
-    /// Used by tests after every step.
-    pub fn consistency_errors(&self) -> Vec<String> {
-        let mut errs = Vec::new();
-        for p in &self.pucks {
-            match p.state {
-                PuckState::Carried(r) if self.robots.get(r).and_then(|r| r.carrying) != Some(p.id) => {
-                    errs.push(format!(
-                        "puck {} is carried by robot {r}, which does not hold it",
-                        p.id
-                    ));
-                }
-                PuckState::Claimed(r) if self.robots.get(r).and_then(|r| r.target) != Some(p.id) => {
-                    errs.push(format!(
-                        "puck {} is claimed by robot {r}, which does not target it",
-                        p.id
-                    ));
-                }
-                PuckState::Delivered(h) if self.homes.get(h).is_none() => {
-                    errs.push(format!("puck {} delivered to missing home {h}", p.id))
-                }
-                _ => {}
-            }
-        }
-        for r in &self.robots {
-            if let Some(c) = r.carrying {
-                if self.pucks.get(c).map(|p| p.state) != Some(PuckState::Carried(r.id)) {
-                    errs.push(format!(
-                        "robot {} holds puck {c}, which is not carried by it",
-                        r.id
-                    ));
-                }
-            }
-        }
-        errs
     }
 }
