@@ -91,8 +91,11 @@ fn the_fleet_follows_commands_and_reports_odometry_over_zenoh() {
     client.close();
 
     let (odom, att) = last.expect("odometry came");
-    // Sequence numbers from 1, in order, none skipped on loopback.
-    assert_eq!(sequences[0], 1);
+    // Sequence numbers count from 1 and come in order, none skipped on
+    // loopback once the subscription is up: the fleet may publish its first
+    // samples before the client's subscription reaches it (seen under load),
+    // so the first one seen may be later than 1.
+    assert!(sequences[0] >= 1, "{sequences:?}");
     assert!(sequences.windows(2).all(|w| w[1] == w[0] + 1), "{sequences:?}");
     // About 20 Hz for about 3 s.
     assert!(
