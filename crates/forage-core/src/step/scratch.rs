@@ -10,7 +10,7 @@ use crate::allocation::{Awards, Bid, Candidate};
 use crate::geom::{Region, Vec2};
 use crate::grid::Grid;
 use crate::id::{HomeId, IdVec, KindId, PuckId, RobotId};
-use crate::log::Event;
+use crate::mission::log::Event;
 use crate::scenario::Scenario;
 use crate::world::{HomeIndex, PuckState, World};
 
@@ -163,7 +163,7 @@ pub(crate) struct PassOut {
     /// (swapped with the snapshot's at its end).
     pub next_positions: IdVec<RobotId, Vec2>,
     pub next_parked: IdVec<RobotId, bool>,
-    /// One per block of robots (see `step::block_size`).
+    /// One per block of robots (see `step::shared::block_size`).
     pub blocks: Vec<Block>,
     /// Robots alive, and alive in a Stop state, as of the last move pass.
     pub working: usize,
