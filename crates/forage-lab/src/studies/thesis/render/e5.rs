@@ -2,7 +2,7 @@
 //! optimum, the fitted curve, the plots) and the factor table.
 
 use super::{levels_list, word, Finding};
-use crate::analysis::fmt::{ci, f1};
+use crate::analysis::fmt::{ci, count, f1, level_pct};
 use crate::analysis::plot::{self, Curve};
 use crate::analysis::stats::{self, Summary};
 use crate::studies::thesis::cells::{Labelled, FACTORS};
@@ -34,12 +34,16 @@ fn n_opt_text(e: &E5) -> String {
     }
 }
 
-/// Where a bootstrap puts the minimum: `6 robots (95% interval 5-7)`.
+/// Where a bootstrap puts the minimum: `6 robots (95% interval 5-7)`,
+/// `1 robot (...)`.
 fn interval(e: &E5, a: &Option<stats::ArgminCi>) -> String {
     a.as_ref().map_or("—".into(), |a| {
         format!(
-            "{} robots (95% interval {}-{})",
-            e.sizes[a.best], e.sizes[a.lo], e.sizes[a.hi]
+            "{} ({} interval {}-{})",
+            count(e.sizes[a.best] as usize, "robot"),
+            level_pct(),
+            e.sizes[a.lo],
+            e.sizes[a.hi]
         )
     })
 }
