@@ -115,8 +115,19 @@ impl Arena {
 pub enum Contacts {
     /// Bodies never interpenetrate (forage's default).
     Solid,
+    /// Walls and obstacles are solid; robots pass through each other
+    /// (`physics.robot_collisions = false`: MissionLab's simulator has no
+    /// robot-robot collisions).
+    StaticOnly,
     /// Robots pass through each other, obstacles and walls (MissionLab).
     None,
+}
+
+impl Contacts {
+    /// Whether two robots' bodies block each other.
+    pub fn robots_collide(self) -> bool {
+        self == Contacts::Solid
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -165,6 +176,10 @@ pub struct MotionParams {
     pub wander_gain: f64,
     /// Steps a wander direction is held before it is redrawn.
     pub wander_persistence: u32,
+    /// Whether avoidance (and a parked robot's making way) reads other
+    /// robots; without it only walls and obstacles repel (MissionLab's
+    /// MoveTo avoids static obstacles only).
+    pub avoid_robots: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -316,6 +331,17 @@ pub struct RobotBody {
     pub home_detection_range: f64,
     /// Largest puck size the gripper can lift.
     pub capacity: f64,
+    /// MoveToObject chooses its target among the pucks within this range
+    /// (centre to centre, the same tests as sensing otherwise), while
+    /// `DetectObject` still reads `sensor_range` (MissionLab's MoveTo heads
+    /// for the closest object within 1000 m; its Detect sees 15 m).
+    /// `None`: the pucks within `sensor_range`.
+    pub target_range: Option<f64>,
+    /// PickUp grasps the nearest puck the robot may take whose edge lies
+    /// within this many metres of the robot's centre, its target or not
+    /// (MissionLab's PickUp: the closest object within 1.0 m). `None`:
+    /// PickUp grasps its target once `NearObject` holds.
+    pub pickup_range: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]

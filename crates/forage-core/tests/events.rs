@@ -131,7 +131,7 @@ fn an_obstacle_dropped_on_robots_and_pucks_pushes_them_out() {
         sim.step();
         let w = sim.world();
         assert_eq!(w.obstacles.len(), 1);
-        let errs = world_errors(w, true, 0.0);
+        let errs = world_errors(w, forage_core::scenario::Contacts::Solid, 0.0);
         assert!(errs.is_empty(), "seed {seed}: {errs:#?}");
         for r in &w.robots {
             assert!(
@@ -208,7 +208,7 @@ fn an_obstacle_dropped_mid_mission_pushes_out_what_it_covers() {
         sim.step();
         let w = sim.world();
         assert_eq!(w.obstacles.len(), 2);
-        let errs = world_errors(w, true, 0.0);
+        let errs = world_errors(w, forage_core::scenario::Contacts::Solid, 0.0);
         assert!(errs.is_empty(), "seed {seed}: {errs:#?}");
         assert!(on_robot.surface(w.robots[robot].pos).0 >= w.robots[robot].radius - 1e-6);
         assert!(on_puck.surface(w.pucks[puck].pos).0 >= w.pucks[puck].radius);

@@ -50,7 +50,10 @@ struct Params {
     team: TeamKind,
     switch: Switch,
     claims: Claims,
-    /// 0 = forage physics, 1 = forage physics without contacts, 2 = MissionLab.
+    /// 0 = forage physics, 1 = forage physics without contacts, 2 = MissionLab,
+    /// 3 = MissionLab's literal rules (robots pass through each other but
+    /// not walls or obstacles, avoid only those, target within 1000 m,
+    /// pick up within 1 m).
     physics: u8,
     unicycle: bool,
     obstacles: Vec<ObsSpec>,
@@ -101,7 +104,7 @@ fn params() -> impl Strategy<Value = Params> {
                 (1.0..10.0f64).prop_map(Claims::Range),
                 Just(Claims::None)
             ],
-            0u8..3,
+            0u8..4,
             any::<bool>(),
             prop::collection::vec(obstacle(), 0..=4),
             prop::option::weighted(0.3, (0.0..200.0f64, 0usize..8)),
@@ -168,6 +171,12 @@ fn build(p: &Params) -> Scenario {
     match p.physics {
         0 => {}
         1 => sc.physics.contacts = Contacts::None,
+        3 => {
+            sc.physics.contacts = Contacts::StaticOnly;
+            sc.motion.avoid_robots = false;
+            sc.robots.body.target_range = Some(defaults::MISSIONLAB_TARGET_RANGE);
+            sc.robots.body.pickup_range = Some(defaults::MISSIONLAB_PICKUP_RANGE);
+        }
         _ => {
             sc.physics = defaults::physics_missionlab();
             sc.robots.body.sensor_range = defaults::MISSIONLAB_SENSOR_RANGE;

@@ -74,6 +74,8 @@ pub const SNIPPETS: &[&str] = &[
     "[robots.fsa]\nstates = []\n",
     "[allocation]\nclaims = 0.0001\n",
     "[physics]\ncontacts = \"none\"\nwall_clearance = 14.9\n",
+    "[physics]\nrobot_collisions = false\n[motion]\navoid_robots = false\n",
+    "[robots]\ncount = 3\ntarget_range = 1e300\npickup_range = 1e300\n",
     "[motion]\nkinematics = \"unicycle\"\nmax_turn_rate = 1e-300\n",
     "name = \"a\\nerror: forged.toml:1:1: forged\"\n",
 ];

@@ -110,6 +110,9 @@ pub struct PhysicsFile {
     pub wall_clearance: Option<f64>,
     pub occlusion: Option<bool>,
     pub base_radius: Option<f64>,
+    /// With `contacts = "solid"`: `false` lets robots pass through each
+    /// other (walls and obstacles stay solid).
+    pub robot_collisions: Option<bool>,
 }
 
 #[derive(Debug, Deserialize, JsonSchema)]
@@ -123,6 +126,8 @@ pub struct MotionFile {
     pub safety_margin: Option<f64>,
     pub wander_gain: Option<f64>,
     pub wander_persistence: Option<i64>,
+    /// `false`: avoidance reads walls and obstacles only, not other robots.
+    pub avoid_robots: Option<bool>,
 }
 
 #[derive(Debug, Deserialize, JsonSchema)]
@@ -202,6 +207,11 @@ pub struct RobotsFile {
     pub radius: Option<f64>,
     pub max_speed: Option<f64>,
     pub sensor_range: Option<f64>,
+    /// MoveToObject heads for pucks within this range (default: `sensor_range`).
+    pub target_range: Option<f64>,
+    /// PickUp grasps the nearest puck whose edge is within this range of
+    /// the robot's centre (default: its target, once `NearObject` holds).
+    pub pickup_range: Option<f64>,
     pub field_of_view_deg: Option<f64>,
     pub home_detection_range: Option<StrOrNum>,
     pub capacity: Option<f64>,

@@ -40,6 +40,8 @@ fn stated_defaults_are_the_defaults() {
         "pucks.positions",      // or count
         "pucks.region",         // the arena shrunk by edge_margin
         "robots.count",         // required
+        "robots.target_range",  // the sensor range
+        "robots.pickup_range",  // none: PickUp grasps the target
         "motion.max_turn_rate", // required with unicycle
         "scale.factor",         // or tiles
         "scale.robots",         // robots.count x tiles

@@ -425,3 +425,75 @@ fn a_section_of_the_wrong_type_is_called_a_table_not_a_rust_type() {
     );
     assert!(!e.contains("struct") && !e.contains("File"), "{e}");
 }
+
+/// MissionLab's rules as their own fields: read into the core types, left
+/// at today's behaviour when absent (also under the MissionLab profile),
+/// and each bad value named by file, line and field with what is valid.
+#[test]
+fn missionlab_rule_fields() {
+    let s = parse_str(MINIMAL, "m.toml").unwrap();
+    assert_eq!(
+        (s.robots.body.target_range, s.robots.body.pickup_range),
+        (None, None)
+    );
+    assert!(s.motion.avoid_robots);
+    assert_eq!(s.physics.contacts, Contacts::Solid);
+    let s = parse_str(&format!("profile = \"missionlab\"\n{MINIMAL}"), "m.toml").unwrap();
+    assert_eq!(
+        (s.robots.body.target_range, s.robots.body.pickup_range),
+        (None, None),
+        "the profile leaves them unset"
+    );
+    assert!(s.motion.avoid_robots);
+
+    let text = format!(
+        "{MINIMAL}target_range = 1000\npickup_range = 1.0\n[physics]\nrobot_collisions = false\n[motion]\navoid_robots = false\n"
+    );
+    let s = parse_str(&text, "m.toml").unwrap();
+    assert_eq!(s.robots.body.target_range, Some(1000.0));
+    assert_eq!(s.robots.body.pickup_range, Some(1.0));
+    assert_eq!(s.physics.contacts, Contacts::StaticOnly);
+    assert!(!s.motion.avoid_robots);
+    let s = parse_str(
+        &format!("{MINIMAL}[physics]\ncontacts = \"none\"\nrobot_collisions = false\n"),
+        "m.toml",
+    )
+    .unwrap();
+    assert_eq!(s.physics.contacts, Contacts::None);
+
+    // MINIMAL ends at line 13 (`count = 2`): what follows starts at line 14.
+    let bad = |extra: &str| {
+        parse_str(&format!("{MINIMAL}{extra}"), "m.toml")
+            .unwrap_err()
+            .to_string()
+    };
+    let e = bad("target_range = 5\n");
+    assert!(
+        e.starts_with(
+            "m.toml:14:16: robots.target_range: must be at least robots.sensor_range (8 m), got 5.0"
+        ),
+        "{e}"
+    );
+    let e = bad("pickup_range = 0\n");
+    assert!(
+        e.starts_with("m.toml:14:16: robots.pickup_range: must be greater than 0, got 0.0"),
+        "{e}"
+    );
+    let e = bad("[physics]\ncontacts = \"none\"\nrobot_collisions = true\n");
+    assert!(
+        e.starts_with("m.toml:16:20: physics.robot_collisions: cannot be true with contacts = \"none\""),
+        "{e}"
+    );
+    let e = parse_str(
+        &format!("profile = \"missionlab\"\n{MINIMAL}[physics]\nrobot_collisions = true\n"),
+        "m.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("physics.robot_collisions: cannot be true with profile = \"missionlab\" (its default contacts = \"none\")"), "{e}");
+    let e = bad("[motion]\navoid_robots = \"no\"\n");
+    assert!(
+        e.starts_with("m.toml:15:16:") && e.contains("avoid_robots"),
+        "{e}"
+    );
+}

@@ -26,6 +26,8 @@ pub struct View<'a> {
     pub pucks: &'a IdVec<PuckId, Puck>,
     /// Pucks on the ground, by position.
     pub puck_grid: &'a Grid<PuckId>,
+    /// The largest puck radius (how far beyond a range a puck's edge may reach).
+    pub max_puck_radius: f64,
     /// Every robot's position at the start of the step, by id.
     pub positions: &'a IdVec<RobotId, Vec2>,
     pub body: &'a RobotBody,
@@ -97,33 +99,65 @@ impl View<'_> {
 
     /// The pucks robot `r` senses and may take, in puck-id order.
     pub fn candidates(&self, r: &Robot, out: &mut Vec<Candidate>) {
+        self.candidates_within(r, self.body.sensor_range, out);
+    }
+
+    /// The pucks MoveToObject may head for when `robots.target_range` is
+    /// set: as [`View::candidates`], within the target range.
+    pub fn targets(&self, r: &Robot, range: f64, out: &mut Vec<Candidate>) {
+        self.candidates_within(r, range, out);
+    }
+
+    /// Whether robot `r` may take puck `p` now, wherever it lies.
+    fn takeable(&self, r: &Robot, i: PuckId, p: &Puck) -> bool {
+        p.state.on_ground()
+            && !r.ignoring.is_some_and(|(q, until)| q == i && self.now < until)
+            && p.size <= self.body.capacity
+            && self.may_take(r, p.kind)
+            && !self.hidden_by_claim(r, p)
+    }
+
+    /// What MissionLab's PickUp takes: the nearest puck robot `r` may take
+    /// whose edge is within `range` of its centre (ties to the lower id).
+    pub fn pickup(&self, r: &Robot, range: f64) -> Option<PuckId> {
+        let mut best: Option<(f64, PuckId)> = None;
+        self.puck_grid
+            .for_each_within(r.pos, range + self.max_puck_radius, |i, pos| {
+                let p = &self.pucks[i];
+                let d = (pos.dist(r.pos) - p.radius).max(0.0);
+                if d <= range
+                    && self.takeable(r, i, p)
+                    && best.is_none_or(|(bd, bi)| d < bd || (d == bd && i < bi))
+                {
+                    best = Some((d, i));
+                }
+            });
+        best.map(|(_, i)| i)
+    }
+
+    /// The pucks within `range` robot `r` sees and may take, in puck-id order.
+    fn candidates_within(&self, r: &Robot, range: f64, out: &mut Vec<Candidate>) {
         out.clear();
         let fov = self.body.field_of_view;
-        self.puck_grid
-            .for_each_within(r.pos, self.body.sensor_range, |i, pos| {
-                let p = &self.pucks[i];
-                if !p.state.on_ground()
-                    || r.ignoring.is_some_and(|(q, until)| q == i && self.now < until)
-                    || p.size > self.body.capacity
-                    || !self.may_take(r, p.kind)
-                    || self.hidden_by_claim(r, p)
-                {
-                    return;
-                }
-                if fov < std::f64::consts::TAU - 1e-9
-                    && wrap_angle((pos - r.pos).angle() - r.heading()).abs() > fov / 2.0
-                {
-                    return;
-                }
-                if self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)) {
-                    return;
-                }
-                out.push(Candidate {
-                    puck: i,
-                    pos,
-                    kind: p.kind,
-                });
+        self.puck_grid.for_each_within(r.pos, range, |i, pos| {
+            let p = &self.pucks[i];
+            if !self.takeable(r, i, p) {
+                return;
+            }
+            if fov < std::f64::consts::TAU - 1e-9
+                && wrap_angle((pos - r.pos).angle() - r.heading()).abs() > fov / 2.0
+            {
+                return;
+            }
+            if self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)) {
+                return;
+            }
+            out.push(Candidate {
+                puck: i,
+                pos,
+                kind: p.kind,
             });
+        });
         out.sort_unstable_by_key(|c| c.puck);
     }
 

@@ -74,6 +74,7 @@ pub fn motion() -> MotionParams {
         safety_margin: 0.3,
         wander_gain: 0.8,
         wander_persistence: 100,
+        avoid_robots: true,
     }
 }
 
@@ -142,12 +143,21 @@ pub fn body() -> RobotBody {
         field_of_view: std::f64::consts::TAU,
         home_detection_range: f64::INFINITY,
         capacity: 1.0,
+        target_range: None,
+        pickup_range: None,
     }
 }
 
 /// `robots.sensor_range` with `profile = "missionlab"`: MissionLab's AuRA
 /// library sees 15 m.
 pub const MISSIONLAB_SENSOR_RANGE: f64 = 15.0;
+/// MissionLab 7.0's MoveTo (`max_sensor_range = 1000` in its AuRA agents):
+/// a value for `robots.target_range`. No profile sets it.
+pub const MISSIONLAB_TARGET_RANGE: f64 = 1000.0;
+/// MissionLab 7.0's PickUp (the closest object within
+/// `max_sensor_range = 1.0`): a value for `robots.pickup_range`. No
+/// profile sets it.
+pub const MISSIONLAB_PICKUP_RANGE: f64 = 1.0;
 
 /// `robots.fsa`: the built-in machine for a mission with `homes` homes
 /// (Table 4.4 has one home for every kind, Table 4.5 one home per kind).

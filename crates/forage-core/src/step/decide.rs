@@ -100,16 +100,22 @@ pub(super) fn decide_robot(
         Behaviour::Start => {}
         // A parked robot stays put but makes way for others, so a crowd of
         // finished robots never walls anyone in.
-        Behaviour::Stop => {
+        // (Unless avoidance ignores robots: then nobody needs the way.)
+        Behaviour::Stop if mp.avoid_robots => {
             let (way, seen) = motion::make_way(r.id, r.pos, r.radius, ctx.robot_grid, ctx.parked, mp);
             v = way;
             intent.nearest_sq = seen.nearest_sq;
         }
+        Behaviour::Stop => {}
         Behaviour::WanderForObject | Behaviour::WanderForHome => {
             v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp);
         }
         Behaviour::MoveToObject => {
             if r.target.is_none() {
+                // MoveTo may head for pucks beyond Detect's range.
+                if let Some(range) = sc.robots.body.target_range {
+                    view.targets(r, range, candidates);
+                }
                 let chooser = Chooser {
                     id: r.id,
                     pos: r.pos,
@@ -156,11 +162,21 @@ pub(super) fn decide_robot(
                 None => v = motion::wander(&mut r.wander, &mut r.wander_left, &mut r.rng, mp),
             }
         }
-        Behaviour::PickUp => {
-            if per.near_object {
-                intent.grasp = r.target;
+        Behaviour::PickUp => match sc.robots.body.pickup_range {
+            None => {
+                if per.near_object {
+                    intent.grasp = r.target;
+                }
             }
-        }
+            // MissionLab's PickUp: whatever is closest within range; a
+            // target it does not take goes back to the pool.
+            Some(range) => {
+                intent.grasp = view.pickup(r, range);
+                if intent.grasp.is_some() && intent.grasp != r.target {
+                    intent.release = r.target.take();
+                }
+            }
+        },
         Behaviour::MoveToHome => {
             let goal = match per.goal {
                 Some(HomeGoal::Home(h)) => Some((GoalKey::Home(h), per.home_area.goal_from(r.pos, r.radius))),
@@ -186,10 +202,17 @@ pub(super) fn decide_robot(
         behaviour,
         Behaviour::Start | Behaviour::Stop | Behaviour::PickUp | Behaviour::PutIn
     ) {
+        // Robots near are found even when avoidance ignores them: the
+        // proximity and interference measures and the contact move use it.
         let (avoid_r, seen) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
         let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
         r.free_velocity = (v + avoid_s * mp.avoid_gain).clamp_len(sc.robots.body.max_speed);
-        v += (avoid_r + avoid_s) * mp.avoid_gain;
+        let avoid = if mp.avoid_robots {
+            avoid_r + avoid_s
+        } else {
+            avoid_s
+        };
+        v += avoid * mp.avoid_gain;
         intent.near_robot = seen.near;
         intent.nearest_sq = seen.nearest_sq;
     }

@@ -138,6 +138,11 @@ pub(super) fn move_free(
             }
             contacts::solid_move(from, vel * ctx.dt, r.radius, ctx.arena, ctx.obstacles, &[]).pos
         }
+        // Robots pass through each other: nobody contests the move.
+        Contacts::StaticOnly if vel == Vec2::ZERO => from,
+        Contacts::StaticOnly => {
+            contacts::solid_move(from, vel * ctx.dt, r.radius, ctx.arena, ctx.obstacles, &[]).pos
+        }
         Contacts::None => ctx.room.closest_point(from + vel * ctx.dt),
     };
     finish_move(r, to, intent.near_robot, ctx.dt, ctx.max_speed);

@@ -30,7 +30,7 @@ pub(super) fn decide_and_move(
     all_contested: bool,
     snap: &RobotSnapshot,
     home_cache: &HomeCache,
-    puck_grid: &Grid<PuckId>,
+    puck_grid: (&Grid<PuckId>, f64),
     pool: &Pool,
     shown: &Shown,
     out: &mut PassOut,

@@ -16,13 +16,14 @@ use crate::world::Scene;
 pub(super) const PUCK_GRID_REFRESH: u64 = 64;
 
 /// What a robot senses while deciding, as of the start of the step: the
-/// one place a [`View`] is built. `pool` is the free pucks per kind and
+/// one place a [`View`] is built: the pucks on the ground by position
+/// with the largest puck radius, and `pool`, the free pucks per kind and
 /// the (kind, claimant) of every claimed puck.
 pub(super) fn view<'a>(
     now: f64,
     scene: Scene<'a>,
     homes: &'a HomeCache,
-    puck_grid: &'a Grid<PuckId>,
+    (puck_grid, max_puck_radius): (&'a Grid<PuckId>, f64),
     positions: &'a IdVec<RobotId, Vec2>,
     sc: &'a Scenario,
     pool: (&'a [usize], &'a [(KindId, RobotId)]),
@@ -37,6 +38,7 @@ pub(super) fn view<'a>(
         obstacles: scene.obstacles,
         pucks: scene.pucks,
         puck_grid,
+        max_puck_radius,
         positions,
         body: &sc.robots.body,
         physics: &sc.physics,

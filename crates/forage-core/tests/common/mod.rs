@@ -165,9 +165,11 @@ pub fn first_carry(sim: &mut Simulation, max_steps: usize) -> Option<(f64, Robot
 // Invariants, checked after every step.
 
 /// Everything that must hold of a world at any instant, as messages.
-/// `solid`: bodies must not overlap each other, walls or obstacles;
-/// otherwise robot centres must stay inside the arena shrunk by `clearance`.
-pub fn world_errors(w: &World, solid: bool, clearance: f64) -> Vec<String> {
+/// Solid `contacts`: bodies must not overlap each other, walls or
+/// obstacles; `StaticOnly`: robots must not overlap walls or obstacles;
+/// `None`: robot centres must stay inside the arena shrunk by `clearance`.
+pub fn world_errors(w: &World, contacts: Contacts, clearance: f64) -> Vec<String> {
+    let solid = contacts != Contacts::None;
     let tol = OVERLAP_TOLERANCE;
     let mut errs = w.consistency_errors();
     let (free, claimed, carried, delivered) = w.puck_counts();
@@ -222,7 +224,12 @@ pub fn world_errors(w: &World, solid: bool, clearance: f64) -> Vec<String> {
                     ));
                 }
             }
-            for q in &w.robots.as_slice()[r.id.index() + 1..] {
+            let others = if contacts.robots_collide() {
+                &w.robots.as_slice()[r.id.index() + 1..]
+            } else {
+                &[]
+            };
+            for q in others {
                 let d = r.pos.dist(q.pos);
                 if d < r.radius + q.radius - tol {
                     errs.push(format!(
@@ -245,7 +252,7 @@ pub fn world_errors(w: &World, solid: bool, clearance: f64) -> Vec<String> {
 /// delivered (so the count never decreases), pucks on the ground do not
 /// move unless just put down, and the puck total only grows.
 pub struct Checker {
-    solid: bool,
+    contacts: Contacts,
     clearance: f64,
     prev: Vec<(PuckState, Vec2)>,
     obstacles: usize,
@@ -258,7 +265,7 @@ impl Checker {
     pub fn new(sim: &Simulation) -> Checker {
         let ph = &sim.scenario().physics;
         Checker {
-            solid: ph.contacts == Contacts::Solid,
+            contacts: ph.contacts,
             clearance: ph.wall_clearance,
             prev: Vec::new(),
             obstacles: sim.world().obstacles.len(),
@@ -271,7 +278,7 @@ impl Checker {
     /// Errors in the current state of `sim` (call after each step).
     pub fn check(&mut self, sim: &Simulation) -> Vec<String> {
         let w = sim.world();
-        let mut errs = world_errors(w, self.solid, self.clearance);
+        let mut errs = world_errors(w, self.contacts, self.clearance);
         errs.extend(self.log.follow(sim));
         let t = sim.time();
         if w.pucks.len() < self.prev.len() {

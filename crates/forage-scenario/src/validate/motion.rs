@@ -72,6 +72,7 @@ pub(super) fn check(c: &mut Checker, m: Option<&MotionFile>) -> MotionParams {
                 safety_margin,
                 wander_gain,
                 wander_persistence,
+                avoid_robots: m.avoid_robots.unwrap_or(md.avoid_robots),
             }
         }
     }

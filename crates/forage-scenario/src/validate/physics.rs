@@ -1,5 +1,6 @@
-//! `[physics]`: contacts, the near test, reach, wall clearance, occlusion
-//! and the home base's radius; the defaults depend on `profile`.
+//! `[physics]`: contacts (and whether robots collide), the near test,
+//! reach, wall clearance, occlusion and the home base's radius; the
+//! defaults depend on `profile`.
 
 use super::checker::Checker;
 use crate::file::PhysicsFile;
@@ -20,6 +21,24 @@ pub(super) fn check(c: &mut Checker, p: Option<&PhysicsFile>, missionlab: bool, 
                 base.contacts,
                 &[("solid", Contacts::Solid), ("none", Contacts::None)],
             );
+            let contacts = match (contacts, p.robot_collisions) {
+                (_, None) => contacts,
+                (Contacts::Solid | Contacts::StaticOnly, Some(true)) => Contacts::Solid,
+                (Contacts::Solid | Contacts::StaticOnly, Some(false)) => Contacts::StaticOnly,
+                (Contacts::None, Some(false)) => Contacts::None,
+                (Contacts::None, Some(true)) => {
+                    let how = if p.contacts.is_some() {
+                        "contacts = \"none\""
+                    } else {
+                        "profile = \"missionlab\" (its default contacts = \"none\")"
+                    };
+                    c.err(
+                        "physics.robot_collisions",
+                        format!("cannot be true with {how}: nothing collides then; set contacts = \"solid\" or remove robot_collisions"),
+                    );
+                    Contacts::None
+                }
+            };
             let near_test = c.choice(
                 "physics.near_test",
                 p.near_test.as_deref(),

@@ -21,6 +21,8 @@ pub(super) fn count(c: &mut Checker, robots: Option<RobotsFile>) -> (RobotsFile,
                 radius: None,
                 max_speed: None,
                 sensor_range: None,
+                target_range: None,
+                pickup_range: None,
                 field_of_view_deg: None,
                 home_detection_range: None,
                 capacity: None,
@@ -57,6 +59,25 @@ pub(super) fn body(c: &mut Checker, rf: &RobotsFile, missionlab: bool) -> (TeamK
         body_d.sensor_range
     };
     let sensor_range = c.positive("robots.sensor_range", rf.sensor_range, sensor_default);
+    let target_range = match rf.target_range {
+        None => None,
+        Some(t) => {
+            let t = c.positive("robots.target_range", Some(t), sensor_range);
+            if t < sensor_range {
+                c.err(
+                    "robots.target_range",
+                    format!(
+                        "must be at least robots.sensor_range ({sensor_range} m), got {t:?}: a robot would detect pucks MoveToObject cannot head for; leave it out to target what the robot senses, or use e.g. {} (MissionLab's MoveTo)",
+                        defaults::MISSIONLAB_TARGET_RANGE
+                    ),
+                );
+            }
+            Some(t.max(sensor_range))
+        }
+    };
+    let pickup_range = rf
+        .pickup_range
+        .map(|p| c.positive("robots.pickup_range", Some(p), defaults::MISSIONLAB_PICKUP_RANGE));
     let field_of_view = match rf.field_of_view_deg {
         None => body_d.field_of_view,
         Some(d) if !c.finite("robots.field_of_view_deg", d) => body_d.field_of_view,
@@ -103,6 +124,8 @@ pub(super) fn body(c: &mut Checker, rf: &RobotsFile, missionlab: bool) -> (TeamK
         field_of_view,
         home_detection_range,
         capacity,
+        target_range,
+        pickup_range,
     };
     (team_kind, body, switch)
 }
