@@ -84,8 +84,10 @@ pub fn cluster_square(width: f64, height: f64, home: (f64, f64)) -> ((f64, f64),
 pub enum Motion {
     /// forage's own: solid robots that avoid each other.
     Forage,
-    /// MissionLab 7.0's (`profile = "missionlab"`): robots pass through
-    /// each other (docs/experiments.md).
+    /// MissionLab 7.0's, the plan's `[cells.missionlab_motion]` fields:
+    /// MoveTo to any puck within 1000 m, PickUp within 1.0 m, robots that
+    /// pass through each other and avoid only walls and obstacles
+    /// (docs/experiments.md).
     MissionLab,
 }
 
@@ -263,7 +265,8 @@ pub(super) fn cell_params(scenario: &str, cell: &Cell) -> Result<Vec<(String, to
         ),
     ];
     if cell.motion == Motion::MissionLab {
-        p.push(("profile".to_string(), toml::Value::String("missionlab".into())));
+        let fields = &super::plan::get().cells.missionlab_motion;
+        p.extend(fields.iter().map(|(k, v)| (k.clone(), v.clone())));
     }
     if cell.layout == Layout::Clustered {
         let b = forage_scenario::builtin(scenario)

@@ -19,7 +19,7 @@ pub const PATH: &str = "crates/forage-lab/src/studies/thesis/plan.toml";
 /// The SHA-256 of [`TEXT`] when its newest changelog entry was written. A
 /// test fails when they differ: a change to the plan must be a new version
 /// with a changelog entry, and this constant updated with it.
-pub const SHA256: &str = "57c0f92179414edc223be8a98f2dc294f6bf300e4ad0b6ed0403eca345fdeddb";
+pub const SHA256: &str = "cf6c3a8d011d573068a9b71648868f249d85f1c7cd5676e8aaf9d1b89d6d1477";
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -63,6 +63,8 @@ pub struct Cells {
     pub stop: Vec<String>,
     pub claims: Vec<String>,
     pub literal: Literal,
+    /// The scenario overrides `motion = "missionlab"` makes (field -> value).
+    pub missionlab_motion: BTreeMap<String, toml::Value>,
 }
 
 #[derive(Debug, Deserialize)]
