@@ -416,10 +416,29 @@ impl Strategy {
     }
 }
 
+/// How an observing strategy counts what it sees (`allocation.observe`;
+/// docs/allocation.md, "What a robot observes").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Observe {
+    /// Every distinct puck on the ground in view and every distinct
+    /// teammate in sensor range, once per encounter, in any state; a
+    /// counted one is remembered for `forget_s` and only then counted again.
+    Fair,
+    /// The model before the fair one (kept so old results rerun): only the
+    /// nearest candidate puck (so only while looking for one) and the
+    /// nearest teammate showing a kind, each again after `observe_s`.
+    Nearest,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct AllocationSpec {
     pub strategy: Strategy,
     pub claims: Claims,
+    /// The observation model shared by the strategies that observe.
+    pub observe: Observe,
+    /// With `Observe::Fair`: seconds a robot remembers a puck or teammate
+    /// it counted; within them it is not counted again.
+    pub forget_s: f64,
     /// Parameters of each strategy (`[allocation.threshold]` etc.); only the
     /// selected strategy's are used.
     pub threshold: ThresholdParams,
@@ -434,6 +453,8 @@ impl AllocationSpec {
         AllocationSpec {
             strategy,
             claims,
+            observe: defaults::OBSERVE,
+            forget_s: defaults::FORGET_S,
             threshold: ThresholdParams::default(),
             lerman: LermanParams::default(),
             alliance: AllianceParams::default(),

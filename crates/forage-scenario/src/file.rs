@@ -241,6 +241,9 @@ pub struct TransitionFile {
 pub struct AllocationFile {
     pub strategy: Option<String>,
     pub claims: Option<StrOrNum>,
+    /// The observation model: "fair" or "nearest" (docs/allocation.md).
+    pub observe: Option<String>,
+    pub forget_s: Option<f64>,
     pub threshold: Option<ThresholdFile>,
     pub lerman: Option<LermanFile>,
     pub alliance: Option<AllianceFile>,

@@ -425,3 +425,22 @@ fn a_section_of_the_wrong_type_is_called_a_table_not_a_rust_type() {
     );
     assert!(!e.contains("struct") && !e.contains("File"), "{e}");
 }
+
+/// `allocation.observe` and `forget_s`: the fair model by default, the old
+/// one by name, and a clear error for anything else.
+#[test]
+fn observation_model_is_named_and_checked() {
+    let sc = parse_str(MINIMAL, "s.toml").unwrap();
+    assert_eq!(sc.allocation.observe, Observe::Fair);
+    assert_eq!(sc.allocation.forget_s, 30.0);
+    let text = format!("{MINIMAL}\n[allocation]\nobserve = \"nearest\"\nforget_s = 5\n");
+    let sc = parse_str(&text, "s.toml").unwrap();
+    assert_eq!((sc.allocation.observe, sc.allocation.forget_s), (Observe::Nearest, 5.0));
+    let text = format!("{MINIMAL}\n[allocation]\nobserve = \"closest\"\nforget_s = 0\n");
+    let e = parse_str(&text, "s.toml").unwrap_err().to_string();
+    assert!(
+        e.contains("s.toml:16:11: allocation.observe: unknown value `closest`; expected one of `fair`, `nearest`"),
+        "{e}"
+    );
+    assert!(e.contains("s.toml:17:12: allocation.forget_s: must be greater than 0, got 0"), "{e}");
+}

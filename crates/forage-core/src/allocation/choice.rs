@@ -8,6 +8,7 @@ use crate::geom::Vec2;
 use crate::grid::Grid;
 use crate::id::{IdVec, KindId, PuckId, RobotId};
 use crate::rng::RobotRng;
+use crate::scenario::Observe;
 
 /// A puck the robot may take, as it perceives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,9 +53,17 @@ pub struct Memory {
     /// Recent observations of puck kinds and of teammates' kinds (Lerman).
     pub pucks_seen: Window,
     pub robots_seen: Window,
-    /// The puck and teammate last observed (one encounter, one observation).
+    /// The puck and teammate last observed (one encounter, one observation;
+    /// the nearest-only model, [`Observe::Nearest`]).
     pub last_puck: Option<PuckId>,
     pub last_robot: Option<RobotId>,
+    /// The pucks and teammates counted lately and when (the fair model,
+    /// [`Observe::Fair`]), by id: not counted again until `forget_s` later.
+    pub counted_pucks: Vec<(PuckId, f64)>,
+    pub counted_robots: Vec<(RobotId, f64)>,
+    /// Sightings so far (pucks, teammates): how often its windows were fed,
+    /// the rate an analysis of the strategy needs.
+    pub sightings: (u64, u64),
     /// A time: ALLIANCE's activation or last delivery.
     pub since: f64,
     /// When ALLIANCE next broadcasts.
@@ -119,6 +128,18 @@ pub struct Teammates<'a> {
 }
 
 impl Teammates<'_> {
+    /// Every other robot within sensor range that shows a kind, and that
+    /// kind, in robot-id order, into `out`.
+    pub fn shown_in_view(&self, me: RobotId, pos: Vec2, out: &mut Vec<(RobotId, KindId)>) {
+        out.clear();
+        self.grid.for_each_within(pos, self.sensor_range, |j, _| {
+            if j != me && self.shown[j] != SHOWS_NOTHING {
+                out.push((j, self.shown[j]));
+            }
+        });
+        out.sort_unstable_by_key(|&(j, _)| j);
+    }
+
     /// The nearest other robot within sensor range that shows a kind, and that kind.
     pub fn nearest_shown(&self, me: RobotId, pos: Vec2) -> Option<(RobotId, KindId)> {
         self.grid
@@ -161,6 +182,13 @@ pub struct Observation<'a> {
     pub kinds: usize,
     /// The pucks it sees and may take (empty unless it is looking for one).
     pub candidates: &'a [Candidate],
+    /// The observation model (`allocation.observe`) and its memory span.
+    pub observe: Observe,
+    pub forget_s: f64,
+    /// With [`Observe::Fair`]: every puck on the ground in view, any kind,
+    /// claimed or not, in puck-id order, whatever the robot is doing
+    /// (empty with [`Observe::Nearest`]).
+    pub in_view: &'a [Candidate],
     /// The kind of the puck it is fetching or carrying.
     pub working_on: Option<KindId>,
     /// Pucks it has delivered so far.

@@ -1,6 +1,7 @@
 //! Lerman et al.'s (2006) adaptive switching from a window of observations.
 
 use super::choice::{nearest, Allocator, Candidate, Chooser, Memory, Observation};
+use super::observe::sightings;
 use crate::id::{KindId, PuckId};
 use crate::rng::RobotRng;
 use crate::scenario::LermanParams;
@@ -9,8 +10,8 @@ use rand::RngExt;
 /// Lerman, Jones, Galstyan & Mataric (2006): no claims, no messages. Each
 /// robot forages one kind (its colour, which teammates can see), remembers
 /// the kinds of the last h pucks and the last h teammates it encountered
-/// (a new nearest one in view, or the same one again after `observe_s`),
-/// and on each new observation considers the other kind k most
+/// (as `allocation.observe` counts them: [`super::observe::sightings`]),
+/// and on each step with a new sighting considers the other kind k most
 /// under-served in its window -- the largest d = m_k - n_k, m_k the
 /// fraction of remembered pucks of kind k, n_k of remembered robots on it
 /// -- and switches to it with probability f(d)
@@ -48,33 +49,14 @@ impl Allocator for Lerman {
                 .map(|i| KindId::new((obs.robot.index() + i) % obs.kinds))
                 .find(|&k| (obs.may_take)(k));
         }
-        let mut fresh = false;
-        if obs.now >= m.next_look - 1e-9 {
-            // Long enough: the same puck or teammate counts again.
-            m.next_look = obs.now + self.0.observe_s;
-            m.last_puck = None;
-            m.last_robot = None;
+        let seen = sightings(m, obs, self.0.observe_s, rng);
+        for &k in &seen.pucks {
+            m.pucks_seen.push(k, h);
         }
-        let seen = obs.candidates.iter().min_by(|a, b| {
-            a.pos
-                .dist_sq(obs.pos)
-                .total_cmp(&b.pos.dist_sq(obs.pos))
-                .then(a.puck.cmp(&b.puck))
-        });
-        if let Some(c) = seen {
-            if m.last_puck != Some(c.puck) {
-                m.last_puck = Some(c.puck);
-                m.pucks_seen.push(c.kind, h);
-                fresh = true;
-            }
+        for &k in &seen.robots {
+            m.robots_seen.push(k, h);
         }
-        if let Some((j, k)) = obs.team.nearest_shown(obs.robot, obs.pos) {
-            if m.last_robot != Some(j) {
-                m.last_robot = Some(j);
-                m.robots_seen.push(k, h);
-                fresh = true;
-            }
-        }
+        let fresh = !seen.is_empty();
         if fresh && !m.pucks_seen.is_empty() {
             let deficit = |k: KindId| m.pucks_seen.fraction(k) - m.robots_seen.fraction(k);
             let best = (0..obs.kinds)

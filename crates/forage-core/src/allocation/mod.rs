@@ -18,6 +18,7 @@ mod bids;
 mod choice;
 mod lerman;
 mod max_priority;
+pub mod observe;
 mod optimal;
 mod random;
 #[cfg(test)]

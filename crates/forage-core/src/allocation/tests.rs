@@ -198,3 +198,138 @@ fn window_keeps_the_last_h_observations() {
     assert!((w.fraction(KindId(2)) - 0.5).abs() < 1e-12);
     assert_eq!(w.fraction(KindId(0)), 0.0);
 }
+
+/// Counts (pucks, teammates) of a robot driving from (0, 0) to (40, 0) at
+/// 1 m/s past a cluster of five pucks at x = 20 and two teammates, seeing
+/// 8 m, under `observe`; also returns the kinds counted.
+fn pass_cluster(observe: crate::scenario::Observe, looking: bool) -> ((u64, u64), Vec<KindId>) {
+    use super::observe::sightings;
+    let pucks: Vec<Candidate> = [
+        (20.0, 3.0, 0),
+        (20.5, 3.2, 0),
+        (19.6, 2.7, 1),
+        (20.2, 3.6, 0),
+        (19.9, 3.3, 1),
+    ]
+    .iter()
+    .enumerate()
+    .map(|(i, &(x, y, k))| Candidate {
+        puck: PuckId(i as u32),
+        pos: Vec2::new(x, y),
+        kind: KindId(k),
+    })
+    .collect();
+    let positions = IdVec::from(vec![Vec2::ZERO, Vec2::new(21.0, -2.0), Vec2::new(22.0, -2.5)]);
+    let shown = IdVec::from(vec![KindId(0), KindId(0), KindId(1)]);
+    let mut grid = Grid::new(50.0, 50.0, 4.0);
+    let mut memory = Memory::default();
+    let mut rng = crate::rng::robot_stream(1, 0);
+    let mut kinds = Vec::new();
+    for step in 0..=400 {
+        let now = step as f64 * 0.1;
+        let pos = Vec2::new(now, 0.0);
+        let mut at = positions.clone();
+        at[RobotId(0)] = pos;
+        grid.rebuild(at.iter().enumerate().map(|(i, &p)| (RobotId(i as u32), p)));
+        let team = Teammates {
+            grid: &grid,
+            positions: &at,
+            shown: &shown,
+            shown_by_kind: &[2, 1],
+            sensor_range: 8.0,
+            comm_range: 0.0,
+        };
+        let in_view: Vec<Candidate> = pucks.iter().filter(|c| c.pos.dist(pos) <= 8.0).copied().collect();
+        let obs = Observation {
+            robot: RobotId(0),
+            pos,
+            now,
+            dt: 0.1,
+            kinds: 2,
+            candidates: if looking { &in_view } else { &[] },
+            observe,
+            forget_s: 30.0,
+            in_view: match observe {
+                crate::scenario::Observe::Fair => &in_view,
+                crate::scenario::Observe::Nearest => &[],
+            },
+            working_on: None,
+            delivered: 0,
+            may_take: &|_| true,
+            team: &team,
+        };
+        kinds.extend(sightings(&mut memory, &obs, 1.0, &mut rng).pucks);
+    }
+    (memory.sightings, kinds)
+}
+
+/// The fair model counts each of the five pucks once and each teammate
+/// once on one pass, searching or not; the nearest-only model counts one
+/// puck over and over (the nearest, again every `observe_s` = 1 s) and
+/// nothing at all while the robot is not looking for a puck.
+#[test]
+fn a_pass_by_a_cluster_counts_each_puck_once() {
+    use crate::scenario::Observe;
+    for looking in [true, false] {
+        let ((p, r), mut kinds) = pass_cluster(Observe::Fair, looking);
+        assert_eq!((p, r), (5, 2), "looking = {looking}");
+        kinds.sort();
+        assert_eq!(kinds, vec![KindId(0), KindId(0), KindId(0), KindId(1), KindId(1)]);
+    }
+    // The old model, by hand: the cluster is within 8 m of the robot for
+    // about 15 s (|x - 20| <= sqrt(8^2 - 3^2) = 7.4); the nearest puck is
+    // counted on every whole second in view and whenever another becomes
+    // the nearest (17 times here).
+    let ((p, r), _) = pass_cluster(Observe::Nearest, true);
+    assert!((15..=20).contains(&p), "nearest-only counted {p} pucks");
+    assert!(r > 2, "nearest-only re-counts teammates: {r}");
+    let ((p, _), _) = pass_cluster(Observe::Nearest, false);
+    assert_eq!(p, 0, "nearest-only counts no puck while not looking");
+}
+
+/// With the fair model a puck that stays in view is counted again only
+/// after `forget_s`: a robot parked by five pucks for 65 s counts them at
+/// 0, 30 and 60 s.
+#[test]
+fn fair_counts_again_after_forget_s() {
+    use super::observe::sightings;
+    use crate::scenario::Observe;
+    let pucks: Vec<Candidate> = (0..5).map(|i| c(i, 1.0 + i as f64, 0.0)).collect();
+    let grid = Grid::new(10.0, 10.0, 1.0);
+    let positions = IdVec::from(vec![Vec2::ZERO]);
+    let shown = IdVec::from(vec![KindId(0)]);
+    let team = Teammates {
+        grid: &grid,
+        positions: &positions,
+        shown: &shown,
+        shown_by_kind: &[1],
+        sensor_range: 8.0,
+        comm_range: 0.0,
+    };
+    let mut memory = Memory::default();
+    let mut rng = crate::rng::robot_stream(1, 0);
+    let mut when = Vec::new();
+    for step in 0..=650 {
+        let now = step as f64 * 0.1;
+        let obs = Observation {
+            robot: RobotId(0),
+            pos: Vec2::ZERO,
+            now,
+            dt: 0.1,
+            kinds: 1,
+            candidates: &[],
+            observe: Observe::Fair,
+            forget_s: 30.0,
+            in_view: &pucks,
+            working_on: None,
+            delivered: 0,
+            may_take: &|_| true,
+            team: &team,
+        };
+        let n = sightings(&mut memory, &obs, 1.0, &mut rng).pucks.len();
+        if n > 0 {
+            when.push((step, n));
+        }
+    }
+    assert_eq!(when, vec![(0, 5), (300, 5), (600, 5)]);
+}

@@ -110,12 +110,7 @@ impl View<'_> {
                 {
                     return;
                 }
-                if fov < std::f64::consts::TAU - 1e-9
-                    && wrap_angle((pos - r.pos).angle() - r.heading()).abs() > fov / 2.0
-                {
-                    return;
-                }
-                if self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)) {
+                if !self.in_sight(r, pos, fov) {
                     return;
                 }
                 out.push(Candidate {
@@ -125,6 +120,35 @@ impl View<'_> {
                 });
             });
         out.sort_unstable_by_key(|c| c.puck);
+    }
+
+    /// Every puck on the ground robot `r` sees (range, field of view,
+    /// occlusion), whatever its kind, size or claim, in puck-id order: what
+    /// the fair observation model counts (`allocation.observe`).
+    pub fn in_view(&self, r: &Robot, out: &mut Vec<Candidate>) {
+        out.clear();
+        let fov = self.body.field_of_view;
+        self.puck_grid
+            .for_each_within(r.pos, self.body.sensor_range, |i, pos| {
+                let p = &self.pucks[i];
+                if p.state.on_ground() && self.in_sight(r, pos, fov) {
+                    out.push(Candidate {
+                        puck: i,
+                        pos,
+                        kind: p.kind,
+                    });
+                }
+            });
+        out.sort_unstable_by_key(|c| c.puck);
+    }
+
+    /// Whether `pos`, within sensor range, is inside robot `r`'s field of
+    /// view `fov` and not hidden by an obstacle.
+    #[inline]
+    fn in_sight(&self, r: &Robot, pos: Vec2, fov: f64) -> bool {
+        !(fov < std::f64::consts::TAU - 1e-9
+            && wrap_angle((pos - r.pos).angle() - r.heading()).abs() > fov / 2.0)
+            && !(self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)))
     }
 
     #[inline]

@@ -176,6 +176,14 @@ pub fn claims(strategy: Strategy) -> Claims {
     }
 }
 
+/// `allocation.observe`: the fair observation model (docs/allocation.md).
+pub const OBSERVE: Observe = Observe::Fair;
+
+/// `allocation.forget_s`: a counted puck or teammate counts again after
+/// this long. Long against the seconds a robot passing by keeps a puck in
+/// view (16 m of sensing at 1 m/s), so one pass is one sighting.
+pub const FORGET_S: f64 = 30.0;
+
 /// `[allocation.threshold]`.
 pub fn threshold() -> ThresholdParams {
     ThresholdParams {

@@ -10,7 +10,7 @@ use crate::mission::log::Event;
 use crate::robot::fsa::{Behaviour, CompiledFsa};
 use crate::robot::motion::{self, GoalKey, Seek};
 use crate::robot::sensing::{HomeGoal, View};
-use crate::scenario::{MotionParams, Scenario};
+use crate::scenario::{MotionParams, Observe, Scenario};
 use crate::world::Robot;
 
 /// What deciding one robot may read.
@@ -28,14 +28,15 @@ pub(super) struct Decide<'a> {
     pub sc: &'a Scenario,
 }
 
-/// One robot's sense -> FSA -> behaviour step; `candidates` is scratch
-/// space; what the event log tells of goes to `events`.
+/// One robot's sense -> FSA -> behaviour step; `candidates` and
+/// `in_view` are scratch space; what the event log tells of goes to `events`.
 pub(super) fn decide_robot(
     ctx: &Decide,
     r: &mut Robot,
     memory: &mut Memory,
     intent: &mut Intent,
     candidates: &mut Vec<Candidate>,
+    in_view: &mut Vec<Candidate>,
     bids: &mut Vec<Bid>,
     events: &mut Vec<Event>,
 ) {
@@ -67,6 +68,11 @@ pub(super) fn decide_robot(
         view.candidates(r, candidates);
     }
     if ctx.observes {
+        let observe = sc.allocation.observe;
+        in_view.clear();
+        if observe == Observe::Fair {
+            view.in_view(r, in_view);
+        }
         let pucks = view.pucks;
         let obs = Observation {
             robot: r.id,
@@ -75,6 +81,9 @@ pub(super) fn decide_robot(
             dt: sc.dt,
             kinds: view.kinds.len(),
             candidates,
+            observe,
+            forget_s: sc.allocation.forget_s,
+            in_view,
             working_on: r.carrying.or(r.target).map(|p| pucks[p].kind),
             delivered: r.metrics.delivered,
             may_take: &|k| view.may_take(r, k),

@@ -124,6 +124,7 @@ pub(super) fn decide_and_move(
                     memory,
                     intent,
                     &mut b.candidates,
+                    &mut b.in_view,
                     &mut b.bids,
                     &mut b.events,
                 );

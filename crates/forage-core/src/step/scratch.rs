@@ -65,6 +65,8 @@ impl Intent {
 #[repr(align(128))]
 pub(crate) struct Block {
     pub candidates: Vec<Candidate>,
+    /// Every puck a robot sees, for the fair observation model.
+    pub in_view: Vec<Candidate>,
     /// Bids of this block's idle robots (joint strategies), in id order.
     pub bids: Vec<Bid>,
     /// Robots with claims, releases, grasps or deliveries for `apply`.

@@ -4,7 +4,7 @@
 use super::checker::Checker;
 use crate::file::{AllocationFile, LermanFile, StrOrNum};
 use forage_core::scenario::{
-    defaults, AllocationSpec, AuctionKind, Claims, LermanParams, LermanRule, Strategy,
+    defaults, AllocationSpec, AuctionKind, Claims, LermanParams, LermanRule, Observe, Strategy,
 };
 
 /// `[allocation]` and its per-strategy tables (docs/allocation.md).
@@ -33,6 +33,13 @@ pub(super) fn check(c: &mut Checker, a: Option<AllocationFile>) -> AllocationSpe
         Some(StrOrNum::Num(v)) => Claims::Range(c.positive("allocation.claims", Some(v), 1.0)),
     };
     let mut spec = AllocationSpec::new(strategy, claims);
+    spec.observe = c.choice(
+        "allocation.observe",
+        a.observe.as_deref(),
+        spec.observe,
+        &[("fair", Observe::Fair), ("nearest", Observe::Nearest)],
+    );
+    spec.forget_s = c.positive("allocation.forget_s", a.forget_s, spec.forget_s);
     if let Some(t) = a.threshold {
         let p = &mut spec.threshold;
         let at = |f: &str| format!("allocation.threshold.{f}");
