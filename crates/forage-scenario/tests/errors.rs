@@ -435,12 +435,20 @@ fn observation_model_is_named_and_checked() {
     assert_eq!(sc.allocation.forget_s, 30.0);
     let text = format!("{MINIMAL}\n[allocation]\nobserve = \"nearest\"\nforget_s = 5\n");
     let sc = parse_str(&text, "s.toml").unwrap();
-    assert_eq!((sc.allocation.observe, sc.allocation.forget_s), (Observe::Nearest, 5.0));
+    assert_eq!(
+        (sc.allocation.observe, sc.allocation.forget_s),
+        (Observe::Nearest, 5.0)
+    );
     let text = format!("{MINIMAL}\n[allocation]\nobserve = \"closest\"\nforget_s = 0\n");
     let e = parse_str(&text, "s.toml").unwrap_err().to_string();
     assert!(
-        e.contains("s.toml:16:11: allocation.observe: unknown value `closest`; expected one of `fair`, `nearest`"),
+        e.contains(
+            "s.toml:16:11: allocation.observe: unknown value `closest`; expected one of `fair`, `nearest`"
+        ),
         "{e}"
     );
-    assert!(e.contains("s.toml:17:12: allocation.forget_s: must be greater than 0, got 0"), "{e}");
+    assert!(
+        e.contains("s.toml:17:12: allocation.forget_s: must be greater than 0, got 0"),
+        "{e}"
+    );
 }
