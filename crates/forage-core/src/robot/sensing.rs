@@ -146,8 +146,9 @@ impl View<'_> {
     /// view `fov` and not hidden by an obstacle.
     #[inline]
     fn in_sight(&self, r: &Robot, pos: Vec2, fov: f64) -> bool {
-        !(fov < std::f64::consts::TAU - 1e-9
-            && wrap_angle((pos - r.pos).angle() - r.heading()).abs() > fov / 2.0)
+        let outside_fov = fov < std::f64::consts::TAU - 1e-9
+            && wrap_angle((pos - r.pos).angle() - r.heading()).abs() > fov / 2.0;
+        !outside_fov
             && !(self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)))
     }
 
