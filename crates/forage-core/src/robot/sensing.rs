@@ -148,8 +148,10 @@ impl View<'_> {
     fn in_sight(&self, r: &Robot, pos: Vec2, fov: f64) -> bool {
         let outside_fov = fov < std::f64::consts::TAU - 1e-9
             && wrap_angle((pos - r.pos).angle() - r.heading()).abs() > fov / 2.0;
-        !outside_fov
-            && !(self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)))
+        if outside_fov {
+            return false;
+        }
+        !(self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)))
     }
 
     #[inline]
