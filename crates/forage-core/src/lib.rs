@@ -25,6 +25,7 @@ pub mod series;
 pub mod sim;
 pub mod step;
 pub mod text;
+pub mod time;
 pub mod world;
 
 pub use metrics::Report;
