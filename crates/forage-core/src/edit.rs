@@ -32,6 +32,20 @@ pub fn puck_look(sc: &Scenario, kind: KindId) -> (Shape, f64, f64) {
         ))
 }
 
+/// The index of the kind called `name` (a kind may be given by name
+/// wherever a live change takes one: the viewer's commands, Python's
+/// `inject`).
+pub fn kind_named(sim: &Simulation, name: &str) -> Result<usize, EditError> {
+    let kinds = &sim.world().kinds;
+    kinds
+        .iter()
+        .position(|k| k == name)
+        .ok_or_else(|| EditError::UnknownKindName {
+            name: name.to_string(),
+            kinds: kinds.iter().cloned().collect(),
+        })
+}
+
 /// A number typed by a user as an id: past any id there can be, it names
 /// none (the check refuses it) instead of wrapping round to a small one.
 fn saturating_u32(n: usize) -> u32 {
@@ -60,6 +74,11 @@ pub enum EditError {
         kind: KindId,
         kinds: usize,
     },
+    /// A kind given by a name the mission has no kind of.
+    UnknownKindName {
+        name: String,
+        kinds: Vec<String>,
+    },
     PositionNotANumber,
     PuckNotPositive,
     TooHeavy {
@@ -87,9 +106,17 @@ impl fmt::Display for EditError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             EditError::Ended(e) => write!(f, "the mission has ended ({}); restart to run it again", e.name()),
-            EditError::UnknownKind { kind, kinds } => {
-                write!(f, "there is no kind {kind}; kinds are 0..{kinds}")
-            }
+            EditError::UnknownKind { kind, kinds } => match kinds {
+                0 => write!(f, "there is no kind {kind}; the mission has no kinds"),
+                1 => write!(f, "there is no kind {kind}; the only kind is 0"),
+                n => write!(f, "there is no kind {kind}; kinds are 0 to {}", n - 1),
+            },
+            EditError::UnknownKindName { name, kinds } => write!(
+                f,
+                "there is no kind `{}`; kinds are {}",
+                crate::text::escape(name),
+                kinds.join(", ")
+            ),
             EditError::PositionNotANumber => write!(f, "the puck position is not a number"),
             EditError::PuckNotPositive => write!(f, "puck radius and size must be greater than 0"),
             EditError::TooHeavy { size, capacity } => {
@@ -187,7 +214,7 @@ pub fn check(sim: &Simulation, action: &EventAction) -> Result<(), EditError> {
             None => {
                 return Err(EditError::NoRobot {
                     robot: *robot,
-                    time: sim.time(),
+                    time: crate::time::round(sim.time(), sim.scenario().dt),
                 })
             }
             Some(r) if !r.alive => return Err(EditError::RobotFailed(*robot)),

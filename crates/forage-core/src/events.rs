@@ -199,7 +199,7 @@ fn fail_robot(
     publish: &mut impl FnMut(log::Event),
 ) -> Option<String> {
     let Some(r) = world.robots.get_mut(id) else {
-        return Some(format!("fail_robot: there is no robot {id} at t = {now}"));
+        return Some(format!("fail_robot: there is no robot {id}"));
     };
     if !r.alive {
         return Some(format!("fail_robot: robot {id} has already failed"));

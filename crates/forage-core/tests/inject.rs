@@ -41,7 +41,17 @@ fn bad_injections_are_refused_and_change_nothing() {
     let kind = sim.inject(EventAction::AddPucks(pucks_at(5, &[(10.0, 12.0)])));
     assert_eq!(
         kind.unwrap_err().to_string(),
-        "there is no kind 5; kinds are 0..1"
+        "there is no kind 5; the only kind is 0"
+    );
+    // Kinds are counted from 0, and the message gives the last one.
+    let mut three = Simulation::new(mission(2, &[3, 3, 3], false, TeamKind::Homogeneous, 4)).unwrap();
+    let e = three.inject(EventAction::AddPucks(pucks_at(3, &[(10.0, 12.0)])));
+    assert_eq!(e.unwrap_err().to_string(), "there is no kind 3; kinds are 0 to 2");
+    let names: Vec<String> = three.world().kinds.iter().cloned().collect();
+    assert_eq!(forage_core::edit::kind_named(&three, &names[2]), Ok(2));
+    assert_eq!(
+        forage_core::edit::kind_named(&three, "mauve").unwrap_err().to_string(),
+        format!("there is no kind `mauve`; kinds are {}", names.join(", "))
     );
     let mut heavy = pucks_at(0, &[(10.0, 12.0)]);
     heavy.size = 9.0;
