@@ -226,7 +226,8 @@
     h.kinds.forEach((k, i) => { const o = document.createElement("option"); o.value = i; o.textContent = k.name; o.style.color = k.colour; sel.appendChild(o); });
     $("seed").value = h.seed;
     // The legend: body = speciality (the kinds the robots specialise in, or
-    // "any kind"), ring = state (the behaviours of the robots' machine).
+    // "any kind"), ring = state (each state of the robots' machine, drawn
+    // with its behaviour's ring; draw/legend.rs does the same).
     const lg = $("legend");
     lg.innerHTML = "";
     const group = (title, cls) => { const g = document.createElement("div"); g.className = "legend-group " + cls; g.innerHTML = '<span class="lt">' + title + "</span>"; lg.appendChild(g); return g; };
@@ -234,7 +235,8 @@
     group("body = speciality", "bodies");
     legendSpecialities = "";
     const rings = group("ring = state", "rings");
-    for (const b of Object.keys(STYLE.behaviours)) if (h.behaviours.includes(b)) item(rings, ringSwatch(b) + b);
+    const listed = new Set();
+    h.states.forEach((s, i) => { if (!listed.has(s)) { listed.add(s); item(rings, ringSwatch(h.behaviours[i] || "Start") + s); } });
     tableRows = [];
     $("robot-table").querySelector("tbody").innerHTML = "";
     resize();
@@ -463,7 +465,8 @@
     $("clock").textContent = t.toFixed(1) + " s";
     $("delivered").textContent = delivered;
     $("total").textContent = st.pucks.length;
-    $("robots").textContent = st.robots.length;
+    const working = st.robots.filter((r) => r.alive).length;
+    $("robots").textContent = working === st.robots.length ? String(working) : working + " of " + st.robots.length + " working";
     const sc = $("scrubber");
     sc.max = Math.max(0, replay.frames.length - 1);
     sc.value = Math.max(0, player.i);

@@ -1,12 +1,12 @@
 //! Scenes as an animated GIF, one legend for every frame.
 
-use super::legend::{legend_layout, Legend};
+use super::legend::Legend;
 use super::raster::{render, rgba};
-use super::scale_for;
+use super::{scale_for, strips};
 use super::scene::Scene;
 
-/// An animated GIF of scenes (all the same size), `delay_cs` hundredths of
-/// a second per frame, looping.
+/// An animated GIF of scenes (all the same size, all with a caption or all
+/// without), `delay_cs` hundredths of a second per frame, looping.
 pub fn to_gif(scenes: &[Scene], width: u32, delay_cs: u16) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     let first = scenes.first().ok_or("no frames to animate")?;
@@ -29,11 +29,8 @@ pub fn to_gif(scenes: &[Scene], width: u32, delay_cs: u16) -> Result<Vec<u8>, St
         }
     }
     let (_, _, arena_height) = scale_for(first, width);
-    let height = arena_height
-        + legend
-            .as_ref()
-            .map_or(0.0, |lg| legend_layout(lg, width, arena_height as f64, 8.0).1)
-            .ceil() as u32;
+    let (caption_h, legend_h) = strips(first, legend.as_ref(), width, arena_height, 8.0);
+    let height = arena_height + (caption_h + legend_h).ceil() as u32;
     let (w16, h16) = (
         u16::try_from(width).map_err(|_| "the GIF is too wide")?,
         u16::try_from(height).map_err(|_| "the GIF is too tall")?,

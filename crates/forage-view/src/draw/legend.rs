@@ -2,7 +2,7 @@
 //! colours) and a ring per state, laid out in rows once for the SVG and
 //! the raster to draw.
 
-use super::{robot_colour, style, Rgba};
+use super::{behaviour_ring, robot_colour, Rgba};
 use crate::replay::{FrameState, Header};
 
 /// The key to a scene's robots: each body colour (a speciality: a kind, or
@@ -16,7 +16,8 @@ pub struct Legend {
 
 impl Legend {
     /// The specialities of the frame's robots and the states of the
-    /// header's machine (in `style::BEHAVIOURS` order).
+    /// header's machine, in state order, each with its behaviour's ring
+    /// (the panel and the tooltips name the state, so the key does too).
     pub fn of(h: &Header, f: &FrameState) -> Legend {
         let mut specialities: Vec<Option<u32>> = f.robots.iter().map(|r| r.speciality).collect();
         specialities.sort();
@@ -30,11 +31,14 @@ impl Legend {
                 (name, robot_colour(h, sp))
             })
             .collect();
-        let rings = style::BEHAVIOURS
-            .iter()
-            .filter(|(b, _, _)| h.behaviours.iter().any(|hb| hb == b))
-            .map(|(b, c, d)| (b.to_string(), Rgba::hex(c), *d))
-            .collect();
+        let mut rings: Vec<(String, Rgba, bool)> = Vec::new();
+        for (state, behaviour) in h.states.iter().zip(&h.behaviours) {
+            if rings.iter().any(|(s, _, _)| s == state) {
+                continue;
+            }
+            let (colour, dashed) = behaviour_ring(behaviour);
+            rings.push((state.clone(), colour, dashed));
+        }
         Legend { bodies, rings }
     }
 }

@@ -4,11 +4,13 @@
 //! here are mirrored in its `STYLE` object).
 //!
 //! Rooms: [`scene`](mod@scene) (a frame as shapes in metres), [`legend`] (what the
-//! robots' colours and rings mean), [`svg`], [`raster`] (PNG) and [`gif`]
-//! (an animation); this module holds the colours and rules they share.
+//! robots' colours and rings mean), [`caption`] (time, deliveries, scale
+//! bar), [`svg`], [`raster`] (PNG) and [`gif`] (an animation); this module
+//! holds the colours and rules they share.
 
 use crate::replay::Header;
 
+pub mod caption;
 pub mod gif;
 pub mod legend;
 pub mod raster;
@@ -18,7 +20,8 @@ pub mod svg;
 pub use self::gif::to_gif;
 pub use legend::Legend;
 pub use raster::{rgba, to_pixmap, to_png};
-pub use scene::{scene, Prim, Scene};
+pub use caption::scale_bar;
+pub use scene::{caption, scene, Prim, Scene};
 pub use svg::to_svg;
 
 /// An sRGB colour with alpha in 0..=1.
@@ -139,8 +142,22 @@ pub fn robot_colour(h: &Header, speciality: Option<u32>) -> Rgba {
 /// is drawn narrower than `width` rather than as an unbounded image.
 pub const MAX_ASPECT: f64 = 4.0;
 
+/// The strips under the arena, top to bottom: the caption's height and the
+/// legend's (0 for one not drawn), for text `char_w` pixels a character.
+pub(super) fn strips(s: &Scene, legend: Option<&Legend>, width: u32, arena_height: u32, char_w: f64) -> (f64, f64) {
+    let caption = if s.caption.is_some() {
+        caption::CAPTION_ROW
+    } else {
+        0.0
+    };
+    let legend = legend.map_or(0.0, |lg| {
+        legend::legend_layout(lg, width, arena_height as f64 + caption, char_w).1
+    });
+    (caption, legend)
+}
+
 /// Pixels per metre for an image `width` pixels wide (with a margin), the
-/// margin and the image's height.
+/// margin and the arena's height in the image.
 pub(super) fn scale_for(s: &Scene, width: u32) -> (f64, f64, u32) {
     let margin = 8.0;
     let w = s.max.0 - s.min.0;

@@ -1,9 +1,10 @@
 //! A scene rasterised with tiny-skia (its legend in an 8 x 8 bitmap font):
 //! a pixmap, PNG bytes or RGBA pixels.
 
+use super::caption::caption_layout;
 use super::legend::{legend_layout, Legend, LegendItem, LEGEND_SWATCH, LEGEND_TEXT};
 use super::scene::{Prim, Scene};
-use super::{scale_for, style, Rgba};
+use super::{scale_for, strips, style, Rgba};
 
 /// The scene rasterised, `width` pixels wide.
 pub fn to_pixmap(s: &Scene, width: u32) -> Result<tiny_skia::Pixmap, String> {
@@ -17,9 +18,9 @@ pub(super) fn render(s: &Scene, width: u32, legend: Option<&Legend>) -> Result<t
         Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform,
     };
     let (k, mg, arena_height) = scale_for(s, width);
-    // The legend goes in a strip under the arena, as in the SVG.
-    let legend_h = legend.map_or(0.0, |lg| legend_layout(lg, width, arena_height as f64, 8.0).1);
-    let height = arena_height + legend_h.ceil() as u32;
+    // The caption and the legend go in strips under the arena, as in the SVG.
+    let (caption_h, legend_h) = strips(s, legend, width, arena_height, 8.0);
+    let height = arena_height + (caption_h + legend_h).ceil() as u32;
     let mut pm =
         Pixmap::new(width, height).ok_or_else(|| format!("cannot make a {width} x {height} image"))?;
     let bg = Rgba::hex(style::BACKGROUND);
@@ -129,8 +130,11 @@ pub(super) fn render(s: &Scene, width: u32, legend: Option<&Legend>) -> Result<t
             }
         }
     }
+    if let Some(text) = &s.caption {
+        caption_pixmap(&mut pm, text, k, arena_height as f64);
+    }
     if let Some(lg) = legend {
-        legend_pixmap(&mut pm, lg, arena_height as f64);
+        legend_pixmap(&mut pm, lg, arena_height as f64 + caption_h);
     }
     Ok(pm)
 }
@@ -152,10 +156,60 @@ pub fn rgba(pm: &tiny_skia::Pixmap) -> Vec<u8> {
     out
 }
 
-/// Draws the legend into `pm` below `top`, text in the 8 x 8 bitmap font
-/// (`font8x8`; characters it lacks are drawn as `?`).
-fn legend_pixmap(pm: &mut tiny_skia::Pixmap, lg: &Legend, top: f64) {
+/// Writes `text` with its left edge at `x` and its middle at `y` in the
+/// 8 x 8 bitmap font (`font8x8`'s Basic Latin and Latin-1; characters it
+/// lacks are drawn as `?`).
+fn text_pixmap(pm: &mut tiny_skia::Pixmap, x: f64, y: f64, text: &str) {
     use font8x8::UnicodeFonts;
+    let c = Rgba::hex(LEGEND_TEXT);
+    let mut paint = tiny_skia::Paint::default();
+    paint.set_color_rgba8(c.0, c.1, c.2, 255);
+    let (x0, y0) = (x.round() as i32, (y - 4.0).round() as i32);
+    for (i, ch) in text.chars().enumerate() {
+        let glyph = font8x8::BASIC_FONTS
+            .get(ch)
+            .or_else(|| font8x8::LATIN_FONTS.get(ch))
+            .or_else(|| font8x8::BASIC_FONTS.get('?'))
+            .unwrap_or([0; 8]);
+        for (row, bits) in glyph.iter().enumerate() {
+            for col in 0..8 {
+                if bits & (1 << col) != 0 {
+                    let px = x0 + i as i32 * 8 + col;
+                    let py = y0 + row as i32;
+                    if let Some(r) = tiny_skia::Rect::from_xywh(px as f32, py as f32, 1.0, 1.0) {
+                        pm.fill_rect(r, &paint, tiny_skia::Transform::identity(), None);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Draws the caption and the scale bar into `pm` below `top`.
+fn caption_pixmap(pm: &mut tiny_skia::Pixmap, text: &str, k: f64, top: f64) {
+    let c = caption_layout(text, k, pm.width(), top, 8.0);
+    text_pixmap(pm, c.text.0, c.text.1, &c.text.2);
+    text_pixmap(pm, c.label.0, c.label.1, &c.label.2);
+    let (x0, x1, y) = c.bar;
+    let mut b = tiny_skia::PathBuilder::new();
+    b.move_to(x0 as f32, (y - 4.0) as f32);
+    b.line_to(x0 as f32, (y + 2.0) as f32);
+    b.line_to(x1 as f32, (y + 2.0) as f32);
+    b.line_to(x1 as f32, (y - 4.0) as f32);
+    if let Some(path) = b.finish() {
+        let colour = Rgba::hex(LEGEND_TEXT);
+        let mut paint = tiny_skia::Paint::default();
+        paint.set_color_rgba8(colour.0, colour.1, colour.2, 255);
+        let st = tiny_skia::Stroke {
+            width: 1.5,
+            ..tiny_skia::Stroke::default()
+        };
+        pm.stroke_path(&path, &paint, &st, tiny_skia::Transform::identity(), None);
+    }
+}
+
+/// Draws the legend into `pm` below `top`, text in the 8 x 8 bitmap font.
+fn legend_pixmap(pm: &mut tiny_skia::Pixmap, lg: &Legend, top: f64) {
     use tiny_skia::{Paint, PathBuilder, Stroke, StrokeDash, Transform};
     let (items, _) = legend_layout(lg, pm.width(), top, 8.0);
     let paint_of = |c: Rgba| {
@@ -167,27 +221,7 @@ fn legend_pixmap(pm: &mut tiny_skia::Pixmap, lg: &Legend, top: f64) {
     let rad = LEGEND_SWATCH as f32;
     for it in items {
         match it {
-            LegendItem::Text { x, y, text } => {
-                let paint = paint_of(Rgba::hex(LEGEND_TEXT));
-                let (x0, y0) = (x.round() as i32, (y - 4.0).round() as i32);
-                for (i, ch) in text.chars().enumerate() {
-                    let glyph = font8x8::BASIC_FONTS
-                        .get(ch)
-                        .or_else(|| font8x8::BASIC_FONTS.get('?'))
-                        .unwrap_or([0; 8]);
-                    for (row, bits) in glyph.iter().enumerate() {
-                        for col in 0..8 {
-                            if bits & (1 << col) != 0 {
-                                let px = x0 + i as i32 * 8 + col;
-                                let py = y0 + row as i32;
-                                if let Some(r) = tiny_skia::Rect::from_xywh(px as f32, py as f32, 1.0, 1.0) {
-                                    pm.fill_rect(r, &paint, Transform::identity(), None);
-                                }
-                            }
-                        }
-                    }
-                }
-            }
+            LegendItem::Text { x, y, text } => text_pixmap(pm, x, y, &text),
             LegendItem::Body { cx, cy, colour } => {
                 if let Some(path) = PathBuilder::from_circle(cx as f32, cy as f32, rad) {
                     pm.fill_path(

@@ -50,8 +50,11 @@ pub struct Scene {
     pub min: (f64, f64),
     pub max: (f64, f64),
     pub prims: Vec<Prim>,
-    /// What the robots' colours mean (drawn under the arena in SVG).
+    /// What the robots' colours mean (drawn under the arena).
     pub legend: Option<Legend>,
+    /// The line under the arena, beside a scale bar ("t = 60.0 s · 18/54
+    /// delivered"); `None` draws neither.
+    pub caption: Option<String>,
 }
 
 fn puck_outline(shape: Shape, x: f64, y: f64, r: f64) -> Option<Vec<(f64, f64)>> {
@@ -318,5 +321,16 @@ pub fn scene(h: &Header, f: &FrameState, trails: &[Vec<(f64, f64)>]) -> Scene {
         max: (x1, y1),
         prims: p,
         legend: Some(Legend::of(h, f)),
+        caption: Some(caption(h, f)),
     }
+}
+
+/// The frame's time (to the step's decimals) and deliveries.
+pub fn caption(h: &Header, f: &FrameState) -> String {
+    format!(
+        "t = {} s · {}/{} delivered",
+        forage_core::time::format(f.step as f64 * h.dt, h.dt),
+        f.delivered(),
+        f.pucks.len()
+    )
 }

@@ -1,19 +1,24 @@
 //! A scene and its legend as an SVG document.
 
+use super::caption::caption_layout;
 use super::legend::{legend_layout, Legend, LegendItem, LEGEND_FONT, LEGEND_SWATCH, LEGEND_TEXT};
 use super::scene::{Prim, Scene};
-use super::{scale_for, style, Rgba};
+use super::{scale_for, strips, style, Rgba};
 
 /// The scene as an SVG document `width` pixels wide.
 pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
     let (k, mg, arena_height) = scale_for(s, width);
     let tx = |x: f64| (x - s.min.0) * k + mg;
     let ty = |y: f64| (s.max.1 - y) * k + mg;
-    // The legend goes in a strip under the arena.
-    let (legend, legend_h) = s.legend.as_ref().map_or((String::new(), 0.0), |lg| {
-        legend_svg(lg, width, arena_height as f64)
+    // The caption and the legend go in strips under the arena.
+    let (caption_h, _) = strips(s, s.legend.as_ref(), width, arena_height, LEGEND_FONT * 0.6);
+    let caption = s.caption.as_ref().map_or(String::new(), |text| {
+        caption_svg(text, k, width, arena_height as f64)
     });
-    let height = arena_height + legend_h.ceil() as u32;
+    let (legend, legend_h) = s.legend.as_ref().map_or((String::new(), 0.0), |lg| {
+        legend_svg(lg, width, arena_height as f64 + caption_h)
+    });
+    let height = arena_height + (caption_h + legend_h).ceil() as u32;
     let mut o = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {width} {height}\">\n<title>{}</title>\n<rect width=\"100%\" height=\"100%\" fill=\"{}\"/>\n",
         xml_escape(title),
@@ -116,6 +121,7 @@ pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
             }
         }
     }
+    o += &caption;
     o += &legend;
     o += "</svg>\n";
     o
@@ -123,6 +129,27 @@ pub fn to_svg(s: &Scene, width: u32, title: &str) -> String {
 
 fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// The caption line and the scale bar as SVG below `top`.
+fn caption_svg(text: &str, k: f64, width: u32, top: f64) -> String {
+    let c = caption_layout(text, k, width, top, LEGEND_FONT * 0.6);
+    let (x0, x1, y) = c.bar;
+    let tick = 4.0;
+    format!(
+        "<text class=\"caption\" x=\"{:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"{LEGEND_FONT}\" fill=\"{LEGEND_TEXT}\">{}</text>\n\
+         <text class=\"scale\" x=\"{:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"{LEGEND_FONT}\" fill=\"{LEGEND_TEXT}\" text-anchor=\"end\">{}</text>\n\
+         <path class=\"scale-bar\" d=\"M{x0:.1},{:.1}V{:.1}H{x1:.1}V{:.1}\" fill=\"none\" stroke=\"{LEGEND_TEXT}\" stroke-width=\"1.5\"/>\n",
+        c.text.0,
+        c.text.1 + LEGEND_FONT * 0.35,
+        xml_escape(&c.text.2),
+        x0 - 6.0,
+        c.label.1 + LEGEND_FONT * 0.35,
+        xml_escape(&c.label.2),
+        y - tick,
+        y + tick * 0.5,
+        y - tick,
+    )
 }
 
 /// The legend as SVG below `top`, and its height.

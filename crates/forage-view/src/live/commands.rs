@@ -106,16 +106,19 @@ pub(super) fn command(shared: &Shared, text: &str) -> Option<String> {
             return ok(format!("restarted with seed {seed}"));
         }
         "add_puck" => {
-            let (Some(kind), Some(x), Some(y)) =
-                (v.get("kind").and_then(Value::as_u64), num(&v, "x"), num(&v, "y"))
-            else {
+            let (Some(kind), Some(x), Some(y)) = (v.get("kind"), num(&v, "x"), num(&v, "y")) else {
                 return error("add_puck needs kind, x and y");
             };
-            Edit::AddPuck {
-                kind: kind as usize,
-                x,
-                y,
-            }
+            // A kind index, or a kind's name (as Python's `inject` takes).
+            let kind = match (kind.as_u64(), kind.as_str()) {
+                (Some(k), _) => usize::try_from(k).unwrap_or(usize::MAX),
+                (None, Some(name)) => match forage_core::edit::kind_named(lock(&shared.session).sim(), name) {
+                    Ok(k) => k,
+                    Err(e) => return error(e.to_string()),
+                },
+                (None, None) => return error("add_puck: kind is a kind index (0, 1, ...) or a kind's name"),
+            };
+            Edit::AddPuck { kind, x, y }
         }
         "add_obstacle" => {
             if let (Some(a), Some(b)) = (point(&v, "min"), point(&v, "max")) {

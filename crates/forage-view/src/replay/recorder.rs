@@ -26,7 +26,9 @@ impl Default for RecordOptions {
 }
 
 /// Writes a replay into memory while a simulation runs: call
-/// [`Recorder::observe`] after every step and [`Recorder::finish`] at the end.
+/// [`Recorder::observe`] after every step and [`Recorder::finish`] at the end
+/// (a clone finished mid-run gives the replay so far, ended "interrupted").
+#[derive(Clone)]
 pub struct Recorder {
     bytes: Vec<u8>,
     every: u32,
