@@ -1,4 +1,8 @@
 //! `forage`: run, check and inspect multi-robot foraging missions.
+//!
+//! The command line is this library, so that one program serves the
+//! `forage` binary (`main.rs`) and the Python wheel's `forage` command,
+//! which calls [`main`] inside the interpreter (crates/forage-py).
 
 #[macro_use]
 mod out;
@@ -6,7 +10,8 @@ mod cmd;
 mod table;
 
 use clap::{Parser, Subcommand};
-use std::process::ExitCode;
+use std::ffi::OsString;
+use std::sync::OnceLock;
 
 /// The exit statuses, shown under `forage --help` and in the README.
 const EXIT_CODES: &str = "\
@@ -110,8 +115,50 @@ impl Failure {
     }
 }
 
-fn main() -> ExitCode {
-    let cli = Cli::parse();
+/// How to start this program again (`forage bench` runs each case in a
+/// fresh process of its own): the binary itself unless an embedder said
+/// otherwise with [`main_as`].
+static MYSELF: OnceLock<Vec<OsString>> = OnceLock::new();
+
+/// The command that starts this program: `[current_exe]`, or what
+/// [`main_as`] was given (the Python wheel: `[python, -m, forage]`).
+pub(crate) fn myself() -> Result<Vec<OsString>, Failure> {
+    if let Some(m) = MYSELF.get() {
+        return Ok(m.clone());
+    }
+    std::env::current_exe()
+        .map(|p| vec![p.into_os_string()])
+        .map_err(|e| Failure::runtime(format!("cannot find myself: {e}")))
+}
+
+/// [`main`] for a program that embeds the command line: `myself` is the
+/// command that starts it again (e.g. `[python, -m, forage]`).
+pub fn main_as<I, T>(myself: Vec<OsString>, args: I) -> u8
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let _ = MYSELF.set(myself);
+    main(args)
+}
+
+/// Runs one command line (`args[0]` is the program's name) and returns its
+/// exit status (see [`EXIT_CODES`]). Never exits the process: `--help`,
+/// `--version` and argument errors print what clap prints and return its
+/// status.
+pub fn main<I, T>(args: I) -> u8
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Help and version on stdout, errors on stderr, as clap's exit does.
+            let _ = e.print();
+            return e.exit_code().clamp(0, 255) as u8;
+        }
+    };
     forage_scenario::limits::set_allow_large(cli.allow_large);
     out::set_quiet(cli.quiet);
     let result = match cli.command {
@@ -134,7 +181,7 @@ fn main() -> ExitCode {
         Command::Completions(a) => cmd::completions::run(a),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => 0,
         Err(f) => {
             // Each source escapes the file text it quotes; this catches any
             // control character that slipped through (never the line breaks
@@ -143,7 +190,7 @@ fn main() -> ExitCode {
             for line in msg.lines() {
                 out::err_line(&format!("error: {line}"));
             }
-            ExitCode::from(f.code)
+            f.code
         }
     }
 }

@@ -117,10 +117,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
         // A wrong --set fails here, once, with the loader's message.
         super::load_with_sets(first, &a.set)?;
     }
-    let exe = std::env::current_exe().map_err(|e| Failure {
-        message: format!("cannot find myself: {e}"),
-        code: 1,
-    })?;
+    let myself = crate::myself()?;
+    let exe = std::path::PathBuf::from(&myself[0]);
     let mut rows = Vec::new();
     for case in &cases {
         for (&strategy, &t) in strategies
@@ -137,6 +135,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 }
             );
             let mut cmd = Command::new(&exe);
+            cmd.args(&myself[1..]);
             cmd.args([
                 "bench",
                 "--one",
@@ -205,14 +204,14 @@ fn one(
     threads: usize,
     steps: u64,
 ) -> Result<Row, Failure> {
-    let mut sc = super::load_with_sets(case, sets)?;
+    let mut loaded = super::load_with_sets(case, sets)?;
     if let Some(s) = strategy.and_then(Strategy::from_name) {
         // Only the strategy changes: claims and parameters stay the case's.
-        sc.allocation.strategy = s;
+        loaded.scenario.allocation.strategy = s;
     }
-    let strategy = strategy_label(&sc.allocation);
+    let strategy = strategy_label(&loaded.scenario.allocation);
     let t0 = Instant::now();
-    let mut sim = super::build(case, sc)?;
+    let mut sim = loaded.build()?;
     sim.set_threads(threads)
         .map_err(|e| Failure { message: e, code: 1 })?;
     let build_s = t0.elapsed().as_secs_f64();

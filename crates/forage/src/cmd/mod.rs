@@ -29,45 +29,82 @@ pub fn load(name_or_path: &str) -> Result<Scenario, Failure> {
         .map_err(|d| Failure::input(d.to_string()))
 }
 
+/// A scenario loaded with its `--set FIELD=VALUE` overrides, and what a
+/// world that cannot be built is reported against: the text with the
+/// overrides written in, and the `--set`s.
+pub struct Loaded {
+    pub scenario: Scenario,
+    text: String,
+    origin: String,
+    /// (`--set` argument, field path), in order.
+    sets: Vec<(String, String)>,
+}
+
+impl Loaded {
+    /// Builds the simulation of `self.scenario`; a world that cannot be
+    /// built is bad input located in the file as the overrides left it
+    /// (FILE:LINE:COLUMN), naming the `--set` that set the field.
+    pub fn build(self) -> Result<Simulation, Failure> {
+        let Loaded {
+            scenario,
+            text,
+            origin,
+            sets,
+        } = self;
+        Simulation::new(scenario).map_err(|e| {
+            let d = forage_scenario::build_diagnostic(&text, &origin, &e);
+            Failure::input(named_set(&sets, &d))
+        })
+    }
+}
+
+/// A diagnostic, prefixed by the `--set` that touches its field if any.
+fn named_set(sets: &[(String, String)], d: &forage_scenario::Diagnostic) -> String {
+    match sets.iter().rev().find(|(_, path)| touches(&d.field, path)) {
+        Some((arg, _)) => format!("--set {arg}: {d}"),
+        None => d.to_string(),
+    }
+}
+
 /// Loads a scenario and applies `--set FIELD=VALUE` overrides with the
 /// sweep's override code, so a bad path or value gets the same
 /// `FILE:LINE:COLUMN: FIELD: MESSAGE` a sweep would report, prefixed by the
 /// `--set` that caused it. The value is TOML (`8`, `900.0`, `"none"`,
 /// `[1, 2]`); a bare word that is not TOML (`none`) is taken as a string.
-pub fn load_with_sets(name_or_path: &str, sets: &[String]) -> Result<Scenario, Failure> {
+pub fn load_with_sets(name_or_path: &str, sets: &[String]) -> Result<Loaded, Failure> {
     let (sc, text) = forage_scenario::load(name_or_path).map_err(|d| Failure::input(d.to_string()))?;
-    if sets.is_empty() {
-        return Ok(sc);
-    }
-    let mut overrides = Vec::new();
-    for s in sets {
-        overrides.push((s.as_str(), parse_set(s)?));
-    }
     let origin = if std::path::Path::new(name_or_path).exists() {
         name_or_path.to_string()
     } else {
         format!("{}.toml", sc.name)
     };
+    if sets.is_empty() {
+        return Ok(Loaded {
+            scenario: sc,
+            text,
+            origin,
+            sets: Vec::new(),
+        });
+    }
+    let mut overrides = Vec::new();
+    for s in sets {
+        overrides.push((s.clone(), parse_set(s)?));
+    }
     let pairs: Vec<(String, toml::Value)> = overrides.iter().map(|(_, ov)| ov.clone()).collect();
-    forage_scenario::parse_with_overrides(&text, &origin, &pairs)
-        .map(|(sc, _)| sc)
-        .map_err(|ds| {
-            let lines: Vec<String> =
-                ds.0.iter()
-                    .map(|d| {
-                        // Name the `--set` that touches the failing field.
-                        let culprit = overrides
-                            .iter()
-                            .rev()
-                            .find(|(_, (path, _))| touches(&d.field, path));
-                        match culprit {
-                            Some((arg, _)) => format!("--set {arg}: {d}"),
-                            None => d.to_string(),
-                        }
-                    })
-                    .collect();
-            Failure::input(lines.join("\n"))
-        })
+    let named: Vec<(String, String)> = overrides
+        .iter()
+        .map(|(arg, (path, _))| (arg.clone(), path.clone()))
+        .collect();
+    let (scenario, text) = forage_scenario::parse_with_overrides(&text, &origin, &pairs).map_err(|ds| {
+        let lines: Vec<String> = ds.0.iter().map(|d| named_set(&named, d)).collect();
+        Failure::input(lines.join("\n"))
+    })?;
+    Ok(Loaded {
+        scenario,
+        text,
+        origin,
+        sets: named,
+    })
 }
 
 /// Splits `FIELD=VALUE` and reads VALUE as TOML.

@@ -58,14 +58,15 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if let Some(p) = &a.series {
         super::sweep::check_parquet(forage_lab::export::is_parquet(p))?;
     }
-    let mut sc = super::load_with_sets(&a.scenario, &a.set)?;
+    let mut loaded = super::load_with_sets(&a.scenario, &a.set)?;
+    let sc = &mut loaded.scenario;
     if let Some(s) = a.seed {
         sc.seed = s;
     }
     if a.series.is_some() && sc.output.every.is_none() {
         sc.output.every = Some(DEFAULT_SERIES_EVERY.max(sc.dt));
     }
-    let mut sim = super::build(&a.scenario, sc)?;
+    let mut sim = loaded.build()?;
     super::set_threads(&mut sim, a.threads)?;
     let recording = a.record.is_some() || a.html.is_some();
     if recording && a.record_every == 0 {

@@ -29,6 +29,10 @@ pub struct Args {
     /// Override the scenario's seed
     #[arg(long)]
     seed: Option<u64>,
+    /// Leave out the caption under the arena: the time, the deliveries
+    /// ("t = 60.0 s · 18/54 delivered") and the scale bar
+    #[arg(long)]
+    no_caption: bool,
 }
 
 fn failed(m: String) -> Failure {
@@ -77,16 +81,18 @@ pub fn run(a: Args) -> Result<(), Failure> {
         let until = if a.at > 0.0 { a.at } else { f64::INFINITY };
         let src = load(&a, until)?;
         let last = src.index_at(until);
-        draw::to_gif(
-            &src.animation(last, a.frames.clamp(2, 1000)),
-            a.width.min(1600),
-            8,
-        )
-        .map_err(failed)?
+        let mut scenes = src.animation(last, a.frames.clamp(2, 1000));
+        if a.no_caption {
+            scenes.iter_mut().for_each(|s| s.caption = None);
+        }
+        draw::to_gif(&scenes, a.width.min(1600), 8).map_err(failed)?
     } else {
         let src = load(&a, a.at)?;
         let i = src.index_at(a.at);
-        let scene = src.scene(i);
+        let mut scene = src.scene(i);
+        if a.no_caption {
+            scene.caption = None;
+        }
         match ext.as_str() {
             "svg" => draw::to_svg(&scene, a.width, &src.title(i)).into_bytes(),
             "png" => draw::to_png(&scene, a.width).map_err(failed)?,
