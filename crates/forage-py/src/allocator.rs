@@ -88,17 +88,20 @@ impl Allocator for PyAllocator {
 
 /// Steps `sim`, whose allocator shares `shared`, up to `n` steps, holding the
 /// GIL (every decision calls into Python: giving it up and taking it back
-/// at each one would cost more than it frees); stops at the step in which
-/// `choose` failed and raises its exception. Returns the steps run.
+/// at each one would cost more than it frees), calling `after` after each
+/// step; stops at the step in which `choose` failed and raises its
+/// exception. Returns the steps run.
 pub fn step_holding_gil(
     py: Python<'_>,
     sim: &mut forage_core::Simulation,
     shared: &Shared,
     n: u64,
+    mut after: impl FnMut(&forage_core::Simulation),
 ) -> PyResult<u64> {
     let mut done = 0;
     while done < n && sim.ended().is_none() {
         sim.step();
+        after(sim);
         done += 1;
         if let Some(e) = shared.take_error() {
             return Err(e);

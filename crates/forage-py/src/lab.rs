@@ -161,7 +161,7 @@ fn run_python(
                 &e,
             ))
         })?;
-    step_holding_gil(py, &mut sim, &shared, u64::MAX)?;
+    step_holding_gil(py, &mut sim, &shared, u64::MAX, |_| {})?;
     Ok(sim.report())
 }
 

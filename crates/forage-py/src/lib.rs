@@ -8,14 +8,29 @@
 //! - [`allocator`]: a Python object's `choose(robot, candidates)` as a
 //!   forage-core `Allocator`;
 //! - [`lab`]: many runs and sweeps as the CSV text of `runs.csv` /
-//!   `robots.csv`.
+//!   `robots.csv`;
+//! - [`picture`]: the arena as SVG, PNG or an RGB array, the replay page;
+//! - [`cli`]: the forage command line itself (the `forage` crate), run in
+//!   this process: the wheel's `forage` command.
 
 use pyo3::prelude::*;
+use std::ffi::OsString;
 
 mod allocator;
 mod lab;
+mod picture;
 mod scenario;
 mod simulation;
+
+/// The forage command line, run in this process with the GIL released:
+/// `argv` as `sys.argv` (`argv[0]` the program's name), `myself` the
+/// command that starts this program again (`forage bench` runs each case
+/// in a process of its own). Returns the exit status; it never exits the
+/// interpreter (`--help` and argument errors return their status too).
+#[pyfunction]
+fn cli(py: Python<'_>, argv: Vec<OsString>, myself: Vec<OsString>) -> u8 {
+    py.detach(|| forage::main_as(myself, argv))
+}
 
 pyo3::create_exception!(
     forage,
@@ -45,5 +60,7 @@ fn _forage(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::builtins, m)?)?;
     m.add_function(wrap_pyfunction!(lab::run_many_csv, m)?)?;
     m.add_function(wrap_pyfunction!(lab::sweep_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(picture::html, m)?)?;
+    m.add_function(wrap_pyfunction!(cli, m)?)?;
     Ok(())
 }

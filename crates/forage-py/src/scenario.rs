@@ -3,7 +3,7 @@
 //! the forage command's `FILE:LINE:COLUMN: FIELD: MESSAGE`.
 
 use crate::scenario_error;
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
@@ -119,6 +119,33 @@ impl Scenario {
         self.scenario.allocation.strategy.name()
     }
 
+    /// What a function given "a scenario" makes of `obj` (a Scenario, a
+    /// path or a built-in's name); for the Python half.
+    #[staticmethod]
+    fn _resolve(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+        Scenario::resolve(obj)
+    }
+
+    /// Pickled as its TOML text and file name (read back with
+    /// `Scenario.from_toml`), so it goes to multiprocessing, joblib or Ray.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        let rebuild = py.import("forage")?.getattr("_scenario_from_pickle")?;
+        Ok((rebuild, (self.text.clone(), self.origin.clone())))
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<Scenario>()
+            .is_ok_and(|o| o.get().text == self.text && o.get().origin == self.origin)
+    }
+
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        (&self.text, &self.origin).hash(&mut h);
+        h.finish()
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Scenario({:?}, robots={}, strategy={:?})",
@@ -127,6 +154,70 @@ impl Scenario {
             self.scenario.allocation.strategy.name()
         )
     }
+}
+
+impl Scenario {
+    /// What a function given "a scenario" was given: a `Scenario`, or (as
+    /// on the forage command line) a scenario file's path or a built-in's
+    /// name, as `str` or `os.PathLike`.
+    pub fn resolve(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+        if let Ok(sc) = obj.cast::<Scenario>() {
+            return Ok(sc.get().clone());
+        }
+        let os = obj.py().import("os")?;
+        let text: String = match os.call_method1("fspath", (obj,)) {
+            Ok(p) => p.extract().map_err(|_| {
+                PyTypeError::new_err("a scenario path must be text (str), not bytes")
+            })?,
+            Err(_) => {
+                let ty = obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+                return Err(PyTypeError::new_err(format!(
+                    "expected a forage.Scenario, a scenario file's path or a built-in scenario's name, got {ty}"
+                )));
+            }
+        };
+        // As `forage run NAME_OR_PATH` reads it: a file if one is there,
+        // else a built-in, else the command's error.
+        let (scenario, source) = forage_scenario::load(&text).map_err(scenario_error)?;
+        let origin = if std::path::Path::new(&text).exists() {
+            text
+        } else {
+            format!("{}.toml", scenario.name)
+        };
+        Ok(Scenario {
+            scenario,
+            text: source,
+            origin,
+        })
+    }
+}
+
+/// The largest seed: seeds are unsigned 64-bit integers.
+pub const SEED_RANGE: &str = "0..=18446744073709551615 (0 to 2**64 - 1)";
+
+/// A seed from Python: an int in 0..=2^64-1 (a bool or a float is refused:
+/// a seed is a whole number, and `True` is no seed).
+pub fn seed(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+    if obj.is_instance_of::<PyBool>() || !obj.is_instance_of::<PyInt>() {
+        // numpy integers and other objects with __index__ are ints too.
+        let index = obj.py().import("operator")?.call_method1("index", (obj,));
+        match index {
+            Ok(i) if !obj.is_instance_of::<PyBool>() => return seed(&i),
+            _ => {
+                let ty = obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+                return Err(PyTypeError::new_err(format!(
+                    "a seed is an int in {SEED_RANGE}, got {ty} {}",
+                    obj.repr().map_or_else(|_| "?".to_string(), |r| r.to_string())
+                )));
+            }
+        }
+    }
+    obj.extract::<u64>().map_err(|_| {
+        PyValueError::new_err(format!(
+            "a seed is an int in {SEED_RANGE}, got {}",
+            obj.repr().map_or_else(|_| "?".to_string(), |r| r.to_string())
+        ))
+    })
 }
 
 /// The built-in scenarios' names, in `forage list` order.

@@ -4,17 +4,20 @@
 //! field, with no Python object per robot.
 
 use crate::allocator::{step_holding_gil, PyAllocator, Shared};
-use crate::scenario::Scenario;
+use crate::picture;
+use crate::scenario::{self, Scenario};
 use crate::{json_loads, scenario_error};
 use forage_core::edit::{rect_obstacle, Edit};
 use forage_core::geom::{Obstacle, Vec2};
 use forage_core::id::Id;
 use forage_core::scenario::Strategy;
 use forage_core::world::PuckState;
+use forage_view::replay::{RecordOptions, Recorder};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict, PyList, PyString, PyTuple};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The codes of `Simulation.pucks()["state"]`, by value.
@@ -38,26 +41,62 @@ pub struct Simulation {
     sim: forage_core::Simulation,
     /// The Python allocator, when `allocation.strategy = "python"`.
     python: Option<Arc<Shared>>,
+    /// What it was built from, for pickling: the scenario as given (the
+    /// seed is the simulation's) and the thread count.
+    source: Scenario,
+    threads: usize,
+    /// What was done to it besides stepping, in order, with the step it was
+    /// done at: live changes and the start of a recording. Pickling replays
+    /// them (the simulation is deterministic), so an unpickled copy is in
+    /// the same state.
+    history: Vec<Done>,
+    recording: Option<Recording>,
+}
+
+/// One thing done to a simulation besides stepping (see `history`).
+enum Done {
+    Inject {
+        at: u64,
+        event: String,
+        fields: Py<PyDict>,
+    },
+    Record {
+        at: u64,
+        every: u32,
+        path: Option<PathBuf>,
+    },
+}
+
+/// A recording in progress: the replay so far, and where it goes when the
+/// mission ends.
+struct Recording {
+    recorder: Recorder,
+    path: Option<PathBuf>,
+    /// Whether the file at `path` has been written.
+    written: bool,
 }
 
 #[pymethods]
 impl Simulation {
-    /// `seed` replaces the scenario's (None keeps it). `allocator` is the
-    /// object whose `choose(robot, candidates)` decides when the scenario
-    /// sets `allocation.strategy = "python"`. `threads` is for the
-    /// per-robot pass (results are identical for any count; a Python
-    /// allocator always decides on one thread).
+    /// `scenario` is a `Scenario`, a scenario file's path or a built-in's
+    /// name. `seed` replaces the scenario's (None keeps it; an int in
+    /// 0..=2**64-1). `allocator` is the object whose `choose(robot,
+    /// candidates)` decides when the scenario sets `allocation.strategy =
+    /// "python"`. `threads` is for the per-robot pass (results are
+    /// identical for any count; a Python allocator always decides on one
+    /// thread).
     #[new]
     #[pyo3(signature = (scenario, seed = None, allocator = None, threads = 1))]
     fn new(
-        scenario: &Scenario,
-        seed: Option<u64>,
+        scenario: &Bound<'_, PyAny>,
+        seed: Option<&Bound<'_, PyAny>>,
         allocator: Option<Py<PyAny>>,
         threads: usize,
     ) -> PyResult<Simulation> {
-        let mut sc = scenario.scenario.clone();
+        let source = Scenario::resolve(scenario)?;
+        let mut sc = source.scenario.clone();
         if let Some(s) = seed {
-            sc.seed = s;
+            sc.seed = scenario::seed(s)?;
         }
         check_allocator(allocator.is_some(), sc.allocation.strategy)?;
         let python = allocator.map(Shared::new);
@@ -72,23 +111,31 @@ impl Simulation {
         };
         let mut sim = built.map_err(|e| {
             scenario_error(forage_scenario::build_diagnostic(
-                &scenario.text,
-                &scenario.origin,
+                &source.text,
+                &source.origin,
                 &e,
             ))
         })?;
         sim.set_threads(threads).map_err(PyRuntimeError::new_err)?;
-        Ok(Simulation { sim, python })
+        Ok(Simulation {
+            sim,
+            python,
+            source,
+            threads,
+            history: Vec::new(),
+            recording: None,
+        })
     }
 
     /// Runs up to `n` steps (fewer if the mission ends); returns how many
     /// ran. An exception raised by a Python allocator ends the step it was
-    /// raised in and is raised here.
+    /// raised in and is raised here. A recording gets every step; its file
+    /// (`record(path)`) is written when the mission ends.
     #[pyo3(signature = (n = 1))]
     fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<u64> {
-        match self.python.clone() {
+        let done = match (self.python.clone(), self.recording.as_mut()) {
             // In pieces of about 0.2 M robot-steps, so Ctrl-C is noticed.
-            None => {
+            (None, None) => {
                 let piece = (200_000 / self.sim.world().robots.len().max(1)).max(1) as u64;
                 let mut done = 0;
                 while done < n && self.sim.ended().is_none() {
@@ -96,10 +143,38 @@ impl Simulation {
                     done += py.detach(|| self.sim.advance(k));
                     py.check_signals()?;
                 }
-                Ok(done)
+                done
             }
-            Some(shared) => step_holding_gil(py, &mut self.sim, &shared, n),
-        }
+            (None, Some(rec)) => {
+                let piece = (200_000 / self.sim.world().robots.len().max(1)).max(1) as u64;
+                let sim = &mut self.sim;
+                let mut done = 0;
+                while done < n && sim.ended().is_none() {
+                    let k = piece.min(n - done);
+                    done += py.detach(|| {
+                        let mut ran = 0;
+                        while ran < k && sim.ended().is_none() {
+                            sim.step();
+                            rec.recorder.observe(sim);
+                            ran += 1;
+                        }
+                        ran
+                    });
+                    py.check_signals()?;
+                }
+                done
+            }
+            (Some(shared), rec) => {
+                let mut rec = rec.map(|r| &mut r.recorder);
+                step_holding_gil(py, &mut self.sim, &shared, n, |sim| {
+                    if let Some(r) = rec.as_deref_mut() {
+                        r.observe(sim);
+                    }
+                })?
+            }
+        };
+        self.write_recording_if_ended()?;
+        Ok(done)
     }
 
     /// Runs to the end of the mission and returns the report.
@@ -134,6 +209,25 @@ impl Simulation {
     #[getter]
     fn dt(&self) -> f64 {
         self.sim.scenario().dt
+    }
+
+    /// The scenario's `max_time`, seconds.
+    #[getter]
+    fn max_time(&self) -> f64 {
+        self.sim.scenario().max_time
+    }
+
+    /// The seed it runs with.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.sim.scenario().seed
+    }
+
+    /// The scenario it was built from, as given (`seed` is the one it runs
+    /// with).
+    #[getter]
+    fn scenario(&self) -> Scenario {
+        self.source.clone()
     }
 
     /// The FSA's state names; `robots()["state"]` indexes them.
@@ -395,19 +489,8 @@ impl Simulation {
                     return Err(PyTypeError::new_err("add_puck needs kind, x and y"));
                 };
                 let kind = match kind.extract::<String>() {
-                    Ok(name) => self
-                        .sim
-                        .world()
-                        .kinds
-                        .iter()
-                        .position(|k| *k == name)
-                        .ok_or_else(|| {
-                            PyValueError::new_err(format!(
-                                "there is no kind `{}`; kinds are {}",
-                                forage_core::text::escape(&name),
-                                self.sim.world().kinds.as_slice().join(", ")
-                            ))
-                        })?,
+                    Ok(name) => forage_core::edit::kind_named(&self.sim, &name)
+                        .map_err(|e| PyValueError::new_err(e.to_string()))?,
                     Err(_) => kind.extract::<usize>().map_err(|_| {
                         PyTypeError::new_err("add_puck: kind is a kind index (int) or name (str)")
                     })?,
@@ -435,7 +518,20 @@ impl Simulation {
                 )
             }
         };
-        match self.sim.apply_edit(&edit) {
+        let at = self.sim.steps();
+        let applied = self.sim.apply_edit(&edit);
+        if applied.is_ok() {
+            let fields = match fields {
+                Some(f) => f.copy()?,
+                None => PyDict::new(py),
+            };
+            self.history.push(Done::Inject {
+                at,
+                event: event.to_string(),
+                fields: fields.unbind(),
+            });
+        }
+        match applied {
             Ok(None) => Ok(()),
             // Applied: a warning, not an error (the change was made).
             Ok(Some(warning)) => {
@@ -455,6 +551,194 @@ impl Simulation {
         json_loads(py, &text)
     }
 
+    /// Records the mission from now on, a frame every `every` steps, as
+    /// `forage run --record` does: `replay()` gives the replay so far at
+    /// any time, and with `path` the file is written when the mission ends
+    /// (replaced whole, as every output of forage is).
+    #[pyo3(signature = (path = None, every = 1))]
+    fn record(&mut self, path: Option<PathBuf>, every: u32) -> PyResult<()> {
+        if every == 0 {
+            return Err(PyValueError::new_err("every must be at least 1 (a frame every N steps)"));
+        }
+        if self.recording.is_some() {
+            return Err(PyRuntimeError::new_err(
+                "this Simulation is recording already (one recording per simulation)",
+            ));
+        }
+        forage_scenario::limits::Cost::of(self.sim.scenario())
+            .check_replay(every, &forage_scenario::limits::Limits::current())
+            .map_err(PyValueError::new_err)?;
+        self.history.push(Done::Record {
+            at: self.sim.steps(),
+            every,
+            path: path.clone(),
+        });
+        self.recording = Some(Recording {
+            recorder: Recorder::new(&self.sim, RecordOptions { every }),
+            path,
+            written: false,
+        });
+        self.write_recording_if_ended()
+    }
+
+    /// Whether `record()` was called.
+    #[getter]
+    fn recording(&self) -> bool {
+        self.recording.is_some()
+    }
+
+    /// The replay recorded so far, as the bytes of a `.frg` file (docs/
+    /// replay-format.md): complete, so `forage view`, `forage.html` and
+    /// `forage snapshot` read it; a mission still running ends it as
+    /// "interrupted".
+    fn replay<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = self.replay_bytes()?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// The world now as an image: `target` "svg" returns the SVG text,
+    /// "png" the PNG bytes; a path ending in .svg or .png writes that file
+    /// and returns None. `width` in pixels; `caption` draws the time,
+    /// deliveries and a scale bar under the arena (as `forage snapshot`
+    /// does unless `--no-caption`).
+    #[pyo3(signature = (target = None, width = 800, caption = true))]
+    fn snapshot<'py>(
+        &self,
+        py: Python<'py>,
+        target: Option<&Bound<'py, PyAny>>,
+        width: u32,
+        caption: bool,
+    ) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let scene = picture::scene_of(&self.sim, caption);
+        let svg = PyString::new(py, "svg").into_any();
+        let target = target.unwrap_or(&svg);
+        picture::snapshot(py, &scene, &picture::title_of(&self.sim), target, width)
+    }
+
+    /// The world now as an (H, W, 3) uint8 array (RGB), drawn by forage's
+    /// own renderer (`forage snapshot`'s PNG): what
+    /// `ForagingEnv(render_mode="rgb_array").render()` returns.
+    #[pyo3(signature = (width = 640, caption = true))]
+    fn image<'py>(&self, py: Python<'py>, width: u32, caption: bool) -> PyResult<Bound<'py, PyAny>> {
+        let scene = picture::scene_of(&self.sim, caption);
+        picture::rgb_array(py, &scene, width)
+    }
+
+    /// A notebook shows a Simulation as its arena now (SVG).
+    fn _repr_svg_(&self) -> String {
+        let scene = picture::scene_of(&self.sim, true);
+        forage_view::draw::to_svg(&scene, 640, &picture::title_of(&self.sim))
+    }
+
+    /// A recording Simulation shows in a notebook as the replay viewer (the
+    /// page of `forage run --html`, in a frame); one that is not recording
+    /// as its SVG (None here lets the notebook pick `_repr_svg_`).
+    fn _repr_html_(&self) -> PyResult<Option<String>> {
+        if self.recording.is_none() {
+            return Ok(None);
+        }
+        let page = forage_view::html::replay_page(&self.replay_bytes()?, &picture::title_of(&self.sim));
+        Ok(Some(picture::iframe(&page)))
+    }
+
+    /// The robots as a pandas DataFrame, one row per robot: the columns of
+    /// `robots()`, with `state` and `speciality` as categoricals (state
+    /// names, kind names; a robot for any kind has a missing speciality)
+    /// and `carrying` / `target` as nullable ints (missing for none).
+    fn robots_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let columns = self.robots(py)?;
+        py.import("forage._frames")?.call_method1(
+            "robots_frame",
+            (columns, self.state_names(), self.kinds()),
+        )
+    }
+
+    /// The pucks as a pandas DataFrame, one row per puck: `kind` and
+    /// `state` as categoricals, `robot` and `home` as nullable ints
+    /// (missing for none; `home` a home index).
+    fn pucks_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let columns = self.pucks(py)?;
+        py.import("forage._frames")?.call_method1(
+            "pucks_frame",
+            (columns, PUCK_STATES.to_vec(), self.kinds()),
+        )
+    }
+
+    /// Pickled as what rebuilds it: the scenario, the seed, the thread
+    /// count, the steps run and the live changes and recording made on the
+    /// way; unpickling runs the mission again to the same step (the same
+    /// seed gives the same run), so the copy is in the same state and goes
+    /// on identically. Costs the steps again. A Python allocator cannot be
+    /// rebuilt that way (its object's state is its own): that is refused.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        if self.python.is_some() {
+            return Err(PyTypeError::new_err(
+                "cannot pickle a Simulation with a Python allocator: unpickling replays the run, and the allocator object's own state cannot be replayed; pickle the Scenario and the seed instead and build forage.Simulation(scenario, seed=..., allocator=...) where it is needed",
+            ));
+        }
+        let state = PyDict::new(py);
+        state.set_item("scenario", self.source.clone())?;
+        state.set_item("seed", self.sim.scenario().seed)?;
+        state.set_item("threads", self.threads)?;
+        state.set_item("steps", self.sim.steps())?;
+        let history = PyList::empty(py);
+        for d in &self.history {
+            let item: Bound<'py, PyTuple> = match d {
+                Done::Inject { at, event, fields } => {
+                    ("inject", *at, event.as_str(), fields.bind(py).clone()).into_pyobject(py)?
+                }
+                Done::Record { at, every, path } => {
+                    // A file already written is not written again.
+                    let written = self.recording.as_ref().is_some_and(|r| r.written);
+                    let path = if written { None } else { path.clone() };
+                    ("record", *at, *every, path).into_pyobject(py)?
+                }
+            };
+            history.append(item)?;
+        }
+        state.set_item("history", history)?;
+        let rebuild = py.import("forage")?.getattr("_simulation_from_pickle")?;
+        Ok((rebuild, (state,)))
+    }
+
+    /// Rebuilds a pickled Simulation (see `__reduce__`).
+    #[staticmethod]
+    fn _restore(py: Python<'_>, state: &Bound<'_, PyDict>) -> PyResult<Simulation> {
+        let item = |k: &str| -> PyResult<Bound<'_, PyAny>> {
+            state
+                .get_item(k)?
+                .ok_or_else(|| PyValueError::new_err(format!("a pickled Simulation has no `{k}`")))
+        };
+        let scenario = item("scenario")?;
+        let seed = item("seed")?;
+        let threads: usize = item("threads")?.extract()?;
+        let steps: u64 = item("steps")?.extract()?;
+        let mut sim = Simulation::new(&scenario, Some(&seed), None, threads)?;
+        for d in item("history")?.try_iter()? {
+            let d = d?;
+            let what: String = d.get_item(0)?.extract()?;
+            let at: u64 = d.get_item(1)?.extract()?;
+            sim.step(py, at.saturating_sub(sim.sim.steps()))?;
+            if what == "inject" {
+                let event: String = d.get_item(2)?.extract()?;
+                let fields = d.get_item(3)?;
+                sim.inject(py, &event, Some(fields.cast::<PyDict>()?))?;
+            } else {
+                let every: u32 = d.get_item(2)?.extract()?;
+                let path: Option<PathBuf> = d.get_item(3)?.extract()?;
+                sim.record(path, every)?;
+            }
+        }
+        sim.step(py, steps.saturating_sub(sim.sim.steps()))?;
+        if sim.sim.steps() != steps {
+            return Err(PyRuntimeError::new_err(format!(
+                "the pickled Simulation was at step {steps}, but its run ended at step {}",
+                sim.sim.steps()
+            )));
+        }
+        Ok(sim)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Simulation({:?}, seed={}, t={:.1} s, {})",
@@ -463,5 +747,38 @@ impl Simulation {
             self.sim.time(),
             self.sim.ended().map_or("running", |e| e.name())
         )
+    }
+}
+
+impl Simulation {
+    /// The replay so far: the recorder's bytes with an end record.
+    fn replay_bytes(&self) -> PyResult<Vec<u8>> {
+        match &self.recording {
+            Some(r) => Ok(r.recorder.clone().finish(&self.sim)),
+            None => Err(PyRuntimeError::new_err(
+                "this Simulation is not recording: call sim.record() (or sim.record(path)) before stepping",
+            )),
+        }
+    }
+
+    /// Writes the recording's file once the mission has ended.
+    fn write_recording_if_ended(&mut self) -> PyResult<()> {
+        if self.sim.ended().is_none() {
+            return Ok(());
+        }
+        let Some(r) = self.recording.as_mut() else {
+            return Ok(());
+        };
+        if r.written {
+            return Ok(());
+        }
+        let Some(path) = r.path.clone() else {
+            return Ok(());
+        };
+        let bytes = r.recorder.clone().finish(&self.sim);
+        forage_scenario::output::write(&path, &bytes)
+            .map_err(|e| pyo3::exceptions::PyOSError::new_err(e.to_string()))?;
+        r.written = true;
+        Ok(())
     }
 }

@@ -27,11 +27,18 @@ ended by itself (everything delivered, no robot left, stalled) and
 the class derives from `pettingzoo.ParallelEnv` when pettingzoo is
 installed, and the spaces are gymnasium spaces when gymnasium is, else
 plain dicts describing them. Neither is required.
+
+- **state**: `state()` is the global view for centralised training: every
+  agent's observation, robot after robot, then the fraction of each kind's
+  pucks still in the arena and of `max_time` elapsed (`state_space()`).
+- **render**: `ForagingEnv(render_mode="rgb_array").render()` returns the
+  arena now as an (H, W, 3) uint8 array drawn by forage's renderer (the
+  images of `forage snapshot`, with time, deliveries and a scale bar).
 """
 
 import numpy as np
 
-from . import Scenario, Simulation
+from . import PUCK_STATES, Scenario, Simulation
 
 try:  # optional: the real base class when pettingzoo is installed
     from pettingzoo import ParallelEnv as _Base
@@ -59,11 +66,14 @@ class _Chooser:
 
 
 class ForagingEnv(_Base):
-    metadata = {"name": "forage_foraging_v0", "render_modes": []}
+    metadata = {"name": "forage_foraging_v0", "render_modes": ["rgb_array"]}
 
-    def __init__(self, scenario="e4-homogeneous", decision_s=1.0, seed=None):
-        if isinstance(scenario, str):
-            scenario = Scenario.builtin(scenario)
+    def __init__(self, scenario="e4-homogeneous", decision_s=1.0, seed=None, render_mode=None, render_width=640):
+        scenario = Scenario._resolve(scenario)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.render_width = int(render_width)
         if scenario.strategy not in ("python", "max_priority"):
             raise ValueError(
                 f"ForagingEnv chooses pucks itself; the scenario's allocation.strategy is {scenario.strategy!r} "
@@ -82,6 +92,7 @@ class ForagingEnv(_Base):
         self.agents = []
         self._spaces = {}
         self._steps_per_action = max(1, round(self.decision_s / probe.dt))
+        self._max_time = probe.max_time
 
     # Spaces -------------------------------------------------------------
 
@@ -188,5 +199,53 @@ class ForagingEnv(_Base):
         obs[:, 6 + 2 * k :] = np.where(np.isfinite(nearest), np.minimum(nearest / rng, 1.0), 1.0)
         return {a: obs[i] for i, a in enumerate(self.possible_agents)}
 
+    def state_space(self):
+        """The space of `state()`: the agents' observations, then the
+        fraction of each kind's pucks left and of `max_time` elapsed."""
+        if "state" not in self._spaces:
+            obs = self.observation_space(None)
+            n, k = len(self.possible_agents), len(self.kinds)
+            low = np.concatenate([np.tile(_low(obs), n), np.zeros(k + 1, dtype=np.float32)])
+            high = np.concatenate([np.tile(_high(obs), n), np.ones(k + 1, dtype=np.float32)])
+            try:
+                from gymnasium import spaces
+            except ImportError:
+                self._spaces["state"] = {"type": "box", "shape": low.shape, "low": low, "high": high, "dtype": "float32"}
+            else:
+                self._spaces["state"] = spaces.Box(low, high, dtype=np.float32)
+        return self._spaces["state"]
+
+    def state(self):
+        """The global state as a float32 vector (see `state_space()`)."""
+        if self.simulation is None:
+            raise RuntimeError("call reset() before state()")
+        obs = self._observe()
+        sim = self.simulation
+        kinds = sim.pucks()["kind"]
+        undelivered = sim.pucks()["state"] != PUCK_STATES.index("delivered")
+        k = len(self.kinds)
+        total = np.bincount(kinds, minlength=k)
+        left = np.bincount(kinds[undelivered], minlength=k)
+        frac = np.where(total > 0, left / np.maximum(total, 1), 0.0)
+        elapsed = min(sim.time / self._max_time, 1.0) if self._max_time > 0 else 0.0
+        parts = [obs[a] for a in self.possible_agents] + [frac.astype(np.float32), np.array([elapsed], dtype=np.float32)]
+        return np.concatenate(parts).astype(np.float32)
+
+    def render(self):
+        """With render_mode "rgb_array": the arena now, (H, W, 3) uint8."""
+        if self.render_mode is None:
+            return None
+        if self.simulation is None:
+            raise RuntimeError("call reset() before render()")
+        return self.simulation.image(width=self.render_width)
+
     def close(self):
         self.simulation = None
+
+
+def _low(space):
+    return space["low"] if isinstance(space, dict) else space.low
+
+
+def _high(space):
+    return space["high"] if isinstance(space, dict) else space.high
