@@ -2,7 +2,7 @@
 //! self-contained HTML page, or export its trajectories as a table.
 
 use crate::Failure;
-use forage_lab::export::{Column, Columns};
+use forage_lab::engine::table::{Column, Columns};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
