@@ -110,8 +110,15 @@ pub struct MissionReport {
     /// `complete` (forage every puck once) or `continuous` (delivered pucks
     /// respawn; the mission runs to max_time).
     pub mission: crate::scenario::MissionMode,
-    /// Time of the last delivery when every puck was delivered; otherwise the end time.
-    pub completion_time_s: f64,
+    /// Whether the mission finished: every puck was delivered. A run that
+    /// did not (it hit `max_time`, stalled, lost every robot, or is a
+    /// continuous mission) has no completion time: only a lower bound,
+    /// `end_time_s`. Averaging its end time as a completion time would bias
+    /// the mean, so it is marked here and in every table.
+    pub finished: bool,
+    /// Time of the last delivery when the mission finished; `None` (JSON
+    /// `null`, an empty CSV cell, NaN in pandas) when it did not.
+    pub completion_time_s: Option<f64>,
     /// When the simulation stopped.
     pub end_time_s: f64,
     /// The dissertation's "Total": the sum of the per-robot foraging times.
@@ -146,7 +153,10 @@ pub struct MissionReport {
 /// when a field or column changes meaning, type or goes away.
 /// 2: `time_in_state` long form (`robot_states.csv`), floats always as
 /// floats, the time series.
-pub const SCHEMA_VERSION: u32 = 2;
+/// 3: `finished`; `completion_time_s` null (empty) for a run that did not
+/// finish, where it used to be the end time; times rounded to the step's
+/// decimals.
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// The full result of one mission, as `forage run --json` prints it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -172,7 +182,10 @@ pub struct Report {
 /// everything it says is computed here, from the world and the log.
 pub fn report(m: &Mission) -> Report {
     let w = &m.world;
-    let end = m.clock.time;
+    // Every time as the step makes it (380.4, not 380.40000000000003).
+    let dt = m.scenario.dt;
+    let t = |x: f64| crate::time::round(x, dt);
+    let end = t(m.clock.time);
     let delivered = w
         .pucks
         .iter()
@@ -184,7 +197,7 @@ pub fn report(m: &Mission) -> Report {
         .deliveries()
         .iter()
         .map(|d| Delivery {
-            time_s: d.time,
+            time_s: t(d.time),
             robot: d.robot.index(),
             puck: d.puck.index(),
             kind: w.kinds[d.kind].clone(),
@@ -207,11 +220,11 @@ pub fn report(m: &Mission) -> Report {
             RobotReport {
                 id: r.id.index(),
                 speciality: r.speciality.map_or("any".to_string(), |k| w.kinds[k].clone()),
-                foraging_time_s: until - m.joined_at,
+                foraging_time_s: t(until - m.joined_at),
                 delivered: m.delivered,
                 distance_m: m.distance,
                 interference_s: m.interference,
-                proximity_s: m.proximity,
+                proximity_s: t(m.proximity),
                 conflicts: m.conflicts,
                 claims: m.claims,
                 abandoned: m.abandoned,
@@ -222,32 +235,31 @@ pub fn report(m: &Mission) -> Report {
                     .state_names
                     .iter()
                     .zip(r.time_in_state(end))
-                    .map(|(s, t)| StateTime {
+                    .map(|(s, secs)| StateTime {
                         state: s.clone(),
-                        seconds: t,
+                        seconds: t(secs),
                     })
                     .collect(),
             }
         })
         .collect();
     let last_delivery = deliveries.last().map_or(0.0, |d| d.time_s);
+    let finished = delivered == w.pucks.len();
     let per_min = |n: usize| if end > 0.0 { n as f64 * 60.0 / end } else { 0.0 };
     let mission = MissionReport {
         mission: m.scenario.mission,
-        completion_time_s: if delivered == w.pucks.len() {
-            last_delivery
-        } else {
-            end
-        },
+        finished,
+        completion_time_s: finished.then_some(last_delivery),
         end_time_s: end,
-        total_foraging_time_s: robots.iter().map(|r| r.foraging_time_s).sum(),
+        total_foraging_time_s: t(robots.iter().map(|r| r.foraging_time_s).sum()),
         pucks: w.pucks.len(),
         delivered,
         undelivered: w.pucks.len() - delivered,
         wrong_home_deliveries: wrong,
         conflicts: robots.iter().map(|r| r.conflicts).sum(),
+        // Interference is a fraction of a step's time: not rounded.
         interference_s: robots.iter().map(|r| r.interference_s).sum(),
-        proximity_s: robots.iter().map(|r| r.proximity_s).sum(),
+        proximity_s: t(robots.iter().map(|r| r.proximity_s).sum()),
         distance_m: robots.iter().map(|r| r.distance_m).sum(),
         messages: robots.iter().map(|r| r.messages).sum(),
         robots: robots.len(),
@@ -278,6 +290,10 @@ pub fn report(m: &Mission) -> Report {
         robots,
         deliveries,
         warnings: m.warnings.clone(),
-        series: m.series.as_ref().map(|r| r.series().clone()),
+        series: m.series.as_ref().map(|r| {
+            let mut series = r.series().clone();
+            series.samples.iter_mut().for_each(|x| x.t_s = t(x.t_s));
+            series
+        }),
     }
 }

@@ -93,7 +93,7 @@ fn added_pucks_appear_on_time_and_are_delivered() {
         assert!(late.iter().all(|d| d.time_s > t));
         // The parked robots went back to work, and stopped again later.
         assert!(rep.robots.iter().all(|r| r.foraging_time_s > t), "seed {seed}");
-        assert!(rep.mission.completion_time_s > t);
+        assert!(rep.mission.finished && rep.mission.completion_time_s.is_some_and(|c| c > t));
     }
 }
 

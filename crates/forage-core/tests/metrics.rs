@@ -119,13 +119,15 @@ fn the_report_adds_up() {
             );
         }
 
-        // Completion: the last delivery when everything is home, else the end.
-        if m.delivered == m.pucks {
+        // Completion: the last delivery when everything is home; a run
+        // that did not finish has none (its end is end_time_s).
+        assert_eq!(m.finished, m.delivered == m.pucks, "{name}");
+        if m.finished {
             let last = rep.deliveries.last().map_or(0.0, |d| d.time_s);
-            assert_eq!(m.completion_time_s, last, "{name}");
-            assert!(m.completion_time_s <= m.end_time_s);
+            assert_eq!(m.completion_time_s, Some(last), "{name}");
+            assert!(last <= m.end_time_s);
         } else {
-            assert_eq!(m.completion_time_s, m.end_time_s, "{name}");
+            assert_eq!(m.completion_time_s, None, "{name}");
         }
         match m.end_reason {
             EndReason::AllDelivered => {

@@ -41,10 +41,12 @@ pub fn main() {
     let scenario = std::env::args().nth(1).unwrap_or_else(|| "e4-homogeneous".into());
     match run(&scenario) {
         Ok(r) => println!(
-            "{scenario} with sticky_kind: {}/{} pucks delivered, completion {:.1} s, Total {:.1} s",
+            "{scenario} with sticky_kind: {}/{} pucks delivered, completion {}, Total {:.1} s",
             r.mission.delivered,
             r.mission.pucks,
-            r.mission.completion_time_s,
+            r.mission
+                .completion_time_s
+                .map_or("not reached".to_string(), |c| format!("{c:.1} s")),
             r.mission.total_foraging_time_s
         ),
         Err(e) => {

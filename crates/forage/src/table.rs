@@ -116,12 +116,8 @@ pub fn summary(sc: &Scenario, r: &Report) -> String {
         );
         return s;
     }
-    if m.end_reason == EndReason::AllDelivered {
-        let _ = writeln!(
-            s,
-            "Completion time:      {:.1} s (last delivery)",
-            m.completion_time_s
-        );
+    if let Some(c) = m.completion_time_s {
+        let _ = writeln!(s, "Completion time:      {c:.1} s (last delivery)");
     } else {
         // A censored run: the mission was not completed, so there is no
         // completion time to print (the last delivery would understate it).

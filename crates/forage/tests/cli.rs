@@ -54,6 +54,7 @@ fn json_report_has_the_documented_fields_and_adds_up() {
     let v = json(&["run", "e1-homogeneous", "--json"]);
     let m = &v["mission"];
     for k in [
+        "finished",
         "completion_time_s",
         "total_foraging_time_s",
         "delivered",
@@ -442,12 +443,22 @@ fn set_overrides_fields_like_a_sweep() {
         ("robots.count", "expected FIELD=VALUE"),
         ("a b=3", "is not a field path"),
         ("max_time=[1,", "is not a TOML value"),
+        // Valid as a value, refused when the world is built: still located
+        // at the field the --set wrote, and naming the --set.
+        (
+            "allocation.strategy=python",
+            "--set allocation.strategy=python: e1-homogeneous.toml:",
+        ),
     ] {
         let o = forage(&["run", "e1-homogeneous", "--set", set]);
         assert_eq!(o.status.code(), Some(2), "{set}");
         assert!(o.stdout.is_empty(), "{set}: nothing written");
         assert!(stderr(&o).contains(want), "{set}: {}", stderr(&o));
     }
+    let o = forage(&["run", "e1-homogeneous", "--set", "allocation.strategy=python"]);
+    let e = stderr(&o);
+    assert!(!e.contains("e1-homogeneous.toml:1:1:"), "located at the field, not 1:1: {e}");
+    assert!(e.contains("allocation.strategy"), "{e}");
 }
 
 #[test]
@@ -484,6 +495,13 @@ fn a_censored_run_prints_no_completion_time() {
     let report = json(&["run", "--json", "--set", "max_time=50"]);
     let delivered = report["mission"]["delivered"].as_u64().expect("delivered");
     assert!(delivered < 54, "{out}");
+    // The JSON says so, and has no completion time to average by mistake.
+    assert_eq!(report["mission"]["finished"], false, "{report}");
+    assert!(report["mission"]["completion_time_s"].is_null(), "{report}");
+    assert_eq!(report["mission"]["end_time_s"], 50.0);
+    let done = json(&["run", "--json"]);
+    assert_eq!(done["mission"]["finished"], true);
+    assert!(done["mission"]["completion_time_s"].as_f64().is_some_and(|c| c > 50.0));
     assert!(
         out.contains(&format!(
             "Completion time:      not reached ({delivered} of 54 delivered; censored at 50.0 s)"

@@ -286,7 +286,10 @@ fn parquet_without_the_feature_is_refused_before_anything_runs() {
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(
-        e.contains("built without Parquet support; rebuild it with `--features parquet`"),
+        e.contains(&format!(
+            "error: --series {}: this forage was built without Parquet support; rebuild it with `--features parquet`",
+            f.display()
+        )),
         "{e}"
     );
     assert!(o.stdout.is_empty(), "no mission ran");
@@ -368,7 +371,11 @@ mod parquet {
         }
         let runs = parquet_io::read(&out.join("runs.parquet")).unwrap();
         let at = |n: &str| runs.names.iter().position(|x| x == n).unwrap();
-        assert!(matches!(runs.columns[at("completion_time_s")], Column::Float(_)));
+        // max_time = 30: no run finished, so no completion time (null), but
+        // the column is still a float column.
+        assert_eq!(runs.columns[at("finished")], Column::Bool(vec![false; 4]));
+        assert_eq!(runs.columns[at("completion_time_s")], Column::OptFloat(vec![None; 4]));
+        assert!(matches!(runs.columns[at("end_time_s")], Column::Float(_)));
         assert!(matches!(runs.columns[at("delivered")], Column::Int(_)));
         // "global" and 5.0 in one column: strings.
         assert!(matches!(runs.columns[at("allocation.claims")], Column::Str(_)));

@@ -90,3 +90,37 @@ impl Data {
             .collect()
     }
 }
+
+/// A run's completion time as the analyses read it: when it `finished`
+/// (every puck delivered), the time of the last delivery; when it did not,
+/// the time it stopped (`end_time_s`), which the completion time is only
+/// known to exceed (a censored observation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Completion {
+    pub time: f64,
+    pub finished: bool,
+}
+
+/// Whether row `r` of `runs.csv` finished. Folders written before schema
+/// version 3 have no `finished` column: there a run finished when it ended
+/// `all_delivered`.
+pub fn finished(runs: &Table, r: &[String]) -> Option<bool> {
+    match runs.col("finished") {
+        Some(c) => match r[c].as_str() {
+            "true" => Some(true),
+            "false" => Some(false),
+            _ => None,
+        },
+        None => Some(r[runs.col("end_reason")?] == "all_delivered"),
+    }
+}
+
+/// Row `r`'s completion time, finished or censored (see [`Completion`]);
+/// None when a cell it needs is not a number. (Before schema version 3 an
+/// unfinished run's `completion_time_s` held its end time.)
+pub fn completion(runs: &Table, r: &[String]) -> Option<Completion> {
+    let finished = finished(runs, r)?;
+    let col = if finished { "completion_time_s" } else { "end_time_s" };
+    let time = r[runs.col(col)?].parse().ok()?;
+    Some(Completion { time, finished })
+}

@@ -31,6 +31,7 @@ fn schema_v1() -> u32 {
 /// Metric columns of `runs.csv`, after key, labels, scenario, parameters,
 /// rep and seed.
 pub const RUN_METRICS: &[&str] = &[
+    "finished",
     "completion_time_s",
     "end_time_s",
     "total_foraging_time_s",
@@ -204,7 +205,8 @@ pub fn run_row(plan: &Plan, run: &Run, r: &Report) -> String {
     f.push(run.rep.to_string());
     f.push(run.seed.to_string());
     f.extend([
-        float(m.completion_time_s),
+        m.finished.to_string(),
+        m.completion_time_s.map_or(String::new(), float),
         float(m.end_time_s),
         float(m.total_foraging_time_s),
         m.pucks.to_string(),

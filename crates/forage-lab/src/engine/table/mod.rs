@@ -59,6 +59,11 @@ pub fn read_table(path: &Path) -> Result<Option<Table>, LabError> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
         Err(e) => return Err(LabError::io(path, e)),
     };
+    Ok(Some(parse_table(&bytes)))
+}
+
+/// A CSV file's bytes as a [`Table`] (see [`read_table`]).
+pub fn parse_table(bytes: &[u8]) -> Table {
     let end = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     let mut rd = csv::ReaderBuilder::new()
         .has_headers(false)
@@ -93,14 +98,16 @@ pub fn read_table(path: &Path) -> Result<Option<Table>, LabError> {
         t.damaged
             .push(bytes[..end].iter().filter(|&&b| b == b'\n').count() as u64 + 1);
     }
-    Ok(Some(t))
+    t
 }
 
-/// One column's values. Integers that may be missing are `OptInt`
-/// (written empty in CSV, null in Parquet).
+/// One column's values. Integers and floats that may be missing are
+/// `OptInt` and `OptFloat` (written empty in CSV, null in Parquet): e.g.
+/// the completion time of a run that did not finish.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Column {
     Float(Vec<f64>),
+    OptFloat(Vec<Option<f64>>),
     Int(Vec<i64>),
     OptInt(Vec<Option<i64>>),
     Bool(Vec<bool>),
@@ -111,6 +118,7 @@ impl Column {
     pub fn len(&self) -> usize {
         match self {
             Column::Float(v) => v.len(),
+            Column::OptFloat(v) => v.len(),
             Column::Int(v) => v.len(),
             Column::OptInt(v) => v.len(),
             Column::Bool(v) => v.len(),
@@ -126,6 +134,7 @@ impl Column {
     fn cell(&self, i: usize) -> String {
         match self {
             Column::Float(v) => float(v[i]),
+            Column::OptFloat(v) => v[i].map_or(String::new(), float),
             Column::Int(v) => v[i].to_string(),
             Column::OptInt(v) => v[i].map_or(String::new(), |x| x.to_string()),
             Column::Bool(v) => v[i].to_string(),
@@ -136,15 +145,16 @@ impl Column {
     /// The narrowest type every value of a CSV column reads as: integer,
     /// float (a decimal point, an exponent, `inf` or `NaN` anywhere makes
     /// the column float), boolean, else string. Empty cells in an integer
-    /// column are missing values. A column of only empty cells is string.
+    /// or float column are missing values. A column of only empty cells is
+    /// string.
     fn infer(values: Vec<String>) -> Column {
         let filled = || values.iter().filter(|v| !v.is_empty());
         let any = filled().next().is_some();
         if any && values.iter().all(|v| v.is_empty() || v.parse::<i64>().is_ok()) {
             return Column::OptInt(values.iter().map(|v| v.parse().ok()).collect());
         }
-        if !values.is_empty() && values.iter().all(|v| v.parse::<f64>().is_ok()) {
-            return Column::Float(values.iter().map(|v| v.parse().unwrap_or(f64::NAN)).collect());
+        if any && values.iter().all(|v| v.is_empty() || v.parse::<f64>().is_ok()) {
+            return Column::OptFloat(values.iter().map(|v| v.parse().ok()).collect());
         }
         if any && values.iter().all(|v| v == "true" || v == "false") {
             return Column::Bool(values.iter().map(|v| v == "true").collect());
@@ -171,7 +181,9 @@ impl Columns {
     }
 
     /// A CSV table with its types inferred per column (see `Column::infer`);
-    /// integer columns become `OptInt`, then plain `Int` when none is missing.
+    /// integer and float columns become `OptInt` and `OptFloat`, then plain
+    /// `Int` and `Float` when none is missing; a time column (`..._s`) of
+    /// only empty cells is `OptFloat`.
     pub fn from_table(t: &Table) -> Columns {
         let mut out = Columns::default();
         for (j, name) in t.header.iter().enumerate() {
@@ -179,6 +191,14 @@ impl Columns {
             let c = match c {
                 Column::OptInt(v) if v.iter().all(Option::is_some) => {
                     Column::Int(v.into_iter().flatten().collect())
+                }
+                Column::OptFloat(v) if v.iter().all(Option::is_some) => {
+                    Column::Float(v.into_iter().flatten().collect())
+                }
+                // Only missing values in a time (`completion_time_s` when no
+                // run finished): still a float column.
+                Column::Str(v) if name.ends_with("_s") && v.iter().all(String::is_empty) => {
+                    Column::OptFloat(vec![None; v.len()])
                 }
                 c => c,
             };

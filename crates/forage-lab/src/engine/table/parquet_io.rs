@@ -15,6 +15,7 @@ pub fn encode(c: &Columns) -> Result<Vec<u8>, String> {
     for (name, col) in c.names.iter().zip(&c.columns) {
         let (dt, nullable, a): (DataType, bool, ArrayRef) = match col {
             Column::Float(v) => (DataType::Float64, false, Arc::new(Float64Array::from(v.clone()))),
+            Column::OptFloat(v) => (DataType::Float64, true, Arc::new(Float64Array::from(v.clone()))),
             Column::Int(v) => (DataType::Int64, false, Arc::new(Int64Array::from(v.clone()))),
             Column::OptInt(v) => (DataType::Int64, true, Arc::new(Int64Array::from(v.clone()))),
             Column::Bool(v) => (DataType::Boolean, false, Arc::new(BooleanArray::from(v.clone()))),
@@ -59,7 +60,11 @@ pub fn read(path: &std::path::Path) -> Result<Columns, String> {
         for (j, a) in batch.columns().iter().enumerate() {
             let any = a.as_any();
             let col = if let Some(x) = any.downcast_ref::<Float64Array>() {
-                Column::Float(x.values().to_vec())
+                if x.null_count() > 0 || batch.schema().field(j).is_nullable() {
+                    Column::OptFloat((0..x.len()).map(|i| x.is_valid(i).then(|| x.value(i))).collect())
+                } else {
+                    Column::Float(x.values().to_vec())
+                }
             } else if let Some(x) = any.downcast_ref::<Int64Array>() {
                 if x.null_count() > 0 || batch.schema().field(j).is_nullable() {
                     Column::OptInt((0..x.len()).map(|i| x.is_valid(i).then(|| x.value(i))).collect())
@@ -86,6 +91,7 @@ pub fn read(path: &std::path::Path) -> Result<Columns, String> {
 fn append(into: &mut Column, more: Column) {
     match (into, more) {
         (Column::Float(a), Column::Float(b)) => a.extend(b),
+        (Column::OptFloat(a), Column::OptFloat(b)) => a.extend(b),
         (Column::Int(a), Column::Int(b)) => a.extend(b),
         (Column::OptInt(a), Column::OptInt(b)) => a.extend(b),
         (Column::Bool(a), Column::Bool(b)) => a.extend(b),

@@ -5,6 +5,7 @@
 
 use crate::analysis::fmt::LEVEL;
 use crate::analysis::stats::{self, Summary};
+use crate::engine::data;
 use crate::engine::results::Manifest;
 use crate::engine::table::Table;
 use crate::LabError;
@@ -207,12 +208,7 @@ fn throughput(t: &Table, r: &[String]) -> Result<f64, LabError> {
 pub fn analyse(runs: &Table) -> Result<Analysis, LabError> {
     let default_measure = measure_of(runs);
     let cmeasure = runs.col("measure");
-    let (cb, ca, crep, cend) = (
-        col(runs, "block")?,
-        col(runs, "arm")?,
-        col(runs, "rep")?,
-        col(runs, "end_reason")?,
-    );
+    let (cb, ca, crep) = (col(runs, "block")?, col(runs, "arm")?, col(runs, "rep")?);
     let crobots = runs.col("robots");
     let mut blocks: Vec<Block> = Vec::new();
     for r in &runs.rows {
@@ -249,24 +245,22 @@ pub fn analyse(runs: &Table) -> Result<Analysis, LabError> {
                 b.arms.len() - 1
             }
         };
-        let value: f64 = match measure {
-            Measure::Throughput => throughput(runs, r)?,
+        let (value, finished) = match measure {
+            Measure::Throughput => (throughput(runs, r)?, true),
             Measure::Completion => {
-                let cv = col(runs, measure.column())?;
-                r[cv].parse().map_err(|_| {
+                // A run that did not finish is censored at its end time.
+                let c = data::completion(runs, r).ok_or_else(|| {
                     LabError::new(format!(
-                        "runs.csv: `{}` is not a number in column `{}`",
-                        r[cv],
-                        measure.column()
+                        "runs.csv: run `{}` has no `finished` flag with a number in `completion_time_s` (finished) or `end_time_s` (not finished)",
+                        r[0]
                     ))
-                })?
+                })?;
+                (c.time, c.finished)
             }
         };
         let rep: u64 = r[crep]
             .parse()
             .map_err(|_| LabError::new(format!("runs.csv: `{}` is not a replicate number", r[crep])))?;
-        let end = r[cend].as_str();
-        let finished = measure == Measure::Throughput || end == "all_delivered";
         b.arms[ai].obs.push(Obs { rep, value, finished });
     }
     let mut all_p = Vec::new();

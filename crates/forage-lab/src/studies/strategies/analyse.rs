@@ -100,7 +100,7 @@ fn run_throughput(runs: &Table, r: &[String]) -> Option<f64> {
 /// simulated minute until the last delivery (or the end, if unfinished).
 fn group_rate(runs: &Table, r: &[String]) -> Option<f64> {
     let d: f64 = r[runs.col("delivered")?].parse().ok()?;
-    let t: f64 = r[runs.col("completion_time_s")?].parse().ok()?;
+    let t = crate::engine::data::completion(runs, r)?.time;
     (t > 0.0).then(|| d * 60.0 / t)
 }
 

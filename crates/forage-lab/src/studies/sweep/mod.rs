@@ -26,8 +26,11 @@ pub struct Sweep;
 pub struct Config {
     /// Its labels, scenario and parameter values, in column order.
     pub values: Vec<String>,
-    /// Completion time: n, mean, SD and the t interval.
+    /// Completion time of the runs that finished: n, mean, SD and the t
+    /// interval (a run that did not finish has no completion time).
     pub completion: Summary,
+    /// Runs of the configuration, finished or not.
+    pub runs: usize,
     pub total: f64,
     pub interference: f64,
     pub delivered: f64,
@@ -92,6 +95,7 @@ impl Study for Sweep {
             }
             configs.push(Config {
                 completion: c,
+                runs: rows.len(),
                 total: stats::mean(&data.values(rows, "total_foraging_time_s")),
                 interference: stats::mean(&data.values(rows, "interference_s")),
                 delivered: stats::mean(&data.values(rows, "delivered")),
@@ -134,7 +138,7 @@ impl Study for Sweep {
         }
         let _ = writeln!(
             md,
-            " n | Completion mean (s) | SD | 95% CI | Total mean (s) | Interference mean (s) | Delivered mean |"
+            " finished / runs | Completion mean (s, finished runs) | SD | 95% CI | Total mean (s) | Interference mean (s) | Delivered mean |"
         );
         let _ = writeln!(md, "|{}", "---|".repeat(a.columns.len() + 7));
         for k in &a.configs {
@@ -145,8 +149,9 @@ impl Study for Sweep {
             let c = &k.completion;
             let _ = writeln!(
                 md,
-                " {} | {} | {} | {} | {} | {} | {} |",
+                " {} / {} | {} | {} | {} | {} | {} | {} |",
                 c.n,
+                k.runs,
                 f1(c.mean),
                 f1(c.sd),
                 ci(c),

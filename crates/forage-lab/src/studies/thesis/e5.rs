@@ -8,7 +8,7 @@ use super::obs;
 use super::verdict::Verdict;
 use crate::analysis::fmt::LEVEL;
 use crate::analysis::stats::{self, Obs, Resample, Summary};
-use crate::engine::data::Data;
+use crate::engine::data::{self, Data};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 
@@ -92,10 +92,13 @@ pub fn analyse_cell(data: &Data, labels: Vec<(String, String)>, max_rep: Option<
     let throughput: Vec<Vec<f64>> = by
         .values()
         .map(|r| {
-            data.values(r, "delivered")
-                .iter()
-                .zip(data.values(r, "completion_time_s"))
-                .map(|(d, t)| d / t)
+            // Deliveries per second until the last delivery (or the end,
+            // for a run that did not finish).
+            r.iter()
+                .filter_map(|row| {
+                    let d: f64 = row[data.runs.col("delivered")?].parse().ok()?;
+                    Some(d / data::completion(&data.runs, row)?.time)
+                })
                 .collect()
         })
         .collect();

@@ -26,7 +26,7 @@ pub use verdict::Verdict;
 
 use super::{Experiment, Rendered, Settings, Study};
 use crate::analysis::stats::Obs;
-use crate::engine::data::Data;
+use crate::engine::data::{self, Data};
 use crate::engine::plan::Plan;
 use crate::engine::results::Manifest;
 use crate::LabError;
@@ -176,24 +176,21 @@ pub fn plan(opts: Options) -> Result<Plan, LabError> {
 }
 
 /// `col` of each row as a possibly censored observation, by replicate:
-/// a run that did not deliver every puck did not finish.
+/// a run that did not deliver every puck did not finish (its `finished`
+/// column); its completion time is censored at its end time.
 pub fn obs(data: &Data, rows: &[&Vec<String>], col: &str) -> Vec<(u64, Obs)> {
-    let (Some(c), Some(rep), Some(end)) = (
-        data.runs.col(col),
-        data.runs.col("rep"),
-        data.runs.col("end_reason"),
-    ) else {
+    let (Some(c), Some(rep)) = (data.runs.col(col), data.runs.col("rep")) else {
         return Vec::new();
     };
     rows.iter()
         .filter_map(|r| {
-            Some((
-                r[rep].parse().ok()?,
-                Obs {
-                    time: r[c].parse().ok()?,
-                    finished: r[end] == "all_delivered",
-                },
-            ))
+            let (time, finished) = if col == "completion_time_s" {
+                let done = data::completion(&data.runs, r)?;
+                (done.time, done.finished)
+            } else {
+                (r[c].parse().ok()?, data::finished(&data.runs, r)?)
+            };
+            Some((r[rep].parse().ok()?, Obs { time, finished }))
         })
         .collect()
 }
