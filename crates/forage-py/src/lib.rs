@@ -60,6 +60,8 @@ fn _forage(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::builtins, m)?)?;
     m.add_function(wrap_pyfunction!(lab::run_many_csv, m)?)?;
     m.add_function(wrap_pyfunction!(lab::sweep_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(lab::sweep_fields_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(lab::compare_csv, m)?)?;
     m.add_function(wrap_pyfunction!(picture::html, m)?)?;
     m.add_function(wrap_pyfunction!(cli, m)?)?;
     Ok(())

@@ -227,7 +227,7 @@ pub fn builtins() -> Vec<&'static str> {
 }
 
 /// A Python value as the TOML value `--set FIELD=VALUE` would read.
-fn to_toml(v: &Bound<'_, PyAny>) -> Result<toml::Value, String> {
+pub(crate) fn to_toml(v: &Bound<'_, PyAny>) -> Result<toml::Value, String> {
     if v.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(
             v.extract::<bool>().map_err(|e| e.to_string())?,

@@ -183,10 +183,11 @@ impl Simulation {
         self.report(py)
     }
 
-    /// Simulated seconds elapsed.
+    /// Simulated seconds elapsed, as the step makes them (rounded to the
+    /// decimals of dt: 380.4, not 380.40000000000003).
     #[getter]
     fn time(&self) -> f64 {
-        self.sim.time()
+        forage_core::time::round(self.sim.time(), self.sim.scenario().dt)
     }
 
     #[getter]

@@ -47,7 +47,7 @@ def test_sweep_errors_name_the_file(tmp_path):
     sweep.write_text('name = "bad"\nbase = "e4-homogeneous"\nseeds = 2\n[vary]\nrobots.count = [0]\n')
     with pytest.raises(forage.ScenarioError, match="robots.count: must be at least 1"):
         forage.sweep(sweep)
-    with pytest.raises(RuntimeError, match="threads must be at least 1"):
+    with pytest.raises(ValueError, match="threads must be at least 1"):
         forage.run_many(forage.Scenario.builtin("e4-homogeneous"), [1], threads=0)
 
 
@@ -81,3 +81,101 @@ def test_run_many_with_a_python_allocator_factory():
 
     with pytest.raises(ZeroDivisionError, match="in choose"):
         forage.run_many(py, [1], allocator=Boom)
+
+
+def test_unfinished_runs_are_marked_and_have_no_completion_time(cli_json):
+    sc = forage.Scenario.builtin("e4-homogeneous").with_overrides({"max_time": 100.0})
+    runs, _ = forage.run_many(sc, [1, 2])
+    assert runs["finished"].dtype == bool and not runs["finished"].any()
+    assert runs["completion_time_s"].isna().all()
+    assert list(runs["end_time_s"]) == [100.0, 100.0]
+    m = cli_json("e4-homogeneous", "--set", "max_time=100")["mission"]
+    assert m["finished"] is False and m["completion_time_s"] is None and m["end_time_s"] == 100.0
+    done, _ = forage.run_many("e4-homogeneous", [1])
+    assert done["finished"].all() and done["completion_time_s"].notna().all()
+
+
+def test_run_many_takes_a_name_and_checks_its_seeds():
+    runs, _ = forage.run_many("e4-homogeneous", [4])
+    assert list(runs["seed"]) == [4] and runs["scenario"][0] == "e4-homogeneous"
+    with pytest.raises(ValueError, match=r"a seed is an int in 0\.\.=18446744073709551615"):
+        forage.run_many("e4-homogeneous", [1, -1])
+
+
+def test_a_sweep_given_as_keys_is_the_sweep_file_with_those_keys(cli, tmp_path):
+    res = forage.sweep(
+        "e4-homogeneous",
+        vary={"robots.count": [2, 3]},
+        seeds=[1, 2],
+        set={"max_time": 150.0, "output.every": 50.0},
+        threads=2,
+        progress=False,
+    )
+    sweep = tmp_path / "same.toml"
+    sweep.write_text(
+        'name = "e4-homogeneous"\nbase = "e4-homogeneous"\nseeds = [1, 2]\n'
+        '[set]\nmax_time = 150.0\n"output.every" = 50.0\n[vary]\n"robots.count" = [2, 3]\n'
+    )
+    code, _, err = cli("sweep", str(sweep), "--out", str(tmp_path / "out"))
+    assert code == 0, err
+    out = tmp_path / "out"
+    for frame, name in [(res.runs, "runs"), (res.robots, "robots"), (res.series, "series")]:
+        want = pd.read_csv(out / f"{name}.csv")
+        pdt.assert_frame_equal(frame.drop(columns=["key"]), want.drop(columns=["key"]), check_dtype=False)
+    states = pd.read_csv(out / "robot_states.csv")
+    assert isinstance(res.robot_states["state"].dtype, pd.CategoricalDtype)
+    assert list(res.robot_states["state"].astype(str)) == list(states["state"])
+    assert list(res.robot_states["seconds"]) == list(states["seconds"])
+    # Each robot's states add up to its time in the mission (150 s here).
+    per_robot = res.robot_states.groupby(["key", "robot"], observed=True)["seconds"].sum()
+    assert per_robot.round(6).eq(150.0).all()
+    assert len(res.runs) == 4 and list(res.runs["robots.count"]) == [2, 2, 3, 3]
+    # A Scenario object as the base, and the older tuple unpacking.
+    sc = forage.Scenario.builtin("e4-homogeneous").with_overrides({"max_time": 150.0})
+    runs, robots = forage.sweep(sc, vary={"robots.count": [2]}, seeds=1, progress=False)
+    assert len(runs) == 1 and len(robots) == 2
+    with pytest.raises(forage.ScenarioError, match="robots.count"):
+        forage.sweep("e4-homogeneous", vary={"robots.count": [0]}, seeds=1)
+
+
+def test_a_progress_bar_counts_the_runs(monkeypatch):
+    tqdm = pytest.importorskip("tqdm")
+    seen = []
+
+    class Bar:
+        def __init__(self, total, **kw):
+            self.total, self.n = total, 0
+            seen.append(self)
+
+        def update(self, k):
+            self.n += k
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr("tqdm.auto.tqdm", Bar)
+    forage.run_many("e4-homogeneous", [1, 2, 3], progress=True)
+    assert len(seen) == 1 and seen[0].total == 3 and seen[0].n == 3
+    seen.clear()
+    forage.run_many("e4-homogeneous", [1], progress=False)
+    assert not seen
+
+
+def test_compare_gives_the_ranking_and_tests_of_forage_compare(cli, tmp_path):
+    res = forage.compare("e4-homogeneous", strategies=["max_priority", "random"], reps=4, progress=False)
+    assert list(res.ranking.columns) == [
+        "block", "robots", "measure", "rank", "arm", "runs", "finished", "mean", "sd", "ci_lo", "ci_hi",
+    ]
+    assert sorted(res.ranking["arm"]) == ["max_priority", "random"] and list(res.ranking["rank"]) == [1, 2]
+    assert len(res.tests) == 1 and set(res.tests[["a", "b"]].iloc[0]) == {"max_priority", "random"}
+    # The ranking's means are the runs' own completion times (all finished).
+    for row in res.ranking.itertuples():
+        times = res.runs.loc[res.runs["arm"] == row.arm, "completion_time_s"]
+        assert row.finished == row.runs == 4 == len(times)
+        assert row.mean == pytest.approx(times.mean())
+    # The same numbers as the forage command's report.
+    code, out, err = cli("compare", "e4-homogeneous", "--strategies", "max_priority,random", "--reps", "4")
+    assert code == 0, err
+    best = res.ranking.iloc[0]
+    assert best.arm in out and f"{best['mean']:.1f}" in out
+    assert 0.0 <= res.tests["p"][0] <= res.tests["p_holm"][0] <= 1.0
