@@ -17,7 +17,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
-    super::sweep::check_parquet(a.parquet)?;
+    super::sweep::check_parquet(a.parquet, "--parquet")?;
     super::sweep::check_folder(&a.out)?;
     let failed = |e: forage_lab::LabError| Failure {
         message: e.to_string(),

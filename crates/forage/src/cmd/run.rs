@@ -56,7 +56,10 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ("--series", a.series.as_deref(), false),
     ])?;
     if let Some(p) = &a.series {
-        super::sweep::check_parquet(forage_lab::engine::table::is_parquet(p))?;
+        super::sweep::check_parquet(
+            forage_lab::engine::table::is_parquet(p),
+            &format!("--series {}", p.display()),
+        )?;
     }
     let mut loaded = super::load_with_sets(&a.scenario, &a.set)?;
     let sc = &mut loaded.scenario;

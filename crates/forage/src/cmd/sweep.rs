@@ -61,11 +61,13 @@ pub fn check_folder(out: &std::path::Path) -> Result<(), Failure> {
 }
 
 /// Refuses `--parquet` up front in a build without it, rather than after the runs.
-pub fn check_parquet(asked: bool) -> Result<(), Failure> {
+/// Refuses Parquet output, asked for by `option` (`--parquet`, `--series
+/// FILE.parquet`), in a forage built without it.
+pub fn check_parquet(asked: bool, option: &str) -> Result<(), Failure> {
     if asked && !forage_lab::engine::table::PARQUET {
-        return Err(Failure::input(
-            "--parquet: this forage was built without Parquet support; rebuild it with `--features parquet` (e.g. `cargo install --path crates/forage --features parquet`)",
-        ));
+        return Err(Failure::input(format!(
+            "{option}: this forage was built without Parquet support; rebuild it with `--features parquet` (e.g. `cargo install --path crates/forage --features parquet`)"
+        )));
     }
     Ok(())
 }
@@ -103,7 +105,7 @@ impl RunArgs {
         out: &std::path::Path,
         run: impl FnOnce(&Options) -> Result<exec::Outcome, forage_lab::LabError>,
     ) -> Result<exec::Outcome, Failure> {
-        check_parquet(self.parquet)?;
+        check_parquet(self.parquet, "--parquet")?;
         check_folder(out)?;
         let options = Options {
             out: out.to_path_buf(),

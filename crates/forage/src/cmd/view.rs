@@ -56,7 +56,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ("--csv", a.csv.as_deref(), true),
         ("--parquet", a.parquet.as_deref(), false),
     ])?;
-    super::sweep::check_parquet(a.parquet.is_some())?;
+    super::sweep::check_parquet(a.parquet.is_some(), "--parquet")?;
     let r = forage_view::replay::Replay::read(&a.replay).map_err(|e| Failure::input(e.to_string()))?;
     let h = &r.header;
     let e = &r.end;
