@@ -127,17 +127,18 @@ def test_a_recording_is_the_replay_forage_run_records(tmp_path, cli):
 
 
 def test_a_scenario_pickles_through_its_toml():
-    sc = forage.Scenario.builtin("e1-heterogeneous").with_overrides({"robots.count": 5})
+    sc = forage.Scenario.builtin("e4-homogeneous").with_overrides({"robots.count": 5})
     back = pickle.loads(pickle.dumps(sc))
     assert back == sc and hash(back) == hash(sc)
-    assert back.robots == 5 and back.name == sc.name
+    assert back.to_toml() == sc.to_toml() and back.name == sc.name
+    assert len(forage.Simulation(back).robots()["id"]) == 5
     assert forage.Simulation(back).run() == forage.Simulation(sc).run()
 
 
 def test_a_simulation_pickles_mid_run_and_goes_on_identically():
     sim = forage.Simulation("e4-homogeneous", seed=9)
     sim.step(700)
-    sim.inject("add_puck", {"kind": "green", "x": 10.0, "y": 10.0})
+    sim.inject("add_puck", kind="green", x=10.0, y=10.0)
     sim.step(300)
     copy = pickle.loads(pickle.dumps(sim))
     assert copy.steps == sim.steps == 1000 and copy.seed == 9
