@@ -36,7 +36,7 @@ pub fn puck_look(sc: &Scenario, kind: KindId) -> (Shape, f64, f64) {
 /// The index of the kind called `name` (a kind may be given by name
 /// wherever a live change takes one: the viewer's commands, Python's
 /// `inject`).
-pub fn kind_named(sim: &Simulation, name: &str) -> Result<usize, EditError> {
+pub fn kind_named(sim: &crate::Simulation, name: &str) -> Result<usize, EditError> {
     let kinds = &sim.world().kinds;
     kinds
         .iter()
