@@ -83,6 +83,11 @@ const { launch, deadline, check, waitFor } = require("./common");
     check(JSON.stringify(legend.titles) === JSON.stringify(["body = speciality", "ring = state"]), "the legend has a body and a ring group: " + legend.titles);
     check(JSON.stringify(legend.bodies) === JSON.stringify(["any kind"]), "a homogeneous team's bodies: " + legend.bodies);
     for (const b of ["WanderForObject", "MoveToObject", "MoveToHome"]) check(legend.rings.includes(b), "the legend lists " + b + ": " + legend.rings);
+    // Every state of the machine has its entry (a robot in any state can be
+    // looked up), each once, in the machine's order.
+    const states = await page.evaluate(() => [...new Set(window.forage.header().states)]);
+    check(JSON.stringify(legend.rings) === JSON.stringify(states), "the legend lists every state: " + legend.rings + " vs " + states);
+    check((await page.textContent("#robots")) === String(expected.robots), "with none failed, the robots card is the team's size");
     await page.screenshot({ path: path.join(shots, "replay-palettes.png") });
     await page.setViewportSize({ width: 1280, height: 800 });
     await page.evaluate(() => window.forage.seek(window.forage.state().frame));
