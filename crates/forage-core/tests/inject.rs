@@ -50,7 +50,9 @@ fn bad_injections_are_refused_and_change_nothing() {
     let names: Vec<String> = three.world().kinds.iter().cloned().collect();
     assert_eq!(forage_core::edit::kind_named(&three, &names[2]), Ok(2));
     assert_eq!(
-        forage_core::edit::kind_named(&three, "mauve").unwrap_err().to_string(),
+        forage_core::edit::kind_named(&three, "mauve")
+            .unwrap_err()
+            .to_string(),
         format!("there is no kind `mauve`; kinds are {}", names.join(", "))
     );
     let mut heavy = pucks_at(0, &[(10.0, 12.0)]);

@@ -28,7 +28,9 @@ fn assert_complete(sc: Scenario, what: &str) {
     assert_eq!(m.delivered, m.pucks, "{what}");
     assert_eq!(m.wrong_home_deliveries, 0, "{what}");
     assert!(
-        m.finished && m.completion_time_s.is_some_and(|c| c > 0.0 && c < sim.scenario().max_time),
+        m.finished
+            && m.completion_time_s
+                .is_some_and(|c| c > 0.0 && c < sim.scenario().max_time),
         "{what}"
     );
     assert!(

@@ -11,8 +11,8 @@ use forage_lab::engine::plan::{self, Group, Plan, Run};
 use forage_lab::engine::{results, table};
 use forage_lab::studies::{sweep::Sweep, Study};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
-use pyo3::types::PyDict;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -72,8 +72,10 @@ fn run_plan(
             if let Err(e) = step {
                 // Stop the runs not started yet, and wait for those running.
                 stop.store(true, Ordering::Relaxed);
-                py.detach(|| while !worker.is_finished() {
-                    std::thread::sleep(Duration::from_millis(5));
+                py.detach(|| {
+                    while !worker.is_finished() {
+                        std::thread::sleep(Duration::from_millis(5));
+                    }
                 });
                 return Err(e);
             }
@@ -85,7 +87,8 @@ fn run_plan(
             .join()
             .map_err(|_| PyRuntimeError::new_err("a run panicked (a bug: please report it)"))
     })?;
-    py.detach(|| tables(plan, reports)).map_err(PyRuntimeError::new_err)
+    py.detach(|| tables(plan, reports))
+        .map_err(PyRuntimeError::new_err)
 }
 
 /// The `runs.csv`, `robots.csv`, `robot_states.csv` and `series.csv`
@@ -96,9 +99,9 @@ fn tables(plan: &Plan, reports: Vec<Result<forage_core::Report, String>>) -> Res
     let mut robots = table::csv_line(results::ROBOT_COLUMNS);
     let mut states = table::csv_line(results::ROBOT_STATE_COLUMNS);
     let names = forage_lab::engine::exec::series_names(plan).map_err(|e| e.to_string())?;
-    let mut series = names
-        .as_ref()
-        .map_or(String::new(), |(k, s)| table::csv_line(results::series_header(k, s)));
+    let mut series = names.as_ref().map_or(String::new(), |(k, s)| {
+        table::csv_line(results::series_header(k, s))
+    });
     let mut failures = Vec::new();
     for (run, report) in plan.runs.iter().zip(reports) {
         match report {
@@ -325,7 +328,8 @@ pub fn compare_csv(
         .detach(|| compare::plan(&opts))
         .map_err(|e| scenario_error(e.to_string()))?;
     let (runs, robots, states, series) = sweep_plan(py, &plan, threads, progress.as_ref())?;
-    let an = compare::analyse::analyse(&table::parse_table(runs.as_bytes())).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let an = compare::analyse::analyse(&table::parse_table(runs.as_bytes()))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let (ranking, pairs) = comparison_tables(&an);
     Ok((runs, robots, states, series, ranking, pairs))
 }
@@ -338,8 +342,21 @@ fn comparison_tables(an: &forage_lab::studies::compare::Analysis) -> (String, St
         "block", "robots", "measure", "rank", "arm", "runs", "finished", "mean", "sd", "ci_lo", "ci_hi",
     ]);
     let mut pairs = table::csv_line([
-        "block", "robots", "measure", "a", "b", "pairs", "test", "diff", "ci_lo", "ci_hi", "a_better", "b_better",
-        "undecided", "p", "p_holm",
+        "block",
+        "robots",
+        "measure",
+        "a",
+        "b",
+        "pairs",
+        "test",
+        "diff",
+        "ci_lo",
+        "ci_hi",
+        "a_better",
+        "b_better",
+        "undecided",
+        "p",
+        "p_holm",
     ]);
     for b in &an.blocks {
         let measure = b.measure.column().to_string();

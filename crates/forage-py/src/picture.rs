@@ -128,14 +128,19 @@ pub fn html(
     let (bytes, name) = if let Ok(b) = replay.cast::<PyBytes>() {
         (b.as_bytes().to_vec(), "replay".to_string())
     } else if let Ok(sim) = replay.cast::<crate::simulation::Simulation>() {
-        (sim.call_method0("replay")?.extract::<Vec<u8>>()?, "replay".to_string())
+        (
+            sim.call_method0("replay")?.extract::<Vec<u8>>()?,
+            "replay".to_string(),
+        )
     } else {
         let p: std::path::PathBuf = py
             .import("os")?
             .call_method1("fspath", (replay,))
             .and_then(|p| p.extract())
             .map_err(|_| {
-                PyTypeError::new_err("html() takes a replay's bytes, a replay file's path or a recording Simulation")
+                PyTypeError::new_err(
+                    "html() takes a replay's bytes, a replay file's path or a recording Simulation",
+                )
             })?;
         let bytes = std::fs::read(&p).map_err(|e| PyOSError::new_err(format!("{}: {e}", p.display())))?;
         (bytes, p.display().to_string())
@@ -146,7 +151,8 @@ pub fn html(
     let page = forage_view::html::replay_page(r.bytes(), &title);
     match path {
         Some(p) => {
-            forage_scenario::output::write(&p, page.as_bytes()).map_err(|e| PyOSError::new_err(e.to_string()))?;
+            forage_scenario::output::write(&p, page.as_bytes())
+                .map_err(|e| PyOSError::new_err(e.to_string()))?;
             Ok(None)
         }
         None => Ok(Some(page)),

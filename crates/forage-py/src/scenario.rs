@@ -166,11 +166,14 @@ impl Scenario {
         }
         let os = obj.py().import("os")?;
         let text: String = match os.call_method1("fspath", (obj,)) {
-            Ok(p) => p.extract().map_err(|_| {
-                PyTypeError::new_err("a scenario path must be text (str), not bytes")
-            })?,
+            Ok(p) => p
+                .extract()
+                .map_err(|_| PyTypeError::new_err("a scenario path must be text (str), not bytes"))?,
             Err(_) => {
-                let ty = obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+                let ty = obj
+                    .get_type()
+                    .name()
+                    .map_or_else(|_| "?".to_string(), |n| n.to_string());
                 return Err(PyTypeError::new_err(format!(
                     "expected a forage.Scenario, a scenario file's path or a built-in scenario's name, got {ty}"
                 )));
@@ -204,7 +207,10 @@ pub fn seed(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
         match index {
             Ok(i) if !obj.is_instance_of::<PyBool>() => return seed(&i),
             _ => {
-                let ty = obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+                let ty = obj
+                    .get_type()
+                    .name()
+                    .map_or_else(|_| "?".to_string(), |n| n.to_string());
                 return Err(PyTypeError::new_err(format!(
                     "a seed is an int in {SEED_RANGE}, got {ty} {}",
                     obj.repr().map_or_else(|_| "?".to_string(), |r| r.to_string())

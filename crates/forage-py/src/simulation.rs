@@ -559,7 +559,9 @@ impl Simulation {
     #[pyo3(signature = (path = None, every = 1))]
     fn record(&mut self, path: Option<PathBuf>, every: u32) -> PyResult<()> {
         if every == 0 {
-            return Err(PyValueError::new_err("every must be at least 1 (a frame every N steps)"));
+            return Err(PyValueError::new_err(
+                "every must be at least 1 (a frame every N steps)",
+            ));
         }
         if self.recording.is_some() {
             return Err(PyRuntimeError::new_err(
@@ -648,10 +650,8 @@ impl Simulation {
     /// and `carrying` / `target` as nullable ints (missing for none).
     fn robots_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let columns = self.robots(py)?;
-        py.import("forage._frames")?.call_method1(
-            "robots_frame",
-            (columns, self.state_names(), self.kinds()),
-        )
+        py.import("forage._frames")?
+            .call_method1("robots_frame", (columns, self.state_names(), self.kinds()))
     }
 
     /// The pucks as a pandas DataFrame, one row per puck: `kind` and
@@ -659,10 +659,8 @@ impl Simulation {
     /// (missing for none; `home` a home index).
     fn pucks_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let columns = self.pucks(py)?;
-        py.import("forage._frames")?.call_method1(
-            "pucks_frame",
-            (columns, PUCK_STATES.to_vec(), self.kinds()),
-        )
+        py.import("forage._frames")?
+            .call_method1("pucks_frame", (columns, PUCK_STATES.to_vec(), self.kinds()))
     }
 
     /// Pickled as what rebuilds it: the scenario, the seed, the thread

@@ -74,9 +74,10 @@ pub fn session_toml(
             ),
             Edit::FailRobot(r) => format!("fail_robot = {r}"),
         };
-        let snippet: toml_edit::DocumentMut = format!("at = {}\n{action}\n", num(forage_core::time::round(*at, sc.dt)))
-            .parse()
-            .map_err(|e| format!("cannot write an event: {e}"))?;
+        let snippet: toml_edit::DocumentMut =
+            format!("at = {}\n{action}\n", num(forage_core::time::round(*at, sc.dt)))
+                .parse()
+                .map_err(|e| format!("cannot write an event: {e}"))?;
         added.push(snippet.as_table().clone());
     }
     if !added.is_empty() {

@@ -161,11 +161,23 @@ fn add_puck_takes_a_kind_by_index_or_name_and_names_the_valid_ones() {
     assert_eq!(e["type"], "error", "{e}");
     assert_eq!(e["message"], "there is no kind 3; kinds are 0 to 2");
     let e = reply(&mut ws, r#"{"cmd":"add_puck","kind":"mauve","x":10.0,"y":10.0}"#);
-    assert_eq!(e["message"], "there is no kind `mauve`; kinds are red, green, blue");
+    assert_eq!(
+        e["message"],
+        "there is no kind `mauve`; kinds are red, green, blue"
+    );
     let e = reply(&mut ws, r#"{"cmd":"add_puck","kind":[1],"x":10.0,"y":10.0}"#);
-    assert_eq!(e["message"], "add_puck: kind is a kind index (0, 1, ...) or a kind's name");
+    assert_eq!(
+        e["message"],
+        "add_puck: kind is a kind index (0, 1, ...) or a kind's name"
+    );
     let r = reply(&mut ws, r#"{"cmd":"add_puck","kind":"green","x":10.0,"y":10.0}"#);
     assert_eq!(r["type"], "ok", "{r}");
-    assert!(r["message"].as_str().unwrap().contains("added a green puck at (10.0, 10.0)"), "{r}");
+    assert!(
+        r["message"]
+            .as_str()
+            .unwrap()
+            .contains("added a green puck at (10.0, 10.0)"),
+        "{r}"
+    );
     let _ = ws.close(None);
 }

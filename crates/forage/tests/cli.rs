@@ -457,7 +457,10 @@ fn set_overrides_fields_like_a_sweep() {
     }
     let o = forage(&["run", "e1-homogeneous", "--set", "allocation.strategy=python"]);
     let e = stderr(&o);
-    assert!(!e.contains("e1-homogeneous.toml:1:1:"), "located at the field, not 1:1: {e}");
+    assert!(
+        !e.contains("e1-homogeneous.toml:1:1:"),
+        "located at the field, not 1:1: {e}"
+    );
     assert!(e.contains("allocation.strategy"), "{e}");
 }
 
@@ -501,7 +504,9 @@ fn a_censored_run_prints_no_completion_time() {
     assert_eq!(report["mission"]["end_time_s"], 50.0);
     let done = json(&["run", "--json"]);
     assert_eq!(done["mission"]["finished"], true);
-    assert!(done["mission"]["completion_time_s"].as_f64().is_some_and(|c| c > 50.0));
+    assert!(done["mission"]["completion_time_s"]
+        .as_f64()
+        .is_some_and(|c| c > 50.0));
     assert!(
         out.contains(&format!(
             "Completion time:      not reached ({delivered} of 54 delivered; censored at 50.0 s)"

@@ -374,7 +374,10 @@ mod parquet {
         // max_time = 30: no run finished, so no completion time (null), but
         // the column is still a float column.
         assert_eq!(runs.columns[at("finished")], Column::Bool(vec![false; 4]));
-        assert_eq!(runs.columns[at("completion_time_s")], Column::OptFloat(vec![None; 4]));
+        assert_eq!(
+            runs.columns[at("completion_time_s")],
+            Column::OptFloat(vec![None; 4])
+        );
         assert!(matches!(runs.columns[at("end_time_s")], Column::Float(_)));
         assert!(matches!(runs.columns[at("delivered")], Column::Int(_)));
         // "global" and 5.0 in one column: strings.

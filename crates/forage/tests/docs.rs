@@ -44,7 +44,10 @@ fn the_docs_index_lists_every_document() {
         "docs/README.md has no row for {missing:?}: add a line saying what each covers"
     );
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    assert!(readme.contains("(docs/README.md)"), "the README links the docs index");
+    assert!(
+        readme.contains("(docs/README.md)"),
+        "the README links the docs index"
+    );
 }
 
 /// `](target)` links that are not URLs or anchors, with the line they are on.
@@ -102,7 +105,11 @@ fn samples(text: &str) -> Vec<Sample> {
         let after = end + 3;
         let rest = &text[after..];
         let fence = rest.trim_start_matches(['\n', ' ']);
-        assert!(fence.starts_with("```text\n"), "a ```text block follows the marker `{}`", &text[start..end]);
+        assert!(
+            fence.starts_with("```text\n"),
+            "a ```text block follows the marker `{}`",
+            &text[start..end]
+        );
         let open = after + (rest.len() - fence.len()) + "```text\n".len();
         let close = open + text[open..].find("```\n").expect("the block is closed");
         out.push(Sample {

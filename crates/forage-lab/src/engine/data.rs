@@ -120,7 +120,11 @@ pub fn finished(runs: &Table, r: &[String]) -> Option<bool> {
 /// unfinished run's `completion_time_s` held its end time.)
 pub fn completion(runs: &Table, r: &[String]) -> Option<Completion> {
     let finished = finished(runs, r)?;
-    let col = if finished { "completion_time_s" } else { "end_time_s" };
+    let col = if finished {
+        "completion_time_s"
+    } else {
+        "end_time_s"
+    };
     let time = r[runs.col(col)?].parse().ok()?;
     Some(Completion { time, finished })
 }

@@ -76,7 +76,10 @@ mod tests {
                 let (m, _) = scale_bar(k, w);
                 let px = m * k;
                 // No longer than a fifth, and longer than a fifth of it.
-                assert!(px <= w as f64 * 0.2 + 1e-9 && px > w as f64 * 0.2 / 2.5 - 1e-9, "{k} {w}: {m}");
+                assert!(
+                    px <= w as f64 * 0.2 + 1e-9 && px > w as f64 * 0.2 / 2.5 - 1e-9,
+                    "{k} {w}: {m}"
+                );
             }
         }
         assert_eq!(scale_bar(f64::INFINITY, 800).0, 0.0);

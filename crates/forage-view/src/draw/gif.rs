@@ -2,8 +2,8 @@
 
 use super::legend::Legend;
 use super::raster::{render, rgba};
-use super::{scale_for, strips};
 use super::scene::Scene;
+use super::{scale_for, strips};
 
 /// An animated GIF of scenes (all the same size, all with a caption or all
 /// without), `delay_cs` hundredths of a second per frame, looping.

@@ -18,9 +18,9 @@ pub mod scene;
 pub mod svg;
 
 pub use self::gif::to_gif;
+pub use caption::scale_bar;
 pub use legend::Legend;
 pub use raster::{rgba, to_pixmap, to_png};
-pub use caption::scale_bar;
 pub use scene::{caption, scene, Prim, Scene};
 pub use svg::to_svg;
 
@@ -144,7 +144,13 @@ pub const MAX_ASPECT: f64 = 4.0;
 
 /// The strips under the arena, top to bottom: the caption's height and the
 /// legend's (0 for one not drawn), for text `char_w` pixels a character.
-pub(super) fn strips(s: &Scene, legend: Option<&Legend>, width: u32, arena_height: u32, char_w: f64) -> (f64, f64) {
+pub(super) fn strips(
+    s: &Scene,
+    legend: Option<&Legend>,
+    width: u32,
+    arena_height: u32,
+    char_w: f64,
+) -> (f64, f64) {
     let caption = if s.caption.is_some() {
         caption::CAPTION_ROW
     } else {

@@ -112,10 +112,12 @@ pub(super) fn command(shared: &Shared, text: &str) -> Option<String> {
             // A kind index, or a kind's name (as Python's `inject` takes).
             let kind = match (kind.as_u64(), kind.as_str()) {
                 (Some(k), _) => usize::try_from(k).unwrap_or(usize::MAX),
-                (None, Some(name)) => match forage_core::edit::kind_named(lock(&shared.session).sim(), name) {
-                    Ok(k) => k,
-                    Err(e) => return error(e.to_string()),
-                },
+                (None, Some(name)) => {
+                    match forage_core::edit::kind_named(lock(&shared.session).sim(), name) {
+                        Ok(k) => k,
+                        Err(e) => return error(e.to_string()),
+                    }
+                }
                 (None, None) => return error("add_puck: kind is a kind index (0, 1, ...) or a kind's name"),
             };
             Edit::AddPuck { kind, x, y }
