@@ -71,6 +71,15 @@ pub fn text(which: Which) -> Result<String, Failure> {
     };
     let mut v = schema.to_value();
     drop_null(&mut v);
+    if let Which::Report = which {
+        // The one field the report writes as null: the completion time of
+        // a run that did not finish (docs/data.md). Always present.
+        let c = &mut v["$defs"]["MissionReport"];
+        c["properties"]["completion_time_s"]["type"] = serde_json::json!(["number", "null"]);
+        if let Some(req) = c["required"].as_array_mut() {
+            req.insert(0, "completion_time_s".into());
+        }
+    }
     serde_json::to_string_pretty(&v)
         .map(|s| s + "\n")
         .map_err(|e| Failure {
