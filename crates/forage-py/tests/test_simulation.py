@@ -96,7 +96,7 @@ def test_inject_applies_the_viewers_changes():
 @pytest.mark.parametrize(
     "event, fields, error, message",
     [
-        ("add_puck", dict(kind=7, x=1.0, y=1.0), ValueError, "there is no kind 7; kinds are 0..3"),
+        ("add_puck", dict(kind=7, x=1.0, y=1.0), ValueError, "there is no kind 7; kinds are 0 to 2"),
         ("add_puck", dict(kind="mauve", x=1.0, y=1.0), ValueError, "there is no kind `mauve`; kinds are red, green, blue"),
         ("add_puck", dict(kind=0, x=float("nan"), y=1.0), ValueError, "the puck position is not a number"),
         ("add_puck", dict(kind=0, x=-50.0, y=1.0), ValueError, "is outside the arena"),
