@@ -266,11 +266,14 @@ fn svg_has_a_legend_of_bodies_and_rings() {
         assert!(svg.contains(&format!(">{}</text>", k.name)), "{}", k.name);
     }
     assert_eq!(svg.matches("class=\"legend-body\"").count(), f.header.kinds.len());
-    let states: Vec<&str> = draw::style::BEHAVIOURS
-        .iter()
-        .map(|b| b.0)
-        .filter(|b| f.header.behaviours.iter().any(|h| h == b))
-        .collect();
+    // One entry per state of the machine (each once), so every robot's
+    // ring can be looked up.
+    let mut states: Vec<&str> = Vec::new();
+    for s in &f.header.states {
+        if !states.contains(&s.as_str()) {
+            states.push(s);
+        }
+    }
     assert!(states.len() >= 5, "{states:?}");
     assert_eq!(svg.matches("class=\"legend-ring\"").count(), states.len());
     for s in states {
