@@ -194,6 +194,7 @@ pub fn run_many_csv(
         param_columns: Vec::new(),
         groups: vec![group],
         runs,
+        analysis_plan: None,
     };
     let Some(factory) = allocator else {
         return run_plan(py, &plan, threads, progress.as_ref());
@@ -341,6 +342,7 @@ fn comparison_tables(an: &forage_lab::studies::compare::Analysis) -> (String, St
     let mut ranking = table::csv_line([
         "block", "robots", "measure", "rank", "arm", "runs", "finished", "mean", "sd", "ci_lo", "ci_hi",
     ]);
+    // The columns of the pairs table of `forage compare`'s report.
     let mut pairs = table::csv_line([
         "block",
         "robots",
@@ -348,15 +350,19 @@ fn comparison_tables(an: &forage_lab::studies::compare::Analysis) -> (String, St
         "a",
         "b",
         "pairs",
-        "test",
+        "only_a_finished",
+        "only_b_finished",
+        "finishing_p",
+        "finishing_p_holm",
+        "both_finished",
         "diff",
         "ci_lo",
         "ci_hi",
         "a_better",
         "b_better",
-        "undecided",
-        "p",
-        "p_holm",
+        "ties",
+        "time_p",
+        "time_p_holm",
     ]);
     for b in &an.blocks {
         let measure = b.measure.column().to_string();
@@ -378,22 +384,27 @@ fn comparison_tables(an: &forage_lab::studies::compare::Analysis) -> (String, St
             ]));
         }
         for p in &b.pairs {
+            let (c, t) = (&p.cmp, &p.cmp.time);
             pairs.push_str(&table::csv_line([
                 b.name.clone(),
                 robots(b),
                 measure.clone(),
                 b.arms[p.a].arm.clone(),
                 b.arms[p.b].arm.clone(),
-                p.pairs.to_string(),
-                p.test.to_string(),
-                f(p.diff),
-                f(p.ci.0),
-                f(p.ci.1),
-                p.a_better.to_string(),
-                p.b_better.to_string(),
-                p.undecided.to_string(),
-                f(p.p),
-                f(p.p_holm),
+                c.pairs.to_string(),
+                c.finishing.only_a.to_string(),
+                c.finishing.only_b.to_string(),
+                f(c.finishing.p),
+                f(p.finishing_holm),
+                t.n.to_string(),
+                f(t.t.diff),
+                f(t.t.ci_lo),
+                f(t.t.ci_hi),
+                t.a_better.to_string(),
+                t.b_better.to_string(),
+                t.ties.to_string(),
+                f(t.p()),
+                f(p.time_holm),
             ]));
         }
     }

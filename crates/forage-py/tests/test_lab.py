@@ -178,4 +178,14 @@ def test_compare_gives_the_ranking_and_tests_of_forage_compare(cli, tmp_path):
     assert code == 0, err
     best = res.ranking.iloc[0]
     assert best.arm in out and f"{best['mean']:.1f}" in out
-    assert 0.0 <= res.tests["p"][0] <= res.tests["p_holm"][0] <= 1.0
+    t = res.tests.iloc[0]
+    # All four pairs finished: no finishing test, the time test on 4 pairs.
+    assert t.pairs == t.both_finished == 4 and t.only_a_finished == t.only_b_finished == 0
+    assert pd.isna(t.finishing_p)
+    assert t.a_better + t.b_better + t.ties == 4
+    assert 0.0 <= t.time_p <= t.time_p_holm <= 1.0
+    # diff is a - b over the paired runs.
+    rep_times = {
+        arm: res.runs.loc[res.runs["arm"] == arm].set_index("rep")["completion_time_s"] for arm in (t.a, t.b)
+    }
+    assert t["diff"] == pytest.approx((rep_times[t.a] - rep_times[t.b]).mean())

@@ -3,6 +3,7 @@
 
 use super::results;
 use super::table::{read_table, Table};
+use crate::analysis::stats::Obs;
 use crate::LabError;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -42,6 +43,12 @@ impl Data {
     /// Rows whose columns equal the given values (and whose replicate is
     /// at most `max_rep`, if given).
     pub fn select(&self, filter: &[(&str, &str)], max_rep: Option<u64>) -> Vec<&Vec<String>> {
+        self.select_reps(filter, max_rep.map(|m| (1, m)))
+    }
+
+    /// Rows whose columns equal the given values (and whose replicate lies
+    /// in `reps` = (first, last), if given).
+    pub fn select_reps(&self, filter: &[(&str, &str)], reps: Option<(u64, u64)>) -> Vec<&Vec<String>> {
         let cols: Vec<Option<usize>> = filter.iter().map(|(c, _)| self.runs.col(c)).collect();
         let rep = self.runs.col("rep");
         self.runs
@@ -53,8 +60,8 @@ impl Data {
                     .zip(&cols)
                     .all(|((_, v), c)| c.is_some_and(|c| r[c] == *v))
             })
-            .filter(|r| match (max_rep, rep) {
-                (Some(m), Some(c)) => r[c].parse::<u64>().is_ok_and(|x| x <= m),
+            .filter(|r| match (reps, rep) {
+                (Some((lo, hi)), Some(c)) => r[c].parse::<u64>().is_ok_and(|x| (lo..=hi).contains(&x)),
                 _ => true,
             })
             .collect()
@@ -91,16 +98,6 @@ impl Data {
     }
 }
 
-/// A run's completion time as the analyses read it: when it `finished`
-/// (every puck delivered), the time of the last delivery; when it did not,
-/// the time it stopped (`end_time_s`), which the completion time is only
-/// known to exceed (a censored observation).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Completion {
-    pub time: f64,
-    pub finished: bool,
-}
-
 /// Whether row `r` of `runs.csv` finished. Folders written before schema
 /// version 3 have no `finished` column: there a run finished when it ended
 /// `all_delivered`.
@@ -115,16 +112,30 @@ pub fn finished(runs: &Table, r: &[String]) -> Option<bool> {
     }
 }
 
-/// Row `r`'s completion time, finished or censored (see [`Completion`]);
-/// None when a cell it needs is not a number. (Before schema version 3 an
-/// unfinished run's `completion_time_s` held its end time.)
-pub fn completion(runs: &Table, r: &[String]) -> Option<Completion> {
+/// Row `r`'s completion time as the analyses read it, as the lab's one
+/// observation type: when the run `finished` (every puck delivered), the
+/// time of the last delivery; when it did not, the time it stopped
+/// (`end_time_s`), which the completion time is only known to exceed (a
+/// censored observation). None when a cell it needs is missing or not a
+/// number. (Before schema version 3 an unfinished run's
+/// `completion_time_s` held its end time; this reads both.)
+pub fn completion(runs: &Table, r: &[String]) -> Option<Obs> {
+    obs(runs, r, "completion_time_s")
+}
+
+/// Column `col` of row `r` as an observation of its replicate: the
+/// completion time through [`completion`]'s rule, any other column as
+/// written, marked with whether the run finished.
+pub fn obs(runs: &Table, r: &[String], col: &str) -> Option<Obs> {
     let finished = finished(runs, r)?;
-    let col = if finished {
-        "completion_time_s"
-    } else {
+    let col = if col == "completion_time_s" && !finished {
         "end_time_s"
+    } else {
+        col
     };
-    let time = r[runs.col(col)?].parse().ok()?;
-    Some(Completion { time, finished })
+    Some(Obs {
+        rep: r[runs.col("rep")?].parse().ok()?,
+        value: r[runs.col(col)?].parse().ok()?,
+        finished,
+    })
 }

@@ -279,9 +279,13 @@ def compare(scenario, strategies=None, reps=20, claims=None, teams=None, threads
 
     Returns a `Results` whose `ranking` DataFrame lists each block's arms
     best first (`mean`, `sd`, `ci_lo`, `ci_hi` of the measure, `finished`
-    runs out of `runs`) and whose `tests` DataFrame holds every paired test
-    (`diff` = a - b, its interval, `p` and `p_holm`, Holm-adjusted over all
-    pairs), the numbers of `forage compare`'s report; `runs`, `robots`,
+    runs out of `runs`) and whose `tests` DataFrame holds every pair's two
+    tests by the paired policy: finishing (`only_a_finished`,
+    `only_b_finished`, McNemar's `finishing_p`) and time on the pairs where
+    both finished (`diff` = a - b with `ci_lo`/`ci_hi`, `a_better`,
+    `b_better`, `ties`, Wilcoxon's `time_p`), each p also Holm-adjusted
+    over every test of the comparison (`*_p_holm`): the numbers of `forage
+    compare`'s report; `runs`, `robots`,
     `robot_states` and `series` as for `sweep`. Runs that did not finish
     are censored, never averaged as finished (docs/experiments.md).
     """
