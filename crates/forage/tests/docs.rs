@@ -8,7 +8,7 @@
 //! `tests/docs/` (the sample's scenario and sweep files), and each line the
 //! block shows must be the next line of the output (stdout, then stderr),
 //! except that a line `...` (any indentation) stands for any number of
-//! lines. When a change of output is intended,
+//! lines, and blank lines that end the output are not shown. When a change of output is intended,
 //! `UPDATE_DOCS=1 cargo test -p forage --test docs` rewrites the blocks
 //! (keeping their `...` lines where the output still has lines to skip).
 
@@ -208,7 +208,11 @@ fn documented_outputs_are_what_the_commands_print() {
                 String::from_utf8_lossy(&o.stdout),
                 String::from_utf8_lossy(&o.stderr)
             );
-            let output: Vec<&str> = all.lines().collect();
+            // (A blank line that ends the output is not shown.)
+            let mut output: Vec<&str> = all.lines().collect();
+            while output.last() == Some(&"") {
+                output.pop();
+            }
             let shown: Vec<&str> = text[s.open..s.close].lines().collect();
             if matches(&shown, &output) {
                 continue;
