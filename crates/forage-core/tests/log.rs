@@ -68,12 +68,18 @@ fn each_robots_events_add_up_to_its_counters() {
                 assert_eq!(count(&log, r.id, |e| matches!(e, Event::Claimed { .. })), 0);
             }
         }
-        // The deliveries are kept apart too, and are the report's.
+        // The deliveries are kept apart too, and are the report's (which
+        // writes times rounded to the step's decimals).
         let kept = sim.log().deliveries();
         assert_eq!(kept.len(), rep.deliveries.len());
+        let dt = sim.scenario().dt;
         for (k, d) in kept.iter().zip(&rep.deliveries) {
             assert_eq!(
-                (k.robot.index(), k.puck.index(), k.time),
+                (
+                    k.robot.index(),
+                    k.puck.index(),
+                    forage_core::time::round(k.time, dt)
+                ),
                 (d.robot, d.puck, d.time_s)
             );
             assert_eq!(sim.world().homes[k.home].name, d.home);

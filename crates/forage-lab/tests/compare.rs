@@ -98,12 +98,21 @@ fn bad_options_get_messages_naming_the_option() {
     assert!(compare::plan(&o).unwrap_err().to_string().contains("--reps"));
 }
 
-/// A runs table of one block: (arm, rep, completion time, finished).
+/// A runs table of one block as runs.csv writes it: (arm, rep, completion
+/// time or, for a run that did not finish, its end time, finished).
 fn runs_table(runs: &[(&str, u64, f64, bool)]) -> Table {
     Table {
-        header: ["block", "arm", "rep", "end_reason", "completion_time_s"]
-            .map(String::from)
-            .to_vec(),
+        header: [
+            "block",
+            "arm",
+            "rep",
+            "end_reason",
+            "finished",
+            "completion_time_s",
+            "end_time_s",
+        ]
+        .map(String::from)
+        .to_vec(),
         rows: runs
             .iter()
             .map(|(arm, rep, t, fin)| {
@@ -112,6 +121,8 @@ fn runs_table(runs: &[(&str, u64, f64, bool)]) -> Table {
                     arm.to_string(),
                     rep.to_string(),
                     if *fin { "all_delivered" } else { "stalled" }.to_string(),
+                    fin.to_string(),
+                    if *fin { t.to_string() } else { String::new() },
                     t.to_string(),
                 ]
             })

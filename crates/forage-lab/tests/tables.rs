@@ -109,9 +109,18 @@ fn a_sweep_writes_series_and_robot_states_that_agree_with_its_runs() {
             );
         }
     }
+    // An unfinished run has no completion time (an empty cell), a
+    // finished one its time.
+    let (done, fin) = (
+        runs.col("completion_time_s").unwrap(),
+        runs.col("finished").unwrap(),
+    );
+    for r in &runs.rows {
+        assert_eq!(r[done].is_empty(), r[fin] == "false", "{r:?}");
+        assert!(r[done].is_empty() || r[done].contains('.'), "{r:?}");
+    }
     // Floats as floats: every time and distance has a decimal point.
     for c in [
-        "completion_time_s",
         "end_time_s",
         "total_foraging_time_s",
         "interference_s",
@@ -162,7 +171,9 @@ fn no_series_is_written_unless_asked_and_old_folders_are_refused() {
     o.resume = true;
     let e = exec::execute(&p, &o).unwrap_err().to_string();
     assert!(
-        e.contains("was written by a forage with output format version 1; this one writes version 2"),
+        e.contains(&format!(
+            "was written by a forage with output format version 1; this one writes version {SCHEMA_VERSION}"
+        )),
         "{e}"
     );
     let e = exec::merge(std::slice::from_ref(&out), &tmp.path().join("m"))

@@ -10,9 +10,10 @@ use forage_lab::studies::thesis::{e5, teams, Labelled};
 use std::fmt::Write as _;
 use std::path::Path;
 
-const HEADER: &str = "key,experiment,team,layout,sensing,stop,claims,motion,robots.count,rep,completion_time_s,total_foraging_time_s,delivered,end_reason,robots,interference_s,proximity_s";
+const HEADER: &str = "key,experiment,team,layout,sensing,stop,claims,motion,robots.count,rep,completion_time_s,total_foraging_time_s,delivered,end_reason,robots,interference_s,proximity_s,end_time_s";
 
-/// One run row of a constructed `runs.csv`.
+/// One run row of a constructed `runs.csv` as written before schema
+/// version 3 (no `finished` column: `end_reason` says it).
 #[allow(clippy::too_many_arguments)]
 fn row(
     out: &mut String,
@@ -27,7 +28,7 @@ fn row(
 ) {
     let _ = writeln!(
         out,
-        "{experiment}-{team}-{}-{robots}-{rep},{experiment},{team},{},{robots},{rep},{completion:.6},{total:.6},{delivered},all_delivered,{robots},0.0,0.0",
+        "{experiment}-{team}-{}-{robots}-{rep},{experiment},{team},{},{robots},{rep},{completion:.6},{total:.6},{delivered},all_delivered,{robots},0.0,0.0,{completion:.6}",
         cell.join("-"),
         cell.join(","),
     );

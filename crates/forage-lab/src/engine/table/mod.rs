@@ -276,10 +276,9 @@ mod tests {
             Column::Str(vec!["global".into(), "10.0".into()])
         );
         assert_eq!(infer(&["", ""]), Column::Str(vec![String::new(), String::new()]));
-        assert_eq!(
-            infer(&["1.5", ""]),
-            Column::Str(vec!["1.5".into(), String::new()])
-        );
+        // A float column with missing cells (an unfinished run's
+        // completion time) stays a float column.
+        assert_eq!(infer(&["1.5", ""]), Column::OptFloat(vec![Some(1.5), None]));
     }
 
     #[test]
