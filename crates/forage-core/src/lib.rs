@@ -19,6 +19,7 @@ pub mod scenario;
 pub mod sim;
 pub mod step;
 pub mod text;
+pub mod time;
 pub mod world;
 
 // The paths the forage command, the Python module, the viewer and the lab

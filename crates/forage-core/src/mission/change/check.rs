@@ -26,6 +26,11 @@ pub enum ChangeError {
         kind: KindId,
         kinds: usize,
     },
+    /// A kind given by a name the mission has no kind of.
+    UnknownKindName {
+        name: String,
+        kinds: Vec<String>,
+    },
     PositionNotANumber,
     PuckNotPositive,
     TooHeavy {
@@ -55,9 +60,17 @@ impl fmt::Display for ChangeError {
             ChangeError::Ended(e) => {
                 write!(f, "the mission has ended ({}); restart to run it again", e.name())
             }
-            ChangeError::UnknownKind { kind, kinds } => {
-                write!(f, "there is no kind {kind}; kinds are 0..{kinds}")
-            }
+            ChangeError::UnknownKind { kind, kinds } => match kinds {
+                0 => write!(f, "there is no kind {kind}; the mission has no kinds"),
+                1 => write!(f, "there is no kind {kind}; the only kind is 0"),
+                n => write!(f, "there is no kind {kind}; kinds are 0 to {}", n - 1),
+            },
+            ChangeError::UnknownKindName { name, kinds } => write!(
+                f,
+                "there is no kind `{}`; kinds are {}",
+                crate::text::escape(name),
+                kinds.join(", ")
+            ),
             ChangeError::PositionNotANumber => write!(f, "the puck position is not a number"),
             ChangeError::PuckNotPositive => write!(f, "puck radius and size must be greater than 0"),
             ChangeError::TooHeavy { size, capacity } => {
@@ -83,6 +96,21 @@ impl fmt::Display for ChangeError {
 }
 
 impl std::error::Error for ChangeError {}
+
+/// The index of the kind called `name` (a kind may be given by name
+/// wherever a live change takes one: the viewer's commands, Python's
+/// `inject`).
+pub fn kind_named(sim: &crate::Simulation, name: &str) -> Result<KindId, ChangeError> {
+    let kinds = &sim.world().kinds;
+    kinds
+        .iter_ids()
+        .find(|(_, k)| *k == name)
+        .map(|(id, _)| id)
+        .ok_or_else(|| ChangeError::UnknownKindName {
+            name: name.to_string(),
+            kinds: kinds.as_slice().to_vec(),
+        })
+}
 
 /// Whether a mission at `clock`, of scenario `sc` and world `w`, takes
 /// `change` now: the mission has not ended for good; a puck is of a kind that exists, liftable, inside the arena and
@@ -141,7 +169,7 @@ pub fn check(clock: &Clock, sc: &Scenario, w: &World, change: &Change) -> Result
             None => {
                 return Err(ChangeError::NoRobot {
                     robot: *robot,
-                    time: clock.time,
+                    time: crate::time::round(clock.time, sc.dt),
                 })
             }
             Some(r) if !r.alive => return Err(ChangeError::RobotFailed(*robot)),

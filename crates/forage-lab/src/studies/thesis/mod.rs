@@ -28,7 +28,7 @@ pub use verdict::Verdict;
 
 use super::{Experiment, Rendered, Settings, Study};
 use crate::analysis::paired::Obs;
-use crate::engine::data::Data;
+use crate::engine::data::{self, Data};
 use crate::engine::plan::{Group, Plan};
 use crate::engine::results::Manifest;
 use crate::LabError;
@@ -312,23 +312,11 @@ fn estimate_s(p: &Plan) -> f64 {
 }
 
 /// `col` of each row as a possibly censored observation, by replicate:
-/// a run that did not deliver every puck did not finish.
+/// a run that did not deliver every puck did not finish (its `finished`
+/// column); its completion time is censored at its end time.
 pub fn obs(data: &Data, rows: &[&Vec<String>], col: &str) -> Vec<Obs> {
-    let (Some(c), Some(rep), Some(end)) = (
-        data.runs.col(col),
-        data.runs.col("rep"),
-        data.runs.col("end_reason"),
-    ) else {
-        return Vec::new();
-    };
     rows.iter()
-        .filter_map(|r| {
-            Some(Obs {
-                rep: r[rep].parse().ok()?,
-                value: r[c].parse().ok()?,
-                finished: r[end] == "all_delivered",
-            })
-        })
+        .filter_map(|r| data::obs(&data.runs, r, col))
         .collect()
 }
 
