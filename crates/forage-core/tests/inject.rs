@@ -4,7 +4,7 @@ mod common;
 
 use common::{mission, pucks_at};
 use forage_core::geom::Vec2;
-use forage_core::id::{PuckId, RobotId};
+use forage_core::id::{KindId, PuckId, RobotId};
 use forage_core::metrics::EndReason;
 use forage_core::mission::change::ChangeError;
 use forage_core::scenario::{Change, TeamKind};
@@ -41,7 +41,22 @@ fn bad_injections_are_refused_and_change_nothing() {
     let kind = sim.inject(Change::AddPucks(pucks_at(5, &[(10.0, 12.0)])));
     assert_eq!(
         kind.unwrap_err().to_string(),
-        "there is no kind 5; kinds are 0..1"
+        "there is no kind 5; the only kind is 0"
+    );
+    // Kinds are counted from 0, and the message gives the last one.
+    let mut three = Simulation::new(mission(2, &[3, 3, 3], false, TeamKind::Homogeneous, 4)).unwrap();
+    let e = three.inject(Change::AddPucks(pucks_at(3, &[(10.0, 12.0)])));
+    assert_eq!(e.unwrap_err().to_string(), "there is no kind 3; kinds are 0 to 2");
+    let names: Vec<String> = three.world().kinds.as_slice().to_vec();
+    assert_eq!(
+        forage_core::mission::change::kind_named(&three, &names[2]),
+        Ok(KindId(2))
+    );
+    assert_eq!(
+        forage_core::mission::change::kind_named(&three, "mauve")
+            .unwrap_err()
+            .to_string(),
+        format!("there is no kind `mauve`; kinds are {}", names.join(", "))
     );
     let mut heavy = pucks_at(0, &[(10.0, 12.0)]);
     heavy.size = 9.0;

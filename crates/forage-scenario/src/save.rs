@@ -41,9 +41,10 @@ pub fn session_toml(
     let mut added = Vec::new();
     for (at, change) in changes {
         let action = event_toml(sc, change)?;
-        let snippet: toml_edit::DocumentMut = format!("at = {}\n{action}\n", num(*at))
-            .parse()
-            .map_err(|e| format!("cannot write an event: {e}"))?;
+        let snippet: toml_edit::DocumentMut =
+            format!("at = {}\n{action}\n", num(forage_core::time::round(*at, sc.dt)))
+                .parse()
+                .map_err(|e| format!("cannot write an event: {e}"))?;
         added.push(snippet.as_table().clone());
     }
     if !added.is_empty() {

@@ -3,6 +3,7 @@
 
 use super::results;
 use super::table::{read_table, Table};
+use crate::analysis::stats::Obs;
 use crate::LabError;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -95,4 +96,46 @@ impl Data {
             .filter_map(|ts| ts.iter().find(|(id, _)| *id == i).map(|(_, t)| *t))
             .collect()
     }
+}
+
+/// Whether row `r` of `runs.csv` finished. Folders written before schema
+/// version 3 have no `finished` column: there a run finished when it ended
+/// `all_delivered`.
+pub fn finished(runs: &Table, r: &[String]) -> Option<bool> {
+    match runs.col("finished") {
+        Some(c) => match r[c].as_str() {
+            "true" => Some(true),
+            "false" => Some(false),
+            _ => None,
+        },
+        None => Some(r[runs.col("end_reason")?] == "all_delivered"),
+    }
+}
+
+/// Row `r`'s completion time as the analyses read it, as the lab's one
+/// observation type: when the run `finished` (every puck delivered), the
+/// time of the last delivery; when it did not, the time it stopped
+/// (`end_time_s`), which the completion time is only known to exceed (a
+/// censored observation). None when a cell it needs is missing or not a
+/// number. (Before schema version 3 an unfinished run's
+/// `completion_time_s` held its end time; this reads both.)
+pub fn completion(runs: &Table, r: &[String]) -> Option<Obs> {
+    obs(runs, r, "completion_time_s")
+}
+
+/// Column `col` of row `r` as an observation of its replicate: the
+/// completion time through [`completion`]'s rule, any other column as
+/// written, marked with whether the run finished.
+pub fn obs(runs: &Table, r: &[String], col: &str) -> Option<Obs> {
+    let finished = finished(runs, r)?;
+    let col = if col == "completion_time_s" && !finished {
+        "end_time_s"
+    } else {
+        col
+    };
+    Some(Obs {
+        rep: r[runs.col("rep")?].parse().ok()?,
+        value: r[runs.col(col)?].parse().ok()?,
+        finished,
+    })
 }

@@ -108,19 +108,23 @@ pub(super) fn command(shared: &Shared, text: &str) -> Option<String> {
             return ok(format!("restarted with seed {seed}"));
         }
         "add_puck" => {
-            let (Some(kind), Some(x), Some(y)) =
-                (v.get("kind").and_then(Value::as_u64), num(&v, "x"), num(&v, "y"))
-            else {
+            let (Some(kind), Some(x), Some(y)) = (v.get("kind"), num(&v, "x"), num(&v, "y")) else {
                 return error("add_puck needs kind, x and y");
             };
             let s = lock(&shared.session);
+            // A kind index, or a kind's name (as Python's `inject` takes).
+            let kind = match (kind.as_u64(), kind.as_str()) {
+                (Some(k), _) => KindId::saturating(k),
+                (None, Some(name)) => match forage_core::mission::change::kind_named(s.sim(), name) {
+                    Ok(k) => k,
+                    Err(e) => return error(e.to_string()),
+                },
+                (None, None) => return error("add_puck: kind is a kind index (0, 1, ...) or a kind's name"),
+            };
             let sc = s.sim().scenario();
-            let name = usize::try_from(kind)
-                .ok()
-                .and_then(|k| sc.kinds.get(k))
-                .map_or("?", |k| k.name.as_str());
+            let name = sc.kinds.get(kind.index()).map_or("?", |k| k.name.as_str());
             (
-                Change::add_puck(sc, KindId::saturating(kind), Vec2::new(x, y)),
+                Change::add_puck(sc, kind, Vec2::new(x, y)),
                 format!("added a {name} puck at ({x:.1}, {y:.1})"),
             )
         }
