@@ -494,6 +494,9 @@ fn missionlab_rule_fields() {
     let e = bad("[motion]\navoid_robots = \"no\"\n");
     assert!(
         e.starts_with("m.toml:15:16:") && e.contains("avoid_robots"),
+        "{e}"
+    );
+}
 
 /// `allocation.observe` and `forget_s`: the fair model by default, the old
 /// one by name, and a clear error for anything else.
