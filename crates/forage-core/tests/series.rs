@@ -133,15 +133,27 @@ fn samples_count_the_world_as_it_is() {
                 in_state[r.state] += 1;
             }
             let carrying = w.robots.iter().filter(|r| r.carrying.is_some()).count();
-            counted.push((t, free, in_state, carrying));
+            // Robots with a kind: fetching or carrying one (MaxPriority
+            // holds no kind of its own).
+            let with_kind = w
+                .robots
+                .iter()
+                .filter(|r| r.alive && (r.carrying.is_some() || r.target.is_some()))
+                .count();
+            counted.push((t, free, in_state, carrying, with_kind));
         }
     }
     let report = sim.report();
     let series = report.series.clone().expect("asked for");
     check(&series, &report, 2.0, 0.1);
     assert_eq!(series.samples.len(), counted.len() + 1, "plus the one at t = 0");
-    for (x, (t, free, in_state, carrying)) in series.samples[1..].iter().zip(&counted) {
+    for (x, (t, free, in_state, carrying, with_kind)) in series.samples[1..].iter().zip(&counted) {
         assert_eq!(x.t_s, *t);
+        assert_eq!(
+            x.engaged_by_kind.iter().sum::<usize>(),
+            *with_kind,
+            "engaged at {t}"
+        );
         assert_eq!(&x.free_by_kind, free, "free pucks at {t}");
         assert_eq!(&x.robots_in_state, in_state, "robots per state at {t}");
         assert_eq!(x.carrying, *carrying, "carrying at {t}");
@@ -176,4 +188,44 @@ proptest! {
         let series = report.series.clone().expect("asked for");
         check(&series, &report, every, 0.1);
     }
+}
+
+/// Under `lerman` every working robot forages a kind from its first step,
+/// so the robots engaged in each kind sum to the working robots at every
+/// sample after t = 0 (and each kind's count is its robots' colours).
+#[test]
+fn engaged_robots_are_the_robots_with_a_kind() {
+    let mut sc = with_series(eventful(2, TeamKind::Homogeneous, Claims::None), 1.0);
+    sc.allocation.strategy = forage_core::scenario::Strategy::Lerman;
+    sc.max_time = 60.0;
+    let mut sim = Simulation::new(sc).expect("builds");
+    let mut checked = 0;
+    while sim.ended().is_none() {
+        sim.step();
+        let t = sim.time();
+        if (t - t.round()).abs() < 1e-6 {
+            let w = sim.world();
+            let mut colours = vec![0; w.kinds.len()];
+            for (r, m) in w.robots.iter().zip(sim.memories()) {
+                if r.alive {
+                    colours[m.kind.expect("a lerman robot has a kind").index()] += 1;
+                }
+            }
+            let report = sim.report();
+            let x = report
+                .series
+                .as_ref()
+                .expect("asked for")
+                .samples
+                .last()
+                .cloned()
+                .expect("a sample");
+            assert_eq!(x.t_s, t);
+            let working = w.robots.iter().filter(|r| r.alive).count();
+            assert_eq!(x.engaged_by_kind.iter().sum::<usize>(), working, "at {t}");
+            assert_eq!(x.engaged_by_kind, colours, "at {t}");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 59, "{checked} samples checked");
 }

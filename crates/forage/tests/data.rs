@@ -92,6 +92,15 @@ fn run_series_writes_one_row_per_sample_ending_at_the_report() {
         let n: u64 = states.iter().map(|&i| r[i].parse::<u64>().unwrap()).sum();
         assert_eq!(n, 2, "{r:?}");
     }
+    // One engaged_KIND column per kind; at most the team is engaged, and
+    // at least every robot carrying a puck.
+    let engaged: Vec<usize> = (0..h.len()).filter(|&i| h[i].starts_with("engaged_")).collect();
+    assert!(!engaged.is_empty(), "{h:?}");
+    for r in &rows {
+        let n: u64 = engaged.iter().map(|&i| r[i].parse::<u64>().unwrap()).sum();
+        let carrying: u64 = r[col(&h, "carrying")].parse().unwrap();
+        assert!(carrying <= n && n <= 2, "{r:?}");
+    }
 }
 
 #[test]

@@ -48,7 +48,7 @@ impl Mission {
         let schedule = Schedule::new(&scenario, &world)?;
         let series = scenario.output.every.map(|every| {
             let mut rec = Recorder::new(every, &world);
-            rec.sample(0.0, &world, &[], None);
+            rec.sample(0.0, &world, &IdVec::new(), &[], None);
             rec
         });
         Ok(Mission {

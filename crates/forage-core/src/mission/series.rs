@@ -8,7 +8,9 @@
 //! the samples out.
 
 use super::log::Delivered;
-use crate::world::{PuckState, World};
+use crate::allocation::Memory;
+use crate::id::{IdVec, KindId, RobotId};
+use crate::world::{PuckState, Robot, World};
 use serde::Serialize;
 
 /// The samples of one run, with the names their per-kind and per-state
@@ -37,12 +39,25 @@ pub struct Sample {
     pub free_by_kind: Vec<usize>,
     /// Robots carrying a puck.
     pub carrying: usize,
+    /// Working robots engaged in each kind ([`engaged_kind`]): n(t) of
+    /// Lerman's analysis, by kind.
+    pub engaged_by_kind: Vec<usize>,
     /// Working (not failed) robots in each FSA state.
     pub robots_in_state: Vec<usize>,
     pub failed_robots: usize,
     /// Interference so far: seconds spent avoiding or blocked by other
     /// robots, summed over robots (the report's `interference_s` at `t_s`).
     pub interference_s: f64,
+}
+
+/// The kind a robot is engaged in: the one its strategy holds (Lerman's
+/// colour, ALLIANCE's active kind), else the kind of the puck it fetches
+/// or carries; `None` for a robot with neither (searching under a strategy
+/// that holds no kind).
+pub fn engaged_kind(r: &Robot, memory: Option<&Memory>, world: &World) -> Option<KindId> {
+    memory
+        .and_then(|m| m.kind)
+        .or_else(|| r.carrying.or(r.target).map(|p| world.pucks[p].kind))
 }
 
 /// Takes the samples as the step loop runs.
@@ -81,11 +96,13 @@ impl Recorder {
 
     /// Records the mission at `t`. `free_by_kind` is the simulation's
     /// running count, or `None` when it is stale (before the first step,
-    /// after an event) and the pucks must be counted.
+    /// after an event) and the pucks must be counted. `memories` are the
+    /// robots' allocation memories (empty before the first step).
     pub fn sample(
         &mut self,
         t: f64,
         world: &World,
+        memories: &IdVec<RobotId, Memory>,
         deliveries: &[Delivered],
         free_by_kind: Option<&[usize]>,
     ) {
@@ -104,10 +121,14 @@ impl Recorder {
             }
         };
         let mut in_state = vec![0; self.series.states.len()];
+        let mut engaged = vec![0; world.kinds.len()];
         let (mut carrying, mut failed, mut interference) = (0, 0, 0.0);
         for r in &world.robots {
             if r.alive {
                 in_state[r.state] += 1;
+                if let Some(k) = engaged_kind(r, memories.get(r.id), world) {
+                    engaged[k.index()] += 1;
+                }
             } else {
                 failed += 1;
             }
@@ -120,6 +141,7 @@ impl Recorder {
             delivered_by_kind: self.delivered_by_kind.clone(),
             free_by_kind: free,
             carrying,
+            engaged_by_kind: engaged,
             robots_in_state: in_state,
             failed_robots: failed,
             interference_s: interference,

@@ -1,6 +1,8 @@
 //! Phase 7: whether the mission has ended, and the time series sample.
 
 use super::scratch::{PassOut, Pool, PuckCache};
+use crate::allocation::Memory;
+use crate::id::{IdVec, RobotId};
 use crate::mission::clock::{Clock, EndReason};
 use crate::mission::log::EventLog;
 use crate::mission::schedule::Schedule;
@@ -59,6 +61,7 @@ pub(super) fn end_reason(
 pub(super) fn record(
     clock: &Clock,
     w: &World,
+    memories: &IdVec<RobotId, Memory>,
     log: &EventLog,
     pool: &Pool,
     pucks: &PuckCache,
@@ -67,6 +70,6 @@ pub(super) fn record(
     let Some(rec) = series else { return };
     if rec.due(clock.time) || (clock.ended.is_some() && rec.last_t() != Some(clock.time)) {
         let free = (!pucks.dirty).then_some(&pool.free_by_kind[..]);
-        rec.sample(clock.time, w, log.deliveries(), free);
+        rec.sample(clock.time, w, memories, log.deliveries(), free);
     }
 }

@@ -227,7 +227,7 @@ impl Pipeline {
         clock.tick(scenario.dt);
         clock.ended = end::end_reason(clock, scenario, world, schedule, &s.pool, &s.pass);
         log.end_step();
-        end::record(clock, world, log, &s.pool, &s.pucks, series.as_mut());
+        end::record(clock, world, memories, log, &s.pool, &s.pucks, series.as_mut());
     }
 
     /// What each robot perceives now, by robot id (see

@@ -8,13 +8,15 @@ use forage_core::series::Series;
 use forage_core::Scenario;
 
 /// The columns for these kinds and FSA states: `t_s`, `delivered`,
-/// `delivered_KIND`..., `free_KIND`..., `carrying`, `in_STATE`...,
+/// `delivered_KIND`..., `free_KIND`..., `carrying`, `engaged_KIND`...
+/// (robots engaged in each kind), `in_STATE`...,
 /// `failed_robots`, `interference_s`.
 pub fn columns(kinds: &[String], states: &[String]) -> Vec<String> {
     let mut c = vec!["t_s".to_string(), "delivered".into()];
     c.extend(kinds.iter().map(|k| format!("delivered_{k}")));
     c.extend(kinds.iter().map(|k| format!("free_{k}")));
     c.push("carrying".into());
+    c.extend(kinds.iter().map(|k| format!("engaged_{k}")));
     c.extend(states.iter().map(|s| format!("in_{s}")));
     c.push("failed_robots".into());
     c.push("interference_s".into());
@@ -56,6 +58,7 @@ pub fn rows(s: &Series, kinds: &[String], states: &[String]) -> Vec<Vec<String>>
             r.extend(pick(kinds, &s.kinds, &x.delivered_by_kind));
             r.extend(pick(kinds, &s.kinds, &x.free_by_kind));
             r.push(x.carrying.to_string());
+            r.extend(pick(kinds, &s.kinds, &x.engaged_by_kind));
             r.extend(pick(states, &s.states, &x.robots_in_state));
             r.push(x.failed_robots.to_string());
             r.push(float(x.interference_s));

@@ -24,8 +24,15 @@ pub struct Sample {
     pub mu_red: f64,
 }
 
+/// Robots engaged in red and in green at a sample (the series' `engaged_KIND`).
+pub type Engaged = [usize; 2];
+
 /// Runs one run, sampling every `sample_s`.
-pub fn run_one(plan: &Plan, run: &Run, sample_s: f64) -> Result<(forage_core::Report, Vec<Sample>), String> {
+pub fn run_one(
+    plan: &Plan,
+    run: &Run,
+    sample_s: f64,
+) -> Result<(forage_core::Report, Vec<(Sample, Engaged)>), String> {
     let g = &plan.groups[run.group];
     let mut sc = forage_scenario::parse_str(&g.text, &g.origin).map_err(|d| d.to_string())?;
     sc.seed = run.seed;
@@ -45,14 +52,20 @@ pub fn run_one(plan: &Plan, run: &Run, sample_s: f64) -> Result<(forage_core::Re
     Ok((sim.report(), out))
 }
 
-fn sample(sim: &Simulation) -> Sample {
+fn sample(sim: &Simulation) -> (Sample, Engaged) {
     let w = sim.world();
     let (mut on, mut red) = (0usize, 0usize);
+    let mut engaged = [0usize; 2];
     for (r, m) in w.robots.iter().zip(sim.memories()) {
         if r.alive {
             if let Some(k) = m.kind {
                 on += 1;
                 red += usize::from(k == KindId(0));
+            }
+            if let Some(k) = forage_core::series::engaged_kind(r, Some(m), w) {
+                if let Some(e) = engaged.get_mut(k.index()) {
+                    *e += 1;
+                }
             }
         }
     }
@@ -64,11 +77,12 @@ fn sample(sim: &Simulation) -> Sample {
         }
     }
     let frac = |a: usize, b: usize| if b == 0 { f64::NAN } else { a as f64 / b as f64 };
-    Sample {
+    let s = Sample {
         t: sim.time(),
         n_red: frac(red, on),
         mu_red: frac(free_red, free),
-    }
+    };
+    (s, engaged)
 }
 
 pub const SERIES: &str = "series.csv";
@@ -101,11 +115,20 @@ pub fn execute(plan: &Plan, o: &Options, out: &Path, threads: Option<usize>) -> 
         run_header: header.clone(),
         ..Rows::default()
     };
-    let mut series = csv_line(["key", "h", "rep", "t", "n_red", "mu_red"]);
+    let mut series = csv_line([
+        "key",
+        "h",
+        "rep",
+        "t",
+        "n_red",
+        "mu_red",
+        "engaged_red",
+        "engaged_green",
+    ]);
     for (run, res) in plan.runs.iter().zip(results) {
         let (report, samples) = res.map_err(|m| LabError::new(format!("{}: {m}", run.key)))?;
         let h = &plan.groups[run.group].labels[0].1;
-        for s in &samples {
+        for (s, e) in &samples {
             series.push_str(&csv_line([
                 run.key.clone(),
                 h.clone(),
@@ -113,6 +136,8 @@ pub fn execute(plan: &Plan, o: &Options, out: &Path, threads: Option<usize>) -> 
                 s.t.to_string(),
                 s.n_red.to_string(),
                 s.mu_red.to_string(),
+                e[0].to_string(),
+                e[1].to_string(),
             ]));
         }
         let row = results::run_row(plan, run, &report);
