@@ -384,3 +384,40 @@ mod parquet {
         assert!(matches!(runs.columns[at("allocation.claims")], Column::Str(_)));
     }
 }
+
+/// The top-level keys of `forage run --json` (sorted), for `extra` args.
+fn report_keys(extra: &[&str]) -> Vec<String> {
+    let mut args = vec!["run", "e1-homogeneous", "--json", "-q", "--set", "max_time=10"];
+    args.extend_from_slice(extra);
+    let v: serde_json::Value = serde_json::from_str(&ok(&args)).expect("JSON");
+    let mut keys: Vec<String> = v.as_object().expect("an object").keys().cloned().collect();
+    keys.sort();
+    keys
+}
+
+/// docs/data.md's table lists the report's keys as `forage run --json`
+/// writes them: `series` only when the scenario sets `output.every`.
+#[test]
+fn data_md_lists_the_reports_keys() {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/data.md")).unwrap();
+    let row = doc
+        .lines()
+        .find(|l| l.starts_with("| one mission's report |"))
+        .expect("data.md has the report's row");
+    let listed = row
+        .split("JSON on stdout:")
+        .nth(1)
+        .expect("the row lists the keys");
+    let (always, _) = listed
+        .split_once(", and `series` when the scenario sets `output.every`")
+        .expect("the row says when `series` is there");
+    let ticked = |s: &str| -> Vec<String> { s.split('`').skip(1).step_by(2).map(String::from).collect() };
+    let mut always = ticked(always);
+    always.sort();
+    assert_eq!(always, report_keys(&[]), "{row}");
+    let mut with_series = always.clone();
+    with_series.push("series".into());
+    with_series.sort();
+    assert_eq!(report_keys(&["--set", "output.every=5"]), with_series);
+}
