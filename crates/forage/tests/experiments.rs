@@ -70,6 +70,7 @@ fn a_killed_sweep_resumes_to_exactly_one_row_per_key_and_the_same_numbers() {
         }
         std::thread::sleep(Duration::from_millis(2));
     }
+    let killed = child.id();
     let _ = child.kill();
     let _ = child.wait();
     let got = lines(&part.join("runs.csv"));
@@ -83,7 +84,13 @@ fn a_killed_sweep_resumes_to_exactly_one_row_per_key_and_the_same_numbers() {
         .output()
         .unwrap();
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--resume"), "{err}");
+    // The killed sweep's lock file was left behind: taken over, and said.
+    assert!(
+        err.contains(&format!("took over the lock left by pid {killed}: ")),
+        "{err}"
+    );
     ok(forage()
         .args(["sweep", "-q", "--resume", "--out"])
         .arg(&part)
@@ -335,4 +342,59 @@ fn lerman_quick_gives_three_verdicts_from_the_series() {
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("already holds results"));
+}
+
+/// One writer per results folder: while another process holds a folder's
+/// lock, sweep, merge and report are refused at once with the folder and
+/// the holder's pid, and nothing is written; once it is released they run.
+#[test]
+fn a_second_writer_of_a_results_folder_is_refused() {
+    let d = scratch("lock");
+    let sweep = d.join("s.toml");
+    std::fs::write(
+        &sweep,
+        "name = \"lock-test\"\nbase = \"e1-homogeneous\"\nseeds = 2\n[set]\nmax_time = 30.0\n",
+    )
+    .unwrap();
+    let out = d.join("out");
+    // This test process is the other writer (the lock is the same
+    // operating-system lock whichever process holds it).
+    let held = forage_lab::engine::lock::FolderLock::take(&out).unwrap();
+    let refused = |c: &mut Command| {
+        let o = c.output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{c:?}");
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(
+            err.contains(&format!(
+                "{} is being written by another forage process (pid {}: ",
+                out.display(),
+                std::process::id()
+            )),
+            "{c:?}: {err}"
+        );
+    };
+    refused(forage().args(["sweep", "-q", "--out"]).arg(&out).arg(&sweep));
+    refused(
+        forage()
+            .args(["sweep", "-q", "--resume", "--out"])
+            .arg(&out)
+            .arg(&sweep),
+    );
+    refused(forage().args(["report"]).arg(&out));
+    refused(
+        forage()
+            .args(["merge", "--out"])
+            .arg(&out)
+            .arg(d.join("elsewhere")),
+    );
+    let entries: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(entries, [".forage.lock"], "nothing written while refused");
+    drop(held);
+    ok(forage().args(["sweep", "-q", "--out"]).arg(&out).arg(&sweep));
+    assert_eq!(lines(&out.join("runs.csv")), 3);
+    assert!(!out.join(".forage.lock").exists(), "released at the end");
+    let _ = std::fs::remove_dir_all(&d);
 }

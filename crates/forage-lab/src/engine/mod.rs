@@ -5,6 +5,7 @@
 //! - [`data`]: a results folder's runs and robots read back for a report;
 //! - [`exec`]: running a plan (parallel, resumable, by shard) and merging shards;
 //! - [`results`]: the results folder's files and the manifest;
+//! - [`lock`]: one writer per results folder;
 //! - [`series`]: the time series as a table;
 //! - [`table`]: a CSV file read back, typed columns as CSV or Parquet (a leaf);
 //! - [`export`]: a results folder's CSVs as Parquet.
@@ -15,6 +16,7 @@
 pub mod data;
 pub mod exec;
 pub mod export;
+pub mod lock;
 pub mod plan;
 pub mod results;
 pub mod series;

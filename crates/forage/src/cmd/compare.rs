@@ -64,6 +64,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         }
     };
     let result = (|| {
+        let _lock = super::sweep::lock_folder(&dir)?;
         let o = a.run.execute(&plan, &dir)?;
         if a.run.shard()?.is_some() {
             eprintln!(

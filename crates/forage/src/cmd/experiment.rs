@@ -66,6 +66,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
     for w in &prepared.warnings {
         warn!("{w}");
     }
+    // Held through the report: it writes into the folder too.
+    let _lock = super::sweep::lock_folder(&out)?;
     let o = a.run.execute_with(&out, |opts| prepared.execute(opts))?;
     note!(
         "{}: {} runs ({} already done, {} run now in {:.1} s)",

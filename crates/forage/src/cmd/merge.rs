@@ -23,6 +23,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         message: e.to_string(),
         code: 1,
     };
+    let _lock = super::sweep::lock_folder(&a.out)?;
     let m = forage_lab::engine::exec::merge(&a.dirs, &a.out).map_err(failed)?;
     let study = forage_lab::studies::registry::find(&m.kind).map_err(failed)?;
     if study.report_on_run {

@@ -12,6 +12,13 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<(), Failure> {
+    // Not while another forage writes the folder (a missing folder is the
+    // report's own error, not made here).
+    let _lock = if a.dir.is_dir() {
+        Some(super::sweep::lock_folder(&a.dir)?)
+    } else {
+        None
+    };
     let r = forage_lab::studies::regenerate(&a.dir).map_err(|e| Failure {
         message: e.to_string(),
         code: 1,

@@ -60,7 +60,22 @@ pub fn check_folder(out: &std::path::Path) -> Result<(), Failure> {
     crate::out::distinct(&outputs)
 }
 
-/// Refuses `--parquet` up front in a build without it, rather than after the runs.
+/// Takes the lock of results folder `out` (making the folder) for this
+/// command, so no second forage writes there while it runs; another
+/// holder is a run-time failure naming the folder and its pid. A lock left
+/// by a process that was killed is taken over with a warning.
+pub fn lock_folder(out: &std::path::Path) -> Result<forage_lab::engine::lock::FolderLock, Failure> {
+    let lock =
+        forage_lab::engine::lock::FolderLock::take(out).map_err(|e| Failure::runtime(e.to_string()))?;
+    if let Some(holder) = lock.took_over() {
+        warn!(
+            "{}: took over the lock left by {holder}, which ended without releasing it; its unfinished runs are run again with --resume",
+            out.display()
+        );
+    }
+    Ok(lock)
+}
+
 /// Refuses Parquet output, asked for by `option` (`--parquet`, `--series
 /// FILE.parquet`), in a forage built without it.
 pub fn check_parquet(asked: bool, option: &str) -> Result<(), Failure> {
@@ -146,6 +161,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         return Ok(());
     }
     let out = a.out.unwrap_or_else(|| PathBuf::from("results").join(&plan.name));
+    let _lock = lock_folder(&out)?;
     let o = a.run.execute(&plan, &out)?;
     note!(
         "{}: {} runs in this {} ({} already done, {} run now in {:.1} s)",
