@@ -92,6 +92,15 @@ fn run_series_writes_one_row_per_sample_ending_at_the_report() {
         let n: u64 = states.iter().map(|&i| r[i].parse::<u64>().unwrap()).sum();
         assert_eq!(n, 2, "{r:?}");
     }
+    // One engaged_KIND column per kind; at most the team is engaged, and
+    // at least every robot carrying a puck.
+    let engaged: Vec<usize> = (0..h.len()).filter(|&i| h[i].starts_with("engaged_")).collect();
+    assert!(!engaged.is_empty(), "{h:?}");
+    for r in &rows {
+        let n: u64 = engaged.iter().map(|&i| r[i].parse::<u64>().unwrap()).sum();
+        let carrying: u64 = r[col(&h, "carrying")].parse().unwrap();
+        assert!(carrying <= n && n <= 2, "{r:?}");
+    }
 }
 
 #[test]
@@ -383,4 +392,41 @@ mod parquet {
         // "global" and 5.0 in one column: strings.
         assert!(matches!(runs.columns[at("allocation.claims")], Column::Str(_)));
     }
+}
+
+/// The top-level keys of `forage run --json` (sorted), for `extra` args.
+fn report_keys(extra: &[&str]) -> Vec<String> {
+    let mut args = vec!["run", "e1-homogeneous", "--json", "-q", "--set", "max_time=10"];
+    args.extend_from_slice(extra);
+    let v: serde_json::Value = serde_json::from_str(&ok(&args)).expect("JSON");
+    let mut keys: Vec<String> = v.as_object().expect("an object").keys().cloned().collect();
+    keys.sort();
+    keys
+}
+
+/// docs/data.md's table lists the report's keys as `forage run --json`
+/// writes them: `series` only when the scenario sets `output.every`.
+#[test]
+fn data_md_lists_the_reports_keys() {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/data.md")).unwrap();
+    let row = doc
+        .lines()
+        .find(|l| l.starts_with("| one mission's report |"))
+        .expect("data.md has the report's row");
+    let listed = row
+        .split("JSON on stdout:")
+        .nth(1)
+        .expect("the row lists the keys");
+    let (always, _) = listed
+        .split_once(", and `series` when the scenario sets `output.every`")
+        .expect("the row says when `series` is there");
+    let ticked = |s: &str| -> Vec<String> { s.split('`').skip(1).step_by(2).map(String::from).collect() };
+    let mut always = ticked(always);
+    always.sort();
+    assert_eq!(always, report_keys(&[]), "{row}");
+    let mut with_series = always.clone();
+    with_series.push("series".into());
+    with_series.sort();
+    assert_eq!(report_keys(&["--set", "output.every=5"]), with_series);
 }
