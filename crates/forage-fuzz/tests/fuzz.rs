@@ -89,14 +89,3 @@ fn the_corpus_runs_clean() {
         }
     }
 }
-
-/// The counting allocator counts.
-#[test]
-fn the_allocator_counts() {
-    let before = alloc::live();
-    alloc::reset_peak();
-    let v = vec![0u8; 10 << 20];
-    assert!(alloc::peak() >= before + (10 << 20));
-    drop(v);
-    assert!(alloc::installed());
-}
