@@ -106,8 +106,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
     use forage_robots::bus::{Bus, BusOptions, Network};
     use forage_robots::fleet::{self, FleetOptions};
     let sc = super::load_with_sets(&a.scenario, &a.set)?;
-    let seed = a.seed.unwrap_or(sc.seed);
-    let sim = super::build(&a.scenario, sc)?;
+    let seed = a.seed.unwrap_or(sc.scenario.seed);
+    let sim = sc.build()?;
     let robots = sim.world().robots.len() as u32;
     let opts = FleetOptions {
         odom_rate_hz: a.odom_rate,
