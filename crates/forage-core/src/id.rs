@@ -156,6 +156,13 @@ impl<I: Id, T> IdVec<I, T> {
         IdVec::from(Vec::with_capacity(n))
     }
 
+    /// Reserves room for `n` more items, or fails (instead of aborting)
+    /// when the memory cannot be had: a world built with `--allow-large`
+    /// may ask for more than the machine has.
+    pub fn try_reserve_exact(&mut self, n: usize) -> Result<(), std::collections::TryReserveError> {
+        self.items.try_reserve_exact(n)
+    }
+
     /// `n` items made by `f` from their ids.
     pub fn from_fn(n: usize, f: impl FnMut(I) -> T) -> IdVec<I, T> {
         IdVec::from((0..n).map(I::new).map(f).collect::<Vec<T>>())

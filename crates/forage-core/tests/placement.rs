@@ -85,3 +85,34 @@ proptest! {
         prop_assert_eq!(placed(&sc, false), placed(&sc, true));
     }
 }
+
+#[test]
+fn a_world_larger_than_memory_is_an_error_not_an_abort() {
+    use forage_core::scenario::Placement;
+    use forage_core::BuildError;
+    // More pucks than any machine can address: the reservation fails and
+    // names the field, before a single puck is placed.
+    let mut sc = common::mission(2, &[3], false, TeamKind::Homogeneous, 1);
+    if let Placement::Random { count, .. } = &mut sc.pucks[0].placement {
+        *count = usize::MAX / 4;
+    } else {
+        panic!("the common mission places its pucks at random");
+    }
+    match World::new(&sc) {
+        Err(e @ BuildError::OutOfMemory { .. }) => {
+            let (field, detail) = e.field_and_detail();
+            assert_eq!(field, "pucks");
+            assert!(
+                detail.contains("not enough memory to build the world"),
+                "{detail}"
+            );
+        }
+        other => panic!("expected OutOfMemory, got {:?}", other.map(|_| ())),
+    }
+    let mut sc = common::mission(2, &[3], false, TeamKind::Homogeneous, 1);
+    sc.robots.count = usize::MAX / 4;
+    match World::new(&sc) {
+        Err(BuildError::OutOfMemory { field, .. }) => assert_eq!(field, "robots.count"),
+        other => panic!("expected OutOfMemory, got {:?}", other.map(|_| ())),
+    }
+}

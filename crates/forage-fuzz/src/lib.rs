@@ -2,7 +2,9 @@
 //! strategies mutate the shipped scenarios, recorded replays and MissionLab
 //! overlays (bytes and structure: values, lines, tables, records, header
 //! fields, statements), and each mutant goes through the same code
-//! `forage validate` / `forage view` / `forage import` run.
+//! `forage validate` / `forage view` / `forage import` run. A fourth
+//! target writes output files over whatever stands at their path
+//! ([`output`]).
 //!
 //! A mutant *fails* when it
 //! - panics (anywhere: loader, validator, world building, a few steps, the
@@ -20,6 +22,7 @@
 
 pub mod alloc;
 pub mod mutate;
+pub mod output;
 
 use forage_scenario::limits::Limits;
 use std::panic::{self, AssertUnwindSafe};
@@ -38,6 +41,9 @@ pub enum Target {
     /// Import a MissionLab overlay; if imported, load the scenario, build
     /// it and run a few steps.
     Overlay,
+    /// Write an output file over whatever stands at its path (see
+    /// [`output`]) and check the disk afterwards.
+    Output,
 }
 
 impl Target {
@@ -46,6 +52,7 @@ impl Target {
             Target::Scenario => "scenario",
             Target::Replay => "replay",
             Target::Overlay => "overlay",
+            Target::Output => "output",
         }
     }
 }
@@ -180,6 +187,7 @@ pub struct Corpus {
     pub scenarios: Vec<(String, Vec<u8>)>,
     pub replays: Vec<(String, Vec<u8>)>,
     pub overlays: Vec<(String, Vec<u8>)>,
+    pub outputs: Vec<(String, Vec<u8>)>,
 }
 
 impl Corpus {
@@ -207,10 +215,13 @@ impl Corpus {
         let mut overlays: Vec<(String, Vec<u8>)> = read_dir(&root.join("../../scenarios/overlays")).collect();
         overlays.extend(read_dir(&root.join("../forage-scenario/tests/overlays")));
         overlays.extend(read_dir(&root.join("corpus/overlay")));
+        let mut outputs = output::seeds();
+        outputs.extend(read_dir(&root.join("corpus/output")));
         Corpus {
             scenarios,
             replays,
             overlays,
+            outputs,
         }
     }
 
@@ -219,6 +230,7 @@ impl Corpus {
             Target::Scenario => &self.scenarios,
             Target::Replay => &self.replays,
             Target::Overlay => &self.overlays,
+            Target::Output => &self.outputs,
         }
     }
 }
@@ -302,6 +314,7 @@ pub fn run_one(target: Target, input: &[u8]) -> (Result<bool, String>, Duration,
         Target::Scenario => scenario_target(input),
         Target::Replay => replay_target(input),
         Target::Overlay => overlay_target(input),
+        Target::Output => output::target(input),
     }));
     let took = t.elapsed();
     let grew = alloc::peak().saturating_sub(before);
@@ -366,6 +379,7 @@ pub fn run(cfg: &Config, corpus: &Corpus) -> Stats {
         Target::Scenario => "a scenario mutant",
         Target::Replay => "a replay mutant",
         Target::Overlay => "an overlay mutant",
+        Target::Output => "an output mutant",
     });
 
     let quiet = panic::take_hook();
@@ -445,6 +459,7 @@ pub fn save(dir: &Path, target: Target, kind: &str, case: u64, input: &[u8]) -> 
         Target::Scenario => "toml",
         Target::Replay => "frg",
         Target::Overlay => "ovl",
+        Target::Output => "bin",
     };
     let p = dir.join(format!("{}-{kind}-{case}.{ext}", target.name()));
     forage_scenario::output::write(&p, input).map_err(|e| std::io::Error::new(e.kind, e.to_string()))?;

@@ -28,7 +28,8 @@ struct Args {
     /// Mutants to run per target
     #[arg(long, default_value_t = 100_000)]
     mutants: u64,
-    /// `scenario`, `replay`, `overlay` or `all`
+    /// `scenario`, `replay`, `overlay`, `output` (output files written over
+    /// whatever stands at their path) or `all`
     #[arg(long, default_value = "all")]
     target: String,
     /// Seed of the mutation stream (the same seed makes the same mutants)
@@ -52,9 +53,10 @@ fn main() -> ExitCode {
         "scenario" => vec![Target::Scenario],
         "replay" => vec![Target::Replay],
         "overlay" => vec![Target::Overlay],
-        "all" => vec![Target::Scenario, Target::Replay, Target::Overlay],
+        "output" => vec![Target::Output],
+        "all" => vec![Target::Scenario, Target::Replay, Target::Overlay, Target::Output],
         other => {
-            eprintln!("error: --target {other:?}: expected scenario, replay, overlay or all");
+            eprintln!("error: --target {other:?}: expected scenario, replay, overlay, output or all");
             return ExitCode::from(2);
         }
     };

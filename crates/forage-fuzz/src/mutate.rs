@@ -270,6 +270,7 @@ pub fn strategy(target: Target, seeds: usize) -> BoxedStrategy<Mutant> {
         Target::Scenario => proptest::collection::vec(scenario_op(), 1..=3).boxed(),
         Target::Replay => proptest::collection::vec(replay_op(), 1..=4).boxed(),
         Target::Overlay => proptest::collection::vec(overlay_op(), 1..=3).boxed(),
+        Target::Output => proptest::collection::vec(byte_op(), 1..=2).boxed(),
     };
     (0..seeds, ops, any::<bool>())
         .prop_map(|(seed, ops, fix_checksums)| Mutant {

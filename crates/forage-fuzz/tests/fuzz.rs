@@ -1,6 +1,7 @@
 //! The fuzzer as part of the test suite: every corpus file through its
 //! reader, then a bounded run of mutants (10,000 scenarios and replays,
-//! 5,000 overlays) with the counting allocator installed. The long run is
+//! 5,000 overlays, 500 output paths) with the counting allocator
+//! installed. The long run is
 //! `cargo run --release -p forage-fuzz -- --mutants 1000000`.
 
 use forage_fuzz::{alloc, run_one, Config, Corpus, Target};
@@ -75,12 +76,42 @@ fn overlay_mutants() {
     bounded(Target::Overlay, 5_000, 13);
 }
 
+#[test]
+fn output_mutants() {
+    bounded(Target::Output, 500, 14);
+}
+
+/// The output target's setups end as `forage_scenario::output` promises:
+/// a file, a link to a file and a dangling link are written (through the
+/// link); a folder, a link to one, a missing or non-folder parent and a
+/// link loop are refused; a producer that fails is refused everywhere.
+#[cfg(unix)]
+#[test]
+fn each_output_setup_is_written_or_refused_as_promised() {
+    use forage_fuzz::output::SETUPS;
+    let written = ["nothing", "a file", "a link to a file", "a dangling link"];
+    // A read-only file is written by root and refused to anyone else: the
+    // fuzz promises hold either way, so it is left out here.
+    for (s, setup) in SETUPS
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| **s != "a read-only file")
+    {
+        for writer in 0..3u8 {
+            let input = [s as u8, writer, 0, b'a', b'b', b'c', b'\n'];
+            let (r, _, _) = run_one(Target::Output, &input);
+            let expected = writer < 2 && written.contains(setup);
+            assert_eq!(r, Ok(expected), "{setup}, writer {writer}");
+        }
+    }
+}
+
 /// Each corpus file (seeds and saved regressions) through its reader, as
 /// an ordinary test: no panic, within budget and allocation limit.
 #[test]
 fn the_corpus_runs_clean() {
     let corpus = Corpus::shipped();
-    for target in [Target::Scenario, Target::Replay, Target::Overlay] {
+    for target in [Target::Scenario, Target::Replay, Target::Overlay, Target::Output] {
         for (name, bytes) in corpus.seeds(target) {
             let (r, took, grew) = run_one(target, bytes);
             assert!(r.is_ok(), "{name}: {r:?}");

@@ -192,12 +192,7 @@ fn plain_types(msg: &str) -> String {
 /// for robot 428, an FSA that does not compile) as a diagnostic at the
 /// section responsible: `[robots]`, `[[pucks]]` number k, the event.
 pub fn build_diagnostic(text: &str, origin: &str, e: &forage_core::BuildError) -> Diagnostic {
-    use forage_core::BuildError;
-    let (field, message) = match e {
-        BuildError::Fsa(m) => ("robots.fsa".to_string(), m.clone()),
-        BuildError::NoRoom { what, detail } => (what.clone(), detail.clone()),
-        BuildError::NoAllocator(m) => ("allocation.strategy".to_string(), m.clone()),
-    };
+    let (field, message) = e.field_and_detail();
     let (line, column) = toml_edit::Document::parse(text)
         .ok()
         .and_then(|d| locate::span_of(&d, &field))
@@ -226,7 +221,7 @@ pub fn build_simulation(
 pub fn source_text(name_or_path: &str) -> Option<String> {
     let path = Path::new(name_or_path);
     if path.exists() {
-        return std::fs::read_to_string(path).ok();
+        return read_text(path, "scenario").ok();
     }
     builtin(name_or_path).map(|b| b.text.to_string())
 }
@@ -238,11 +233,37 @@ pub fn load_file(path: &Path) -> Result<Scenario, Diagnostics> {
 }
 
 fn read_and_parse(path: &Path) -> Result<(Scenario, String), Diagnostics> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Diagnostics::one(&origin, "", format!("cannot read the scenario file: {e}")))?;
-    let s = parse_str(&text, &origin)?;
+    let text = read_text(path, "scenario")?;
+    let s = parse_str(&text, &path.display().to_string())?;
     Ok((s, text))
+}
+
+/// Reads a text input file (a scenario, a sweep or plan file): an
+/// unreadable file is one diagnostic naming the path, and bytes that are
+/// not UTF-8 one diagnostic at the line and column of the first bad byte
+/// (TOML is UTF-8; a file saved in Latin-1 would otherwise be reported at
+/// 1:1). `what` names the file's role in the message ("scenario").
+pub fn read_text(path: &Path, what: &str) -> Result<String, Diagnostics> {
+    let origin = path.display().to_string();
+    let bytes = std::fs::read(path)
+        .map_err(|e| Diagnostics::one(&origin, "", format!("cannot read the {what} file: {e}")))?;
+    String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let good = e.utf8_error().valid_up_to();
+        // The text before the bad byte is valid UTF-8 by definition.
+        let before = std::str::from_utf8(&bytes[..good]).unwrap_or_default();
+        let (line, column) = locate::line_col(before, good);
+        Diagnostics(vec![Diagnostic {
+            file: origin.clone(),
+            line,
+            column,
+            field: String::new(),
+            message: format!(
+                "the {what} file is not UTF-8 text: byte 0x{:02X} (byte offset {good}) cannot start or continue a UTF-8 character; save the file as UTF-8",
+                bytes.get(good).copied().unwrap_or_default()
+            ),
+        }])
+    })
 }
 
 /// A scenario shipped with forage (`scenarios/NAME.toml`).

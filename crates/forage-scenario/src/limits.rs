@@ -118,8 +118,10 @@ pub struct Cost {
 /// Bytes a robot costs beyond its struct: time-in-state counters, the step
 /// loop's positions, intents, grid entries and parked flags.
 const ROBOT_EXTRA_BYTES: f64 = 160.0;
-/// Bytes a puck costs beyond its struct: grid entries, placement buckets.
-const PUCK_EXTRA_BYTES: f64 = 48.0;
+/// Bytes a puck costs beyond its struct: grid entries, placement buckets
+/// and positions while the world is built. Measured: 2 x 10^7 random pucks
+/// peak at 3.5 GB resident (about 177 bytes each, the struct 64 of them).
+const PUCK_EXTRA_BYTES: f64 = 120.0;
 /// Bytes per home: its struct, name and the home grid entry.
 const HOME_BYTES: f64 = 160.0;
 /// Bytes per spatial grid cell (cell starts, placement buckets).
@@ -274,8 +276,36 @@ impl Cost {
                 ),
             ));
         }
+        if out.is_empty() && self.memory > Limits::DEFAULT.memory && !machine_gives(self.memory) {
+            // Past the default limits (`--allow-large`) the machine is the
+            // limit: ask it up front, so that a world it cannot hold is an
+            // error here and not an abort half-way through building it.
+            out.push((
+                String::new(),
+                format!(
+                    "building this mission would take about {} of memory ({} robots, {} pucks, {} homes) and this machine would not give that much; make it smaller, or run it on a machine with more memory",
+                    bytes(self.memory),
+                    num(self.robots),
+                    num(self.pucks),
+                    num(self.homes)
+                ),
+            ));
+        }
         out
     }
+}
+
+/// Whether the operating system would give `bytes` of memory at once: a
+/// reservation asked for and given back at once, never touched (so it
+/// costs no real memory). Under Linux's default overcommit rule it fails
+/// for more than the machine's memory and swap; under `ulimit -v`, for
+/// more than the limit. A "yes" is no promise for the whole run: the
+/// estimate is rough, and other programs take memory too.
+fn machine_gives(bytes: f64) -> bool {
+    let Ok(n) = usize::try_from(bytes.ceil() as u64) else {
+        return false;
+    };
+    Vec::<u8>::new().try_reserve_exact(n).is_ok()
 }
 
 /// Replay bytes per robot per frame, and per frame: measured on the shipped

@@ -183,9 +183,35 @@ pub fn write_or_stdout(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_dest(path, dest(path, true)?, bytes)
 }
 
+/// The message for output to a standard output that was closed before the
+/// program started.
+pub const STDOUT_CLOSED: &str =
+    "cannot write to stdout: it was closed when forage started (e.g. `>&-`), so the output would be lost; redirect it to a file or /dev/null instead";
+
+static STDOUT_CLOSED_AT_START: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Tells this module that descriptor 1 was closed when the process
+/// started (`forage run >&-`). Rust's runtime opens /dev/null there before
+/// `main`, so only code that runs earlier can see it: the `forage`
+/// binary checks from an ELF constructor and says so here.
+pub fn set_stdout_closed_at_start(closed: bool) {
+    STDOUT_CLOSED_AT_START.store(closed, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Whether standard output may be written: false when it was closed at
+/// the start (see [`set_stdout_closed_at_start`]), where the product would
+/// vanish into the runtime's /dev/null with exit status 0. A reader that
+/// goes away later shows as a broken pipe instead.
+pub fn stdout_is_open() -> bool {
+    !STDOUT_CLOSED_AT_START.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 fn write_dest(given: &Path, dest: Dest, bytes: &[u8]) -> Result<(), OutputError> {
     match dest {
         Dest::Stdout => {
+            if !stdout_is_open() {
+                return Err(OutputError::new(given, STDOUT_CLOSED));
+            }
             let mut out = io::stdout().lock();
             out.write_all(bytes)
                 .and_then(|()| out.flush())

@@ -524,3 +524,42 @@ fn observation_model_is_named_and_checked() {
         "{e}"
     );
 }
+
+#[test]
+fn a_file_that_is_not_utf8_is_reported_at_its_first_bad_byte() {
+    let dir = std::env::temp_dir().join(format!("forage-scenario-utf8-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("latin1.toml");
+    // "café" saved in Latin-1: the é is the single byte 0xE9 on line 3.
+    let mut bytes = MINIMAL.as_bytes().to_vec();
+    bytes.extend_from_slice(b"\n# caf\xe9\n");
+    std::fs::write(&path, &bytes).unwrap();
+    let lines_before = MINIMAL.matches('\n').count() + 1;
+    let e = forage_scenario::load_file(&path).unwrap_err();
+    assert_eq!(e.0.len(), 1, "{e}");
+    let d = &e.0[0];
+    assert_eq!((d.line, d.column), (lines_before + 1, 6), "{e}");
+    assert!(
+        d.message.contains("not UTF-8") && d.message.contains("0xE9"),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .starts_with(&format!("{}:{}:6:", path.display(), lines_before + 1)),
+        "{e}"
+    );
+    // A bad byte on the first line, at its start.
+    std::fs::write(&path, b"\xff\xfename = \"x\"\n").unwrap();
+    let e = forage_scenario::load_file(&path).unwrap_err();
+    assert_eq!((e.0[0].line, e.0[0].column), (1, 1), "{e}");
+    assert!(e.0[0].message.contains("0xFF"), "{e}");
+    // A multi-byte character before the bad byte counts as one column.
+    std::fs::write(
+        &path,
+        "name = \"é".bytes().chain(*b"\x80\"\n").collect::<Vec<u8>>(),
+    )
+    .unwrap();
+    let e = forage_scenario::load_file(&path).unwrap_err();
+    assert_eq!((e.0[0].line, e.0[0].column), (1, 10), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

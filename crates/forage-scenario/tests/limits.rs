@@ -202,3 +202,25 @@ fn a_recording_too_large_is_refused_before_it_starts() {
     assert!(c.check_replay(1, &Limits::DEFAULT).is_ok());
     assert!(c.replay_bytes(1) < 2.0e6, "{}", c.replay_bytes(1));
 }
+
+#[test]
+fn past_the_default_limits_the_machine_is_asked_for_the_memory_first() {
+    let sc = parse_str_with(builtin("e4-homogeneous").unwrap().text, "e4", &Limits::DEFAULT).unwrap();
+    let mut cost = Cost::of(&sc);
+    // Within what any machine gives: no complaint under lifted limits.
+    cost.memory = Limits::DEFAULT.memory * 1.01;
+    assert!(
+        cost.check(&Limits::HARD, false).is_empty(),
+        "{:?}",
+        cost.check(&Limits::HARD, false)
+    );
+    // More than any machine can address (above isize::MAX bytes): refused
+    // with a message, where building the world would have aborted.
+    cost.memory = 1.0e19;
+    let out = cost.check(&Limits::HARD, false);
+    assert_eq!(out.len(), 1, "{out:?}");
+    assert!(
+        out[0].1.contains("this machine would not give that much") && out[0].1.contains("GiB"),
+        "{out:?}"
+    );
+}

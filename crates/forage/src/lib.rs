@@ -17,7 +17,8 @@ use std::sync::OnceLock;
 const EXIT_CODES: &str = "\
 Exit status:
   0  success (also when the reader of stdout closes it early, e.g. `| head`)
-  1  run-time failure: a file cannot be written, a run or a results folder fails
+  1  run-time failure: a file or stdout cannot be written (also a stdout
+     closed from the start, e.g. `>&-`), a run or a results folder fails
   2  bad input: a bad argument, scenario, sweep or replay file (the message
      names the file, line, column and field)";
 

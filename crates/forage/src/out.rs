@@ -32,8 +32,12 @@ pub fn progress_wanted() -> bool {
 }
 
 /// Writes `text` to stdout and flushes it. A closed pipe is
-/// [`Failure::closed_pipe`]; any other write error is a run-time failure.
+/// [`Failure::closed_pipe`]; a stdout closed from the start, and any other
+/// write error, is a run-time failure.
 pub fn print(text: &str) -> Result<(), Failure> {
+    if !output::stdout_is_open() {
+        return Err(Failure::runtime(output::STDOUT_CLOSED));
+    }
     let mut out = std::io::stdout().lock();
     out.write_all(text.as_bytes())
         .and_then(|()| out.flush())

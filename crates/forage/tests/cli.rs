@@ -630,6 +630,77 @@ fn a_closed_stdout_ends_every_command_quietly() {
     assert!(stderr(&o).contains("no built-in scenario named"));
 }
 
+/// Runs forage with its stdout closed before it starts (`forage ... >&-`).
+#[cfg(target_os = "linux")]
+fn with_stdout_closed_from_the_start(args: &[&str]) -> Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg("exec \"$0\" \"$@\" >&-")
+        .arg(env!("CARGO_BIN_EXE_forage"))
+        .args(args)
+        .output()
+        .expect("sh runs")
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_stdout_closed_from_the_start_is_a_failure_not_lost_output() {
+    // The product would be lost without a word: exit 1 and say why.
+    for args in [vec!["list"], vec!["run", "e1-homogeneous", "--summary"]] {
+        let o = with_stdout_closed_from_the_start(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains("error: cannot write to stdout: it was closed when forage started"),
+            "{args:?}: {err}"
+        );
+    }
+    // Sent to /dev/null on purpose, write-only or read-write (Python's
+    // subprocess.DEVNULL): that is the user's choice, exit 0.
+    for redirect in [">/dev/null", "1<>/dev/null"] {
+        let o = Command::new("sh")
+            .arg("-c")
+            .arg(format!("exec \"$0\" list {redirect}"))
+            .arg(env!("CARGO_BIN_EXE_forage"))
+            .output()
+            .expect("sh runs");
+        assert_eq!(o.status.code(), Some(0), "{redirect}: {}", stderr(&o));
+    }
+    // A command that writes files as well as printing.
+    let d = std::env::temp_dir().join(format!("forage-cli-closed-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let rec = d.join("c.frg");
+    let o = forage(&["run", "e1-homogeneous", "-q", "--record", rec.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let page = d.join("c.html");
+    // Its files are written first; the summary it prints then fails.
+    let o =
+        with_stdout_closed_from_the_start(&["view", rec.to_str().unwrap(), "--html", page.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(std::fs::metadata(&page).is_ok_and(|m| m.len() > 1000));
+    // `-` (stdout) as an output path is refused the same way.
+    let o = with_stdout_closed_from_the_start(&["view", rec.to_str().unwrap(), "--csv", "-"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("it was closed when forage started"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn serve_speed_has_the_pages_limits() {
+    for bad in ["0", "1e308", "10000.5", "NaN", "inf"] {
+        let o = forage(&["serve", "e1-homogeneous", "--port", "0", "--speed", bad]);
+        assert_eq!(o.status.code(), Some(2), "--speed {bad}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("--speed needs a value in (0, 10000]"),
+            "--speed {bad}: {}",
+            stderr(&o)
+        );
+    }
+}
+
 #[test]
 fn exit_codes_are_documented_and_kept() {
     let help = stdout(&forage(&["--help"]));

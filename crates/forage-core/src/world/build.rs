@@ -26,26 +26,70 @@ pub enum BuildError {
     /// `allocation.strategy` names a strategy the program must supply
     /// (`python`), and none was given.
     NoAllocator(String),
+    /// The machine would not give the memory the world needs (a world
+    /// beyond the default size limits, built with `--allow-large`).
+    OutOfMemory {
+        /// The scenario field whose size asked for it: `pucks`,
+        /// `robots.count`, `tiles`, ...
+        field: String,
+        /// How many items were being reserved.
+        count: usize,
+        /// Their size in bytes.
+        bytes: usize,
+    },
 }
 
-impl fmt::Display for BuildError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+impl BuildError {
+    /// The scenario field responsible and what is wrong with it (the
+    /// diagnostic forage-scenario shows at that field's line).
+    pub fn field_and_detail(&self) -> (String, String) {
         match self {
-            BuildError::Fsa(m) => write!(f, "robots.fsa: {}", crate::text::escape(m)),
-            BuildError::NoAllocator(m) => write!(f, "allocation.strategy: {}", crate::text::escape(m)),
-            BuildError::NoRoom { what, detail } => {
-                write!(
-                    f,
-                    "{}: {}",
-                    crate::text::escape(what),
-                    crate::text::escape(detail)
-                )
-            }
+            BuildError::Fsa(m) => ("robots.fsa".into(), m.clone()),
+            BuildError::NoAllocator(m) => ("allocation.strategy".into(), m.clone()),
+            BuildError::NoRoom { what, detail } => (what.clone(), detail.clone()),
+            BuildError::OutOfMemory { field, count, bytes } => (
+                field.clone(),
+                format!(
+                    "not enough memory to build the world: {count} items need {:.2} GB more and this machine would not give it; make the world smaller, or run on a machine with more memory",
+                    *bytes as f64 / 1e9
+                ),
+            ),
         }
     }
 }
 
+impl fmt::Display for BuildError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (field, detail) = self.field_and_detail();
+        write!(
+            f,
+            "{}: {}",
+            crate::text::escape(&field),
+            crate::text::escape(&detail)
+        )
+    }
+}
+
 impl std::error::Error for BuildError {}
+
+/// Reserves room for `n` more items of `v`, or names the scenario `field`
+/// whose size asked for more memory than the machine gives.
+fn reserve<T>(v: &mut Vec<T>, n: usize, field: &str) -> Result<(), BuildError> {
+    v.try_reserve_exact(n).map_err(|_| out_of_memory::<T>(n, field))
+}
+
+/// [`reserve`] for an [`IdVec`].
+fn reserve_ids<I: crate::id::Id, T>(v: &mut IdVec<I, T>, n: usize, field: &str) -> Result<(), BuildError> {
+    v.try_reserve_exact(n).map_err(|_| out_of_memory::<T>(n, field))
+}
+
+fn out_of_memory<T>(count: usize, field: &str) -> BuildError {
+    BuildError::OutOfMemory {
+        field: field.into(),
+        count,
+        bytes: count.saturating_mul(std::mem::size_of::<T>()),
+    }
+}
 
 /// The rings around one start point known to hold no free spot, while
 /// robots are placed around it ([`World::add_robots`]).
@@ -105,11 +149,21 @@ impl World {
                 ),
             });
         }
-        let offsets: Vec<Vec2> = (0..sc.tiles.y)
-            .flat_map(|ty| (0..sc.tiles.x).map(move |tx| Vec2::new(tx as f64 * tile.x, ty as f64 * tile.y)))
-            .collect();
+        // Everything that grows with the world's size is reserved up front,
+        // fallibly: past the default limits (`--allow-large`) a world may
+        // ask for more memory than the machine has, and that must be an
+        // error, not an abort.
+        let tiles = sc.tiles.x.saturating_mul(sc.tiles.y);
+        let mut offsets: Vec<Vec2> = Vec::new();
+        reserve(&mut offsets, tiles, "tiles")?;
+        offsets.extend(
+            (0..sc.tiles.y).flat_map(|ty| {
+                (0..sc.tiles.x).map(move |tx| Vec2::new(tx as f64 * tile.x, ty as f64 * tile.y))
+            }),
+        );
         let tiled = offsets.len() > 1;
-        let mut homes = IdVec::with_capacity(sc.homes.len() * offsets.len());
+        let mut homes = IdVec::new();
+        reserve_ids(&mut homes, sc.homes.len().saturating_mul(tiles), "homes")?;
         for (t, &o) in offsets.iter().enumerate() {
             for h in &sc.homes {
                 homes.push(Home {
@@ -125,6 +179,39 @@ impl World {
                 });
             }
         }
+        let mut obstacles = IdVec::new();
+        reserve_ids(
+            &mut obstacles,
+            sc.obstacles.len().saturating_mul(tiles),
+            "obstacles",
+        )?;
+        for &o in &offsets {
+            for ob in &sc.obstacles {
+                obstacles.push(ob.translated(o));
+            }
+        }
+        let n_pucks = sc
+            .pucks
+            .iter()
+            .map(|g| g.count())
+            .sum::<usize>()
+            .saturating_mul(tiles);
+        let mut pucks = IdVec::new();
+        reserve_ids(&mut pucks, n_pucks, "pucks")?;
+        // A spawn region per random or drawn group, a spawn point per fixed puck.
+        let n_spawns = sc
+            .pucks
+            .iter()
+            .map(|g| match g.placement {
+                Placement::At(_) => g.count(),
+                _ => 1,
+            })
+            .sum::<usize>()
+            .saturating_mul(tiles);
+        let mut spawns = Vec::new();
+        reserve(&mut spawns, n_spawns, "pucks")?;
+        let mut robots = IdVec::new();
+        reserve_ids(&mut robots, sc.robots.count, "robots.count")?;
         let mut w = World {
             arena: Rect {
                 min: Vec2::ZERO,
@@ -134,25 +221,21 @@ impl World {
             bases: offsets.iter().map(|&o| sc.arena.start + o).collect(),
             kinds,
             homes,
-            obstacles: offsets
-                .iter()
-                .flat_map(|&o| sc.obstacles.iter().map(move |ob| ob.translated(o)))
-                .collect(),
-            pucks: IdVec::new(),
-            spawns: Vec::new(),
-            robots: IdVec::new(),
+            obstacles,
+            pucks,
+            spawns,
+            robots,
             fsa,
         };
         let mut puck_rng = rng::stream(sc.seed, rng::STREAM_PUCKS);
-        let groups: Vec<(usize, PuckGroup)> = offsets
-            .iter()
-            .flat_map(|&o| {
-                sc.pucks
-                    .iter()
-                    .enumerate()
-                    .map(move |(g, group)| (g, group.translated(o)))
-            })
-            .collect();
+        let mut groups: Vec<(usize, PuckGroup)> = Vec::new();
+        reserve(&mut groups, sc.pucks.len().saturating_mul(tiles), "puck groups")?;
+        groups.extend(offsets.iter().flat_map(|&o| {
+            sc.pucks
+                .iter()
+                .enumerate()
+                .map(move |(g, group)| (g, group.translated(o)))
+        }));
         let all: Vec<&PuckGroup> = groups.iter().map(|(_, g)| g).collect();
         w.add_puck_groups(&all, 0.0, &mut puck_rng)
             .map_err(|(k, detail)| BuildError::NoRoom {

@@ -204,8 +204,7 @@ pub fn resolve_base(b: &str, dir: Option<&Path>) -> Result<(String, String, Stri
     candidates.push(Path::new(b).to_path_buf());
     for c in candidates {
         if c.is_file() {
-            let text =
-                std::fs::read_to_string(&c).map_err(|e| format!("cannot read `{}`: {e}", c.display()))?;
+            let text = forage_scenario::read_text(&c, "scenario").map_err(|d| d.to_string())?;
             let name = c
                 .file_stem()
                 .map_or(b.to_string(), |s| s.to_string_lossy().into_owned());

@@ -63,8 +63,8 @@ pub(super) fn command(shared: &Shared, text: &str) -> Option<String> {
             return None;
         }
         "speed" => {
-            let Some(x) = num(&v, "value").filter(|x| *x > 0.0 && *x <= 10_000.0) else {
-                return error("speed needs a value in (0, 10000]");
+            let Some(x) = num(&v, "value").filter(|x| super::speed_allowed(*x)) else {
+                return error(format!("speed needs a value in (0, {}]", super::MAX_SPEED));
             };
             lock(&shared.control).speed = x;
             let s = lock(&shared.session);

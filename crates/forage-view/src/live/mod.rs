@@ -35,6 +35,15 @@ pub use server::{serve, serve_until, Endpoint, ServeOptions};
 /// The most viewers connected at once; one more is refused with a close
 /// frame saying why (code 1013, "try again later").
 pub const MAX_VIEWERS: usize = 16;
+
+/// The fastest simulated clock, simulated seconds per second: the page's
+/// speed control and `forage serve --speed` share it.
+pub const MAX_SPEED: f64 = 10_000.0;
+
+/// Whether `x` is a speed the server runs at: in (0, [`MAX_SPEED`]].
+pub fn speed_allowed(x: f64) -> bool {
+    x > 0.0 && x <= MAX_SPEED
+}
 /// The largest binary message: the recording is sent in pieces of at most
 /// this size, so a viewer never holds a copy of the whole recording.
 pub const PIECE_BYTES: usize = 256 * 1024;

@@ -37,8 +37,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
         forage_view::session::check_seed(s).map_err(|e| Failure::input(format!("--seed: {e}")))?;
         sc.seed = s;
     }
-    if !(a.speed > 0.0 && a.speed.is_finite()) {
-        return Err(Failure::input("--speed must be a positive number"));
+    if !forage_view::live::speed_allowed(a.speed) {
+        return Err(Failure::input(format!(
+            "--speed needs a value in (0, {}] simulated seconds per second (the page's limits), got {}",
+            forage_view::live::MAX_SPEED,
+            forage_scenario::limits::num(a.speed)
+        )));
     }
     if a.record_every == 0 {
         return Err(Failure::input("--record-every must be at least 1"));

@@ -519,17 +519,8 @@ fn touches(field: &str, path: &str) -> bool {
 
 /// Reads a sweep file from disk.
 pub fn load_sweep(path: &Path) -> Result<Plan, Diagnostics> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        Diagnostics(vec![Diagnostic {
-            file: origin.clone(),
-            line: 1,
-            column: 1,
-            field: String::new(),
-            message: format!("cannot read the sweep file: {e}"),
-        }])
-    })?;
-    parse_sweep(&text, &origin, path.parent())
+    let text = forage_scenario::read_text(path, "sweep")?;
+    parse_sweep(&text, &path.display().to_string(), path.parent())
 }
 
 #[cfg(test)]
