@@ -1,7 +1,7 @@
 //! A uniform spatial grid for neighbour queries, rebuilt every step by a
 //! counting sort into cells: O(n) to build, no allocation once warmed up.
 
-use crate::geom::Vec2;
+use crate::geom::{Obstacle, Rect, Vec2};
 use crate::id::Id;
 use std::marker::PhantomData;
 
@@ -214,6 +214,229 @@ fn min_cell(width: f64, height: f64) -> f64 {
     // Slightly more than the exact side, so rounding up the columns and rows
     // cannot tip the count over.
     (width * height / MAX_CELLS as f64).sqrt() * 1.01
+}
+
+/// Up to this many obstacles, [`ObstacleGrid`]'s queries hand back the
+/// whole list: as fast, and the same answers.
+pub const FEW_OBSTACLES: usize = 16;
+
+/// The obstacles by area, for the step's contact, avoidance and occlusion
+/// tests: each obstacle is filed in every cell its bounding box meets, so a
+/// query visits the obstacles near it instead of all of them (10,000
+/// obstacles cost every robot 10,000 distance tests a step before).
+/// Queries answer a superset of the obstacles that can matter, in id
+/// order, so every result is the one the whole list gives.
+#[derive(Clone, Debug, Default)]
+pub struct ObstacleGrid {
+    per_cell: f64,
+    /// 0 with [`FEW_OBSTACLES`] or fewer: no cells, the list is used whole.
+    cols: usize,
+    last_col: u32,
+    last_row: u32,
+    /// `start[c]..start[c + 1]` indexes `ids` for cell `c`.
+    start: Vec<u32>,
+    /// Obstacle indices by cell, ascending within a cell.
+    ids: Vec<u32>,
+    /// How many obstacles it was built from.
+    indexed: usize,
+}
+
+/// Scratch space for [`ObstacleGrid::near`] (reused between queries).
+#[derive(Clone, Debug, Default)]
+pub struct NearObstacles {
+    ids: Vec<u32>,
+    list: Vec<Obstacle>,
+}
+
+impl ObstacleGrid {
+    /// The grid of `obstacles` in a `width` x `height` arena. Cells hold
+    /// about one obstacle each and are no smaller than the mean obstacle's
+    /// bounding box, so an obstacle is filed in few cells; a world whose
+    /// obstacles would fill more than 16 cells each on average gets larger
+    /// cells.
+    pub fn new(width: f64, height: f64, obstacles: &[Obstacle]) -> ObstacleGrid {
+        ObstacleGrid::beyond(width, height, obstacles, FEW_OBSTACLES)
+    }
+
+    /// [`ObstacleGrid::new`] with cells only when there are more than
+    /// `few` obstacles (tests compare the two ways on one mission).
+    pub fn beyond(width: f64, height: f64, obstacles: &[Obstacle], few: usize) -> ObstacleGrid {
+        let n = obstacles.len();
+        if n <= few {
+            return ObstacleGrid {
+                indexed: n,
+                ..ObstacleGrid::default()
+            };
+        }
+        let sides: f64 = obstacles
+            .iter()
+            .map(|o| {
+                let b = o.bounds();
+                b.width().max(b.height())
+            })
+            .sum();
+        let mut cell = (width * height / n as f64)
+            .sqrt()
+            .max(sides / n as f64)
+            .max(1e-3)
+            .max(min_cell(width, height));
+        loop {
+            let cols = ((width / cell).ceil() as usize).clamp(1, 1 << 15);
+            let rows = ((height / cell).ceil() as usize).clamp(1, 1 << 15);
+            let mut g = ObstacleGrid {
+                per_cell: 1.0 / cell,
+                cols,
+                last_col: cols as u32 - 1,
+                last_row: rows as u32 - 1,
+                start: vec![0; cols * rows + 1],
+                ids: Vec::new(),
+                indexed: n,
+            };
+            let entries: usize = obstacles
+                .iter()
+                .map(|o| {
+                    let (c0, c1, r0, r1) = g.span(&o.bounds());
+                    (c1 - c0 + 1) * (r1 - r0 + 1)
+                })
+                .sum();
+            if entries > 16 * n + cols * rows && cols * rows > 1 {
+                cell *= 2.0;
+                continue;
+            }
+            // Count per cell, prefix sums, then file each obstacle in id
+            // order (so each cell's ids ascend).
+            let mut counts = vec![0u32; cols * rows];
+            for o in obstacles {
+                g.for_each_cell(&o.bounds(), |c| counts[c] += 1);
+            }
+            let mut at = 0u32;
+            for (s, &k) in g.start.iter_mut().zip(&counts) {
+                *s = at;
+                at += k;
+            }
+            g.start[cols * rows] = at;
+            let mut next: Vec<u32> = g.start[..cols * rows].to_vec();
+            g.ids = vec![0; at as usize];
+            for (i, o) in obstacles.iter().enumerate() {
+                let (c0, c1, r0, r1) = g.span(&o.bounds());
+                for r in r0..=r1 {
+                    for c in c0..=c1 {
+                        let slot = &mut next[r * cols + c];
+                        g.ids[*slot as usize] = i as u32;
+                        *slot += 1;
+                    }
+                }
+            }
+            return g;
+        }
+    }
+
+    /// How many obstacles it was built from.
+    pub fn indexed(&self) -> usize {
+        self.indexed
+    }
+
+    /// The columns and rows of the cells `area` meets (clamped to the grid).
+    #[inline]
+    fn span(&self, area: &Rect) -> (usize, usize, usize, usize) {
+        let col = |x: f64| ((x * self.per_cell) as u32).min(self.last_col) as usize;
+        let row = |y: f64| ((y * self.per_cell) as u32).min(self.last_row) as usize;
+        (col(area.min.x), col(area.max.x), row(area.min.y), row(area.max.y))
+    }
+
+    fn for_each_cell(&self, area: &Rect, mut f: impl FnMut(usize)) {
+        let (c0, c1, r0, r1) = self.span(area);
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                f(r * self.cols + c)
+            }
+        }
+    }
+
+    /// The obstacles of `all` (the list it was built from) whose bounding
+    /// boxes meet the square of half-side `reach` around `centre`, grown by
+    /// a hair for rounding, in id order: every obstacle whose surface is
+    /// within `reach` of `centre`.
+    #[inline]
+    pub fn near<'a>(
+        &self,
+        all: &'a [Obstacle],
+        centre: Vec2,
+        reach: f64,
+        scratch: &'a mut NearObstacles,
+    ) -> &'a [Obstacle] {
+        debug_assert_eq!(all.len(), self.indexed, "the obstacle grid is stale");
+        if self.cols == 0 {
+            return all;
+        }
+        self.near_in(all, centre, reach, scratch)
+    }
+
+    #[inline(never)]
+    fn near_in<'a>(
+        &self,
+        all: &'a [Obstacle],
+        centre: Vec2,
+        reach: f64,
+        scratch: &'a mut NearObstacles,
+    ) -> &'a [Obstacle] {
+        let half = reach + reach.abs() * 1e-9 + 1e-6;
+        let area = Rect {
+            min: centre - Vec2::new(half, half),
+            max: centre + Vec2::new(half, half),
+        };
+        let NearObstacles { ids, list } = scratch;
+        ids.clear();
+        let (c0, c1, r0, r1) = self.span(&area);
+        for r in r0..=r1 {
+            let base = r * self.cols;
+            ids.extend_from_slice(
+                &self.ids[self.start[base + c0] as usize..self.start[base + c1 + 1] as usize],
+            );
+        }
+        if c0 != c1 || r0 != r1 {
+            ids.sort_unstable();
+            ids.dedup();
+        }
+        list.clear();
+        list.extend(
+            ids.iter()
+                .map(|&i| all[i as usize])
+                .filter(|o| meets(&o.bounds(), &area)),
+        );
+        list
+    }
+
+    /// Whether any obstacle of `all` (the list it was built from) blocks
+    /// the segment `a`-`b` ([`Obstacle::blocks_segment`]).
+    #[inline]
+    pub fn blocks_segment(&self, all: &[Obstacle], a: Vec2, b: Vec2) -> bool {
+        debug_assert_eq!(all.len(), self.indexed, "the obstacle grid is stale");
+        if self.cols == 0 {
+            return all.iter().any(|o| o.blocks_segment(a, b));
+        }
+        let hair = 1e-6 + (a.x.abs() + a.y.abs() + b.x.abs() + b.y.abs()) * 1e-12;
+        let area = Rect {
+            min: Vec2::new(a.x.min(b.x) - hair, a.y.min(b.y) - hair),
+            max: Vec2::new(a.x.max(b.x) + hair, a.y.max(b.y) + hair),
+        };
+        let (c0, c1, r0, r1) = self.span(&area);
+        for r in r0..=r1 {
+            let base = r * self.cols;
+            let run = &self.ids[self.start[base + c0] as usize..self.start[base + c1 + 1] as usize];
+            // An obstacle filed in several cells is tested more than once:
+            // `any` does not care.
+            if run.iter().any(|&i| all[i as usize].blocks_segment(a, b)) {
+                return true;
+            }
+        }
+        false
+    }
+}
+
+/// Whether two closed rectangles share a point.
+fn meets(a: &Rect, b: &Rect) -> bool {
+    a.min.x <= b.max.x && b.min.x <= a.max.x && a.min.y <= b.max.y && b.min.y <= a.max.y
 }
 
 /// A grid that grows one item at a time, for building a world (placing

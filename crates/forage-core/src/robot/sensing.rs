@@ -5,7 +5,7 @@
 use super::fsa::{fact, CompiledFsa, Facts, Lazy};
 use crate::allocation::Candidate;
 use crate::geom::{wrap_angle, Obstacle, Region, Vec2};
-use crate::grid::Grid;
+use crate::grid::{Grid, ObstacleGrid};
 use crate::id::{HomeId, IdVec, KindId, PuckId, RobotId};
 use crate::scenario::{Claims, NearTest, Physics, RobotBody, Switch};
 use crate::world::{Home, Puck, PuckState, Robot};
@@ -23,6 +23,8 @@ pub struct View<'a> {
     /// distance, not centre distance).
     pub rect_homes: bool,
     pub obstacles: &'a [Obstacle],
+    /// `obstacles` by area (occlusion tests visit the few near a sight line).
+    pub obstacle_grid: &'a ObstacleGrid,
     pub pucks: &'a IdVec<PuckId, Puck>,
     /// Pucks on the ground, by position.
     pub puck_grid: &'a Grid<PuckId>,
@@ -182,7 +184,7 @@ impl View<'_> {
         if outside_fov {
             return false;
         }
-        !(self.physics.occlusion && self.obstacles.iter().any(|o| o.blocks_segment(r.pos, pos)))
+        !(self.physics.occlusion && self.obstacle_grid.blocks_segment(self.obstacles, r.pos, pos))
     }
 
     #[inline]

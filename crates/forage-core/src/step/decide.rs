@@ -4,7 +4,7 @@
 use super::scratch::Intent;
 use crate::allocation::{self, Allocator, Bid, Candidate, Chooser, Memory, Observation, Teammates};
 use crate::geom::{Rect, Vec2};
-use crate::grid::Grid;
+use crate::grid::{Grid, NearObstacles};
 use crate::id::{IdVec, RobotId};
 use crate::mission::log::Event;
 use crate::robot::fsa::{Behaviour, CompiledFsa};
@@ -29,7 +29,7 @@ pub(super) struct Decide<'a> {
 }
 
 /// One robot's sense -> FSA -> behaviour step; `candidates` and
-/// `in_view` are scratch space; what the event log tells of goes to `events`.
+/// `in_view` and `near` are scratch space; what the event log tells of goes to `events`.
 pub(super) fn decide_robot(
     ctx: &Decide,
     r: &mut Robot,
@@ -39,6 +39,7 @@ pub(super) fn decide_robot(
     in_view: &mut Vec<Candidate>,
     bids: &mut Vec<Bid>,
     events: &mut Vec<Event>,
+    near: &mut NearObstacles,
 ) {
     let (view, fsa, sc) = (&ctx.view, ctx.fsa, ctx.sc);
     let mp = &sc.motion;
@@ -214,7 +215,11 @@ pub(super) fn decide_robot(
         // Robots near are found even when avoidance ignores them: the
         // proximity and interference measures and the contact move use it.
         let (avoid_r, seen) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
-        let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
+        // Only obstacles within the sphere of influence repel.
+        let obstacles =
+            view.obstacle_grid
+                .near(view.obstacles, r.pos, r.radius + mp.sphere_of_influence, near);
+        let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, obstacles, mp);
         r.free_velocity = (v + avoid_s * mp.avoid_gain).clamp_len(sc.robots.body.max_speed);
         let avoid = if mp.avoid_robots {
             avoid_r + avoid_s

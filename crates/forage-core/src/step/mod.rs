@@ -37,7 +37,7 @@ pub(crate) mod workers;
 
 use crate::allocation::{self, Allocator};
 use crate::geom::Vec2;
-use crate::grid::Grid;
+use crate::grid::{Grid, ObstacleGrid};
 use crate::id::{IdVec, RobotId};
 use crate::mission::Mission;
 use scratch::StepScratch;
@@ -167,6 +167,7 @@ impl Pipeline {
             allocator,
             &mut s.robots,
             &mut s.pucks,
+            &mut s.obstacles,
             &mut s.pool,
             &mut s.shown,
             workers,
@@ -181,6 +182,7 @@ impl Pipeline {
             &s.robots,
             &s.homes,
             (&s.pucks.grid, s.pucks.max_radius),
+            &s.obstacles.grid,
             &s.pool,
             &s.shown,
             &mut s.pass,
@@ -223,7 +225,14 @@ impl Pipeline {
                 warnings,
             );
         }
-        moves::move_contested(scenario, world, &mut s.robots, &mut s.pass, &mut s.neighbours);
+        moves::move_contested(
+            scenario,
+            world,
+            &s.obstacles.grid,
+            &mut s.robots,
+            &mut s.pass,
+            (&mut s.neighbours, &mut s.near),
+        );
         clock.tick(scenario.dt);
         clock.ended = end::end_reason(clock, scenario, world, schedule, &s.pool, &s.pass);
         log.end_step();
@@ -255,11 +264,14 @@ impl Pipeline {
                 _ => {}
             }
         }
+        // Built afresh: a live change may have added obstacles since the step.
+        let obstacle_grid = ObstacleGrid::new(w.arena.width(), w.arena.height(), w.obstacles.as_slice());
         let view = view(
             mission.clock.time,
             w.scene(),
             &self.scratch.homes,
             (&puck_grid, w.pucks.iter().map(|p| p.radius).fold(0.0, f64::max)),
+            &obstacle_grid,
             &positions,
             sc,
             (&free_by_kind, &claimed),

@@ -4,7 +4,7 @@
 use super::scratch::{Intent, PassOut, RobotSnapshot};
 use super::shared::contact_reach;
 use crate::geom::{Rect, Vec2};
-use crate::grid::Grid;
+use crate::grid::{Grid, NearObstacles, ObstacleGrid};
 use crate::id::RobotId;
 use crate::robot::contacts;
 use crate::robot::fsa::Behaviour;
@@ -20,9 +20,10 @@ use crate::world::{Robot, World};
 pub(super) fn move_contested(
     sc: &Scenario,
     world: &mut World,
+    obstacle_grid: &ObstacleGrid,
     snap: &mut RobotSnapshot,
     pass: &mut PassOut,
-    neighbours: &mut Vec<Vec2>,
+    (neighbours, near): (&mut Vec<Vec2>, &mut NearObstacles),
 ) {
     let dt = sc.dt;
     let max_speed = sc.robots.body.max_speed;
@@ -42,12 +43,13 @@ pub(super) fn move_contested(
                 neighbours.push(next[j]);
             }
         });
+        let step = intent.velocity * dt;
         let m = contacts::solid_move(
             r.pos,
-            intent.velocity * dt,
+            step,
             r.radius,
             arena,
-            obstacles.as_slice(),
+            obstacle_grid.near(obstacles.as_slice(), r.pos, contact_span(step, r.radius), near),
             neighbours,
         );
         finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt, max_speed);
@@ -71,6 +73,7 @@ pub(super) struct Act<'a> {
     pub room: Rect,
     pub arena: &'a Rect,
     pub obstacles: &'a [crate::geom::Obstacle],
+    pub obstacle_grid: &'a ObstacleGrid,
     pub robot_grid: &'a Grid<RobotId>,
     pub behaviours: &'a [Behaviour],
     /// Defer every moving robot to the sequential pass (the reference).
@@ -87,6 +90,7 @@ pub(super) fn move_free(
     intent: &mut Intent,
     pos: &mut Vec2,
     parked: &mut bool,
+    nearby: &mut NearObstacles,
 ) -> (usize, usize) {
     *pos = r.pos;
     if !r.alive {
@@ -136,18 +140,33 @@ pub(super) fn move_free(
                 intent.contested = true;
                 return (1, stopped as usize);
             }
-            contacts::solid_move(from, vel * ctx.dt, r.radius, ctx.arena, ctx.obstacles, &[]).pos
+            let step = vel * ctx.dt;
+            let obstacles = ctx
+                .obstacle_grid
+                .near(ctx.obstacles, from, contact_span(step, r.radius), nearby);
+            contacts::solid_move(from, step, r.radius, ctx.arena, obstacles, &[]).pos
         }
         // Robots pass through each other: nobody contests the move.
         Contacts::StaticOnly if vel == Vec2::ZERO => from,
         Contacts::StaticOnly => {
-            contacts::solid_move(from, vel * ctx.dt, r.radius, ctx.arena, ctx.obstacles, &[]).pos
+            let step = vel * ctx.dt;
+            let obstacles = ctx
+                .obstacle_grid
+                .near(ctx.obstacles, from, contact_span(step, r.radius), nearby);
+            contacts::solid_move(from, step, r.radius, ctx.arena, obstacles, &[]).pos
         }
         Contacts::None => ctx.room.closest_point(from + vel * ctx.dt),
     };
     finish_move(r, to, intent.near_robot, ctx.dt, ctx.max_speed);
     *pos = to;
     (1, stopped as usize)
+}
+
+/// How far from its start a move of `step` by a body of `radius` can
+/// touch anything: every point the contact search tries (cut short, then
+/// slid) lies within `step`'s length of the start.
+fn contact_span(step: Vec2, radius: f64) -> f64 {
+    step.norm() + radius
 }
 
 /// Puts robot `r` at `to` and books the move's distance and, when another

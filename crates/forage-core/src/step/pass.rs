@@ -9,7 +9,7 @@ use super::shared::{block_size, contact_reach, teammates, view};
 use super::workers::{Shards, Workers};
 use crate::allocation::{Allocator, Memory};
 use crate::geom::Vec2;
-use crate::grid::Grid;
+use crate::grid::{Grid, ObstacleGrid};
 use crate::id::{IdVec, PuckId, RobotId};
 use crate::robot::motion;
 use crate::scenario::Scenario;
@@ -31,6 +31,7 @@ pub(super) fn decide_and_move(
     snap: &RobotSnapshot,
     home_cache: &HomeCache,
     puck_grid: (&Grid<PuckId>, f64),
+    obstacle_grid: &ObstacleGrid,
     pool: &Pool,
     shown: &Shown,
     out: &mut PassOut,
@@ -62,6 +63,7 @@ pub(super) fn decide_and_move(
         room: arena.shrink(sc.physics.wall_clearance),
         arena,
         obstacles: scene.obstacles,
+        obstacle_grid,
         robot_grid: &snap.grid,
         behaviours: &fsa.behaviours,
         all_contested,
@@ -72,6 +74,7 @@ pub(super) fn decide_and_move(
             scene,
             home_cache,
             puck_grid,
+            obstacle_grid,
             &snap.positions,
             sc,
             (&pool.free_by_kind, &pool.claimed),
@@ -127,12 +130,13 @@ pub(super) fn decide_and_move(
                     &mut b.in_view,
                     &mut b.bids,
                     &mut b.events,
+                    &mut b.near,
                 );
                 if intent.has_task() || b.bids.len() > bids {
                     b.tasks.push(r.id);
                 }
             }
-            let (w, s) = move_free(&mover, r, intent, pos, parked);
+            let (w, s) = move_free(&mover, r, intent, pos, parked, &mut b.near);
             counts = (counts.0 + w, counts.1 + s);
             if intent.contested {
                 b.contested.push(r.id);

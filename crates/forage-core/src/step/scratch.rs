@@ -8,7 +8,7 @@
 
 use crate::allocation::{Awards, Bid, Candidate};
 use crate::geom::{Region, Vec2};
-use crate::grid::Grid;
+use crate::grid::{Grid, NearObstacles, ObstacleGrid};
 use crate::id::{HomeId, IdVec, KindId, PuckId, RobotId};
 use crate::mission::log::Event;
 use crate::scenario::Scenario;
@@ -78,6 +78,8 @@ pub(crate) struct Block {
     pub events: Vec<Event>,
     /// Its robots alive, and alive in a Stop state, after its pass.
     pub counts: (usize, usize),
+    /// The obstacles near the robot being decided or moved.
+    pub near: NearObstacles,
 }
 
 /// The homes, indexed once: they never move.
@@ -137,6 +139,16 @@ pub(crate) struct PuckCache {
     pub max_radius: f64,
 }
 
+/// The obstacles by area (they change only through events and live changes).
+pub(crate) struct ObstacleCache {
+    pub grid: ObstacleGrid,
+    /// Events or live changes may have added obstacles: rebuild the grid.
+    pub dirty: bool,
+    /// The grid has cells beyond this many obstacles
+    /// ([`crate::grid::FEW_OBSTACLES`]; tests set 0 and `usize::MAX`).
+    pub few: usize,
+}
+
 /// The task pool's running counts.
 pub(crate) struct Pool {
     /// Free pucks per kind (by kind index), kept up to date by `apply`
@@ -184,12 +196,15 @@ pub(crate) struct StepScratch {
     pub homes: HomeCache,
     pub robots: RobotSnapshot,
     pub pucks: PuckCache,
+    pub obstacles: ObstacleCache,
     pub pool: Pool,
     pub shown: Shown,
     pub pass: PassOut,
     pub joint: JointScratch,
     /// The contested pass's neighbour positions (reused).
     pub neighbours: Vec<Vec2>,
+    /// The obstacles near the contested robot being moved (reused).
+    pub near: NearObstacles,
     /// Continuous missions: the pucks delivered this step, to respawn.
     pub to_respawn: Vec<PuckId>,
 }
@@ -230,6 +245,11 @@ impl StepScratch {
                 end: PuckId(0),
                 max_radius: 0.0,
             },
+            obstacles: ObstacleCache {
+                grid: ObstacleGrid::default(),
+                dirty: true,
+                few: crate::grid::FEW_OBSTACLES,
+            },
             pool: Pool {
                 free_by_kind: vec![0; kinds],
                 in_play: vec![0; kinds],
@@ -254,6 +274,7 @@ impl StepScratch {
             },
             joint: JointScratch::default(),
             neighbours: Vec::new(),
+            near: NearObstacles::default(),
             to_respawn: Vec::new(),
         }
     }
@@ -262,5 +283,6 @@ impl StepScratch {
     pub fn touched(&mut self) {
         self.pucks.dirty = true;
         self.robots.dirty = true;
+        self.obstacles.dirty = true;
     }
 }

@@ -6,7 +6,7 @@
 use super::scratch::{HomeCache, RobotSnapshot, Shown};
 use crate::allocation::{self, Teammates};
 use crate::geom::Vec2;
-use crate::grid::Grid;
+use crate::grid::{Grid, ObstacleGrid};
 use crate::id::{IdVec, KindId, PuckId, RobotId};
 use crate::robot::sensing::View;
 use crate::scenario::Scenario;
@@ -17,13 +17,14 @@ pub(super) const PUCK_GRID_REFRESH: u64 = 64;
 
 /// What a robot senses while deciding, as of the start of the step: the
 /// one place a [`View`] is built: the pucks on the ground by position
-/// with the largest puck radius, and `pool`, the free pucks per kind and
+/// with the largest puck radius, the obstacles by area, and `pool`, the free pucks per kind and
 /// the (kind, claimant) of every claimed puck.
 pub(super) fn view<'a>(
     now: f64,
     scene: Scene<'a>,
     homes: &'a HomeCache,
     (puck_grid, max_puck_radius): (&'a Grid<PuckId>, f64),
+    obstacle_grid: &'a ObstacleGrid,
     positions: &'a IdVec<RobotId, Vec2>,
     sc: &'a Scenario,
     pool: (&'a [usize], &'a [(KindId, RobotId)]),
@@ -36,6 +37,7 @@ pub(super) fn view<'a>(
         max_home_radius: homes.max_radius,
         rect_homes: homes.rects,
         obstacles: scene.obstacles,
+        obstacle_grid,
         pucks: scene.pucks,
         puck_grid,
         max_puck_radius,

@@ -1,12 +1,12 @@
 //! Phase 2: positions, grids and the task-pool summary as of the start of
 //! the step, read (never written) by the per-robot pass.
 
-use super::scratch::{Pool, PuckCache, RobotSnapshot, Shown};
+use super::scratch::{ObstacleCache, Pool, PuckCache, RobotSnapshot, Shown};
 use super::shared::{block_size, PUCK_GRID_REFRESH};
 use super::workers::{Scatter, Shards, Workers};
 use crate::allocation::{self, Allocator, Memory};
 use crate::geom::Vec2;
-use crate::grid::Grid;
+use crate::grid::{Grid, ObstacleGrid};
 use crate::id::{IdVec, KindId, PuckId, RobotId};
 use crate::mission::respawn;
 use crate::robot::fsa::{Behaviour, CompiledFsa};
@@ -15,7 +15,8 @@ use crate::world::{Puck, PuckState, Robot, World};
 
 /// Positions, grids and the task-pool summary as of the start of step
 /// `step`: re-read what events touched, rebuild the robot grid (on the
-/// team if there is one), and the puck grid when due.
+/// team if there is one), the obstacle grid after events, and the puck
+/// grid when due.
 pub(super) fn take(
     step: u64,
     sc: &Scenario,
@@ -24,11 +25,17 @@ pub(super) fn take(
     allocator: &dyn Allocator,
     snap: &mut RobotSnapshot,
     pucks: &mut PuckCache,
+    obstacles: &mut ObstacleCache,
     pool: &mut Pool,
     shown: &mut Shown,
     workers: Option<&Workers>,
 ) {
     read_robots(&world.robots, &world.fsa, snap);
+    if obstacles.dirty || obstacles.grid.indexed() != world.obstacles.len() {
+        let (w, h) = (world.arena.width(), world.arena.height());
+        obstacles.grid = ObstacleGrid::beyond(w, h, world.obstacles.as_slice(), obstacles.few);
+        obstacles.dirty = false;
+    }
     match workers {
         Some(team) => rebuild_on(
             team,

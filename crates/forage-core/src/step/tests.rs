@@ -140,3 +140,89 @@ fn time_lost_against_the_unobstructed_step() {
     // Nowhere to go: nothing to lose.
     assert_eq!(time_lost(Vec2::ZERO, Vec2::new(0.3, 0.0), 0.1, 1.0), 0.0);
 }
+
+/// An E4-like mission with `count` small obstacles (circles and
+/// rectangles on a lattice, clear of the start and the home) that block
+/// sight, 12 robots and 30 pucks.
+fn obstacle_field(count: usize, seed: u64) -> Scenario {
+    let mut sc = two_robots(Vec2::ZERO, Vec2::ZERO).mission.scenario.clone();
+    sc.seed = seed;
+    sc.arena.start = defaults::START;
+    sc.homes = vec![HomeSpec::disc("home", Vec2::new(15.5, 2.5), 1.5)];
+    sc.physics.occlusion = true;
+    sc.robots.count = 12;
+    sc.robots.fsa = fsa::builtin("table-4.4").unwrap();
+    sc.pucks = vec![PuckGroup {
+        kind: crate::id::KindId::new(0),
+        shape: Shape::Circle,
+        size: 1.0,
+        radius: 0.3,
+        placement: Placement::Random {
+            count: 30,
+            region: crate::geom::Region::Rect {
+                rect: crate::geom::Rect {
+                    min: Vec2::new(5.0, 5.0),
+                    max: Vec2::new(26.0, 25.0),
+                },
+            },
+        },
+    }];
+    let clear = |p: Vec2| p.dist(defaults::START) > 4.0 && p.dist(Vec2::new(15.5, 2.5)) > 4.0;
+    sc.obstacles = (0..200)
+        .map(|k| Vec2::new(2.0 + (k % 10) as f64 * 2.9, 2.0 + (k / 10) as f64 * 2.7))
+        .filter(|&p| clear(p) && p.y < 28.5)
+        .enumerate()
+        .map(|(k, p)| match k % 2 {
+            0 => crate::geom::Obstacle::Circle {
+                centre: p,
+                radius: 0.35,
+            },
+            _ => crate::geom::Obstacle::Rect {
+                rect: crate::geom::Rect {
+                    min: p - Vec2::new(0.4, 0.25),
+                    max: p + Vec2::new(0.4, 0.25),
+                },
+            },
+        })
+        .take(count)
+        .collect();
+    assert_eq!(sc.obstacles.len(), count);
+    sc
+}
+
+/// A mission among obstacles runs bit for bit the same whether the contact
+/// move, wall and obstacle avoidance and occlusion read the obstacles
+/// through the grid or the whole list: with many obstacles (the grid's
+/// case) and with a few (the grid forced on).
+#[test]
+fn the_obstacle_grid_changes_no_result() {
+    for (count, seed) in [(5, 1), (60, 2), (60, 3)] {
+        let sc = obstacle_field(count, seed);
+        let run = |few: usize| {
+            let mut mission = Mission::new(sc.clone()).unwrap();
+            let mut pipeline = Pipeline::new(&mission);
+            pipeline.scratch.obstacles.few = few;
+            for _ in 0..1500 {
+                pipeline.step(&mut mission, &MaxPriority);
+            }
+            let at: Vec<(u64, u64)> = mission
+                .world
+                .robots
+                .iter()
+                .map(|r| (r.pos.x.to_bits(), r.pos.y.to_bits()))
+                .collect();
+            (crate::metrics::report(&mission), at)
+        };
+        let whole = run(usize::MAX);
+        assert!(
+            whole.0.mission.delivered > 0,
+            "{count} obstacles: nothing delivered"
+        );
+        for few in [0, crate::grid::FEW_OBSTACLES] {
+            assert!(
+                run(few) == whole,
+                "{count} obstacles, seed {seed}, grid beyond {few}"
+            );
+        }
+    }
+}
