@@ -40,14 +40,14 @@ pub(super) fn apply(
     for robot in pass.blocks.iter().flat_map(|b| &b.tasks).copied() {
         let intent = &pass.intents[robot];
         let r = &mut robots[robot];
-        if let Some(puck) = intent.release {
+        if let Some(puck) = intent.release.get() {
             if pucks[puck].state == PuckState::Claimed(robot) {
                 pucks[puck].state = PuckState::Free;
                 free[pucks[puck].kind.index()] += 1;
                 log.push(step, at, Event::Released { robot, puck });
             }
         }
-        if let Some(puck) = intent.claim {
+        if let Some(puck) = intent.claim.get() {
             r.metrics.claims += 1;
             let p = &mut pucks[puck];
             let event = match (p.state, claims) {
@@ -79,7 +79,7 @@ pub(super) fn apply(
             };
             log.push(step, at, event);
         }
-        if let Some(puck) = intent.grasp {
+        if let Some(puck) = intent.grasp.get() {
             let p = &mut pucks[puck];
             let takeable = match p.state {
                 PuckState::Free => true,
@@ -100,7 +100,7 @@ pub(super) fn apply(
                 log.push(step, at, Event::Conflict { robot, puck });
             }
         }
-        if let (Some(home), Some(puck)) = (intent.deliver, r.carrying) {
+        if let (Some(home), Some(puck)) = (intent.deliver.get(), r.carrying) {
             // Carried pucks' positions are not tracked step by step: it
             // lies where the gripper put it down.
             let p = &mut pucks[puck];

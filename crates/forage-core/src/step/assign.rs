@@ -35,7 +35,7 @@ pub(super) fn assign_jointly(
     for &(i, p) in &scratch.awards.awards {
         robots[i].target = Some(p);
         robots[i].target_disc = (pucks[p].pos, pucks[p].radius);
-        pass.intents[i].claim = Some(p);
+        pass.intents[i].claim = Some(p).into();
     }
     for &(i, n) in &scratch.awards.messages {
         robots[i].metrics.messages += n;

@@ -1,7 +1,7 @@
 //! Deciding one robot (phase 3): sense, fire at most one FSA transition,
 //! choose a task, sum the motor schemas.
 
-use super::scratch::Intent;
+use super::scratch::{Intent, Slot, Wish};
 use crate::allocation::{self, Allocator, Bid, Candidate, Chooser, Memory, Observation, Teammates};
 use crate::geom::{Rect, Vec2};
 use crate::grid::{Grid, NearObstacles};
@@ -28,8 +28,10 @@ pub(super) struct Decide<'a> {
     pub sc: &'a Scenario,
 }
 
-/// One robot's sense -> FSA -> behaviour step; `candidates` and
-/// `in_view` and `near` are scratch space; what the event log tells of goes to `events`.
+/// One robot's sense -> FSA -> behaviour step: what it asks `apply` for
+/// goes to `intent`, what its own move needs is returned; `candidates`,
+/// `in_view` and `near` are scratch space; what the event log tells of
+/// goes to `events`.
 pub(super) fn decide_robot(
     ctx: &Decide,
     r: &mut Robot,
@@ -40,7 +42,8 @@ pub(super) fn decide_robot(
     bids: &mut Vec<Bid>,
     events: &mut Vec<Event>,
     near: &mut NearObstacles,
-) {
+) -> Wish {
+    let mut wish = Wish::STILL;
     let (view, fsa, sc) = (&ctx.view, ctx.fsa, ctx.sc);
     let mp = &sc.motion;
     let now = view.now;
@@ -102,7 +105,7 @@ pub(super) fn decide_robot(
     }
     let behaviour = fsa.behaviours[r.state];
     if r.target.is_some() && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp) {
-        intent.release = r.target.take();
+        intent.release = r.target.take().into();
     }
     let mut v = Vec2::ZERO;
     r.free_velocity = Vec2::ZERO;
@@ -114,7 +117,7 @@ pub(super) fn decide_robot(
         Behaviour::Stop if mp.avoid_robots => {
             let (way, seen) = motion::make_way(r.id, r.pos, r.radius, ctx.robot_grid, ctx.parked, mp);
             v = way;
-            intent.nearest_sq = seen.nearest_sq;
+            wish.nearest_sq = seen.nearest_sq;
         }
         Behaviour::Stop => {}
         Behaviour::WanderForObject | Behaviour::WanderForHome => {
@@ -146,7 +149,7 @@ pub(super) fn decide_robot(
                 } else if let Some(p) = ctx.allocator.choose(&chooser, memory, candidates, &mut r.rng) {
                     r.target = Some(p);
                     r.target_disc = (view.pucks[p].pos, view.pucks[p].radius);
-                    intent.claim = Some(p);
+                    intent.claim = Some(p).into();
                 }
             }
             match r.target {
@@ -163,8 +166,8 @@ pub(super) fn decide_robot(
                             r.ignoring = Some((t, now + motion::IGNORE_S));
                             r.metrics.abandoned += 1;
                             events.push(Event::Abandoned { robot: r.id, puck: t });
-                            intent.release = r.target.take();
-                            intent.claim = None;
+                            intent.release = r.target.take().into();
+                            intent.claim = Slot::NONE;
                             v = escape(r, mp);
                         }
                     }
@@ -175,15 +178,16 @@ pub(super) fn decide_robot(
         Behaviour::PickUp => match sc.robots.body.pickup_range {
             None => {
                 if per.near_object {
-                    intent.grasp = r.target;
+                    intent.grasp = r.target.into();
                 }
             }
             // MissionLab's PickUp: whatever is closest within range; a
             // target it does not take goes back to the pool.
             Some(range) => {
-                intent.grasp = view.pickup(r, range);
-                if intent.grasp.is_some() && intent.grasp != r.target {
-                    intent.release = r.target.take();
+                let grasp = view.pickup(r, range);
+                intent.grasp = grasp.into();
+                if grasp.is_some() && grasp != r.target {
+                    intent.release = r.target.take().into();
                 }
             }
         },
@@ -204,7 +208,7 @@ pub(super) fn decide_robot(
         }
         Behaviour::PutIn => {
             if let (Some(HomeGoal::Home(h)), true, Some(_)) = (per.goal, per.near_home, r.carrying) {
-                intent.deliver = Some(h);
+                intent.deliver = Some(h).into();
             }
         }
     }
@@ -227,10 +231,11 @@ pub(super) fn decide_robot(
             avoid_s
         };
         v += avoid * mp.avoid_gain;
-        intent.near_robot = seen.near;
-        intent.nearest_sq = seen.nearest_sq;
+        wish.near_robot = seen.near;
+        wish.nearest_sq = seen.nearest_sq;
     }
-    intent.velocity = v.clamp_len(sc.robots.body.max_speed);
+    wish.velocity = v.clamp_len(sc.robots.body.max_speed);
+    wish
 }
 
 /// Wander with a fresh direction on entering an escape, so a robot stuck

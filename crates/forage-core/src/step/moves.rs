@@ -1,7 +1,7 @@
 //! Driving and moving: the free move in the per-robot pass (phase 3) and
 //! the contested robots' moves, one at a time in id order (phase 6).
 
-use super::scratch::{Intent, PassOut, RobotSnapshot};
+use super::scratch::{PassOut, RobotSnapshot, Wish};
 use super::shared::contact_reach;
 use crate::geom::{Rect, Vec2};
 use crate::grid::{Grid, NearObstacles, ObstacleGrid};
@@ -34,8 +34,8 @@ pub(super) fn move_contested(
         arena,
         ..
     } = world;
-    for i in pass.blocks.iter().flat_map(|b| &b.contested).copied() {
-        let (r, intent) = (&mut robots[i], &pass.intents[i]);
+    for c in pass.blocks.iter().flat_map(|b| &b.contested).copied() {
+        let (i, r) = (c.robot, &mut robots[c.robot]);
         neighbours.clear();
         let next = &pass.next_positions;
         snap.grid.for_each_within(r.pos, reach, |j, _| {
@@ -43,7 +43,7 @@ pub(super) fn move_contested(
                 neighbours.push(next[j]);
             }
         });
-        let step = intent.velocity * dt;
+        let step = c.velocity * dt;
         let m = contacts::solid_move(
             r.pos,
             step,
@@ -52,7 +52,7 @@ pub(super) fn move_contested(
             obstacle_grid.near(obstacles.as_slice(), r.pos, contact_span(step, r.radius), near),
             neighbours,
         );
-        finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt, max_speed);
+        finish_move(r, m.pos, c.near_robot || m.blocked_by_robot, dt, max_speed);
         pass.next_positions[i] = m.pos;
     }
     std::mem::swap(&mut snap.positions, &mut pass.next_positions);
@@ -65,7 +65,7 @@ pub(super) struct Act<'a> {
     pub max_speed: f64,
     /// Centre distance within which two robots' moves this step may touch.
     pub reach: f64,
-    /// The radius avoidance searches (see `Intent::nearest_sq`).
+    /// The radius avoidance searches (see `Wish::nearest_sq`).
     pub influence: f64,
     pub kinematics: crate::scenario::Kinematics,
     pub contacts: Contacts,
@@ -80,46 +80,47 @@ pub(super) struct Act<'a> {
     pub all_contested: bool,
 }
 
-/// Drives robot `r` and, unless another robot is within contact reach
-/// (then it is marked contested and moved later, in id order), moves it.
-/// Writes its entries of the next `positions` and `parked` arrays and
-/// returns (1 if alive, 1 if alive and stopped) for the end-of-step counts.
+/// Drives robot `r` by its `wish` (left holding the velocity driven) and,
+/// unless another robot is within contact reach, moves it. Writes its
+/// entries of the next `positions` and `parked` arrays and returns (1 if
+/// alive, 1 if alive and stopped) for the end-of-step counts, and whether
+/// it is contested (to be moved later, in id order).
 pub(super) fn move_free(
     ctx: &Act,
     r: &mut Robot,
-    intent: &mut Intent,
+    wish: &mut Wish,
     pos: &mut Vec2,
     parked: &mut bool,
     nearby: &mut NearObstacles,
-) -> (usize, usize) {
+) -> (usize, usize, bool) {
     *pos = r.pos;
     if !r.alive {
         *parked = true;
-        return (0, 0);
+        return (0, 0, false);
     }
     let stopped = ctx.behaviours[r.state] == Behaviour::Stop;
     *parked = stopped;
     let vel = match ctx.kinematics {
         // Faces where it drives; the wish is driven as it is.
         crate::scenario::Kinematics::Holonomic => {
-            let speed = intent.velocity.norm();
+            let speed = wish.velocity.norm();
             if speed < motion::STANDSTILL {
                 Vec2::ZERO
             } else {
-                r.facing = intent.velocity * (1.0 / speed);
-                intent.velocity
+                r.facing = wish.velocity * (1.0 / speed);
+                wish.velocity
             }
         }
         k => {
             let before = r.heading();
-            let (heading, vel) = motion::drive(before, intent.velocity, k, ctx.dt);
+            let (heading, vel) = motion::drive(before, wish.velocity, k, ctx.dt);
             if heading != before {
                 r.facing = Vec2::from_angle(heading);
             }
             vel
         }
     };
-    intent.velocity = vel;
+    wish.velocity = vel;
     let from = r.pos;
     let to = match ctx.contacts {
         Contacts::Solid if vel == Vec2::ZERO => from,
@@ -127,7 +128,7 @@ pub(super) fn move_free(
             // Avoidance has usually searched a wider disc around the same
             // snapshot position already; the test is the grid's own
             // (squared distance within reach), so it stays symmetric.
-            let near = match intent.nearest_sq {
+            let near = match wish.nearest_sq {
                 d2 if ctx.influence >= ctx.reach && !d2.is_nan() => d2 <= ctx.reach * ctx.reach,
                 _ => {
                     let mut near = false;
@@ -137,8 +138,7 @@ pub(super) fn move_free(
                 }
             };
             if near || ctx.all_contested {
-                intent.contested = true;
-                return (1, stopped as usize);
+                return (1, stopped as usize, true);
             }
             let step = vel * ctx.dt;
             let obstacles = ctx
@@ -157,9 +157,9 @@ pub(super) fn move_free(
         }
         Contacts::None => ctx.room.closest_point(from + vel * ctx.dt),
     };
-    finish_move(r, to, intent.near_robot, ctx.dt, ctx.max_speed);
+    finish_move(r, to, wish.near_robot, ctx.dt, ctx.max_speed);
     *pos = to;
-    (1, stopped as usize)
+    (1, stopped as usize, false)
 }
 
 /// How far from its start a move of `step` by a body of `radius` can

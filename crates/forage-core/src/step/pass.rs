@@ -4,7 +4,7 @@
 
 use super::decide::{decide_robot, Decide};
 use super::moves::{move_free, Act};
-use super::scratch::{Block, HomeCache, Intent, PassOut, Pool, RobotSnapshot, Shown};
+use super::scratch::{Block, Contested, HomeCache, Intent, PassOut, Pool, RobotSnapshot, Shown, Wish};
 use super::shared::{block_size, contact_reach, teammates, view};
 use super::workers::{Shards, Workers};
 use crate::allocation::{Allocator, Memory};
@@ -90,7 +90,7 @@ pub(super) fn decide_and_move(
         sc,
     };
     let n = robots.len();
-    out.intents.resize(n, Intent::default());
+    out.intents.resize(n, Intent::NONE);
     out.next_positions.resize(n, Vec2::ZERO);
     out.next_parked.resize(n, true);
     let threads = workers.map_or(1, Workers::threads);
@@ -118,10 +118,11 @@ pub(super) fn decide_and_move(
         {
             // Reset here, by the thread that owns the robot, so the
             // intent's cache line stays on that core.
-            *intent = Intent::default();
+            *intent = Intent::NONE;
+            let mut wish = Wish::STILL;
             if r.alive {
                 let bids = b.bids.len();
-                decide_robot(
+                wish = decide_robot(
                     &ctx,
                     r,
                     memory,
@@ -136,10 +137,14 @@ pub(super) fn decide_and_move(
                     b.tasks.push(r.id);
                 }
             }
-            let (w, s) = move_free(&mover, r, intent, pos, parked, &mut b.near);
+            let (w, s, contested) = move_free(&mover, r, &mut wish, pos, parked, &mut b.near);
             counts = (counts.0 + w, counts.1 + s);
-            if intent.contested {
-                b.contested.push(r.id);
+            if contested {
+                b.contested.push(Contested {
+                    robot: r.id,
+                    velocity: wish.velocity,
+                    near_robot: wish.near_robot,
+                });
             }
         }
         b.counts = counts;

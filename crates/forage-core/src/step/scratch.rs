@@ -9,52 +9,95 @@
 use crate::allocation::{Awards, Bid, Candidate};
 use crate::geom::{Region, Vec2};
 use crate::grid::{Grid, NearObstacles, ObstacleGrid};
-use crate::id::{HomeId, IdVec, KindId, PuckId, RobotId};
+use crate::id::{HomeId, Id, IdVec, KindId, PuckId, RobotId};
 use crate::mission::log::Event;
 use crate::scenario::Scenario;
 use crate::world::{HomeIndex, PuckState, World};
+use std::marker::PhantomData;
 
-/// What one robot wants this step, decided from the snapshot. One cache
-/// line (ids are u32): the intents are a dense array written every step.
+/// An optional id in four bytes (`u32::MAX` = none), for [`Intent`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Slot<I>(u32, PhantomData<fn(I) -> I>);
+
+impl<I: Id> Slot<I> {
+    pub const NONE: Slot<I> = Slot(u32::MAX, PhantomData);
+
+    #[inline]
+    pub fn get(self) -> Option<I> {
+        (self.0 != u32::MAX).then(|| I::new(self.0 as usize))
+    }
+
+    #[inline]
+    pub fn is_some(self) -> bool {
+        self.0 != u32::MAX
+    }
+}
+
+impl<I: Id> From<Option<I>> for Slot<I> {
+    #[inline]
+    fn from(id: Option<I>) -> Slot<I> {
+        // Ids are u32 (`crate::id`), and u32::MAX is never one: sets are
+        // capped far below it.
+        id.map_or(Slot::NONE, |i| Slot(i.index() as u32, PhantomData))
+    }
+}
+
+/// What one robot asks `apply` for this step, decided from the snapshot:
+/// 16 bytes, so the dense array written every step is a quarter of the
+/// 64-byte records it replaced. What only the robot's own move reads
+/// (its wish, what avoidance found) stays in the pass ([`Wish`]); a
+/// contested robot takes it along in its block's list.
 #[derive(Clone, Copy, Debug)]
-#[repr(align(64))]
 pub(crate) struct Intent {
+    pub claim: Slot<PuckId>,
+    pub release: Slot<PuckId>,
+    pub grasp: Slot<PuckId>,
+    pub deliver: Slot<HomeId>,
+}
+
+impl Intent {
+    pub const NONE: Intent = Intent {
+        claim: Slot::NONE,
+        release: Slot::NONE,
+        grasp: Slot::NONE,
+        deliver: Slot::NONE,
+    };
+
+    /// Whether `apply` has anything to do for this robot.
+    #[inline]
+    pub fn has_task(&self) -> bool {
+        self.claim.is_some() || self.release.is_some() || self.grasp.is_some() || self.deliver.is_some()
+    }
+}
+
+/// What deciding a robot hands its own move this step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Wish {
     /// The motor schemas' wish; after driving, the velocity driven.
     pub velocity: Vec2,
-    pub claim: Option<PuckId>,
-    pub release: Option<PuckId>,
-    pub grasp: Option<PuckId>,
-    pub deliver: Option<HomeId>,
+    /// Another robot was within avoidance range.
     pub near_robot: bool,
     /// The smallest squared centre distance to another robot that
     /// avoidance found within the influence radius (infinite if none; NaN
     /// if avoidance did not run), so the move need not search again.
     pub nearest_sq: f64,
-    /// Another robot is within contact reach: it moves in the
-    /// sequential pass instead of the parallel one.
-    pub contested: bool,
 }
 
-impl Default for Intent {
-    fn default() -> Intent {
-        Intent {
-            velocity: Vec2::ZERO,
-            claim: None,
-            release: None,
-            grasp: None,
-            deliver: None,
-            near_robot: false,
-            nearest_sq: f64::NAN,
-            contested: false,
-        }
-    }
+impl Wish {
+    pub const STILL: Wish = Wish {
+        velocity: Vec2::ZERO,
+        near_robot: false,
+        nearest_sq: f64::NAN,
+    };
 }
 
-impl Intent {
-    /// Whether `apply` has anything to do for this robot.
-    pub fn has_task(&self) -> bool {
-        self.claim.is_some() || self.release.is_some() || self.grasp.is_some() || self.deliver.is_some()
-    }
+/// A robot left for the sequential contested pass, with what its move needs.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Contested {
+    pub robot: RobotId,
+    /// The velocity driven.
+    pub velocity: Vec2,
+    pub near_robot: bool,
 }
 
 /// A block's scratch space and what its robots leave for the sequential
@@ -72,7 +115,7 @@ pub(crate) struct Block {
     /// Robots with claims, releases, grasps or deliveries for `apply`.
     pub tasks: Vec<RobotId>,
     /// Robots that must move in the sequential contested pass.
-    pub contested: Vec<RobotId>,
+    pub contested: Vec<Contested>,
     /// What its robots' pass did that the event log tells (targets found
     /// taken, targets given up), in id order; `apply` publishes it.
     pub events: Vec<Event>,
