@@ -16,11 +16,9 @@ pub struct Grid<I = usize> {
     per_cell: f64,
     cols: usize,
     rows: usize,
-    /// The last column and row as `u32`: a cell index is one saturating
-    /// f64-to-u32 conversion and a `min` (8 instructions on x86-64, a
-    /// third of the f64-to-`usize` one).
-    last_col: u32,
-    last_row: u32,
+    /// The last column and row (whole numbers), for [`clamp_cell`].
+    last_col_f: f64,
+    last_row_f: f64,
     /// `start[c]..start[c + 1]` indexes `ids` and `positions` for cell `c`.
     start: Vec<u32>,
     /// Item indices, sorted by cell.
@@ -40,8 +38,8 @@ impl<I: Id> Default for Grid<I> {
             per_cell: 0.0,
             cols: 0,
             rows: 0,
-            last_col: 0,
-            last_row: 0,
+            last_col_f: 0.0,
+            last_row_f: 0.0,
             start: Vec::new(),
             ids: Vec::new(),
             positions: Vec::new(),
@@ -65,8 +63,8 @@ impl<I: Id> Grid<I> {
             per_cell: 1.0 / cell,
             cols,
             rows,
-            last_col: cols as u32 - 1,
-            last_row: rows as u32 - 1,
+            last_col_f: (cols - 1) as f64,
+            last_row_f: (rows - 1) as f64,
             start: vec![0; cols * rows + 1],
             ids: Vec::new(),
             positions: Vec::new(),
@@ -76,16 +74,16 @@ impl<I: Id> Grid<I> {
         }
     }
 
-    // `as u32` truncates (= floor for x >= 0) and saturates negatives and
-    // NaN to 0 and huge values to u32::MAX, so after the `min` the cell is
-    // exactly the one a conversion to `usize` gives.
+    // The cell a saturating conversion gives (`(v as u32).min(last)`: the
+    // floor for v >= 0, negatives and NaN to 0, huge values to the last),
+    // see `clamp_cell`.
     #[inline]
     fn col(&self, x: f64) -> usize {
-        ((x * self.per_cell) as u32).min(self.last_col) as usize
+        clamp_cell(x * self.per_cell, self.last_col_f)
     }
     #[inline]
     fn row(&self, y: f64) -> usize {
-        ((y * self.per_cell) as u32).min(self.last_row) as usize
+        clamp_cell(y * self.per_cell, self.last_row_f)
     }
 
     /// Rebuilds the grid from `(index, position)` items. Points outside the
@@ -202,6 +200,22 @@ impl<I: Id> Grid<I> {
             r *= 2.0;
         }
     }
+}
+
+/// `(v as u32).min(last as u32)` for every `v` (NaN, infinities and
+/// negatives included) and a whole `last` below 2^32: clamped into
+/// `[0, last]` first, the value converts without the saturating
+/// conversion's checks -- a max, a min and one truncating conversion on
+/// x86-64 instead of eight instructions. A query takes four, a rebuild
+/// two per item.
+#[inline]
+fn clamp_cell(v: f64, last: f64) -> usize {
+    // Written as comparisons (not f64::max/min, whose NaN rules cost a
+    // blend): NaN fails `v > 0.0` and becomes 0.
+    let v = if v > 0.0 { v } else { 0.0 };
+    let v = if v < last { v } else { last };
+    // SAFETY: v is finite and in [0, last], so its truncation fits u32.
+    unsafe { v.to_int_unchecked::<u32>() as usize }
 }
 
 /// The most cells a grid has, whatever the world's size: 2^24 (128 MiB of
@@ -659,6 +673,8 @@ mod tests {
             let g: Grid = Grid::new(width, width / 2.0, cell);
             prop_assert_eq!(g.col(x), ((x * g.per_cell) as usize).min(g.cols - 1));
             prop_assert_eq!(g.row(x), ((x * g.per_cell) as usize).min(g.rows - 1));
+            prop_assert_eq!(g.col(x), ((x * g.per_cell) as u32).min(g.cols as u32 - 1) as usize);
+            prop_assert_eq!(g.row(x), ((x * g.per_cell) as u32).min(g.rows as u32 - 1) as usize);
         }
     }
 }

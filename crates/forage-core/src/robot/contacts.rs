@@ -68,10 +68,12 @@ pub fn solid_move(
     let tolerance = crate::world::OVERLAP_TOLERANCE * 0.5;
     if obstacles.is_empty() && others.is_empty() {
         let q = from + step;
-        if radius - (q.x - arena.min.x) <= tolerance
-            && radius - (arena.max.x - q.x) <= tolerance
-            && radius - (q.y - arena.min.y) <= tolerance
-            && radius - (arena.max.y - q.y) <= tolerance
+        // `&`, not `&&`: the four tests have no side effects, and without
+        // the branches between them they compile to two packed compares.
+        if (radius - (q.x - arena.min.x) <= tolerance)
+            & (radius - (arena.max.x - q.x) <= tolerance)
+            & (radius - (q.y - arena.min.y) <= tolerance)
+            & (radius - (arena.max.y - q.y) <= tolerance)
         {
             return Moved {
                 pos: q,

@@ -55,11 +55,12 @@ fn repulsion(d: f64, p: &MotionParams) -> f64 {
 #[inline]
 pub fn avoid_static(pos: Vec2, radius: f64, arena: &Rect, obstacles: &[Obstacle], p: &MotionParams) -> Vec2 {
     // Far from every wall and no obstacles: every repulsion is zero.
+    // (`&` for the walls: no branches between four side-effect-free tests.)
     if obstacles.is_empty()
-        && pos.x - arena.min.x - radius >= p.sphere_of_influence
-        && arena.max.x - pos.x - radius >= p.sphere_of_influence
-        && pos.y - arena.min.y - radius >= p.sphere_of_influence
-        && arena.max.y - pos.y - radius >= p.sphere_of_influence
+        && (pos.x - arena.min.x - radius >= p.sphere_of_influence)
+            & (arena.max.x - pos.x - radius >= p.sphere_of_influence)
+            & (pos.y - arena.min.y - radius >= p.sphere_of_influence)
+            & (arena.max.y - pos.y - radius >= p.sphere_of_influence)
     {
         return Vec2::ZERO;
     }
