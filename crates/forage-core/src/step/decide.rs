@@ -1,10 +1,10 @@
 //! Deciding one robot (phase 3): sense, fire at most one FSA transition,
 //! choose a task, sum the motor schemas.
 
-use super::scratch::Intent;
+use super::scratch::{Intent, Slot, Wish};
 use crate::allocation::{self, Allocator, Bid, Candidate, Chooser, Memory, Observation, Teammates};
 use crate::geom::{Rect, Vec2};
-use crate::grid::Grid;
+use crate::grid::{Grid, NearObstacles};
 use crate::id::{IdVec, RobotId};
 use crate::mission::log::Event;
 use crate::robot::fsa::{Behaviour, CompiledFsa};
@@ -28,8 +28,10 @@ pub(super) struct Decide<'a> {
     pub sc: &'a Scenario,
 }
 
-/// One robot's sense -> FSA -> behaviour step; `candidates` and
-/// `in_view` are scratch space; what the event log tells of goes to `events`.
+/// One robot's sense -> FSA -> behaviour step: what it asks `apply` for
+/// goes to `intent`, what its own move needs is returned; `candidates`,
+/// `in_view` and `near` are scratch space; what the event log tells of
+/// goes to `events`.
 pub(super) fn decide_robot(
     ctx: &Decide,
     r: &mut Robot,
@@ -39,7 +41,9 @@ pub(super) fn decide_robot(
     in_view: &mut Vec<Candidate>,
     bids: &mut Vec<Bid>,
     events: &mut Vec<Event>,
-) {
+    near: &mut NearObstacles,
+) -> Wish {
+    let mut wish = Wish::STILL;
     let (view, fsa, sc) = (&ctx.view, ctx.fsa, ctx.sc);
     let mp = &sc.motion;
     let now = view.now;
@@ -101,7 +105,7 @@ pub(super) fn decide_robot(
     }
     let behaviour = fsa.behaviours[r.state];
     if r.target.is_some() && !matches!(behaviour, Behaviour::MoveToObject | Behaviour::PickUp) {
-        intent.release = r.target.take();
+        intent.release = r.target.take().into();
     }
     let mut v = Vec2::ZERO;
     r.free_velocity = Vec2::ZERO;
@@ -113,7 +117,7 @@ pub(super) fn decide_robot(
         Behaviour::Stop if mp.avoid_robots => {
             let (way, seen) = motion::make_way(r.id, r.pos, r.radius, ctx.robot_grid, ctx.parked, mp);
             v = way;
-            intent.nearest_sq = seen.nearest_sq;
+            wish.nearest_sq = seen.nearest_sq;
         }
         Behaviour::Stop => {}
         Behaviour::WanderForObject | Behaviour::WanderForHome => {
@@ -145,7 +149,7 @@ pub(super) fn decide_robot(
                 } else if let Some(p) = ctx.allocator.choose(&chooser, memory, candidates, &mut r.rng) {
                     r.target = Some(p);
                     r.target_disc = (view.pucks[p].pos, view.pucks[p].radius);
-                    intent.claim = Some(p);
+                    intent.claim = Some(p).into();
                 }
             }
             match r.target {
@@ -162,8 +166,8 @@ pub(super) fn decide_robot(
                             r.ignoring = Some((t, now + motion::IGNORE_S));
                             r.metrics.abandoned += 1;
                             events.push(Event::Abandoned { robot: r.id, puck: t });
-                            intent.release = r.target.take();
-                            intent.claim = None;
+                            intent.release = r.target.take().into();
+                            intent.claim = Slot::NONE;
                             v = escape(r, mp);
                         }
                     }
@@ -174,15 +178,16 @@ pub(super) fn decide_robot(
         Behaviour::PickUp => match sc.robots.body.pickup_range {
             None => {
                 if per.near_object {
-                    intent.grasp = r.target;
+                    intent.grasp = r.target.into();
                 }
             }
             // MissionLab's PickUp: whatever is closest within range; a
             // target it does not take goes back to the pool.
             Some(range) => {
-                intent.grasp = view.pickup(r, range);
-                if intent.grasp.is_some() && intent.grasp != r.target {
-                    intent.release = r.target.take();
+                let grasp = view.pickup(r, range);
+                intent.grasp = grasp.into();
+                if grasp.is_some() && grasp != r.target {
+                    intent.release = r.target.take().into();
                 }
             }
         },
@@ -203,7 +208,7 @@ pub(super) fn decide_robot(
         }
         Behaviour::PutIn => {
             if let (Some(HomeGoal::Home(h)), true, Some(_)) = (per.goal, per.near_home, r.carrying) {
-                intent.deliver = Some(h);
+                intent.deliver = Some(h).into();
             }
         }
     }
@@ -214,7 +219,11 @@ pub(super) fn decide_robot(
         // Robots near are found even when avoidance ignores them: the
         // proximity and interference measures and the contact move use it.
         let (avoid_r, seen) = motion::avoid_robots(r.id, r.pos, r.radius, ctx.robot_grid, mp);
-        let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, view.obstacles, mp);
+        // Only obstacles within the sphere of influence repel.
+        let obstacles =
+            view.obstacle_grid
+                .near(view.obstacles, r.pos, r.radius + mp.sphere_of_influence, near);
+        let avoid_s = motion::avoid_static(r.pos, r.radius, ctx.arena, obstacles, mp);
         r.free_velocity = (v + avoid_s * mp.avoid_gain).clamp_len(sc.robots.body.max_speed);
         let avoid = if mp.avoid_robots {
             avoid_r + avoid_s
@@ -222,10 +231,11 @@ pub(super) fn decide_robot(
             avoid_s
         };
         v += avoid * mp.avoid_gain;
-        intent.near_robot = seen.near;
-        intent.nearest_sq = seen.nearest_sq;
+        wish.near_robot = seen.near;
+        wish.nearest_sq = seen.nearest_sq;
     }
-    intent.velocity = v.clamp_len(sc.robots.body.max_speed);
+    wish.velocity = v.clamp_len(sc.robots.body.max_speed);
+    wish
 }
 
 /// Wander with a fresh direction on entering an escape, so a robot stuck

@@ -1,10 +1,10 @@
 //! Driving and moving: the free move in the per-robot pass (phase 3) and
 //! the contested robots' moves, one at a time in id order (phase 6).
 
-use super::scratch::{Intent, PassOut, RobotSnapshot};
+use super::scratch::{PassOut, RobotSnapshot, Wish};
 use super::shared::contact_reach;
 use crate::geom::{Rect, Vec2};
-use crate::grid::Grid;
+use crate::grid::{Grid, NearObstacles, ObstacleGrid};
 use crate::id::RobotId;
 use crate::robot::contacts;
 use crate::robot::fsa::Behaviour;
@@ -20,9 +20,10 @@ use crate::world::{Robot, World};
 pub(super) fn move_contested(
     sc: &Scenario,
     world: &mut World,
+    obstacle_grid: &ObstacleGrid,
     snap: &mut RobotSnapshot,
     pass: &mut PassOut,
-    neighbours: &mut Vec<Vec2>,
+    (neighbours, near): (&mut Vec<Vec2>, &mut NearObstacles),
 ) {
     let dt = sc.dt;
     let max_speed = sc.robots.body.max_speed;
@@ -33,8 +34,8 @@ pub(super) fn move_contested(
         arena,
         ..
     } = world;
-    for i in pass.blocks.iter().flat_map(|b| &b.contested).copied() {
-        let (r, intent) = (&mut robots[i], &pass.intents[i]);
+    for c in pass.blocks.iter().flat_map(|b| &b.contested).copied() {
+        let (i, r) = (c.robot, &mut robots[c.robot]);
         neighbours.clear();
         let next = &pass.next_positions;
         snap.grid.for_each_within(r.pos, reach, |j, _| {
@@ -42,15 +43,16 @@ pub(super) fn move_contested(
                 neighbours.push(next[j]);
             }
         });
+        let step = c.velocity * dt;
         let m = contacts::solid_move(
             r.pos,
-            intent.velocity * dt,
+            step,
             r.radius,
             arena,
-            obstacles.as_slice(),
+            obstacle_grid.near(obstacles.as_slice(), r.pos, contact_span(step, r.radius), near),
             neighbours,
         );
-        finish_move(r, m.pos, intent.near_robot || m.blocked_by_robot, dt, max_speed);
+        finish_move(r, m.pos, c.near_robot || m.blocked_by_robot, dt, max_speed);
         pass.next_positions[i] = m.pos;
     }
     std::mem::swap(&mut snap.positions, &mut pass.next_positions);
@@ -63,7 +65,7 @@ pub(super) struct Act<'a> {
     pub max_speed: f64,
     /// Centre distance within which two robots' moves this step may touch.
     pub reach: f64,
-    /// The radius avoidance searches (see `Intent::nearest_sq`).
+    /// The radius avoidance searches (see `Wish::nearest_sq`).
     pub influence: f64,
     pub kinematics: crate::scenario::Kinematics,
     pub contacts: Contacts,
@@ -71,51 +73,54 @@ pub(super) struct Act<'a> {
     pub room: Rect,
     pub arena: &'a Rect,
     pub obstacles: &'a [crate::geom::Obstacle],
+    pub obstacle_grid: &'a ObstacleGrid,
     pub robot_grid: &'a Grid<RobotId>,
     pub behaviours: &'a [Behaviour],
     /// Defer every moving robot to the sequential pass (the reference).
     pub all_contested: bool,
 }
 
-/// Drives robot `r` and, unless another robot is within contact reach
-/// (then it is marked contested and moved later, in id order), moves it.
-/// Writes its entries of the next `positions` and `parked` arrays and
-/// returns (1 if alive, 1 if alive and stopped) for the end-of-step counts.
+/// Drives robot `r` by its `wish` (left holding the velocity driven) and,
+/// unless another robot is within contact reach, moves it. Writes its
+/// entries of the next `positions` and `parked` arrays and returns (1 if
+/// alive, 1 if alive and stopped) for the end-of-step counts, and whether
+/// it is contested (to be moved later, in id order).
 pub(super) fn move_free(
     ctx: &Act,
     r: &mut Robot,
-    intent: &mut Intent,
+    wish: &mut Wish,
     pos: &mut Vec2,
     parked: &mut bool,
-) -> (usize, usize) {
+    nearby: &mut NearObstacles,
+) -> (usize, usize, bool) {
     *pos = r.pos;
     if !r.alive {
         *parked = true;
-        return (0, 0);
+        return (0, 0, false);
     }
     let stopped = ctx.behaviours[r.state] == Behaviour::Stop;
     *parked = stopped;
     let vel = match ctx.kinematics {
         // Faces where it drives; the wish is driven as it is.
         crate::scenario::Kinematics::Holonomic => {
-            let speed = intent.velocity.norm();
+            let speed = wish.velocity.norm();
             if speed < motion::STANDSTILL {
                 Vec2::ZERO
             } else {
-                r.facing = intent.velocity * (1.0 / speed);
-                intent.velocity
+                r.facing = wish.velocity * (1.0 / speed);
+                wish.velocity
             }
         }
         k => {
             let before = r.heading();
-            let (heading, vel) = motion::drive(before, intent.velocity, k, ctx.dt);
+            let (heading, vel) = motion::drive(before, wish.velocity, k, ctx.dt);
             if heading != before {
                 r.facing = Vec2::from_angle(heading);
             }
             vel
         }
     };
-    intent.velocity = vel;
+    wish.velocity = vel;
     let from = r.pos;
     let to = match ctx.contacts {
         Contacts::Solid if vel == Vec2::ZERO => from,
@@ -123,7 +128,7 @@ pub(super) fn move_free(
             // Avoidance has usually searched a wider disc around the same
             // snapshot position already; the test is the grid's own
             // (squared distance within reach), so it stays symmetric.
-            let near = match intent.nearest_sq {
+            let near = match wish.nearest_sq {
                 d2 if ctx.influence >= ctx.reach && !d2.is_nan() => d2 <= ctx.reach * ctx.reach,
                 _ => {
                     let mut near = false;
@@ -133,21 +138,35 @@ pub(super) fn move_free(
                 }
             };
             if near || ctx.all_contested {
-                intent.contested = true;
-                return (1, stopped as usize);
+                return (1, stopped as usize, true);
             }
-            contacts::solid_move(from, vel * ctx.dt, r.radius, ctx.arena, ctx.obstacles, &[]).pos
+            let step = vel * ctx.dt;
+            let obstacles = ctx
+                .obstacle_grid
+                .near(ctx.obstacles, from, contact_span(step, r.radius), nearby);
+            contacts::solid_move(from, step, r.radius, ctx.arena, obstacles, &[]).pos
         }
         // Robots pass through each other: nobody contests the move.
         Contacts::StaticOnly if vel == Vec2::ZERO => from,
         Contacts::StaticOnly => {
-            contacts::solid_move(from, vel * ctx.dt, r.radius, ctx.arena, ctx.obstacles, &[]).pos
+            let step = vel * ctx.dt;
+            let obstacles = ctx
+                .obstacle_grid
+                .near(ctx.obstacles, from, contact_span(step, r.radius), nearby);
+            contacts::solid_move(from, step, r.radius, ctx.arena, obstacles, &[]).pos
         }
         Contacts::None => ctx.room.closest_point(from + vel * ctx.dt),
     };
-    finish_move(r, to, intent.near_robot, ctx.dt, ctx.max_speed);
+    finish_move(r, to, wish.near_robot, ctx.dt, ctx.max_speed);
     *pos = to;
-    (1, stopped as usize)
+    (1, stopped as usize, false)
+}
+
+/// How far from its start a move of `step` by a body of `radius` can
+/// touch anything: every point the contact search tries (cut short, then
+/// slid) lies within `step`'s length of the start.
+fn contact_span(step: Vec2, radius: f64) -> f64 {
+    step.norm() + radius
 }
 
 /// Puts robot `r` at `to` and books the move's distance and, when another

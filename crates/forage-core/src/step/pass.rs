@@ -4,12 +4,12 @@
 
 use super::decide::{decide_robot, Decide};
 use super::moves::{move_free, Act};
-use super::scratch::{Block, HomeCache, Intent, PassOut, Pool, RobotSnapshot, Shown};
+use super::scratch::{Block, Contested, HomeCache, Intent, PassOut, Pool, RobotSnapshot, Shown, Wish};
 use super::shared::{block_size, contact_reach, teammates, view};
 use super::workers::{Shards, Workers};
 use crate::allocation::{Allocator, Memory};
 use crate::geom::Vec2;
-use crate::grid::Grid;
+use crate::grid::{Grid, ObstacleGrid};
 use crate::id::{IdVec, PuckId, RobotId};
 use crate::robot::motion;
 use crate::scenario::Scenario;
@@ -31,6 +31,7 @@ pub(super) fn decide_and_move(
     snap: &RobotSnapshot,
     home_cache: &HomeCache,
     puck_grid: (&Grid<PuckId>, f64),
+    obstacle_grid: &ObstacleGrid,
     pool: &Pool,
     shown: &Shown,
     out: &mut PassOut,
@@ -62,6 +63,7 @@ pub(super) fn decide_and_move(
         room: arena.shrink(sc.physics.wall_clearance),
         arena,
         obstacles: scene.obstacles,
+        obstacle_grid,
         robot_grid: &snap.grid,
         behaviours: &fsa.behaviours,
         all_contested,
@@ -72,6 +74,7 @@ pub(super) fn decide_and_move(
             scene,
             home_cache,
             puck_grid,
+            obstacle_grid,
             &snap.positions,
             sc,
             (&pool.free_by_kind, &pool.claimed),
@@ -87,7 +90,7 @@ pub(super) fn decide_and_move(
         sc,
     };
     let n = robots.len();
-    out.intents.resize(n, Intent::default());
+    out.intents.resize(n, Intent::NONE);
     out.next_positions.resize(n, Vec2::ZERO);
     out.next_parked.resize(n, true);
     let threads = workers.map_or(1, Workers::threads);
@@ -115,10 +118,11 @@ pub(super) fn decide_and_move(
         {
             // Reset here, by the thread that owns the robot, so the
             // intent's cache line stays on that core.
-            *intent = Intent::default();
+            *intent = Intent::NONE;
+            let mut wish = Wish::STILL;
             if r.alive {
                 let bids = b.bids.len();
-                decide_robot(
+                wish = decide_robot(
                     &ctx,
                     r,
                     memory,
@@ -127,15 +131,20 @@ pub(super) fn decide_and_move(
                     &mut b.in_view,
                     &mut b.bids,
                     &mut b.events,
+                    &mut b.near,
                 );
                 if intent.has_task() || b.bids.len() > bids {
                     b.tasks.push(r.id);
                 }
             }
-            let (w, s) = move_free(&mover, r, intent, pos, parked);
+            let (w, s, contested) = move_free(&mover, r, &mut wish, pos, parked, &mut b.near);
             counts = (counts.0 + w, counts.1 + s);
-            if intent.contested {
-                b.contested.push(r.id);
+            if contested {
+                b.contested.push(Contested {
+                    robot: r.id,
+                    velocity: wish.velocity,
+                    near_robot: wish.near_robot,
+                });
             }
         }
         b.counts = counts;
