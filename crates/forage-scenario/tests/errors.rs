@@ -112,11 +112,68 @@ fn profile_changes_defaults_but_explicit_fields_win() {
         format!("profile = \"missionlab\"\n{MINIMAL}sensor_range = 9.0\n[physics]\ncontacts = \"solid\"\n");
     let s = parse_str(&text, "p.toml").unwrap();
     assert_eq!(s.robots.body.sensor_range, 9.0);
-    assert_eq!(s.physics.contacts, Contacts::Solid);
+    // Solid walls and obstacles; the profile's robots still pass through
+    // each other (its robot_collisions = false).
+    assert_eq!(s.physics.contacts, Contacts::StaticOnly);
     assert_eq!(s.physics.near_test, NearTest::Edge);
     assert_eq!(s.physics.wall_clearance, 0.5);
     let s = parse_str(&format!("profile = \"missionlab\"\n{MINIMAL}"), "p.toml").unwrap();
     assert_eq!(s.robots.body.sensor_range, defaults::MISSIONLAB_SENSOR_RANGE);
+}
+
+/// `profile = "missionlab"` is MissionLab 7.0's rules whole: besides its
+/// physics and 15 m sensor, MoveTo's 1000 m target range, PickUp's 1.0 m,
+/// no robot-robot collisions and avoidance of walls and obstacles only. A
+/// field written in the file wins over each.
+#[test]
+fn missionlab_profile_sets_the_four_literal_fields_and_written_ones_win() {
+    let ml = |extra: &str| {
+        parse_str(&format!("profile = \"missionlab\"\n{MINIMAL}{extra}"), "p.toml")
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let s = ml("");
+    assert_eq!(s.robots.body.target_range, Some(1000.0));
+    assert_eq!(s.robots.body.pickup_range, Some(1.0));
+    assert!(!s.physics.contacts.robots_collide());
+    assert_eq!(s.physics.contacts, Contacts::None);
+    assert!(!s.motion.avoid_robots);
+    // A [motion] table that does not name avoid_robots keeps the profile's.
+    let s = ml("[motion]\ngoal_gain = 2.0\n");
+    assert_eq!((s.motion.goal_gain, s.motion.avoid_robots), (2.0, false));
+
+    // Written fields win, one at a time.
+    let s = ml("target_range = 20\n");
+    assert_eq!(s.robots.body.target_range, Some(20.0));
+    assert_eq!(s.robots.body.pickup_range, Some(1.0));
+    let s = ml("pickup_range = 0.25\n");
+    assert_eq!(s.robots.body.pickup_range, Some(0.25));
+    assert_eq!(s.robots.body.target_range, Some(1000.0));
+    let s = ml("[physics]\ncontacts = \"solid\"\nrobot_collisions = true\n");
+    assert_eq!(s.physics.contacts, Contacts::Solid);
+    let s = ml("[motion]\navoid_robots = true\n");
+    assert!(s.motion.avoid_robots);
+    // A sensor longer than MoveTo's 1000 m: the robot targets what it senses.
+    let s = ml("sensor_range = 1500\n");
+    assert_eq!(s.robots.body.target_range, Some(1500.0));
+    // And the written target range is still checked against the sensor.
+    let e = parse_str(
+        &format!("profile = \"missionlab\"\n{MINIMAL}target_range = 10\n"),
+        "p.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("p.toml:15:16: robots.target_range: must be at least robots.sensor_range (15 m), got 10.0"),
+        "{e}"
+    );
+
+    // The forage profile sets none of them.
+    let s = parse_str(MINIMAL, "p.toml").unwrap();
+    assert_eq!(
+        (s.robots.body.target_range, s.robots.body.pickup_range),
+        (None, None)
+    );
+    assert!(s.physics.contacts.robots_collide() && s.motion.avoid_robots);
 }
 
 #[test]
@@ -427,7 +484,8 @@ fn a_section_of_the_wrong_type_is_called_a_table_not_a_rust_type() {
 }
 
 /// MissionLab's rules as their own fields: read into the core types, left
-/// at today's behaviour when absent (also under the MissionLab profile),
+/// at today's behaviour when absent (the MissionLab profile sets them:
+/// see `missionlab_profile_sets_the_four_literal_fields_and_written_ones_win`),
 /// and each bad value named by file, line and field with what is valid.
 #[test]
 fn missionlab_rule_fields() {
@@ -438,13 +496,6 @@ fn missionlab_rule_fields() {
     );
     assert!(s.motion.avoid_robots);
     assert_eq!(s.physics.contacts, Contacts::Solid);
-    let s = parse_str(&format!("profile = \"missionlab\"\n{MINIMAL}"), "m.toml").unwrap();
-    assert_eq!(
-        (s.robots.body.target_range, s.robots.body.pickup_range),
-        (None, None),
-        "the profile leaves them unset"
-    );
-    assert!(s.motion.avoid_robots);
 
     let text = format!(
         "{MINIMAL}target_range = 1000\npickup_range = 1.0\n[physics]\nrobot_collisions = false\n[motion]\navoid_robots = false\n"
@@ -523,4 +574,65 @@ fn observation_model_is_named_and_checked() {
         e.contains("s.toml:17:12: allocation.forget_s: must be greater than 0, got 0"),
         "{e}"
     );
+}
+
+/// The profile's MoveTo range in behaviour: one robot whose machine heads
+/// straight for a puck (Start -> MoveToObject -> PickUp -> Stop, nothing
+/// wandering) and a puck 20 m away, beyond MissionLab's 15 m Detect.
+/// Under `profile = "missionlab"` the robot drives there and grasps it
+/// (19 m edge to edge at 1 m/s); with `target_range = 15` written it never
+/// learns of the puck and stands still.
+#[test]
+fn missionlab_profile_robots_head_for_a_puck_beyond_their_sensor() {
+    let world = |extra: &str| {
+        format!(
+            r#"profile = "missionlab"
+max_time = 60.0
+[arena]
+width = 40.0
+height = 20.0
+start = [5.0, 10.0]
+[[kinds]]
+name = "red"
+[[homes]]
+position = [37.0, 17.0]
+[[pucks]]
+kind = "red"
+positions = [[25.0, 10.0]]
+[motion]
+wander_gain = 0.0
+[robots]
+count = 1
+{extra}
+[robots.fsa]
+states = [
+    {{ name = "Start", behaviour = "Start" }},
+    {{ name = "Go", behaviour = "MoveToObject" }},
+    {{ name = "Take", behaviour = "PickUp" }},
+    {{ name = "Done", behaviour = "Stop" }},
+]
+transitions = [
+    {{ from = "Start", to = "Go", when = "Always" }},
+    {{ from = "Go", to = "Take", when = "NearObject" }},
+    {{ from = "Take", to = "Done", when = "HoldingObject" }},
+]
+"#
+        )
+    };
+    let grasped = |text: &str| {
+        let sc = parse_str(text, "w.toml").unwrap_or_else(|e| panic!("{e}"));
+        let mut sim = forage_core::Simulation::new(sc).unwrap();
+        while sim.time() < 30.0 {
+            sim.step();
+            if sim.world().robots.as_slice()[0].carrying.is_some() {
+                return Some(sim.time());
+            }
+        }
+        let pos = sim.world().robots.as_slice()[0].pos;
+        assert_eq!(pos, Vec2::new(5.0, 10.0), "a robot with no target stands still");
+        None
+    };
+    let t = grasped(&world("")).expect("the profile's robot reaches the puck at 20 m");
+    assert!((18.5..=20.5).contains(&t), "grasped at t = {t}");
+    assert_eq!(grasped(&world("target_range = 15")), None);
 }

@@ -78,6 +78,15 @@ pub fn motion() -> MotionParams {
     }
 }
 
+/// MissionLab 7.0's `[motion]` (`profile = "missionlab"`): MoveTo's
+/// avoidance reads walls and static obstacles, not other robots.
+pub fn motion_missionlab() -> MotionParams {
+    MotionParams {
+        avoid_robots: false,
+        ..motion()
+    }
+}
+
 // --- [[kinds]] ------------------------------------------------------------
 
 /// Built-in palette: a kind named after one of these colours gets it; other
@@ -152,11 +161,12 @@ pub fn body() -> RobotBody {
 /// library sees 15 m.
 pub const MISSIONLAB_SENSOR_RANGE: f64 = 15.0;
 /// MissionLab 7.0's MoveTo (`max_sensor_range = 1000` in its AuRA agents):
-/// a value for `robots.target_range`. No profile sets it.
+/// `robots.target_range` with `profile = "missionlab"` (or the sensor
+/// range, if that is longer).
 pub const MISSIONLAB_TARGET_RANGE: f64 = 1000.0;
 /// MissionLab 7.0's PickUp (the closest object within
-/// `max_sensor_range = 1.0`): a value for `robots.pickup_range`. No
-/// profile sets it.
+/// `max_sensor_range = 1.0`): `robots.pickup_range` with
+/// `profile = "missionlab"`.
 pub const MISSIONLAB_PICKUP_RANGE: f64 = 1.0;
 
 /// `robots.fsa`: the built-in machine for a mission with `homes` homes

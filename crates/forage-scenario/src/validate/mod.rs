@@ -52,7 +52,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
     let top = top::check(c, &f, origin);
     let arena = arena::check(c, f.arena.as_ref());
     let physics = physics::check(c, f.physics.as_ref(), top.missionlab, &arena);
-    let motion = motion::check(c, f.motion.as_ref());
+    let motion = motion::check(c, f.motion.as_ref(), top.missionlab);
     let kinds = kinds::check(c, &f.kinds);
     let (rf, per_tile) = robots::count(c, f.robots);
     let (tiles, robot_count) = scale::check(c, f.scale.as_ref(), per_tile);

@@ -1,11 +1,16 @@
-//! `[motion]`: kinematics and the motor schemas' gains.
+//! `[motion]`: kinematics and the motor schemas' gains; `avoid_robots`'s
+//! default depends on `profile`.
 
 use super::checker::Checker;
 use crate::file::MotionFile;
 use forage_core::scenario::{defaults, Kinematics, MotionParams};
 
-pub(super) fn check(c: &mut Checker, m: Option<&MotionFile>) -> MotionParams {
-    let md = defaults::motion();
+pub(super) fn check(c: &mut Checker, m: Option<&MotionFile>, missionlab: bool) -> MotionParams {
+    let md = if missionlab {
+        defaults::motion_missionlab()
+    } else {
+        defaults::motion()
+    };
     match m {
         None => md,
         Some(m) => {

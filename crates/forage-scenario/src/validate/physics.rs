@@ -21,7 +21,10 @@ pub(super) fn check(c: &mut Checker, p: Option<&PhysicsFile>, missionlab: bool, 
                 base.contacts,
                 &[("solid", Contacts::Solid), ("none", Contacts::None)],
             );
-            let contacts = match (contacts, p.robot_collisions) {
+            // The profile's robots pass through each other whatever
+            // `contacts` says, unless the file asks for collisions.
+            let robot_collisions = p.robot_collisions.or(missionlab.then_some(false));
+            let contacts = match (contacts, robot_collisions) {
                 (_, None) => contacts,
                 (Contacts::Solid | Contacts::StaticOnly, Some(true)) => Contacts::Solid,
                 (Contacts::Solid | Contacts::StaticOnly, Some(false)) => Contacts::StaticOnly,

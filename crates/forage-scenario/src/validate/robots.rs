@@ -60,6 +60,9 @@ pub(super) fn body(c: &mut Checker, rf: &RobotsFile, missionlab: bool) -> (TeamK
     };
     let sensor_range = c.positive("robots.sensor_range", rf.sensor_range, sensor_default);
     let target_range = match rf.target_range {
+        // MissionLab's MoveTo range, or the sensor's if that is longer: a
+        // robot targets at least what it senses.
+        None if missionlab => Some(defaults::MISSIONLAB_TARGET_RANGE.max(sensor_range)),
         None => None,
         Some(t) => {
             let t = c.positive("robots.target_range", Some(t), sensor_range);
@@ -75,9 +78,10 @@ pub(super) fn body(c: &mut Checker, rf: &RobotsFile, missionlab: bool) -> (TeamK
             Some(t.max(sensor_range))
         }
     };
-    let pickup_range = rf
-        .pickup_range
-        .map(|p| c.positive("robots.pickup_range", Some(p), defaults::MISSIONLAB_PICKUP_RANGE));
+    let pickup_range = match rf.pickup_range {
+        Some(p) => Some(c.positive("robots.pickup_range", Some(p), defaults::MISSIONLAB_PICKUP_RANGE)),
+        None => missionlab.then_some(defaults::MISSIONLAB_PICKUP_RANGE),
+    };
     let field_of_view = match rf.field_of_view_deg {
         None => body_d.field_of_view,
         Some(d) if !c.finite("robots.field_of_view_deg", d) => body_d.field_of_view,

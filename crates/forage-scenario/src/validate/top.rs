@@ -11,8 +11,9 @@ pub(super) struct Top {
     pub(super) dt: f64,
     pub(super) max_time: f64,
     pub(super) mission: MissionMode,
-    /// `profile = "missionlab"`: the defaults of `[physics]` and
-    /// `robots.sensor_range` are MissionLab 7.0's.
+    /// `profile = "missionlab"`: the defaults of `[physics]`,
+    /// `motion.avoid_robots` and `robots.sensor_range`, `target_range` and
+    /// `pickup_range` are MissionLab 7.0's.
     pub(super) missionlab: bool,
 }
 
