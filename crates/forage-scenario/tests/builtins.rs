@@ -87,6 +87,11 @@ fn experiments_match_the_dissertation_tables() {
         ml.robots.body.sensor_range,
         forage_core::scenario::defaults::MISSIONLAB_SENSOR_RANGE
     );
+    assert_eq!(
+        (ml.robots.body.target_range, ml.robots.body.pickup_range),
+        (Some(1000.0), Some(1.0))
+    );
+    assert!(!ml.motion.avoid_robots);
     assert_eq!(get("example-events").events.len(), 4);
     assert!(get("example-obstacles").obstacles.len() >= 4);
     assert_eq!(get("example-custom-fsa").robots.fsa.name, "search-carry-drop");

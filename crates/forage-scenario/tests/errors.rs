@@ -163,7 +163,9 @@ fn missionlab_profile_sets_the_four_literal_fields_and_written_ones_win() {
     .unwrap_err()
     .to_string();
     assert!(
-        e.starts_with("p.toml:15:16: robots.target_range: must be at least robots.sensor_range (15 m), got 10.0"),
+        e.starts_with(
+            "p.toml:15:16: robots.target_range: must be at least robots.sensor_range (15 m), got 10.0"
+        ),
         "{e}"
     );
 

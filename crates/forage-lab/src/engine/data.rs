@@ -2,42 +2,71 @@
 //! a report.
 
 use super::results;
-use super::table::{read_table, Table};
+use super::table::{read_columns, read_table, Table};
 use crate::analysis::stats::Obs;
 use crate::LabError;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 
 /// Runs and robots of one results folder.
 pub struct Data {
     pub runs: Table,
-    pub robots: Table,
     /// key -> per-robot foraging times by robot id.
     pub robot_times: BTreeMap<String, Vec<(u64, f64)>>,
+    /// Row indices of `runs` by the values of a set of columns, one index
+    /// per set of filter columns, each built by the first select that
+    /// needs it: a report selects hundreds of cells from some 10^5 rows,
+    /// and a scan per select took seconds.
+    index: Mutex<BTreeMap<Vec<usize>, Arc<RowIndex>>>,
 }
+
+/// Values of some columns (in the filter's order) -> the rows holding
+/// them, in file order.
+type RowIndex = BTreeMap<Vec<String>, Vec<usize>>;
 
 impl Data {
     pub fn read(dir: &Path) -> Result<Data, LabError> {
-        let runs = read_table(&dir.join(results::RUNS))?
-            .ok_or_else(|| LabError::new(format!("{}: no runs.csv", dir.display())))?;
-        let robots = read_table(&dir.join(results::ROBOTS))?.unwrap_or_default();
+        // robots.csv is the largest file; only three of its columns are read.
+        let (runs, robots) = rayon::join(
+            || read_table(&dir.join(results::RUNS)),
+            || read_columns(&dir.join(results::ROBOTS), &["key", "robot", "foraging_time_s"]),
+        );
+        let runs = runs?.ok_or_else(|| LabError::new(format!("{}: no runs.csv", dir.display())))?;
+        Ok(Data::new(runs, robots?.unwrap_or_default()))
+    }
+
+    fn new(runs: Table, robots: Table) -> Data {
         let mut robot_times: BTreeMap<String, Vec<(u64, f64)>> = BTreeMap::new();
         if let (Some(k), Some(id), Some(t)) = (
             robots.col("key"),
             robots.col("robot"),
             robots.col("foraging_time_s"),
         ) {
-            for r in &robots.rows {
-                if let (Ok(i), Ok(x)) = (r[id].parse(), r[t].parse()) {
-                    robot_times.entry(r[k].clone()).or_default().push((i, x));
+            // A run's robots are consecutive rows: one map look-up per run.
+            let mut rows = robots.rows.iter().peekable();
+            while let Some(first) = rows.next() {
+                let key = &first[k];
+                let mut times = Vec::new();
+                let mut push = |r: &Vec<String>| {
+                    if let (Ok(i), Ok(x)) = (r[id].parse(), r[t].parse()) {
+                        times.push((i, x));
+                    }
+                };
+                push(first);
+                while let Some(r) = rows.next_if(|r| r[k] == *key) {
+                    push(r);
+                }
+                if !times.is_empty() {
+                    robot_times.entry(key.clone()).or_default().extend(times);
                 }
             }
         }
-        Ok(Data {
+        Data {
             runs,
-            robots,
             robot_times,
-        })
+            index: Mutex::new(BTreeMap::new()),
+        }
     }
 
     /// Rows whose columns equal the given values (and whose replicate is
@@ -47,24 +76,45 @@ impl Data {
     }
 
     /// Rows whose columns equal the given values (and whose replicate lies
-    /// in `reps` = (first, last), if given).
+    /// in `reps` = (first, last), if given), in file order.
     pub fn select_reps(&self, filter: &[(&str, &str)], reps: Option<(u64, u64)>) -> Vec<&Vec<String>> {
-        let cols: Vec<Option<usize>> = filter.iter().map(|(c, _)| self.runs.col(c)).collect();
-        let rep = self.runs.col("rep");
-        self.runs
-            .rows
+        let Some(cols) = filter
             .iter()
-            .filter(|r| {
-                filter
-                    .iter()
-                    .zip(&cols)
-                    .all(|((_, v), c)| c.is_some_and(|c| r[c] == *v))
-            })
+            .map(|(c, _)| self.runs.col(c))
+            .collect::<Option<Vec<usize>>>()
+        else {
+            return Vec::new();
+        };
+        let index = self.index_of(cols);
+        let values: Vec<String> = filter.iter().map(|(_, v)| v.to_string()).collect();
+        let Some(rows) = index.get(&values) else {
+            return Vec::new();
+        };
+        let rep = self.runs.col("rep");
+        rows.iter()
+            .map(|&i| &self.runs.rows[i])
             .filter(|r| match (reps, rep) {
                 (Some((lo, hi)), Some(c)) => r[c].parse::<u64>().is_ok_and(|x| (lo..=hi).contains(&x)),
                 _ => true,
             })
             .collect()
+    }
+
+    /// The index of `runs` by these columns, built on first use.
+    fn index_of(&self, cols: Vec<usize>) -> Arc<RowIndex> {
+        // A poisoned lock only means another select panicked; the map
+        // itself is whole (an index is inserted complete).
+        let mut all = self.index.lock().unwrap_or_else(|e| e.into_inner());
+        all.entry(cols)
+            .or_insert_with_key(|cols| {
+                let mut ix = RowIndex::new();
+                for (i, r) in self.runs.rows.iter().enumerate() {
+                    let key: Vec<String> = cols.iter().map(|&c| r[c].clone()).collect();
+                    ix.entry(key).or_default().push(i);
+                }
+                Arc::new(ix)
+            })
+            .clone()
     }
 
     /// The largest replicate number.

@@ -4,6 +4,7 @@
 use super::optimum::{resample_indices, Resample};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use std::collections::BTreeMap;
 
 /// A least-squares fit of G(N) = aN / (1 + b(N-1) + c(N-1)²): N robots
@@ -238,12 +239,16 @@ pub fn bootstrap_gn(
     };
     let fit = fit_gn(&points(None))?;
     let lens: Vec<usize> = groups.iter().map(|g| g.1.len()).collect();
+    // The resamples are drawn in order from one stream, then refitted in
+    // parallel and collected in that order: the same interval on any
+    // number of threads.
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut opts: Vec<f64> = (0..resamples)
-        .filter_map(|_| {
-            let idx = resample_indices(&lens, how, &mut rng);
-            fit_gn_at(&points(Some(&idx)), Precision::Coarse).map(|f| f.n_opt)
-        })
+    let draws: Vec<Vec<Vec<usize>>> = (0..resamples)
+        .map(|_| resample_indices(&lens, how, &mut rng))
+        .collect();
+    let mut opts: Vec<f64> = draws
+        .par_iter()
+        .filter_map(|idx| fit_gn_at(&points(Some(idx)), Precision::Coarse).map(|f| f.n_opt))
         .collect();
     opts.sort_by(f64::total_cmp);
     let q = |p: f64| {

@@ -62,8 +62,26 @@ pub fn read_table(path: &Path) -> Result<Option<Table>, LabError> {
     Ok(Some(parse_table(&bytes)))
 }
 
+/// Reads only the named columns of a CSV file (those it has, in the
+/// order named) with [`read_table`]'s rules for damaged records: far less
+/// to hold for a large file of which a report needs a few columns.
+/// `Ok(None)` when it does not exist.
+pub fn read_columns(path: &Path, names: &[&str]) -> Result<Option<Table>, LabError> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(LabError::io(path, e)),
+    };
+    Ok(Some(parse_columns(&bytes, Some(names))))
+}
+
 /// A CSV file's bytes as a [`Table`] (see [`read_table`]).
 pub fn parse_table(bytes: &[u8]) -> Table {
+    parse_columns(bytes, None)
+}
+
+/// [`parse_table`], keeping only the columns `names` (all: None).
+fn parse_columns(bytes: &[u8], names: Option<&[&str]>) -> Table {
     let end = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     let mut rd = csv::ReaderBuilder::new()
         .has_headers(false)
@@ -72,6 +90,9 @@ pub fn parse_table(bytes: &[u8]) -> Table {
     let mut t = Table::default();
     let mut rec = csv::ByteRecord::new();
     let mut first = true;
+    // The file's header, and which of its columns are kept.
+    let mut width = 0;
+    let mut keep: Vec<usize> = Vec::new();
     loop {
         let line = rd.position().line();
         match rd.read_byte_record(&mut rec) {
@@ -83,13 +104,23 @@ pub fn parse_table(bytes: &[u8]) -> Table {
                 break;
             }
         }
-        let fields: Option<Vec<String>> = rec
-            .iter()
-            .map(|f| std::str::from_utf8(f).ok().map(str::to_string))
-            .collect();
-        match fields {
-            Some(fields) if first => t.header = fields,
-            Some(fields) if fields.len() == t.header.len() => t.rows.push(fields),
+        let utf8 = rec.iter().all(|f| std::str::from_utf8(f).is_ok());
+        let field = |j: usize| String::from_utf8_lossy(&rec[j]).into_owned();
+        match () {
+            _ if !utf8 => t.damaged.push(line),
+            _ if first => {
+                let header: Vec<String> = (0..rec.len()).map(field).collect();
+                width = header.len();
+                keep = match names {
+                    None => (0..width).collect(),
+                    Some(names) => names
+                        .iter()
+                        .filter_map(|n| header.iter().position(|h| h == n))
+                        .collect(),
+                };
+                t.header = keep.iter().map(|&j| header[j].clone()).collect();
+            }
+            _ if rec.len() == width => t.rows.push(keep.iter().map(|&j| field(j)).collect()),
             _ => t.damaged.push(line),
         }
         first = false;

@@ -371,9 +371,9 @@ pub fn analyse(dir: &Path) -> Result<Report, LabError> {
     // Steps: reading, fidelity, then per seed set the E1-E4 tests and one
     // E5 step per cell.
     let bar = crate::engine::exec::analysis_bar(2 + 2 * (1 + cells(false).len()), "analysing");
-    let data = Data::read(dir)?;
+    let (data, manifest) = rayon::join(|| Data::read(dir), || Manifest::read(dir).ok());
+    let data = data?;
     bar.inc(1);
-    let manifest = Manifest::read(dir).ok();
     let max_of = |e5: bool| {
         let (Some(rep), Some(ex)) = (data.runs.col("rep"), data.runs.col("experiment")) else {
             return 0;
