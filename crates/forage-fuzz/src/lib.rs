@@ -57,6 +57,7 @@ pub fn fuzz_limits() -> Limits {
     Limits {
         side: 20_000.0,
         robots: 2_000.0,
+        robots_per_start: 2_000.0,
         pucks: 20_000.0,
         homes: 2_000.0,
         obstacles: 200.0,

@@ -59,7 +59,8 @@ pub struct Diagnostic {
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         use forage_core::text::escape;
-        let (file, message) = (escape(&self.file), escape(&self.message));
+        let clipped = clip(&self.message);
+        let (file, message) = (escape(&self.file), escape(&clipped));
         if self.field.is_empty() {
             write!(f, "{file}:{}:{}: {message}", self.line, self.column)
         } else {
@@ -72,6 +73,31 @@ impl fmt::Display for Diagnostic {
             )
         }
     }
+}
+
+/// The longest word (a run without spaces) a message shows whole.
+pub const MAX_WORD: usize = 80;
+
+/// `text` with every word longer than [`MAX_WORD`] characters cut to its
+/// start and end and its length: a value echoed from the input (a
+/// 100,000-digit `--set`, a pasted blob) costs a line, not a megabyte.
+pub fn clip(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.len() <= MAX_WORD || !text.split(' ').any(|w| w.chars().count() > MAX_WORD) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let words: Vec<String> = text
+        .split(' ')
+        .map(|w| {
+            let n = w.chars().count();
+            if n <= MAX_WORD {
+                return w.to_string();
+            }
+            let head: String = w.chars().take(24).collect();
+            let tail: String = w.chars().skip(n - 8).collect();
+            format!("{head}...{tail} ({} characters)", limits::num(n as f64))
+        })
+        .collect();
+    std::borrow::Cow::Owned(words.join(" "))
 }
 
 /// Every problem found in one scenario, in file order.

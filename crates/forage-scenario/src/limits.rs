@@ -40,6 +40,11 @@ pub struct Limits {
     pub side: f64,
     /// Robots at the start plus every robot events add.
     pub robots: f64,
+    /// Robots placed around one point: a tile's share of the team (each
+    /// tile has its own start point), or one `add_robots` event. They are
+    /// placed ring by ring without overlap, at a cost that grows with the
+    /// square of their number (10,000 take seconds).
+    pub robots_per_start: f64,
     /// Pucks at the start (all tiles) plus every puck events add.
     pub pucks: f64,
     /// Homes, all tiles.
@@ -61,6 +66,7 @@ impl Limits {
     pub const DEFAULT: Limits = Limits {
         side: 100_000.0,
         robots: 1_000_000.0,
+        robots_per_start: 10_000.0,
         pucks: 5_000_000.0,
         homes: 1_000_000.0,
         obstacles: 10_000.0,
@@ -75,6 +81,7 @@ impl Limits {
     pub const HARD: Limits = Limits {
         side: 1.0e9,
         robots: 10_000_000.0,
+        robots_per_start: 10_000_000.0,
         pucks: 100_000_000.0,
         homes: 10_000_000.0,
         obstacles: 1_000_000.0,
@@ -106,6 +113,10 @@ pub struct Cost {
     pub tile_width: f64,
     pub tile_height: f64,
     pub robots: f64,
+    /// The most robots placed around one point, and where that is asked
+    /// for: `None` for the team, `Some(i)` for event `i` of the scenario's
+    /// events in firing order.
+    pub robots_per_start: (f64, Option<usize>),
     pub pucks: f64,
     pub homes: f64,
     pub obstacles: f64,
@@ -136,12 +147,21 @@ impl Cost {
         let height = sc.arena.height * sc.tiles.y as f64;
         let group_pucks: f64 = sc.pucks.iter().map(|g| placed(&g.placement)).sum();
         let mut robots = sc.robots.count as f64;
+        // The team is dealt to the tiles' start points in equal blocks.
+        let mut per_start = ((sc.robots.count as f64) / tiles).ceil();
+        let mut per_start_at = None;
         let mut pucks = group_pucks * tiles;
         let mut obstacles = sc.obstacles.len() as f64 * tiles;
-        for e in &sc.events {
+        for (i, e) in sc.events.iter().enumerate() {
             match &e.change {
                 Change::AddPucks(g) => pucks += placed(&g.placement),
-                Change::AddRobots { count, .. } => robots += *count as f64,
+                Change::AddRobots { count, .. } => {
+                    robots += *count as f64;
+                    if *count as f64 > per_start {
+                        per_start = *count as f64;
+                        per_start_at = Some(i);
+                    }
+                }
                 Change::AddObstacle(_) => obstacles += 1.0,
                 // A step change re-draws pucks' kinds: no new pucks.
                 Change::FailRobot { .. } | Change::SetKindFractions { .. } => {}
@@ -161,6 +181,7 @@ impl Cost {
             tile_width: sc.arena.width,
             tile_height: sc.arena.height,
             robots,
+            robots_per_start: (per_start, per_start_at),
             pucks,
             homes,
             obstacles,
@@ -245,6 +266,40 @@ impl Cost {
                     ),
                 ));
             }
+        }
+        let (per_start, at) = self.robots_per_start;
+        if per_start > limits.robots_per_start && self.robots <= limits.robots {
+            let (path, what) = match at {
+                None if tiled => (
+                    "scale".to_string(),
+                    "robots per tile start around its start point",
+                ),
+                None => (
+                    "robots.count".to_string(),
+                    "robots start around one point (arena.start)",
+                ),
+                Some(i) => (
+                    "events".to_string(),
+                    if i == 0 {
+                        "robots join at one point in the first add_robots event to fire"
+                    } else {
+                        "robots join at one point in one add_robots event"
+                    },
+                ),
+            };
+            out.push((
+                path,
+                format!(
+                    "{} {what}, above the limit of {}: placing robots without overlap around one point takes time that grows with the square of their number; spread them over tiles ([scale]) or several events, {}",
+                    num(per_start),
+                    num(limits.robots_per_start),
+                    if hard || per_start > Limits::HARD.robots_per_start {
+                        "this limit cannot be lifted".to_string()
+                    } else {
+                        "or pass --allow-large".to_string()
+                    }
+                ),
+            ));
         }
         if self.steps > limits.steps {
             out.push((

@@ -1,6 +1,6 @@
 //! `[arena]`: the arena's size and the start point (the home base).
 
-use super::checker::{pt, Checker, Ctx};
+use super::checker::{pt, Checker, Ctx, Short};
 use super::obstacles::obstacle_name;
 use crate::file::ArenaFile;
 use forage_core::geom::Obstacle;
@@ -26,11 +26,12 @@ pub(super) fn check_start(c: &mut Checker, ctx: &Ctx, obstacles: &[(usize, Obsta
         c.err(
             "arena.start",
             format!(
-                "start point {} must be inside the {} with room for a robot (radius {r}): x in [{r}, {}], y in [{r}, {}]",
+                "start point {0} must be inside the {1} with room for a robot (radius {2}): x in [{2}, {3}], y in [{2}, {4}]",
                 pt(start),
                 ctx.size(),
-                width - r,
-                height - r
+                Short(r),
+                Short(width - r),
+                Short(height - r)
             ),
         );
     }

@@ -1,11 +1,10 @@
 //! `[[events]]`: timed changes, checked in the order they fire (by `at`,
 //! stably), so that `fail_robot` can name robots added by earlier events.
 
-use super::checker::{pt, Checker, Ctx};
-use super::obstacles::obstacle;
+use super::checker::{pt, Checker, Ctx, Short};
+use super::obstacles::{obstacle, Placed};
 use super::pucks::puck_group;
 use crate::file::EventFile;
-use forage_core::geom::Obstacle;
 use forage_core::id::RobotId;
 use forage_core::mission::change::rules;
 use forage_core::scenario::{defaults, Change, Event, HomeSpec};
@@ -18,7 +17,7 @@ pub(super) fn check(
     max_time: f64,
     robot_count: usize,
     ctx: &Ctx,
-    obstacles: &[(usize, Obstacle)],
+    obstacles: &Placed,
     homes: &[HomeSpec],
 ) -> Vec<Event> {
     let mut order: Vec<(f64, usize)> = Vec::new();
@@ -34,7 +33,10 @@ pub(super) fn check(
             Some(t) if t < 0.0 || t > max_time => {
                 c.err(
                     format!("{p}.at"),
-                    format!("must be between 0 and max_time ({max_time} s), got {t:?}"),
+                    format!(
+                        "must be between 0 and max_time ({} s), got {t:?}",
+                        Short(max_time)
+                    ),
                 );
                 None
             }

@@ -1,10 +1,11 @@
 //! `[[homes]]`: discs or rectangles inside the arena, clear of obstacles and
 //! of each other, and the kinds each accepts.
 
-use super::checker::{pt, rect, Checker, Ctx};
-use super::obstacles::obstacle_name;
+use super::checker::{pt, rect, Checker, Ctx, Short};
+use super::near::BoxGrid;
+use super::obstacles::{obstacle_name, Placed};
 use crate::file::{Accepts, HomeFile};
-use forage_core::geom::{Obstacle, Region, Vec2};
+use forage_core::geom::{Region, Vec2};
 use forage_core::mission::change::rules;
 use forage_core::scenario::{defaults, HomeSpec};
 
@@ -12,7 +13,7 @@ pub(super) fn check(
     c: &mut Checker,
     homes_file: &[HomeFile],
     ctx: &Ctx,
-    obstacles: &[(usize, Obstacle)],
+    obstacles: &Placed,
 ) -> Vec<HomeSpec> {
     if homes_file.is_empty() {
         c.err(
@@ -22,6 +23,8 @@ pub(super) fn check(
     }
     let mut homes: Vec<HomeSpec> = Vec::new();
     let mut home_ok: Vec<bool> = Vec::new();
+    // The names so far: one look-up per home, not a scan.
+    let mut names: std::collections::HashSet<String> = std::collections::HashSet::new();
     for (i, h) in homes_file.iter().enumerate() {
         let p = format!("homes[{i}]");
         let name = match &h.name {
@@ -35,40 +38,13 @@ pub(super) fn check(
             Some(n) => n.clone(),
             None => defaults::home_name(i),
         };
-        if homes.iter().any(|o| o.name == name) {
+        if !names.insert(name.clone()) {
             c.err(
                 format!("{p}.name"),
                 format!("home `{name}` is defined twice; home names must be unique"),
             );
         }
         let (region, ok) = home_region(c, &p, h, &name, ctx, obstacles);
-        if ok {
-            for (j, o) in homes.iter().enumerate() {
-                if !home_ok[j] || !o.region.overlaps(&region) {
-                    continue;
-                }
-                let at = match h.rect {
-                    Some(_) => format!("{p}.rect"),
-                    None => format!("{p}.position"),
-                };
-                let msg = match (o.region, region) {
-                    (
-                        Region::Disc { centre: oc, radius: or },
-                        Region::Disc { centre, radius },
-                    ) => format!(
-                        "home `{name}` overlaps home `{}` (homes[{j}]): centres {:.3} m apart, radii sum {} m; move them apart or make them smaller",
-                        o.name,
-                        oc.dist(centre),
-                        or + radius
-                    ),
-                    _ => format!(
-                        "home `{name}` overlaps home `{}` (homes[{j}]); move them apart or make them smaller",
-                        o.name
-                    ),
-                };
-                c.err(at, msg);
-            }
-        }
         let accepts = match &h.accepts {
             None => None,
             Some(Accepts::One(s)) if s == "all" => None,
@@ -110,7 +86,126 @@ pub(super) fn check(
         });
         home_ok.push(ok);
     }
+    overlaps(c, homes_file, &homes, &home_ok);
     homes
+}
+
+/// Every pair of sound homes that overlap, reported at the later one, the
+/// pairs found through a grid of the homes' bounds ([`pairs`]).
+fn overlaps(c: &mut Checker, homes_file: &[HomeFile], homes: &[HomeSpec], home_ok: &[bool]) {
+    // The field's path, made once per home (a home may overlap thousands).
+    let mut at = (usize::MAX, String::new());
+    pairs(homes, home_ok, |i, j| {
+        let (h, o) = (&homes[i], &homes[j]);
+        if at.0 != i {
+            at = (
+                i,
+                match homes_file[i].rect {
+                    Some(_) => format!("homes[{i}].rect"),
+                    None => format!("homes[{i}].position"),
+                },
+            );
+        }
+        c.err_with(&at.1, || match (o.region, h.region) {
+            (Region::Disc { centre: oc, radius: or }, Region::Disc { centre, radius }) => format!(
+                "home `{}` overlaps home `{}` (homes[{j}]): centres {:.3} m apart, radii sum {:?} m; move them apart or make them smaller",
+                h.name,
+                o.name,
+                oc.dist(centre),
+                or + radius
+            ),
+            _ => format!(
+                "home `{}` overlaps home `{}` (homes[{j}]); move them apart or make them smaller",
+                h.name, o.name
+            ),
+        });
+    });
+}
+
+/// Calls `f(i, j)` for each pair j < i of sound homes that overlap, by i
+/// then j: what comparing every pair finds, comparing only the homes whose
+/// bounds meet.
+pub(super) fn pairs(homes: &[HomeSpec], ok: &[bool], mut f: impl FnMut(usize, usize)) {
+    let sound = |i: usize| ok.get(i).copied().unwrap_or(false);
+    let bounds = homes
+        .iter()
+        .enumerate()
+        .map(|(i, h)| {
+            if sound(i) {
+                h.region.bounds()
+            } else {
+                // Never met: a home already reported is not compared.
+                forage_core::geom::Rect {
+                    min: Vec2::new(f64::NAN, f64::NAN),
+                    max: Vec2::new(f64::NAN, f64::NAN),
+                }
+            }
+        })
+        .collect();
+    let grid = BoxGrid::new(bounds);
+    let mut near = Vec::new();
+    for (i, h) in homes.iter().enumerate() {
+        if !sound(i) {
+            continue;
+        }
+        grid.meeting(&h.region.bounds(), &mut near);
+        for &j in near.iter().take_while(|&&j| j < i) {
+            if homes[j].region.overlaps(&h.region) {
+                f(i, j);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pairs;
+    use forage_core::geom::{Rect, Region, Vec2};
+    use forage_core::scenario::HomeSpec;
+    use proptest::prelude::*;
+
+    fn region() -> impl Strategy<Value = Region> {
+        let c = (0i32..30).prop_map(|v| v as f64 * 0.5);
+        let size = (1i32..8).prop_map(|v| v as f64 * 0.25);
+        prop_oneof![
+            (c.clone(), c.clone(), size.clone()).prop_map(|(x, y, r)| Region::Disc {
+                centre: Vec2::new(x, y),
+                radius: r
+            }),
+            (c.clone(), c, size.clone(), size).prop_map(|(x, y, w, h)| Region::Rect {
+                rect: Rect {
+                    min: Vec2::new(x, y),
+                    max: Vec2::new(x + w, y + h)
+                }
+            }),
+        ]
+    }
+
+    proptest! {
+        /// The grid's pairs are every pair's: the same pairs in the same order.
+        #[test]
+        fn overlapping_homes_are_found_as_comparing_every_pair_finds_them(
+            regions in proptest::collection::vec(region(), 0..50),
+            ok in proptest::collection::vec(proptest::bool::weighted(0.9), 50),
+        ) {
+            let homes: Vec<HomeSpec> = regions
+                .into_iter()
+                .enumerate()
+                .map(|(i, region)| HomeSpec { name: format!("h{i}"), region, accepts: None })
+                .collect();
+            let mut got = Vec::new();
+            pairs(&homes, &ok, |i, j| got.push((i, j)));
+            let mut want = Vec::new();
+            for i in 0..homes.len() {
+                for j in 0..i {
+                    if ok[i] && ok[j] && homes[j].region.overlaps(&homes[i].region) {
+                        want.push((i, j));
+                    }
+                }
+            }
+            prop_assert_eq!(got, want);
+        }
+    }
 }
 
 /// A home's area: `position` (+ `radius`) for a disc, or `rect` for a
@@ -122,7 +217,7 @@ fn home_region(
     h: &HomeFile,
     name: &str,
     ctx: &Ctx,
-    obstacles: &[(usize, Obstacle)],
+    obstacles: &Placed,
 ) -> (Region, bool) {
     let nowhere = Region::Disc {
         centre: Vec2::ZERO,
@@ -196,11 +291,12 @@ fn home_region(
                 c.err(
                     format!("{p}.position"),
                     format!(
-                        "home `{name}` at {} with radius {hr} does not lie inside the {}; its centre must be in [{hr}, {}] x [{hr}, {}]",
+                        "home `{name}` at {} with radius {} does not lie inside the {}; its centre must be in [{1}, {}] x [{1}, {}]",
                         pt(pos),
+                        Short(hr),
                         ctx.size(),
-                        width - hr,
-                        height - hr
+                        Short(width - hr),
+                        Short(height - hr)
                     ),
                 );
                 return (region, false);
@@ -208,7 +304,7 @@ fn home_region(
             (region, format!("{p}.position"))
         }
     };
-    for (oi, o) in obstacles {
+    for (oi, o) in obstacles.meeting(&region.bounds()) {
         if rules::covers_home(o, &region) {
             c.err(&at, format!("home `{name}` overlaps {}", obstacle_name(*oi, o)));
         }

@@ -16,6 +16,7 @@ mod fsa;
 mod homes;
 mod kinds;
 mod motion;
+mod near;
 mod obstacles;
 mod output;
 mod physics;
@@ -24,9 +25,10 @@ mod robots;
 mod scale;
 mod top;
 
-pub use checker::{Checker, MAX_COUNT};
+pub use checker::{pattern, Checker, Short, MAX_COUNT, MAX_PER_FIELD, MAX_SHOWN};
 /// The kinds' default colours (kept here for the viewer's tests).
 pub use forage_core::scenario::defaults::PALETTE;
+pub use kinds::MAX_KINDS;
 
 use crate::file::ScenarioFile;
 use crate::limits::{Cost, Limits};
@@ -41,10 +43,10 @@ pub fn build(f: ScenarioFile, origin: &str) -> Result<Scenario, Vec<(String, Str
 pub fn build_with(f: ScenarioFile, origin: &str, limits: &Limits) -> Result<Scenario, Vec<(String, String)>> {
     let mut c = Checker::default();
     let s = build_inner(&mut c, f, origin, limits);
-    if c.errs.is_empty() {
+    if c.is_clean() {
         Ok(s)
     } else {
-        Err(c.errs)
+        Err(c.finish())
     }
 }
 
@@ -61,12 +63,18 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
     let ctx = Ctx {
         arena: arena.clone(),
         kind_names: kinds.iter().map(|k| k.name.clone()).collect(),
+        kind_index: kinds
+            .iter()
+            .enumerate()
+            .rev()
+            .map(|(i, k)| (k.name.clone(), i))
+            .collect(),
         capacity: body.capacity,
         robot_radius: body.radius,
         wall_keep: body.radius + motion.safety_margin,
     };
     let obstacles = obstacles::check(c, &f.obstacles, &ctx);
-    arena::check_start(c, &ctx, &obstacles);
+    arena::check_start(c, &ctx, &obstacles.list);
     let homes = homes::check(c, &f.homes, &ctx, &obstacles);
     kinds::check_accepted(c, &kinds, &homes);
     let pucks = pucks::check(c, &f.pucks, &f.events, &ctx, &obstacles, &homes);
@@ -87,7 +95,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
         motion,
         kinds,
         homes,
-        obstacles: obstacles.into_iter().map(|(_, o)| o).collect(),
+        obstacles: obstacles.list.into_iter().map(|(_, o)| o).collect(),
         pucks,
         robots: Team {
             count: robot_count,
@@ -110,7 +118,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
 /// [`crate::limits`]). Only a scenario with no other problem is costed: a
 /// field already reported has a default standing in for it.
 fn size_limits(c: &mut Checker, sc: &Scenario, limits: &Limits) {
-    if !c.errs.is_empty() {
+    if !c.is_clean() {
         return;
     }
     for (path, msg) in Cost::of(sc).check(limits, sc.tiles.count() > 1) {

@@ -1,6 +1,6 @@
 //! `[motion]`: kinematics and the motor schemas' gains.
 
-use super::checker::Checker;
+use super::checker::{Checker, Short};
 use crate::file::MotionFile;
 use forage_core::scenario::{defaults, Kinematics, MotionParams};
 
@@ -47,7 +47,11 @@ pub(super) fn check(c: &mut Checker, m: Option<&MotionFile>) -> MotionParams {
                 };
                 c.err(
                     at,
-                    format!("safety_margin ({safety_margin}) must be less than sphere_of_influence ({sphere_of_influence})"),
+                    format!(
+                        "safety_margin ({}) must be less than sphere_of_influence ({})",
+                        Short(safety_margin),
+                        Short(sphere_of_influence)
+                    ),
                 );
             }
             let wander_gain = c.non_negative("motion.wander_gain", m.wander_gain, md.wander_gain);

@@ -1,20 +1,49 @@
 //! `[[obstacles]]`: circles and rectangles inside the arena (also the
 //! `add_obstacle` of an event).
 
-use super::checker::{pt, rect, Checker, Ctx};
+use super::checker::{pt, rect, Checker, Ctx, Short};
+use super::near::BoxGrid;
 use crate::file::ObstacleFile;
-use forage_core::geom::Obstacle;
+use forage_core::geom::{Obstacle, Rect};
 use forage_core::mission::change::rules::{self, Broken};
+use std::cell::RefCell;
+
+/// The sound obstacles, with their index in the file, and a grid of their
+/// bounds, so what must stay clear of them (homes, pucks) is compared only
+/// with the ones nearby.
+pub(super) struct Placed {
+    pub(super) list: Vec<(usize, Obstacle)>,
+    grid: BoxGrid,
+    found: RefCell<Vec<usize>>,
+}
+
+impl Placed {
+    pub(super) fn new(list: Vec<(usize, Obstacle)>) -> Placed {
+        let grid = BoxGrid::new(list.iter().map(|(_, o)| o.bounds()).collect());
+        Placed {
+            list,
+            grid,
+            found: RefCell::new(Vec::new()),
+        }
+    }
+
+    /// The obstacles whose bounds meet `r`, in file order.
+    pub(super) fn meeting(&self, r: &Rect) -> Vec<&(usize, Obstacle)> {
+        let mut found = self.found.borrow_mut();
+        self.grid.meeting(r, &mut found);
+        found.iter().map(|&k| &self.list[k]).collect()
+    }
+}
 
 /// The obstacles that are sound, with their index in the file.
-pub(super) fn check(c: &mut Checker, obstacles: &[ObstacleFile], ctx: &Ctx) -> Vec<(usize, Obstacle)> {
+pub(super) fn check(c: &mut Checker, obstacles: &[ObstacleFile], ctx: &Ctx) -> Placed {
     let mut out = Vec::new();
     for (i, o) in obstacles.iter().enumerate() {
         if let Some(o) = obstacle(c, &format!("obstacles[{i}]"), o, ctx) {
             out.push((i, o));
         }
     }
-    out
+    Placed::new(out)
 }
 
 pub(super) fn obstacle(c: &mut Checker, p: &str, o: &ObstacleFile, ctx: &Ctx) -> Option<Obstacle> {
@@ -43,7 +72,7 @@ pub(super) fn obstacle(c: &mut Checker, p: &str, o: &ObstacleFile, ctx: &Ctx) ->
                     format!(
                         "circle at {} with radius {} does not lie inside the {}",
                         pt(centre),
-                        ci.radius,
+                        Short(ci.radius),
                         ctx.size()
                     ),
                 ),

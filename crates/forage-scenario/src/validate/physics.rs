@@ -2,7 +2,7 @@
 //! reach, wall clearance, occlusion and the home base's radius; the
 //! defaults depend on `profile`.
 
-use super::checker::Checker;
+use super::checker::{Checker, Short};
 use crate::file::PhysicsFile;
 use forage_core::scenario::{defaults, Arena, Contacts, NearTest, Physics};
 
@@ -53,7 +53,7 @@ pub(super) fn check(c: &mut Checker, p: Option<&PhysicsFile>, missionlab: bool, 
                     "physics.wall_clearance",
                     format!(
                         "must be less than half the arena's smaller side ({} m), got {wall_clearance:?}",
-                        arena.width.min(arena.height) / 2.0
+                        Short(arena.width.min(arena.height) / 2.0)
                     ),
                 );
             }

@@ -1,10 +1,10 @@
 //! `[[pucks]]`: groups of pucks, at fixed positions or placed at random in
 //! a region (also the `add_pucks` of an event).
 
-use super::checker::{list, pt, rect, Checker, Ctx};
-use super::obstacles::obstacle_name;
+use super::checker::{list, pt, rect, Checker, Ctx, Short};
+use super::obstacles::{obstacle_name, Placed};
 use crate::file::{EventFile, PuckFile, RectFile, RegionFile};
-use forage_core::geom::{Obstacle, Rect, Region, Vec2};
+use forage_core::geom::{Rect, Region, Vec2};
 use forage_core::id::KindId;
 use forage_core::mission::change::rules;
 use forage_core::scenario::{defaults, HomeSpec, Placement, PuckGroup, Shape};
@@ -15,7 +15,7 @@ pub(super) fn check(
     groups: &[PuckFile],
     events: &[EventFile],
     ctx: &Ctx,
-    obstacles: &[(usize, Obstacle)],
+    obstacles: &Placed,
     homes: &[HomeSpec],
 ) -> Vec<PuckGroup> {
     let mut pucks = Vec::new();
@@ -39,7 +39,7 @@ pub(super) fn puck_group(
     p: &str,
     g: &PuckFile,
     ctx: &Ctx,
-    obstacles: &[(usize, Obstacle)],
+    obstacles: &Placed,
     homes: &[HomeSpec],
 ) -> Option<PuckGroup> {
     let mut ok = true;
@@ -108,20 +108,24 @@ pub(super) fn puck_group(
                     c.err(
                         &jp,
                         format!(
-                            "puck at {} is outside the {}; with radius {radius} its centre must be in [{radius}, {}] x [{radius}, {}]",
+                            "puck at {} is outside the {}; with radius {} its centre must be in [{2}, {}] x [{2}, {}]",
                             pt(v),
                             ctx.size(),
-                            ctx.arena.width - radius,
-                            ctx.arena.height - radius
+                            Short(radius),
+                            Short(ctx.arena.width - radius),
+                            Short(ctx.arena.height - radius)
                         ),
                     );
                 }
-                for (oi, o) in obstacles {
+                let reach = Rect {
+                    min: v - Vec2::new(radius, radius),
+                    max: v + Vec2::new(radius, radius),
+                };
+                for (oi, o) in obstacles.meeting(&reach) {
                     if rules::overlaps(o, v, radius) {
-                        c.err(
-                            &jp,
-                            format!("puck at {} overlaps {}", pt(v), obstacle_name(*oi, o)),
-                        );
+                        c.err_with(&jp, || {
+                            format!("puck at {} overlaps {}", pt(v), obstacle_name(*oi, o))
+                        });
                     }
                 }
                 at.push(v);
@@ -152,9 +156,10 @@ pub(super) fn puck_group(
                         c.err(
                             at,
                             format!(
-                                "an edge margin of {m} m leaves no room in the {}; use a margin below {} m or give a `region`",
+                                "an edge margin of {} m leaves no room in the {}; use a margin below {} m or give a `region`",
+                                Short(m),
                                 ctx.size(),
-                                ctx.arena.width.min(ctx.arena.height) / 2.0
+                                Short(ctx.arena.width.min(ctx.arena.height) / 2.0)
                             ),
                         );
                         None

@@ -1,7 +1,7 @@
 //! `[robots]`: how many, the team, the body; the controller (`robots.fsa`,
 //! `robots.stop_rule`) is checked in [`super::fsa`].
 
-use super::checker::Checker;
+use super::checker::{Checker, Short};
 use crate::file::{RobotsFile, StrOrNum};
 use forage_core::scenario::{defaults, KindSpec, RobotBody, Switch, TeamKind};
 
@@ -67,7 +67,8 @@ pub(super) fn body(c: &mut Checker, rf: &RobotsFile, missionlab: bool) -> (TeamK
                 c.err(
                     "robots.target_range",
                     format!(
-                        "must be at least robots.sensor_range ({sensor_range} m), got {t:?}: a robot would detect pucks MoveToObject cannot head for; leave it out to target what the robot senses, or use e.g. {} (MissionLab's MoveTo)",
+                        "must be at least robots.sensor_range ({} m), got {t:?}: a robot would detect pucks MoveToObject cannot head for; leave it out to target what the robot senses, or use e.g. {} (MissionLab's MoveTo)",
+                        Short(sensor_range),
                         defaults::MISSIONLAB_TARGET_RANGE
                     ),
                 );

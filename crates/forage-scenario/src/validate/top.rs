@@ -1,6 +1,6 @@
 //! The top level: `name`, `seed`, `dt`, `max_time`, `mission`, `profile`.
 
-use super::checker::Checker;
+use super::checker::{Checker, Short};
 use crate::file::ScenarioFile;
 use forage_core::scenario::{defaults, MissionMode};
 
@@ -44,7 +44,7 @@ pub(super) fn check(c: &mut Checker, f: &ScenarioFile, origin: &str) -> Top {
     if f.dt.is_some() && dt > max_time {
         c.err(
             "dt",
-            format!("must not exceed max_time ({max_time} s), got {dt:?}"),
+            format!("must not exceed max_time ({} s), got {dt:?}", Short(max_time)),
         );
     }
     let mission = c.choice(

@@ -62,7 +62,7 @@ impl Loaded {
 /// A diagnostic, prefixed by the `--set` that touches its field if any.
 fn named_set(sets: &[(String, String)], d: &forage_scenario::Diagnostic) -> String {
     match sets.iter().rev().find(|(_, path)| touches(&d.field, path)) {
-        Some((arg, _)) => format!("--set {arg}: {d}"),
+        Some((arg, _)) => format!("--set {}: {d}", forage_scenario::clip(arg)),
         None => d.to_string(),
     }
 }
@@ -109,8 +109,10 @@ pub fn load_with_sets(name_or_path: &str, sets: &[String]) -> Result<Loaded, Fai
 }
 
 /// Splits `FIELD=VALUE` and reads VALUE as TOML.
-fn parse_set(arg: &str) -> Result<(String, toml::Value), Failure> {
-    let Some((path, value)) = arg.split_once('=') else {
+fn parse_set(full: &str) -> Result<(String, toml::Value), Failure> {
+    // Messages echo the argument clipped: a 100,000-digit value is one line.
+    let arg = &*forage_scenario::clip(full);
+    let Some((path, value)) = full.split_once('=') else {
         return Err(Failure::input(format!(
             "--set {arg}: expected FIELD=VALUE, e.g. --set robots.count=8"
         )));
@@ -118,7 +120,8 @@ fn parse_set(arg: &str) -> Result<(String, toml::Value), Failure> {
     let path = path.trim();
     if forage_scenario::overrides::parse_path(path).is_none() {
         return Err(Failure::input(format!(
-            "--set {arg}: `{path}` is not a field path (write e.g. `robots.count` or `pucks[0].count`)"
+            "--set {arg}: `{}` is not a field path (write e.g. `robots.count` or `pucks[0].count`)",
+            forage_scenario::clip(path)
         )));
     }
     let value = value.trim();
@@ -137,7 +140,8 @@ fn parse_set(arg: &str) -> Result<(String, toml::Value), Failure> {
         }
         None => {
             return Err(Failure::input(format!(
-                "--set {arg}: `{value}` is not a TOML value (write e.g. 8, 900.0, \"none\" or [1, 2])"
+                "--set {arg}: `{}` is not a TOML value (write e.g. 8, 900.0, \"none\" or [1, 2])",
+                forage_scenario::clip(value)
             )))
         }
     };
