@@ -18,7 +18,7 @@
     robotEdge: "#263238", legendRingFill: "#8f969e", ringDash: [0.7, 0.45],
     gridStep: 5, maxGridLines: 100, trailSeconds: 15, ring: 0.28, select: "#f2b441",
   };
-  const VERSION = 2, OLDEST_VERSION = 1;
+  const VERSION = 3, OLDEST_VERSION = 1;
   const MAGIC = "FORAGERP";
   const td = new TextDecoder();
 

@@ -367,8 +367,22 @@ fn a_changed_byte_fails_its_records_checksum() {
     assert!(e.contains("the end record fails its checksum"), "{e}");
 }
 
-/// The file with its header JSON edited by `edit`.
+/// The file with its header JSON edited by `edit`, its end record's
+/// `header_crc` made to match (the damage a checksum cannot see: a header
+/// written wrong, not changed after).
 fn with_header(bytes: &[u8], edit: impl Fn(&mut serde_json::Value)) -> Vec<u8> {
+    with_header_and_end(bytes, edit, |_| {})
+}
+
+/// The file with its header JSON and its end record edited, both resealed.
+fn with_header_and_end(
+    bytes: &[u8],
+    edit: impl Fn(&mut serde_json::Value),
+    edit_end: impl Fn(&mut replay::EndInfo),
+) -> Vec<u8> {
+    let r = Replay::from_bytes(bytes.to_vec(), "ok.frg").expect("reads");
+    let last = r.frames.last().unwrap();
+    let end_at = last.offset + last.len;
     let hlen = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
     let mut h: serde_json::Value = serde_json::from_slice(&bytes[16..16 + hlen]).unwrap();
     edit(&mut h);
@@ -376,8 +390,105 @@ fn with_header(bytes: &[u8], edit: impl Fn(&mut serde_json::Value)) -> Vec<u8> {
     let mut out = bytes[..12].to_vec();
     out.extend_from_slice(&(json.len() as u32).to_le_bytes());
     out.extend_from_slice(&json);
-    out.extend_from_slice(&bytes[16 + hlen..]);
+    let mut end = r.end.clone();
+    end.header_crc = replay::header_crc(&out);
+    edit_end(&mut end);
+    out.extend_from_slice(&bytes[16 + hlen..end_at]);
+    out.extend_from_slice(&replay::end_record(&end));
     out
+}
+
+#[test]
+fn a_damaged_header_is_refused_by_its_checksum() {
+    let full = recording();
+    let r = Replay::from_bytes(full.clone(), "ok.frg").unwrap();
+    // A digit of dt changed: the JSON still parses, the numbers still pass.
+    let hlen = u32::from_le_bytes(full[12..16].try_into().unwrap()) as usize;
+    let text = std::str::from_utf8(&full[16..16 + hlen]).unwrap();
+    let at = 16 + text.find("\"seed\":").unwrap() + "\"seed\":".len();
+    let mut b = full.clone();
+    b[at] = if b[at] == b'1' { b'2' } else { b'1' };
+    let e = error_of(b);
+    assert!(e.contains("the header fails its checksum"), "{e}");
+    // And a header_crc left out of a version 3 end record.
+    let e = error_of(with_header_and_end(&full, |_| {}, |end| end.header_crc = None));
+    assert!(e.contains("the header fails its checksum"), "{e}");
+    assert_eq!(r.end.header_crc, replay::header_crc(&full));
+}
+
+#[test]
+fn header_values_a_scenario_could_not_have_are_refused() {
+    use serde_json::json;
+    let full = recording();
+    for (field, value, says) in [
+        ("dt", json!(1e308), "dt (1e308) exceeds its max_time"),
+        ("max_time", json!(-5.0), "max_time is -5.0, not a positive number"),
+        ("max_time", json!(1e300), "max_time / dt is 1.000e301 steps"),
+        (
+            "sensor_range",
+            json!(-1.0),
+            "sensor_range is -1.0, not a positive number",
+        ),
+        ("format", json!("x"), "format is `x`, not `forage-replay`"),
+        ("states", json!([]), "names 0 FSA states and"),
+        (
+            "arena",
+            json!([0.0, 0.0, 1e12, 10.0]),
+            "larger than any scenario's",
+        ),
+    ] {
+        let e = error_of(with_header(&full, |h| h[field] = value.clone()));
+        assert!(
+            e.starts_with("mission.frg: ") && e.contains(says) && e.contains("damaged"),
+            "{field}: {e}"
+        );
+    }
+    // States named, but fewer than the robots are in.
+    let e = error_of(with_header(&full, |h| {
+        h["states"] = json!(["Start"]);
+        h["behaviours"] = json!(["Start"]);
+    }));
+    assert!(e.contains("but the header names 1 state"), "{e}");
+    // A smaller max_time than the frames run to.
+    let e = error_of(with_header(&full, |h| h["max_time"] = json!(1.0)));
+    assert!(e.contains("past max_time (1 s"), "{e}");
+}
+
+#[test]
+fn an_end_record_that_contradicts_the_frames_is_refused() {
+    let full = recording();
+    let r = Replay::from_bytes(full.clone(), "ok.frg").unwrap();
+    assert!(r.end.delivered > 0);
+    let e = error_of(with_header_and_end(&full, |_| {}, |end| end.pucks = 0));
+    assert!(
+        e.contains(&format!("counts {} delivered of 0 pucks", r.end.delivered)),
+        "{e}"
+    );
+    let e = error_of(with_header_and_end(&full, |_| {}, |end| end.pucks += 1));
+    assert!(e.contains("pucks, its last frame (the same step"), "{e}");
+    let e = error_of(with_header_and_end(&full, |_| {}, |end| end.delivered -= 1));
+    assert!(e.contains("delivered, its last frame"), "{e}");
+    let e = error_of(with_header_and_end(
+        &full,
+        |_| {},
+        |end| end.end_reason = "all_d%livered".into(),
+    ));
+    assert!(e.contains("end_reason is `all_d%livered`, not one of"), "{e}");
+    let e = error_of(with_header_and_end(&full, |_| {}, |end| end.time = f64::MAX));
+    assert!(
+        e.contains("is not its") && e.contains("1.7976931348623157e308 s"),
+        "{e}"
+    );
+    let dt = r.header.dt;
+    let e = error_of(with_header_and_end(
+        &full,
+        |_| {},
+        |end| {
+            end.steps -= 1;
+            end.time = end.steps as f64 * dt;
+        },
+    ));
+    assert!(e.contains("before the last frame's step"), "{e}");
 }
 
 #[test]
@@ -418,11 +529,34 @@ fn version_1_recordings_still_read() {
         n += 1;
     }
     assert_eq!(n, r.frames.len());
-    // And what this crate writes now is version 2.
+    // And what this crate writes now is version 3.
     assert_eq!(
         Replay::from_bytes(recording(), "new.frg").unwrap().header.version,
-        2
+        3
     );
+}
+
+#[test]
+fn version_2_recordings_still_read() {
+    // Written by forage's version 2 writer (`forage run e1-homogeneous
+    // --record-every 25 --record FILE`, before version 3).
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/e1-homogeneous-v2.frg");
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 2);
+    let r = Replay::read(&path).expect("a version 2 file reads");
+    assert_eq!(r.header.version, 2);
+    assert_eq!(r.end.header_crc, None);
+    assert_eq!(r.end.frames, Some(r.frames.len() as u32));
+    let (mut states, mut n) = (r.states(), 0);
+    while states.next_state().is_some() {
+        n += 1;
+    }
+    assert_eq!(n, r.frames.len());
+    // Its records are still checked: a changed byte of a frame is found.
+    let f = r.frames[1];
+    let mut b = bytes.clone();
+    b[f.state_at] ^= 0x10;
+    assert!(error_of(b).contains("frame 1 (byte"));
 }
 
 #[test]

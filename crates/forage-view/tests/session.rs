@@ -138,6 +138,7 @@ fn the_live_recording_is_a_valid_replay_at_any_moment() {
                 pucks: 55,
                 robots: 6,
                 frames: Some(s.frames()),
+                header_crc: replay::header_crc(&b),
             }));
             b
         },

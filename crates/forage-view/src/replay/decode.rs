@@ -132,12 +132,24 @@ impl Cursor<'_> {
     }
 }
 
-fn get_robot_full(c: &mut Cursor) -> Result<RobotRec, Bad> {
+/// A robot's FSA state index: one the header names.
+fn state_index(v: u64, states: usize) -> Result<u32, Bad> {
+    if v < states as u64 {
+        Ok(v as u32)
+    } else {
+        Err(Bad(format!(
+            "a robot in FSA state {v}, but the header names {states} state{}",
+            if states == 1 { "" } else { "s" }
+        )))
+    }
+}
+
+fn get_robot_full(c: &mut Cursor, states: usize) -> Result<RobotRec, Bad> {
     Ok(RobotRec {
         x: c.pos(0)?,
         y: c.pos(0)?,
         heading: c.byte()?,
-        state: c.u32()?,
+        state: state_index(c.u()?, states)?,
         alive: c.byte()? != 0,
         target: c.opt()?,
         carrying: c.opt()?,
@@ -186,7 +198,7 @@ pub(super) fn decode_frame(
         st.robots.clear();
         vel.clear();
         for _ in 0..nr {
-            st.robots.push(get_robot_full(&mut c)?);
+            st.robots.push(get_robot_full(&mut c, header.states.len())?);
             vel.push((0, 0));
         }
     } else {
@@ -212,7 +224,7 @@ pub(super) fn decode_frame(
             vel[i] = (r.x - px, r.y - py);
         }
         for _ in old..nr {
-            st.robots.push(get_robot_full(&mut c)?);
+            st.robots.push(get_robot_full(&mut c, header.states.len())?);
             vel.push((0, 0));
         }
         let nc = c.count("robot change")?;
@@ -226,7 +238,7 @@ pub(super) fn decode_frame(
                 .ok_or_else(|| Bad(format!("a change to robot {i}, which does not exist")))?;
             let opt = |v: u64| (v as u32).checked_sub(1);
             match f {
-                0 => r.state = v as u32,
+                0 => r.state = state_index(v, header.states.len())?,
                 1 => r.alive = v != 0,
                 2 => r.target = opt(v),
                 3 => r.carrying = opt(v),

@@ -9,8 +9,9 @@ use serde::{Deserialize, Serialize};
 /// The first bytes of every replay file.
 pub const MAGIC: &[u8; 8] = b"FORAGERP";
 /// The format version this crate writes. Version 2 added a CRC-32 after
-/// every record and the frame's index at the start of every frame.
-pub const VERSION: u32 = 2;
+/// every record and the frame's index at the start of every frame; version
+/// 3 the header's CRC-32 in the end record, so no byte goes unchecked.
+pub const VERSION: u32 = 3;
 /// The oldest version this crate still reads (version 1: no checksums, no
 /// frame indices, so fewer kinds of damage are caught).
 pub const OLDEST_VERSION: u32 = 1;
@@ -102,6 +103,27 @@ pub struct EndInfo {
     /// Frames written before the end record (version 2; absent in 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frames: Option<u32>,
+    /// The CRC-32 of the preamble and the header, bytes 0 to 16 + H
+    /// (version 3; absent before). See [`header_crc`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub header_crc: Option<u32>,
+}
+
+/// The end reasons a recording may end with: the report's, or
+/// `interrupted` (a recording stopped before the mission ended).
+pub const END_REASONS: &[&str] = &[
+    "all_delivered",
+    "max_time",
+    "no_robot_left",
+    "stalled",
+    "interrupted",
+];
+
+/// The CRC-32 (IEEE) of a replay's preamble and header, what a version 3
+/// end record stores as `header_crc`; `None` when `bytes` is shorter.
+pub fn header_crc(bytes: &[u8]) -> Option<u32> {
+    let hlen = u32::from_le_bytes(bytes.get(12..16)?.try_into().ok()?) as usize;
+    Some(crc32fast::hash(bytes.get(..16usize.checked_add(hlen)?)?))
 }
 
 /// One robot in a frame, in file units.

@@ -29,8 +29,8 @@ pub mod recorder;
 pub use decode::MAX_POS;
 pub use encode::end_record;
 pub use format::{
-    event, quantise, quantise_heading, EndInfo, Event, FrameState, Header, HomeInfo, KindInfo, PuckRec,
-    RobotRec, HEADING_STEPS, KEYFRAME_EVERY, MAGIC, OLDEST_VERSION, QUANTUM, VERSION,
+    event, header_crc, quantise, quantise_heading, EndInfo, Event, FrameState, Header, HomeInfo, KindInfo,
+    PuckRec, RobotRec, END_REASONS, HEADING_STEPS, KEYFRAME_EVERY, MAGIC, OLDEST_VERSION, QUANTUM, VERSION,
 };
 pub use reader::{FrameIndex, Replay, ReplayError, States};
 pub use recorder::{frame_of, header_of, record_run, RecordOptions, Recorder};

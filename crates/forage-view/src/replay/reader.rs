@@ -5,8 +5,11 @@
 
 use super::decode::{decode_frame, Bad, Cursor};
 use super::format::{
-    EndInfo, FrameState, Header, HEADING_STEPS, MAGIC, OLDEST_VERSION, TAG_DELTA, TAG_END, TAG_KEY, VERSION,
+    header_crc, EndInfo, FrameState, Header, END_REASONS, HEADING_STEPS, MAGIC, OLDEST_VERSION, TAG_DELTA,
+    TAG_END, TAG_KEY, VERSION,
 };
+use forage_scenario::limits::{num, Limits};
+use forage_scenario::validate::{Short, MAX_KINDS};
 use std::fmt;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -36,10 +39,16 @@ pub struct FrameIndex {
     pub state_len: usize,
 }
 
-/// The header's numbers the reader relies on, checked before any frame is:
-/// a zero dt, record or keyframe interval would make times and seeking
-/// meaningless.
+/// The header's values, checked before any frame is and held to the rules
+/// a scenario's are (a zero dt, record or keyframe interval would make
+/// times and seeking meaningless; a dt of 1e308 would make them infinite).
 fn check_header(h: &Header) -> Result<(), String> {
+    if h.format != "forage-replay" {
+        return Err(format!(
+            "the header's format is `{}`, not `forage-replay`; the file is damaged",
+            forage_scenario::clip(&h.format)
+        ));
+    }
     let positive = |name: &str, v: f64| {
         if v.is_finite() && v > 0.0 {
             Ok(())
@@ -50,8 +59,55 @@ fn check_header(h: &Header) -> Result<(), String> {
         }
     };
     positive("dt", h.dt)?;
+    positive("max_time", h.max_time)?;
+    positive("sensor_range", h.sensor_range)?;
     positive("quantum", h.quantum)?;
     positive("robot_radius", h.robot_radius)?;
+    if h.dt > h.max_time {
+        return Err(format!(
+            "the header's dt ({}) exceeds its max_time ({}); the file is damaged",
+            Short(h.dt),
+            Short(h.max_time)
+        ));
+    }
+    let steps = (h.max_time / h.dt).ceil();
+    if steps > Limits::HARD.steps {
+        return Err(format!(
+            "the header's max_time / dt is {} steps, above the most any scenario may run ({}); the file is damaged",
+            num(steps),
+            num(Limits::HARD.steps)
+        ));
+    }
+    if h.kinds.len() > MAX_KINDS {
+        return Err(format!(
+            "the header names {} kinds, above the limit of {MAX_KINDS}; the file is damaged",
+            num(h.kinds.len() as f64)
+        ));
+    }
+    if h.states.is_empty() || h.states.len() != h.behaviours.len() {
+        return Err(format!(
+            "the header names {} FSA states and {} behaviours; a recording has at least one state and a behaviour for each; the file is damaged",
+            h.states.len(),
+            h.behaviours.len()
+        ));
+    }
+    for (i, home) in h.homes.iter().enumerate() {
+        let sound = home.pos.iter().all(|v| v.is_finite())
+            && home.radius.is_finite()
+            && home.radius >= 0.0
+            && home
+                .rect
+                .is_none_or(|r| r.iter().all(|v| v.is_finite()) && r[0] <= r[2] && r[1] <= r[3])
+            && home
+                .accepts
+                .as_ref()
+                .is_none_or(|a| a.iter().all(|&k| k < h.kinds.len()));
+        if !sound {
+            return Err(format!(
+                "the header's home {i} has a position, size or kinds no scenario could give it; the file is damaged"
+            ));
+        }
+    }
     if h.record_every == 0 {
         return Err("the header's record_every is 0 (a frame every 0 steps); the file is damaged".into());
     }
@@ -72,6 +128,63 @@ fn check_header(h: &Header) -> Result<(), String> {
             "the header's arena {:?} is not a finite rectangle; the file is damaged",
             h.arena
         ));
+    }
+    if h.arena[2] - h.arena[0] > Limits::HARD.side || h.arena[3] - h.arena[1] > Limits::HARD.side {
+        return Err(format!(
+            "the header's arena {:?} is larger than any scenario's ({} m a side); the file is damaged",
+            h.arena,
+            num(Limits::HARD.side)
+        ));
+    }
+    Ok(())
+}
+
+/// The end record against the header and the frames read: a known reason,
+/// a time that is its steps' time, and, when it closes the last frame's
+/// step, the last frame's counts.
+fn check_end(e: &EndInfo, h: &Header, last: &FrameState, frames: usize) -> Result<(), String> {
+    if !END_REASONS.contains(&e.end_reason.as_str()) {
+        return Err(format!(
+            "the end record's end_reason is `{}`, not one of {}; the file is damaged",
+            forage_scenario::clip(&e.end_reason),
+            END_REASONS.join(", ")
+        ));
+    }
+    let time = e.steps as f64 * h.dt;
+    if !(e.time.is_finite() && (e.time - time).abs() <= h.dt / 2.0 + 1e-9 * time.abs()) {
+        return Err(format!(
+            "the end record's time {} s is not its {} steps of {} s; the file is damaged",
+            Short(e.time),
+            e.steps,
+            Short(h.dt)
+        ));
+    }
+    if frames > 0 && e.steps < last.step {
+        return Err(format!(
+            "the end record is at step {}, before the last frame's step {}; the file is damaged",
+            e.steps, last.step
+        ));
+    }
+    if e.delivered > e.pucks {
+        return Err(format!(
+            "the end record counts {} delivered of {} pucks; the file is damaged",
+            e.delivered, e.pucks
+        ));
+    }
+    if frames > 0 && e.steps == last.step {
+        let counts = [
+            ("pucks", e.pucks, last.pucks.len()),
+            ("robots", e.robots, last.robots.len()),
+            ("delivered", e.delivered, last.delivered()),
+        ];
+        for (what, end, frame) in counts {
+            if end != frame {
+                return Err(format!(
+                    "the end record counts {end} {what}, its last frame (the same step, {}) {frame}; the file is damaged",
+                    e.steps
+                ));
+            }
+        }
     }
     Ok(())
 }
@@ -228,6 +341,14 @@ impl Replay {
                             n - 1
                         )));
                     }
+                    if st.step as f64 > (header.max_time / header.dt).ceil() + 1.0 {
+                        return Err(err(format!(
+                            "frame {n} (byte {at}) is at step {}, past max_time ({} s at {} s a step); the file is damaged",
+                            st.step,
+                            Short(header.max_time),
+                            Short(header.dt)
+                        )));
+                    }
                     last_time = st.step as f64 * header.dt;
                     frames.push(FrameIndex {
                         offset: at,
@@ -247,6 +368,15 @@ impl Replay {
                             frames.len()
                         )));
                     }
+                    if version >= 3 {
+                        let want = header_crc(&bytes);
+                        if e.header_crc.is_none() || e.header_crc != want {
+                            return Err(err(
+                                "the header fails its checksum (the end record's header_crc); the file is damaged".into(),
+                            ));
+                        }
+                    }
+                    check_end(&e, &header, &st, frames.len()).map_err(err)?;
                     end = Some(e);
                     if record_end != bytes.len() {
                         return Err(err(format!(

@@ -263,6 +263,7 @@ impl Recorder {
             pucks: w.pucks.len(),
             robots: w.robots.len(),
             frames: Some(self.frames),
+            header_crc: Some(crc32fast::hash(&self.bytes[..self.header_len])),
         };
         self.bytes.extend_from_slice(&end_record(&end));
         self.bytes
