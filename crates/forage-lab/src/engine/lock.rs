@@ -36,6 +36,38 @@ impl FolderLock {
     /// refuses with the folder and the holder's pid and command when
     /// another process holds it.
     pub fn take(dir: &Path) -> Result<FolderLock, LabError> {
+        FolderLock::take_saying(dir, "wait for it to end, or choose another --out")
+    }
+
+    /// Takes the lock of a folder a command reads (`forage merge`'s
+    /// shards), so it is not read while a sweep still writes it. `None`
+    /// for a folder that does not exist (the read reports that) or that
+    /// this process cannot write (no forage can then be writing it through
+    /// this lock either: a colleague's read-only results).
+    pub fn take_input(dir: &Path) -> Result<Option<FolderLock>, LabError> {
+        if !dir.is_dir() {
+            return Ok(None);
+        }
+        let probe = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(dir.join(LOCK));
+        match probe {
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::PermissionDenied | std::io::ErrorKind::ReadOnlyFilesystem
+                ) =>
+            {
+                Ok(None)
+            }
+            _ => FolderLock::take_saying(dir, "merge it once that has finished").map(Some),
+        }
+    }
+
+    fn take_saying(dir: &Path, advice: &str) -> Result<FolderLock, LabError> {
         let made_dir = !dir.exists();
         std::fs::create_dir_all(dir).map_err(|e| LabError::io(dir, e))?;
         let path = dir.join(LOCK);
@@ -52,7 +84,7 @@ impl FolderLock {
                 Err(fs4::TryLockError::WouldBlock) => {
                     let holder = holder(&mut file);
                     return Err(LabError::new(format!(
-                        "{} is being written by another forage process ({}); wait for it to end, or choose another --out (the lock is {})",
+                        "{} is being written by another forage process ({}); {advice} (the lock is {})",
                         dir.display(),
                         holder.as_deref().unwrap_or("one that is just starting"),
                         path.display()
@@ -159,6 +191,32 @@ mod tests {
         std::fs::write(dir.join("runs.csv"), "key\n").unwrap();
         drop(again);
         assert!(dir.join("runs.csv").exists(), "a folder with results stays");
+    }
+
+    #[test]
+    fn a_folder_being_written_is_not_read_by_a_merge() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("shard");
+        assert!(
+            FolderLock::take_input(&dir).unwrap().is_none(),
+            "no folder, nothing to lock"
+        );
+        std::fs::create_dir(&dir).unwrap();
+        std::fs::write(dir.join("runs.csv"), "key\n").unwrap();
+        let writer = FolderLock::take(&dir).unwrap();
+        let e = FolderLock::take_input(&dir).unwrap_err().to_string();
+        assert!(
+            e.contains(&dir.display().to_string())
+                && e.contains(&format!("pid {}", std::process::id()))
+                && e.contains("merge it once that has finished"),
+            "{e}"
+        );
+        drop(writer);
+        let reader = FolderLock::take_input(&dir).unwrap().expect("a folder to lock");
+        // While a merge reads it, a sweep cannot write it.
+        assert!(FolderLock::take(&dir).is_err());
+        drop(reader);
+        assert!(dir.join("runs.csv").exists() && !dir.join(LOCK).exists());
     }
 
     #[test]

@@ -24,6 +24,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
         code: 1,
     };
     let _lock = super::sweep::lock_folder(&a.out)?;
+    // The shards too: none may be read while a sweep still writes it.
+    let mut _inputs = Vec::new();
+    for d in &a.dirs {
+        if std::fs::canonicalize(d).ok() == std::fs::canonicalize(&a.out).ok() {
+            continue;
+        }
+        _inputs.push(forage_lab::engine::lock::FolderLock::take_input(d).map_err(failed)?);
+    }
     let m = forage_lab::engine::exec::merge(&a.dirs, &a.out).map_err(failed)?;
     let study = forage_lab::studies::registry::find(&m.kind).map_err(failed)?;
     if study.report_on_run {
