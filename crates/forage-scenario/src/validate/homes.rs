@@ -157,57 +157,6 @@ pub(super) fn pairs(homes: &[HomeSpec], ok: &[bool], mut f: impl FnMut(usize, us
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::pairs;
-    use forage_core::geom::{Rect, Region, Vec2};
-    use forage_core::scenario::HomeSpec;
-    use proptest::prelude::*;
-
-    fn region() -> impl Strategy<Value = Region> {
-        let c = (0i32..30).prop_map(|v| v as f64 * 0.5);
-        let size = (1i32..8).prop_map(|v| v as f64 * 0.25);
-        prop_oneof![
-            (c.clone(), c.clone(), size.clone()).prop_map(|(x, y, r)| Region::Disc {
-                centre: Vec2::new(x, y),
-                radius: r
-            }),
-            (c.clone(), c, size.clone(), size).prop_map(|(x, y, w, h)| Region::Rect {
-                rect: Rect {
-                    min: Vec2::new(x, y),
-                    max: Vec2::new(x + w, y + h)
-                }
-            }),
-        ]
-    }
-
-    proptest! {
-        /// The grid's pairs are every pair's: the same pairs in the same order.
-        #[test]
-        fn overlapping_homes_are_found_as_comparing_every_pair_finds_them(
-            regions in proptest::collection::vec(region(), 0..50),
-            ok in proptest::collection::vec(proptest::bool::weighted(0.9), 50),
-        ) {
-            let homes: Vec<HomeSpec> = regions
-                .into_iter()
-                .enumerate()
-                .map(|(i, region)| HomeSpec { name: format!("h{i}"), region, accepts: None })
-                .collect();
-            let mut got = Vec::new();
-            pairs(&homes, &ok, |i, j| got.push((i, j)));
-            let mut want = Vec::new();
-            for i in 0..homes.len() {
-                for j in 0..i {
-                    if ok[i] && ok[j] && homes[j].region.overlaps(&homes[i].region) {
-                        want.push((i, j));
-                    }
-                }
-            }
-            prop_assert_eq!(got, want);
-        }
-    }
-}
-
 /// A home's area: `position` (+ `radius`) for a disc, or `rect` for a
 /// rectangle; inside the arena and clear of obstacles. Returns the region
 /// and whether it is sound enough to compare with other homes.
@@ -310,4 +259,55 @@ fn home_region(
         }
     }
     (region, true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pairs;
+    use forage_core::geom::{Rect, Region, Vec2};
+    use forage_core::scenario::HomeSpec;
+    use proptest::prelude::*;
+
+    fn region() -> impl Strategy<Value = Region> {
+        let c = (0i32..30).prop_map(|v| v as f64 * 0.5);
+        let size = (1i32..8).prop_map(|v| v as f64 * 0.25);
+        prop_oneof![
+            (c.clone(), c.clone(), size.clone()).prop_map(|(x, y, r)| Region::Disc {
+                centre: Vec2::new(x, y),
+                radius: r
+            }),
+            (c.clone(), c, size.clone(), size).prop_map(|(x, y, w, h)| Region::Rect {
+                rect: Rect {
+                    min: Vec2::new(x, y),
+                    max: Vec2::new(x + w, y + h)
+                }
+            }),
+        ]
+    }
+
+    proptest! {
+        /// The grid's pairs are every pair's: the same pairs in the same order.
+        #[test]
+        fn overlapping_homes_are_found_as_comparing_every_pair_finds_them(
+            regions in proptest::collection::vec(region(), 0..50),
+            ok in proptest::collection::vec(proptest::bool::weighted(0.9), 50),
+        ) {
+            let homes: Vec<HomeSpec> = regions
+                .into_iter()
+                .enumerate()
+                .map(|(i, region)| HomeSpec { name: format!("h{i}"), region, accepts: None })
+                .collect();
+            let mut got = Vec::new();
+            pairs(&homes, &ok, |i, j| got.push((i, j)));
+            let mut want = Vec::new();
+            for i in 0..homes.len() {
+                for j in 0..i {
+                    if ok[i] && ok[j] && homes[j].region.overlaps(&homes[i].region) {
+                        want.push((i, j));
+                    }
+                }
+            }
+            prop_assert_eq!(got, want);
+        }
+    }
 }
