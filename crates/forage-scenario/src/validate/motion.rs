@@ -1,7 +1,7 @@
 //! `[motion]`: kinematics and the motor schemas' gains; `avoid_robots`'s
 //! default depends on `profile`.
 
-use super::checker::Checker;
+use super::checker::{Checker, Short};
 use crate::file::MotionFile;
 use forage_core::scenario::{defaults, Kinematics, MotionParams};
 
@@ -52,7 +52,11 @@ pub(super) fn check(c: &mut Checker, m: Option<&MotionFile>, missionlab: bool) -
                 };
                 c.err(
                     at,
-                    format!("safety_margin ({safety_margin}) must be less than sphere_of_influence ({sphere_of_influence})"),
+                    format!(
+                        "safety_margin ({}) must be less than sphere_of_influence ({})",
+                        Short(safety_margin),
+                        Short(sphere_of_influence)
+                    ),
                 );
             }
             let wander_gain = c.non_negative("motion.wander_gain", m.wander_gain, md.wander_gain);
