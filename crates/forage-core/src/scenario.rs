@@ -27,6 +27,9 @@ pub struct Scenario {
     pub events: Vec<Event>,
     /// When the mission ends and what a delivered puck does.
     pub mission: MissionMode,
+    /// What a grasp does: carry the puck home, or (continuous missions
+    /// only) consume it on the spot.
+    pub pickup: Pickup,
     /// Copies of the world laid side by side (the scale generator): the
     /// arena, homes, obstacles, pucks and start point describe one tile;
     /// robots are dealt to the tiles' start points round-robin. Events use
@@ -61,6 +64,18 @@ pub enum MissionMode {
     /// the number of pucks in play stays fixed; the mission runs to
     /// `max_time` and throughput (deliveries per minute) is the measure.
     Continuous,
+}
+
+/// What a robot does with a puck it grasps (`pickup`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Pickup {
+    /// Carries it to a home that accepts its kind (the dissertation's task).
+    #[default]
+    Carry,
+    /// Consumes it where it lay (continuous missions only), delivered to
+    /// the first home accepting its kind, and it respawns as a delivered
+    /// puck does: no trip home, the well-mixed world of Lerman's model.
+    Consume,
 }
 
 impl MissionMode {
@@ -456,6 +471,21 @@ pub enum Observe {
     Nearest,
 }
 
+/// How long the fair model remembers a counted puck or teammate
+/// (`allocation.expiry`; docs/allocation.md, "What a robot observes").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Expiry {
+    /// At least `forget_s`, then forgotten at the rate 1 / `forget_s` (a
+    /// draw for each count from the robot's own stream; mean 2 `forget_s`):
+    /// one pass is still one sighting, and what stays in view is counted
+    /// again on each robot's own clock, so a robot's sightings come as the
+    /// Poisson stream Lerman's rate equation assumes, not in lock-step.
+    Staggered,
+    /// Exactly `forget_s` (the model before): with the whole arena in
+    /// view every robot re-counts everything in the same step.
+    Fixed,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct AllocationSpec {
     pub strategy: Strategy,
@@ -465,6 +495,8 @@ pub struct AllocationSpec {
     /// With `Observe::Fair`: seconds a robot remembers a puck or teammate
     /// it counted; within them it is not counted again.
     pub forget_s: f64,
+    /// Whether that memory lasts exactly `forget_s` or a random time past it.
+    pub expiry: Expiry,
     /// Parameters of each strategy (`[allocation.threshold]` etc.); only the
     /// selected strategy's are used.
     pub threshold: ThresholdParams,
@@ -481,6 +513,7 @@ impl AllocationSpec {
             claims,
             observe: defaults::OBSERVE,
             forget_s: defaults::FORGET_S,
+            expiry: defaults::EXPIRY,
             threshold: ThresholdParams::default(),
             lerman: LermanParams::default(),
             alliance: AllianceParams::default(),
@@ -523,6 +556,9 @@ pub struct LermanParams {
     /// view, counts as a new observation (so a robot that keeps seeing the
     /// last puck of another kind still learns of it).
     pub observe_s: f64,
+    /// When a robot considers switching: with each sighting (the rate
+    /// equation's decision process) or once per step that brought any.
+    pub decide: LermanDecide,
     /// The transition function's shape (docs/allocation.md).
     pub rule: LermanRule,
     /// The transition function's floor epsilon (a switch probability even
@@ -543,6 +579,18 @@ impl LermanParams {
         };
         f.clamp(0.0, 1.0)
     }
+}
+
+/// When Lerman's robot considers switching (`allocation.lerman.decide`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LermanDecide {
+    /// Once per sighting (puck or teammate), each entering its window
+    /// first: decisions at the rate of observations, as the rate equation
+    /// has them.
+    Sighting,
+    /// Once per step that brought at least one sighting, after all of
+    /// them entered (the rule before).
+    Step,
 }
 
 /// The shape of Lerman's transition function f(d), d = m - n.

@@ -222,3 +222,60 @@ fn a_fixed_puck_whose_spot_is_covered_respawns_at_the_nearest_clear_spot() {
         .iter()
         .all(|p| p.pos.y < 8.0 - 0.3 + 1e-9 || !p.state.on_ground()));
 }
+
+/// `pickup = "consume"` (the well-mixed world): a grasped puck is delivered
+/// in the same step where it lay, so no robot ever carries one and none
+/// goes home; each consumed puck respawns at once (the pucks in play and
+/// their mix stay), every delivery is its grasp's, and the run is the
+/// same on one thread and on two.
+#[test]
+fn consumed_pucks_are_delivered_on_the_spot_and_respawn() {
+    use forage_core::log::Event as Logged;
+    use forage_core::scenario::Pickup;
+    for seed in 1..=2 {
+        let mut sc = continuous(4, &[5, 3], seed);
+        sc.pickup = Pickup::Consume;
+        sc.max_time = 150.0;
+        let mut sim = Simulation::new(sc.clone()).unwrap();
+        let (mut carried, mut paired) = (0, 0);
+        let mut checker = common::run_checked(&mut sim, 0);
+        while sim.ended().is_none() {
+            sim.step();
+            assert!(checker.check(&sim).is_empty());
+            carried += sim.world().robots.iter().filter(|r| r.carrying.is_some()).count();
+            // Each delivery comes in the step of its puck's grasp, by the grasper.
+            let recent = sim.log().recent();
+            for e in recent {
+                if let Logged::Delivered { robot, puck, .. } = e.event {
+                    assert!(
+                        recent
+                            .iter()
+                            .any(|g| matches!(g.event, Logged::Grasped { robot: r, puck: p } if r == robot && p == puck)),
+                        "seed {seed}: delivery of {puck:?} without its grasp in step {}",
+                        e.step
+                    );
+                    paired += 1;
+                }
+            }
+        }
+        assert_eq!(
+            carried, 0,
+            "seed {seed}: a robot held a puck at the end of a step"
+        );
+        let rep = sim.report();
+        assert!(
+            rep.mission.delivered >= 10,
+            "seed {seed}: {} consumed",
+            rep.mission.delivered
+        );
+        assert_eq!(paired, rep.mission.delivered);
+        assert_eq!(rep.mission.respawned, rep.mission.delivered);
+        assert_eq!(respawn::in_play(&sim.world().pucks, 2), vec![5, 3], "seed {seed}");
+        let mut two = Simulation::new(sc).unwrap();
+        two.set_threads(2).unwrap();
+        while two.ended().is_none() {
+            two.step();
+        }
+        assert_eq!(two.report(), rep, "seed {seed}: two threads");
+    }
+}

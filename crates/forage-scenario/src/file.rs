@@ -54,6 +54,8 @@ pub struct ScenarioFile {
     pub profile: Option<String>,
     /// `"complete"` or `"continuous"`.
     pub mission: Option<String>,
+    /// `"carry"` or `"consume"` (continuous missions: the well-mixed world).
+    pub pickup: Option<String>,
     pub arena: Option<ArenaFile>,
     pub physics: Option<PhysicsFile>,
     pub motion: Option<MotionFile>,
@@ -254,6 +256,8 @@ pub struct AllocationFile {
     /// The observation model: "fair" or "nearest" (docs/allocation.md).
     pub observe: Option<String>,
     pub forget_s: Option<f64>,
+    /// How long a count is remembered: "staggered" (`forget_s`, then forgotten at rate 1 / `forget_s`) or "fixed".
+    pub expiry: Option<String>,
     pub threshold: Option<ThresholdFile>,
     pub lerman: Option<LermanFile>,
     pub alliance: Option<AllianceFile>,
@@ -279,6 +283,8 @@ pub struct ThresholdFile {
 pub struct LermanFile {
     pub history: Option<i64>,
     pub observe_s: Option<f64>,
+    /// When a robot considers switching: "sighting" or "step".
+    pub decide: Option<String>,
     /// The transition function: "linear" or "step".
     pub rule: Option<String>,
     pub epsilon: Option<f64>,

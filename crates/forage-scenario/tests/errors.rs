@@ -524,3 +524,32 @@ fn observation_model_is_named_and_checked() {
         "{e}"
     );
 }
+
+/// The observation clock and the decision rule (`allocation.expiry`,
+/// `allocation.lerman.decide`) and the well-mixed world (`pickup`): the
+/// defaults, the other choice by name, and clear errors -- "consume" only
+/// in a continuous mission.
+#[test]
+fn expiry_decide_and_pickup_are_named_and_checked() {
+    let sc = parse_str(MINIMAL, "s.toml").unwrap();
+    assert_eq!(sc.allocation.expiry, Expiry::Staggered);
+    assert_eq!(sc.allocation.lerman.decide, LermanDecide::Sighting);
+    assert_eq!(sc.pickup, Pickup::Carry);
+    let text = format!(
+        "mission = \"continuous\"\npickup = \"consume\"\n{MINIMAL}\n[allocation]\nexpiry = \"fixed\"\n[allocation.lerman]\ndecide = \"step\"\n"
+    );
+    let sc = parse_str(&text, "s.toml").unwrap();
+    assert_eq!(
+        (sc.pickup, sc.allocation.expiry, sc.allocation.lerman.decide),
+        (Pickup::Consume, Expiry::Fixed, LermanDecide::Step)
+    );
+    let text = format!("pickup = \"consume\"\n{MINIMAL}\n[allocation]\nexpiry = \"random\"\n[allocation.lerman]\ndecide = \"often\"\n");
+    let e = parse_str(&text, "s.toml").unwrap_err().to_string();
+    for want in [
+        "s.toml:1:10: pickup: \"consume\" needs mission = \"continuous\"",
+        "allocation.expiry: unknown value `random`; expected one of `staggered`, `fixed`",
+        "allocation.lerman.decide: unknown value `often`; expected one of `sighting`, `step`",
+    ] {
+        assert!(e.contains(want), "{want}: {e}");
+    }
+}

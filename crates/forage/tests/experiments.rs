@@ -283,50 +283,61 @@ fn thesis_quick_writes_every_file_and_valid_plots() {
 }
 
 /// `forage experiment lerman` on its tiny configuration: every file, a
-/// verdict per claim on stdout and in the report, one series row per
-/// sample of every run (2 h x 3 replicates x 121 samples), and `report`
-/// regenerating the same verdicts from the folder.
+/// verdict per claim and world on stdout and in the report, one series
+/// row per sample of every run (2 worlds x 2 h x 3 replicates x 121
+/// samples), a rates row per run, and `report` regenerating the same
+/// verdicts from the folder.
 #[test]
-fn lerman_quick_gives_three_verdicts_from_the_series() {
+fn lerman_quick_gives_four_verdicts_per_world_from_the_series() {
     let d = scratch("lerman");
     let out = d.join("lerman");
     let stdout = ok(forage()
         .args(["experiment", "lerman", "--quick", "-q", "--out"])
         .arg(&out));
     let claims = [
-        "the fraction of robots on each kind tracks the fraction of pucks of that kind: ",
+        "the fraction of robots on red agrees with the model's n*(mu, h) at every h: ",
+        "the gap between that fraction and the fraction of red pucks shrinks as h grows: ",
         "fluctuations of that fraction fall as h grows: ",
         "after a step change, adaptation takes longer as h grows: ",
     ];
-    for c in claims {
-        let line = stdout
-            .lines()
-            .find(|l| l.starts_with(c))
-            .unwrap_or_else(|| panic!("{c} in {stdout}"));
-        let v = &line[c.len()..];
-        assert!(
-            ["supported", "contradicted", "not resolved"]
-                .iter()
-                .any(|x| v.starts_with(x)),
-            "{line}"
-        );
+    for world in ["well-mixed", "homes"] {
+        for c in claims {
+            let c = format!("{world}: {c}");
+            let line = stdout
+                .lines()
+                .find(|l| l.starts_with(&c))
+                .unwrap_or_else(|| panic!("{c} in {stdout}"));
+            let v = &line[c.len()..];
+            assert!(
+                ["supported", "contradicted", "not resolved"]
+                    .iter()
+                    .any(|x| v.starts_with(x)),
+                "{line}"
+            );
+        }
     }
     for f in [
         "report.md",
         "series.csv",
+        "rates.csv",
         "runs.csv",
         "robots.csv",
         "manifest.json",
         "lerman-options.json",
         "lerman-simulation.svg",
         "lerman-model.png",
+        "lerman-simulation-well-mixed.svg",
+        "lerman-model-well-mixed.png",
     ] {
         assert!(out.join(f).is_file(), "{f}");
     }
-    assert_eq!(lines(&out.join("series.csv")), 1 + 2 * 3 * 121);
+    assert_eq!(lines(&out.join("series.csv")), 1 + 2 * 2 * 3 * 121);
+    assert_eq!(lines(&out.join("rates.csv")), 1 + 2 * 2 * 3);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
-        report.contains("## Verdicts") && report.contains("λ_p ="),
+        report.contains("## The well-mixed world")
+            && report.contains("## Verdicts")
+            && report.contains("λ_p ="),
         "{report}"
     );
     let before = report.clone();

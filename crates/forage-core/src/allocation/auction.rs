@@ -1,6 +1,6 @@
 //! Market allocation: greedy or Bertsekas auctions within groups that hear each other.
 
-use super::bids::components;
+use super::bids::{award_messages, bid_messages, components};
 use super::choice::{Awards, Bid, Joint, Teammates};
 use crate::scenario::{AuctionKind, AuctionParams};
 
@@ -24,17 +24,11 @@ impl Joint for Auction {
         let (mut persons, mut objects) = (Vec::new(), Vec::new());
         for group in groups(bids, team).iter().flat_map(|g| components(g)) {
             let p = problem(&group, &mut persons, &mut objects);
+            let first_award = out.awards.len();
             match self.0.kind {
                 AuctionKind::Greedy => {
                     award(&assignment::greedy(&p), &persons, &objects, out);
-                    // One message per bid announced.
-                    let mut i = 0;
-                    while i < group.len() {
-                        let r = group[i].robot;
-                        let n = group[i..].iter().take_while(|b| b.robot == r).count();
-                        out.messages.push((r, n as u64));
-                        i += n;
-                    }
+                    bid_messages(&group, out);
                 }
                 AuctionKind::Bertsekas => {
                     let (sol, rounds) = assignment::bertsekas(&p, self.0.epsilon);
@@ -43,6 +37,7 @@ impl Joint for Auction {
                         .extend(persons.iter().zip(rounds).map(|(&r, n)| (r, n)));
                 }
             }
+            award_messages(first_award, out);
         }
     }
 }

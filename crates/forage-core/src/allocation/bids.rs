@@ -122,3 +122,22 @@ pub(super) fn award(solution: &[Option<usize>], persons: &[RobotId], objects: &[
         }
     }
 }
+
+/// One message per bid, counted on its bidder (bids in robot-id order).
+pub(super) fn bid_messages(bids: &[Bid], out: &mut Awards) {
+    let mut i = 0;
+    while i < bids.len() {
+        let r = bids[i].robot;
+        let n = bids[i..].iter().take_while(|b| b.robot == r).count();
+        out.messages.push((r, n as u64));
+        i += n;
+    }
+}
+
+/// One message per award from `first` on, counted on the robot it goes to.
+pub(super) fn award_messages(first: usize, out: &mut Awards) {
+    for i in first..out.awards.len() {
+        let robot = out.awards[i].0;
+        out.messages.push((robot, 1));
+    }
+}

@@ -8,7 +8,7 @@ use crate::geom::Vec2;
 use crate::grid::Grid;
 use crate::id::{IdVec, KindId, PuckId, RobotId};
 use crate::rng::RobotRng;
-use crate::scenario::Observe;
+use crate::scenario::{Expiry, Observe};
 
 /// A puck the robot may take, as it perceives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,10 +57,11 @@ pub struct Memory {
     /// the nearest-only model, [`Observe::Nearest`]).
     pub last_puck: Option<PuckId>,
     pub last_robot: Option<RobotId>,
-    /// The pucks and teammates counted lately and when (the fair model,
-    /// [`Observe::Fair`]), by id: not counted again until `forget_s` later.
-    pub counted_pucks: Vec<(PuckId, f64)>,
-    pub counted_robots: Vec<(RobotId, f64)>,
+    /// The pucks and teammates counted lately (the fair model,
+    /// [`Observe::Fair`]), by id, with when and for how long (`forget_s`,
+    /// or a draw of that mean): not counted again within that span.
+    pub counted_pucks: Vec<(PuckId, f64, f64)>,
+    pub counted_robots: Vec<(RobotId, f64, f64)>,
     /// Sightings so far (pucks, teammates): how often its windows were fed,
     /// the rate an analysis of the strategy needs.
     pub sightings: (u64, u64),
@@ -185,6 +186,7 @@ pub struct Observation<'a> {
     /// The observation model (`allocation.observe`) and its memory span.
     pub observe: Observe,
     pub forget_s: f64,
+    pub expiry: Expiry,
     /// With [`Observe::Fair`]: every puck on the ground in view, any kind,
     /// claimed or not, in puck-id order, whatever the robot is doing
     /// (empty with [`Observe::Nearest`]).

@@ -4,7 +4,7 @@ use super::choice::{nearest, Allocator, Candidate, Chooser, Memory, Observation}
 use super::observe::sightings;
 use crate::id::{KindId, PuckId};
 use crate::rng::RobotRng;
-use crate::scenario::LermanParams;
+use crate::scenario::{LermanDecide, LermanParams};
 use rand::RngExt;
 
 /// Lerman, Jones, Galstyan & Mataric (2006): no claims, no messages. Each
@@ -50,30 +50,60 @@ impl Allocator for Lerman {
                 .find(|&k| (obs.may_take)(k));
         }
         let seen = sightings(m, obs, self.0.observe_s, rng);
-        for &k in &seen.pucks {
-            m.pucks_seen.push(k, h);
-        }
-        for &k in &seen.robots {
-            m.robots_seen.push(k, h);
-        }
-        let fresh = !seen.is_empty();
-        if fresh && !m.pucks_seen.is_empty() {
-            let deficit = |k: KindId| m.pucks_seen.fraction(k) - m.robots_seen.fraction(k);
-            let best = (0..obs.kinds)
-                .map(KindId::new)
-                .filter(|&k| Some(k) != m.kind && (obs.may_take)(k))
-                .map(|k| (k, deficit(k)))
-                .fold(None, |b: Option<(KindId, f64)>, (k, d)| match b {
-                    Some((_, bd)) if bd >= d => b,
-                    _ => Some((k, d)),
-                });
-            if let Some((k, d)) = best {
-                let p = self.0.switch_probability(d);
-                if p > 0.0 && rng.random::<f64>() < p {
-                    m.kind = Some(k);
+        let pucks = seen.pucks.iter().map(|&k| (k, true));
+        let sighted = pucks.chain(seen.robots.iter().map(|&k| (k, false)));
+        match self.0.decide {
+            LermanDecide::Sighting => {
+                for (k, puck) in sighted {
+                    remember(m, k, puck, h);
+                    self.consider(m, obs, rng);
+                }
+            }
+            LermanDecide::Step => {
+                let fresh = !seen.is_empty();
+                for (k, puck) in sighted {
+                    remember(m, k, puck, h);
+                }
+                if fresh {
+                    self.consider(m, obs, rng);
                 }
             }
         }
         0
+    }
+}
+
+/// One sighting into its window: a puck's kind or a teammate's.
+fn remember(m: &mut Memory, kind: KindId, puck: bool, h: usize) {
+    if puck {
+        m.pucks_seen.push(kind, h);
+    } else {
+        m.robots_seen.push(kind, h);
+    }
+}
+
+impl Lerman {
+    /// One decision: the other kind k it may take with the largest deficit
+    /// d = m_k - n_k in its windows, switched to with probability f(d)
+    /// (none before it has seen a puck).
+    fn consider(&self, m: &mut Memory, obs: &Observation, rng: &mut RobotRng) {
+        if m.pucks_seen.is_empty() {
+            return;
+        }
+        let deficit = |k: KindId| m.pucks_seen.fraction(k) - m.robots_seen.fraction(k);
+        let best = (0..obs.kinds)
+            .map(KindId::new)
+            .filter(|&k| Some(k) != m.kind && (obs.may_take)(k))
+            .map(|k| (k, deficit(k)))
+            .fold(None, |b: Option<(KindId, f64)>, (k, d)| match b {
+                Some((_, bd)) if bd >= d => b,
+                _ => Some((k, d)),
+            });
+        if let Some((k, d)) = best {
+            let p = self.0.switch_probability(d);
+            if p > 0.0 && rng.random::<f64>() < p {
+                m.kind = Some(k);
+            }
+        }
     }
 }

@@ -7,7 +7,7 @@
 use super::choice::{Memory, Observation};
 use crate::id::KindId;
 use crate::rng::RobotRng;
-use crate::scenario::Observe;
+use crate::scenario::{Expiry, Observe};
 use rand::RngExt;
 
 /// The new sightings of one step: the kinds of the pucks and of the
@@ -39,16 +39,24 @@ pub fn sightings(memory: &mut Memory, obs: &Observation, again_s: f64, rng: &mut
 }
 
 /// Every distinct puck on the ground in view and every distinct teammate
-/// in sensor range showing a kind, unless counted within `forget_s`.
+/// in sensor range showing a kind, unless counted within its memory span
+/// (`forget_s`, or with [`Expiry::Staggered`] `forget_s` plus an
+/// exponential draw of that mean made when it was counted, in puck-id then
+/// robot-id order).
 fn fair(m: &mut Memory, obs: &Observation, rng: &mut RobotRng) -> Sightings {
-    let (now, forget) = (obs.now, obs.forget_s);
-    let fresh = |t: f64| now - t < forget - 1e-9;
-    m.counted_pucks.retain(|&(_, t)| fresh(t));
-    m.counted_robots.retain(|&(_, t)| fresh(t));
+    let now = obs.now;
+    let fresh = |t: f64, span: f64| now - t < span - 1e-9;
+    m.counted_pucks.retain(|&(_, t, span)| fresh(t, span));
+    m.counted_robots.retain(|&(_, t, span)| fresh(t, span));
+    let span = |rng: &mut RobotRng| match obs.expiry {
+        Expiry::Fixed => obs.forget_s,
+        // Inverse transform: 1 - u lies in (0, 1], so the span is finite.
+        Expiry::Staggered => obs.forget_s * (1.0 - (1.0 - rng.random::<f64>()).ln()),
+    };
     let mut out = Sightings::default();
     for c in obs.in_view {
         if let Err(i) = m.counted_pucks.binary_search_by_key(&c.puck, |e| e.0) {
-            m.counted_pucks.insert(i, (c.puck, now));
+            m.counted_pucks.insert(i, (c.puck, now, span(rng)));
             out.pucks.push(c.kind);
         }
     }
@@ -56,7 +64,7 @@ fn fair(m: &mut Memory, obs: &Observation, rng: &mut RobotRng) -> Sightings {
     obs.team.shown_in_view(obs.robot, obs.pos, &mut team);
     for (j, k) in team {
         if let Err(i) = m.counted_robots.binary_search_by_key(&j, |e| e.0) {
-            m.counted_robots.insert(i, (j, now));
+            m.counted_robots.insert(i, (j, now, span(rng)));
             out.robots.push(k);
         }
     }

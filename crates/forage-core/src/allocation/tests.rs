@@ -179,8 +179,20 @@ fn bids_split_into_components_that_share_no_puck() {
     Auction(AuctionParams::default()).assign(&bids, &team, &mut greedy);
     greedy.awards.sort();
     assert_eq!(greedy.awards, vec![award(1, 7), award(2, 8), award(9, 3)]);
-    // One message per bid.
-    assert_eq!(greedy.messages.iter().map(|m| m.1).sum::<u64>(), 5);
+    // As a deployed protocol sends them, counted on the robot concerned:
+    // one per bid (5) and one per award (3) for both; robot 4 bid twice
+    // and won nothing, robot 1 bid once and won once.
+    for out in [&out, &greedy] {
+        let per = |r: u32| -> u64 {
+            out.messages
+                .iter()
+                .filter(|m| m.0 == RobotId(r))
+                .map(|m| m.1)
+                .sum()
+        };
+        assert_eq!(out.messages.iter().map(|m| m.1).sum::<u64>(), 5 + 3);
+        assert_eq!([per(1), per(2), per(4), per(9)], [2, 2, 2, 2]);
+    }
 }
 
 #[test]
@@ -249,6 +261,7 @@ fn pass_cluster(observe: crate::scenario::Observe, looking: bool) -> ((u64, u64)
             candidates: if looking { &in_view } else { &[] },
             observe,
             forget_s: 30.0,
+            expiry: crate::scenario::defaults::EXPIRY,
             in_view: match observe {
                 crate::scenario::Observe::Fair => &in_view,
                 crate::scenario::Observe::Nearest => &[],
@@ -287,11 +300,9 @@ fn a_pass_by_a_cluster_counts_each_puck_once() {
     assert_eq!(p, 0, "nearest-only counts no puck while not looking");
 }
 
-/// With the fair model a puck that stays in view is counted again only
-/// after `forget_s`: a robot parked by five pucks for 65 s counts them at
-/// 0, 30 and 60 s.
-#[test]
-fn fair_counts_again_after_forget_s() {
+/// Counts of five pucks in view of a robot parked by them for `secs`,
+/// under `expiry`: (step, puck ids counted) for each step that counted any.
+fn parked_counts(expiry: crate::scenario::Expiry, secs: f64) -> Vec<(usize, Vec<PuckId>)> {
     use super::observe::sightings;
     use crate::scenario::Observe;
     let pucks: Vec<Candidate> = (0..5).map(|i| c(i, 1.0 + i as f64, 0.0)).collect();
@@ -309,7 +320,7 @@ fn fair_counts_again_after_forget_s() {
     let mut memory = Memory::default();
     let mut rng = crate::rng::robot_stream(1, 0);
     let mut when = Vec::new();
-    for step in 0..=650 {
+    for step in 0..=(secs * 10.0).round() as usize {
         let now = step as f64 * 0.1;
         let obs = Observation {
             robot: RobotId(0),
@@ -320,16 +331,60 @@ fn fair_counts_again_after_forget_s() {
             candidates: &[],
             observe: Observe::Fair,
             forget_s: 30.0,
+            expiry,
             in_view: &pucks,
             working_on: None,
             delivered: 0,
             may_take: &|_| true,
             team: &team,
         };
-        let n = sightings(&mut memory, &obs, 1.0, &mut rng).pucks.len();
-        if n > 0 {
-            when.push((step, n));
+        if !sightings(&mut memory, &obs, 1.0, &mut rng).pucks.is_empty() {
+            // Counted this step: remembered from now.
+            let counted = memory.counted_pucks.iter().filter(|e| e.1 == now).map(|e| e.0);
+            when.push((step, counted.collect()));
         }
     }
+    when
+}
+
+/// With `expiry = "fixed"` a puck that stays in view is counted again
+/// exactly after `forget_s`: a robot parked by five pucks for 65 s counts
+/// them at 0, 30 and 60 s, all five together.
+#[test]
+fn fair_counts_again_after_forget_s() {
+    let when: Vec<(usize, usize)> = parked_counts(crate::scenario::Expiry::Fixed, 65.0)
+        .into_iter()
+        .map(|(s, ids)| (s, ids.len()))
+        .collect();
     assert_eq!(when, vec![(0, 5), (300, 5), (600, 5)]);
+}
+
+/// With `expiry = "staggered"` (the default) each puck is counted again
+/// no sooner than `forget_s` = 30 s after its last count and then at the
+/// rate 1 / 30 s, each on its own clock: over 3 000 s the gaps between one
+/// puck's counts are all >= 30 s and average 60 s (30 + an exponential of
+/// mean 30; 5 x ~50 gaps, so the mean is within +-8 s at 3.5 SD), and the
+/// five are no longer counted in the same step after the first.
+#[test]
+fn staggered_expiry_recounts_each_puck_on_its_own_clock() {
+    let when = parked_counts(crate::scenario::Expiry::Staggered, 3000.0);
+    assert_eq!(when[0], (0, (0..5).map(PuckId).collect::<Vec<_>>()));
+    let mut gaps = Vec::new();
+    for p in 0..5 {
+        let steps: Vec<usize> = when
+            .iter()
+            .filter(|(_, ids)| ids.contains(&PuckId(p)))
+            .map(|(s, _)| *s)
+            .collect();
+        gaps.extend(steps.windows(2).map(|w| (w[1] - w[0]) as f64 / 10.0));
+    }
+    assert!(gaps.iter().all(|&g| g >= 30.0 - 1e-9), "{gaps:?}");
+    let mean = gaps.iter().sum::<f64>() / gaps.len() as f64;
+    assert!(
+        (mean - 60.0).abs() < 8.0,
+        "mean gap {mean} s over {} gaps",
+        gaps.len()
+    );
+    let together = when.iter().skip(1).filter(|(_, ids)| ids.len() == 5).count();
+    assert_eq!(together, 0, "{when:?}");
 }

@@ -21,6 +21,9 @@ pub const DT: f64 = 0.1;
 pub const MAX_TIME: f64 = 3600.0;
 /// `mission`: the dissertation's missions, every puck foraged once.
 pub const MISSION: MissionMode = MissionMode::Complete;
+
+/// `pickup`: grasped pucks are carried home.
+pub const PICKUP: Pickup = Pickup::Carry;
 /// `profile`: `"forage"` (not `"missionlab"`).
 pub const MISSIONLAB_PROFILE: bool = false;
 /// `name` when the scenario has no name and no file name to take it from.
@@ -194,6 +197,10 @@ pub const OBSERVE: Observe = Observe::Fair;
 /// view (16 m of sensing at 1 m/s), so one pass is one sighting.
 pub const FORGET_S: f64 = 30.0;
 
+/// `allocation.expiry`: memories of random length past `forget_s`, so
+/// robots re-count on their own clocks, not in lock-step.
+pub const EXPIRY: Expiry = Expiry::Staggered;
+
 /// `[allocation.threshold]`.
 pub fn threshold() -> ThresholdParams {
     ThresholdParams {
@@ -212,6 +219,7 @@ pub fn lerman() -> LermanParams {
     LermanParams {
         history: 10,
         observe_s: 1.0,
+        decide: LermanDecide::Sighting,
         rule: LermanRule::Linear,
         epsilon: 0.0,
         alpha: 1.0,

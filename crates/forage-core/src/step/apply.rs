@@ -3,22 +3,24 @@
 
 use super::scratch::{HomeCache, PassOut, Pool, PuckCache};
 use crate::geom::Vec2;
-use crate::id::{IdVec, PuckId, RobotId};
+use crate::id::{HomeId, IdVec, PuckId, RobotId};
 use crate::mission::clock::Clock;
 use crate::mission::log::{Delivered, Event, EventLog};
 use crate::mission::respawn;
 use crate::mission::schedule::Schedule;
-use crate::scenario::{Claims, MissionMode, Scenario};
-use crate::world::{Puck, PuckState, Robot, World};
+use crate::scenario::{Claims, MissionMode, Pickup, Scenario};
+use crate::world::{Home, Puck, PuckState, Robot, World};
 
 /// Claims, grasps and deliveries, in robot-id order against the live
 /// pool: publishes what the pass found, then applies each robot's intent.
-/// Continuous missions list the delivered pucks in `to_respawn`.
+/// Continuous missions list the delivered pucks in `to_respawn`; with
+/// `pickup = "consume"` a grasped puck is delivered there and then.
 pub(super) fn apply(
     clock: &Clock,
     sc: &Scenario,
     robots: &mut IdVec<RobotId, Robot>,
     pucks: &mut IdVec<PuckId, Puck>,
+    homes: &IdVec<HomeId, Home>,
     pass: &PassOut,
     positions: &IdVec<RobotId, Vec2>,
     pool: &mut Pool,
@@ -94,6 +96,24 @@ pub(super) fn apply(
                 p.state = PuckState::Carried(robot);
                 r.carrying = Some(puck);
                 log.push(step, at, Event::Grasped { robot, puck });
+                if sc.pickup == Pickup::Consume {
+                    // Validation made every kind acceptable to some home.
+                    if let Some(home) = homes.iter().find(|h| h.accepts(p.kind)).map(|h| h.id) {
+                        p.state = PuckState::Delivered(home);
+                        r.carrying = None;
+                        r.metrics.delivered += 1;
+                        pool.delivered += 1;
+                        to_respawn.push(puck);
+                        log.deliver(Delivered {
+                            step,
+                            time: at,
+                            robot,
+                            puck,
+                            kind: p.kind,
+                            home,
+                        });
+                    }
+                }
             } else {
                 // Another robot grasped it first this step.
                 r.metrics.conflicts += 1;

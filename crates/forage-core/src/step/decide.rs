@@ -83,6 +83,7 @@ pub(super) fn decide_robot(
             candidates,
             observe,
             forget_s: sc.allocation.forget_s,
+            expiry: sc.allocation.expiry,
             in_view,
             working_on: r.carrying.or(r.target).map(|p| pucks[p].kind),
             delivered: r.metrics.delivered,

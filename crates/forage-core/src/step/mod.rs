@@ -203,6 +203,7 @@ impl Pipeline {
             scenario,
             &mut world.robots,
             &mut world.pucks,
+            &world.homes,
             &s.pass,
             &s.robots.positions,
             &mut s.pool,

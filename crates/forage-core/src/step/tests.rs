@@ -65,6 +65,7 @@ fn two_robots(a: Vec2, b: Vec2) -> TwoRobots {
         },
         allocation: AllocationSpec::new(Strategy::MaxPriority, Claims::Global),
         mission: MissionMode::Complete,
+        pickup: crate::scenario::Pickup::Carry,
         events: vec![],
         tiles: Tiles::ONE,
         output: Default::default(),

@@ -72,6 +72,7 @@ pub fn mission(robots: usize, pucks: &[usize], per_kind_homes: bool, team: TeamK
         allocation: AllocationSpec::new(Strategy::MaxPriority, Claims::Global),
         events: vec![],
         mission: MissionMode::Complete,
+        pickup: forage_core::scenario::Pickup::Carry,
         tiles: Tiles::ONE,
         output: Default::default(),
     }

@@ -4,7 +4,8 @@
 use super::checker::Checker;
 use crate::file::{AllocationFile, LermanFile, StrOrNum};
 use forage_core::scenario::{
-    defaults, AllocationSpec, AuctionKind, Claims, LermanParams, LermanRule, Observe, Strategy,
+    defaults, AllocationSpec, AuctionKind, Claims, Expiry, LermanDecide, LermanParams, LermanRule, Observe,
+    Strategy,
 };
 
 /// `[allocation]` and its per-strategy tables (docs/allocation.md).
@@ -40,6 +41,12 @@ pub(super) fn check(c: &mut Checker, a: Option<AllocationFile>) -> AllocationSpe
         &[("fair", Observe::Fair), ("nearest", Observe::Nearest)],
     );
     spec.forget_s = c.positive("allocation.forget_s", a.forget_s, spec.forget_s);
+    spec.expiry = c.choice(
+        "allocation.expiry",
+        a.expiry.as_deref(),
+        spec.expiry,
+        &[("staggered", Expiry::Staggered), ("fixed", Expiry::Fixed)],
+    );
     if let Some(t) = a.threshold {
         let p = &mut spec.threshold;
         let at = |f: &str| format!("allocation.threshold.{f}");
@@ -80,6 +87,12 @@ pub(super) fn check(c: &mut Checker, a: Option<AllocationFile>) -> AllocationSpe
     if let Some(l) = a.lerman {
         spec.lerman.history = c.count("allocation.lerman.history", l.history, spec.lerman.history, 1);
         spec.lerman.observe_s = c.positive("allocation.lerman.observe_s", l.observe_s, spec.lerman.observe_s);
+        spec.lerman.decide = c.choice(
+            "allocation.lerman.decide",
+            l.decide.as_deref(),
+            spec.lerman.decide,
+            &[("sighting", LermanDecide::Sighting), ("step", LermanDecide::Step)],
+        );
         lerman_rule(c, &l, &mut spec.lerman);
     }
     if let Some(l) = a.alliance {

@@ -99,6 +99,7 @@ fn build_inner(c: &mut Checker, f: ScenarioFile, origin: &str, limits: &Limits) 
         allocation,
         events,
         mission: top.mission,
+        pickup: top.pickup,
         tiles,
         output,
     };

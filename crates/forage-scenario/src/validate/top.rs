@@ -2,7 +2,7 @@
 
 use super::checker::Checker;
 use crate::file::ScenarioFile;
-use forage_core::scenario::{defaults, MissionMode};
+use forage_core::scenario::{defaults, MissionMode, Pickup};
 
 /// The top-level fields, checked.
 pub(super) struct Top {
@@ -11,6 +11,7 @@ pub(super) struct Top {
     pub(super) dt: f64,
     pub(super) max_time: f64,
     pub(super) mission: MissionMode,
+    pub(super) pickup: Pickup,
     /// `profile = "missionlab"`: the defaults of `[physics]` and
     /// `robots.sensor_range` are MissionLab 7.0's.
     pub(super) missionlab: bool,
@@ -56,6 +57,18 @@ pub(super) fn check(c: &mut Checker, f: &ScenarioFile, origin: &str) -> Top {
             ("continuous", MissionMode::Continuous),
         ],
     );
+    let pickup = c.choice(
+        "pickup",
+        f.pickup.as_deref(),
+        defaults::PICKUP,
+        &[("carry", Pickup::Carry), ("consume", Pickup::Consume)],
+    );
+    if pickup == Pickup::Consume && mission != MissionMode::Continuous {
+        c.err(
+            "pickup",
+            "\"consume\" needs mission = \"continuous\" (a consumed puck respawns, so the pucks in play stay fixed); use pickup = \"carry\" in a complete mission",
+        );
+    }
     let missionlab = c.choice(
         "profile",
         f.profile.as_deref(),
@@ -68,6 +81,7 @@ pub(super) fn check(c: &mut Checker, f: &ScenarioFile, origin: &str) -> Top {
         dt,
         max_time,
         mission,
+        pickup,
         missionlab,
     }
 }

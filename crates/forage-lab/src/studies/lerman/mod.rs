@@ -2,14 +2,19 @@
 //! (IJRR 25(3)) on forage. Robots running the `lerman` strategy forage two
 //! kinds in a continuous mission (a delivered puck respawns, so the mix in
 //! play stays fixed); at `t_step` a `kind_fractions` event changes the mix
-//! in a step (the free pucks are re-drawn at once). Three claims of the
-//! paper are tested, each with a verdict, beside the rate equations
-//! integrated numerically ([`crate::lerman_model`]):
+//! in a step (the free pucks are re-drawn at once). Two worlds: the
+//! well-mixed one of the paper's model (`pickup = "consume"`: a grasped
+//! puck is consumed on the spot and respawns at random, so no robot
+//! travels home) and forage's usual one (pucks carried home). Four claims
+//! are tested in each, each with a verdict, beside the rate equation
+//! integrated numerically ([`model`]) with the observation rates the runs
+//! measured (`Memory::sightings`):
 //!
-//! 1. the fraction of robots on each kind tracks the fraction of pucks of
-//!    that kind;
-//! 2. its fluctuations fall as the history length h grows;
-//! 3. after a step change, adaptation takes longer as h grows.
+//! 1. the fraction n of robots on red agrees with the model's fixed point
+//!    n*(mu, h) within a margin at every h;
+//! 2. the gap between n and mu shrinks as the history length h grows;
+//! 3. the fluctuations of n fall as h grows;
+//! 4. after a step change, adaptation takes longer as h grows.
 //!
 //! The runs are a plan (common seeds: every h meets the same layouts)
 //! executed by [`run`] rather than by the engine, because the analysis
@@ -70,7 +75,7 @@ impl Study for Lerman {
             markdown,
             terminal: claims
                 .iter()
-                .map(|c| format!("{}: {} ({})\n", c.claim, c.verdict, c.evidence))
+                .map(|c| format!("{}: {}: {} ({})\n", c.world, c.claim, c.verdict, c.evidence))
                 .collect(),
         })
     }
@@ -90,10 +95,37 @@ impl Experiment for Lerman {
     }
 }
 
+/// The world a cell runs in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum World {
+    /// `pickup = "consume"`: no trip home, pucks respawn at random (the
+    /// model's well-mixed world).
+    WellMixed,
+    /// Pucks carried to their kind's home (forage's usual mission).
+    Homes,
+}
+
+impl World {
+    pub fn name(self) -> &'static str {
+        match self {
+            World::WellMixed => "well-mixed",
+            World::Homes => "homes",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<World> {
+        [World::WellMixed, World::Homes]
+            .into_iter()
+            .find(|w| w.name() == s)
+    }
+}
+
 /// Options of `forage experiment lerman` (every choice the paper leaves
 /// open is a field here).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {
+    /// The worlds to run (each a cell of every h).
+    pub worlds: Vec<World>,
     /// History lengths h to compare.
     pub histories: Vec<u64>,
     /// Replicates per h (the same layouts for every h).
@@ -108,7 +140,7 @@ pub struct Options {
     pub t_end: f64,
     /// Sampling interval of the time series, s.
     pub sample_s: f64,
-    /// Claim 1's equivalence margin: "tracks" means the mean of n - mu in
+    /// Claim 1's equivalence margin: "agrees" means the mean of n - n* in
     /// the steady windows is within +-margin.
     pub margin: f64,
 }
@@ -116,6 +148,7 @@ pub struct Options {
 impl Options {
     pub fn full() -> Options {
         Options {
+            worlds: vec![World::WellMixed, World::Homes],
             histories: vec![2, 5, 10, 20, 40],
             reps: 20,
             robots: 20,
@@ -132,6 +165,7 @@ impl Options {
     /// A tiny configuration for tests.
     pub fn quick() -> Options {
         Options {
+            worlds: vec![World::WellMixed, World::Homes],
             histories: vec![2, 20],
             reps: 3,
             robots: 8,
@@ -153,16 +187,22 @@ impl Options {
 
 /// The mission: E4's world (31 x 30 m) with two kinds, one home each, a
 /// homogeneous team running `lerman`, continuous foraging and the step
-/// change as a `kind_fractions` event.
-pub fn scenario_text(o: &Options) -> String {
+/// change as a `kind_fractions` event; in the well-mixed world a grasped
+/// puck is consumed at once (the homes are there, unvisited).
+pub fn scenario_text(o: &Options, world: World) -> String {
     let red = o.red_pucks();
+    let pickup = match world {
+        World::WellMixed => "consume",
+        World::Homes => "carry",
+    };
     format!(
         r#"name = "lerman"
-description = "Lerman et al. 2006: two kinds, the lerman strategy, continuous foraging, the mix of kinds changes at {t_step} s"
+description = "Lerman et al. 2006: two kinds, the lerman strategy, continuous foraging ({world} world), the mix of kinds changes at {t_step} s"
 seed = 1
 dt = 0.1
 max_time = {t_end:?}
 mission = "continuous"
+pickup = "{pickup}"
 
 [arena]
 width = 31.0
@@ -213,6 +253,7 @@ kind_fractions = {{ red = {after:?}, green = {after_green:?} }}
         robots = o.robots,
         after = o.red_after,
         after_green = 1.0 - o.red_after,
+        world = world.name(),
     )
 }
 
@@ -229,23 +270,28 @@ pub fn plan(o: &Options) -> Result<Plan, LabError> {
     if o.histories.contains(&0) {
         return Err(LabError::new("history lengths must be at least 1"));
     }
-    let text = scenario_text(o);
+    if o.worlds.is_empty() {
+        return Err(LabError::new("at least one world must be given"));
+    }
     let origin = "lerman.toml";
     let mut groups = Vec::new();
-    for &h in &o.histories {
-        let params = vec![(
-            "allocation.lerman.history".to_string(),
-            toml::Value::Integer(h as i64),
-        )];
-        let (_, t) = forage_scenario::parse_with_overrides(&text, origin, &params)?;
-        groups.push(Group {
-            scenario: "lerman".into(),
-            labels: vec![("h".into(), h.to_string())],
-            params,
-            sha256: sha256_hex(t.as_bytes()),
-            text: t,
-            origin: origin.into(),
-        });
+    for &world in &o.worlds {
+        let text = scenario_text(o, world);
+        for &h in &o.histories {
+            let params = vec![(
+                "allocation.lerman.history".to_string(),
+                toml::Value::Integer(h as i64),
+            )];
+            let (_, t) = forage_scenario::parse_with_overrides(&text, origin, &params)?;
+            groups.push(Group {
+                scenario: "lerman".into(),
+                labels: vec![("world".into(), world.name().into()), ("h".into(), h.to_string())],
+                params,
+                sha256: sha256_hex(t.as_bytes()),
+                text: t,
+                origin: origin.into(),
+            });
+        }
     }
     let reps: Vec<u64> = (1..=o.reps).collect();
     Ok(Plan {
@@ -253,10 +299,18 @@ pub fn plan(o: &Options) -> Result<Plan, LabError> {
         name: "lerman".into(),
         description: "Lerman et al. 2006: kind fractions track puck fractions; history length h".into(),
         source: format!(
-            "forage experiment lerman: h in {:?}, {} replicates, {} robots, {} pucks, red {} -> {} at {} s, until {} s",
-            o.histories, o.reps, o.robots, o.pucks, o.red_before, o.red_after, o.t_step, o.t_end
+            "forage experiment lerman: worlds {:?}, h in {:?}, {} replicates, {} robots, {} pucks, red {} -> {} at {} s, until {} s",
+            o.worlds.iter().map(|w| w.name()).collect::<Vec<_>>(),
+            o.histories,
+            o.reps,
+            o.robots,
+            o.pucks,
+            o.red_before,
+            o.red_after,
+            o.t_step,
+            o.t_end
         ),
-        label_columns: vec!["h".into()],
+        label_columns: vec!["world".into(), "h".into()],
         param_columns: vec!["allocation.lerman.history".into()],
         groups,
         runs: Vec::new(),

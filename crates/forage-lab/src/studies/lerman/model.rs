@@ -66,6 +66,26 @@ impl Model {
     }
 }
 
+/// The model's fixed point n*(mu, h) for a constant mix mu: where the
+/// flows balance, (1 - n) <f(M/h - R/h)> = n <f(R/h - M/h)> with the
+/// windows' means m = mu and r = n. It does not depend on the observation
+/// rates (they scale both flows alike). The flow is positive below the
+/// root and negative above it (more red robots see more red teammates), so
+/// bisection on [0, 1] finds it; 60 halvings pin it to 1e-15.
+pub fn steady_state(model: &Model, mu: f64) -> f64 {
+    let flow = |n: f64| (1.0 - n) * model.rate_to_red(mu, n) - n * model.rate_to_red(1.0 - mu, 1.0 - n);
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if flow(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// P(X = k), k = 0..=n, for X ~ Binomial(n, p) (p clamped to [0, 1]).
 pub fn binomial_pmf(n: usize, p: f64) -> Vec<f64> {
     let p = p.clamp(0.0, 1.0);
@@ -142,6 +162,16 @@ pub fn crossing(series: &[f64], dt: f64, from: f64, start: f64, level: f64) -> O
         .map(|(i, _)| i as f64 * dt)
 }
 
+/// The bounds of [`fit_rates`]'s search, per second: a fitted rate at one
+/// of them is no fit.
+pub const RATE_BOUNDS: (f64, f64) = (0.005, 5.0);
+
+/// Whether a fitted rate stopped at a bound of the search.
+pub fn at_bound(rate: f64) -> bool {
+    let (lo, hi) = RATE_BOUNDS;
+    (rate / lo - 1.0).abs() < 1e-6 || (rate / hi - 1.0).abs() < 1e-6
+}
+
 /// Fits the two observation rates by least squares of the model's n(t)
 /// against observed mean curves, one per history length, all at once
 /// (a log-spaced grid search over 0.005..5 per second, then a pattern
@@ -190,7 +220,7 @@ pub fn fit_rates(
             }
         }
     };
-    let (lo, hi) = (0.005f64, 5.0f64);
+    let (lo, hi) = RATE_BOUNDS;
     search(lo, hi, 10, &mut best);
     // Then a pattern search in log space from the best grid point, within
     // the grid's bounds (a rate the data cannot pin down stops at a bound
@@ -301,6 +331,107 @@ mod tests {
             (rp / 0.12 - 1.0).abs() < 0.25 && (rr / 0.4 - 1.0).abs() < 0.25,
             "{rp} {rr} {sse}"
         );
+    }
+
+    /// The fixed point: n = mu without noise; with noise and h = 1 the
+    /// closed form sqrt(mu) / (sqrt(mu) + sqrt(1 - mu)); and the end of a
+    /// long integration at h = 10.
+    #[test]
+    fn steady_state_matches_closed_forms_and_the_integration() {
+        let model = |h: f64, noise: bool| Model {
+            history: h,
+            rate_pucks: 0.5,
+            rate_robots: 0.5,
+            n0: 0.5,
+            f: LermanParams::default(),
+            noise,
+        };
+        for mu in [0.2, 0.5, 0.8] {
+            assert!((steady_state(&model(10.0, false), mu) - mu).abs() < 1e-9);
+            let closed = mu.sqrt() / (mu.sqrt() + (1.0 - mu).sqrt());
+            assert!(
+                (steady_state(&model(1.0, true), mu) - closed).abs() < 1e-9,
+                "{mu}"
+            );
+        }
+        let m = model(10.0, true);
+        let n = integrate(&m, &|_| 0.8, 2000.0, 0.05);
+        let star = steady_state(&m, 0.8);
+        assert!(
+            (n.last().unwrap() - star).abs() < 2e-3,
+            "{} vs {star}",
+            n.last().unwrap()
+        );
+        // An ideal observer simulated with independent windows of 10
+        // settled at 0.722 for mu = 0.8; the model's point is 0.728.
+        assert!((star - 0.728).abs() < 0.001, "{star}");
+    }
+
+    /// The fit against an independent search: an exhaustive 30 x 30 log
+    /// grid over the same bounds finds no pair of rates with a smaller SSE
+    /// than the fit's; and curves made with a puck rate below the search's
+    /// lower bound (0.002 /s) leave the fitted rate at that bound, which
+    /// [`at_bound`] reports (a mis-specified model, not a fit).
+    #[test]
+    fn the_fit_is_no_worse_than_an_independent_grid_and_flags_its_bounds() {
+        let mu = |t: f64| if t < 150.0 { 0.3 } else { 0.7 };
+        let dt = 1.0;
+        let curves_for = |rp: f64, rr: f64| -> Vec<(f64, f64, Vec<f64>)> {
+            [2.0, 10.0]
+                .iter()
+                .map(|&h| {
+                    let m = Model {
+                        history: h,
+                        rate_pucks: rp,
+                        rate_robots: rr,
+                        n0: 0.5,
+                        f: LermanParams::default(),
+                        noise: true,
+                    };
+                    let fine = integrate(&m, &mu, 300.0, dt / 5.0);
+                    (h, 0.5, fine.iter().step_by(5).copied().collect())
+                })
+                .collect()
+        };
+        let template = Model {
+            history: 1.0,
+            rate_pucks: 1.0,
+            rate_robots: 1.0,
+            n0: 0.5,
+            f: LermanParams::default(),
+            noise: true,
+        };
+        let curves = curves_for(0.2, 0.05);
+        let (rp, rr, sse) = fit_rates(&template, &curves, &mu, dt);
+        assert!(!at_bound(rp) && !at_bound(rr), "{rp} {rr}");
+        let sse_of = |rp: f64, rr: f64| -> f64 {
+            curves
+                .iter()
+                .map(|(h, n0, obs)| {
+                    let m = Model {
+                        history: *h,
+                        rate_pucks: rp,
+                        rate_robots: rr,
+                        n0: *n0,
+                        ..template.clone()
+                    };
+                    let pred = integrate(&m, &mu, 300.0, dt / 2.0);
+                    obs.iter()
+                        .enumerate()
+                        .map(|(i, o)| (pred[2 * i] - o).powi(2))
+                        .sum::<f64>()
+                })
+                .sum()
+        };
+        let (lo, hi) = (RATE_BOUNDS.0.ln(), RATE_BOUNDS.1.ln());
+        let grid = |i: usize| (lo + (hi - lo) * i as f64 / 29.0).exp();
+        let best = (0..30)
+            .flat_map(|i| (0..30).map(move |j| (i, j)))
+            .map(|(i, j)| sse_of(grid(i), grid(j)))
+            .fold(f64::INFINITY, f64::min);
+        assert!(sse <= best + 1e-9, "fit SSE {sse} > grid's {best}");
+        let (rp, _, _) = fit_rates(&template, &curves_for(0.002, 0.05), &mu, dt);
+        assert!(at_bound(rp), "{rp}");
     }
 
     /// The binomial weights sum to 1 and have mean n p.
