@@ -73,7 +73,7 @@ fn world_report(
     o: &Options,
     world: World,
     per: &[PerH],
-    rates: &BTreeMap<(World, u64), (f64, f64)>,
+    rates: &MeasuredRates,
 ) -> Result<WorldReport, LabError> {
     let an = analyse(o, per).map_err(|e| LabError::new(format!("the {} world: {e}", world.name())))?;
     let dt = o.sample_s;
@@ -546,11 +546,14 @@ fn read_series(dir: &Path) -> Result<Vec<(World, PerH)>, LabError> {
     Ok(per)
 }
 
+/// The mean observation rates (pucks, teammates) per world and h.
+type MeasuredRates = BTreeMap<(World, u64), (f64, f64)>;
+
 /// Reads `rates.csv`: the mean observation rates (pucks, teammates; per
 /// robot per second) of each world and h. A folder without it (from
 /// before the rates were recorded) gives none: the model is then fitted
 /// only.
-fn read_rates(dir: &Path) -> Result<BTreeMap<(World, u64), (f64, f64)>, LabError> {
+fn read_rates(dir: &Path) -> Result<MeasuredRates, LabError> {
     let path = dir.join(RATES);
     let mut sums: BTreeMap<(World, u64), (f64, f64, usize)> = BTreeMap::new();
     let Some(t) = read_table(&path)? else {

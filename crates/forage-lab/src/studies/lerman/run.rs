@@ -308,7 +308,7 @@ mod tests {
                 most = most.max(now.iter().zip(&before).filter(|(a, b)| a != b).count());
             }
             before = now;
-            if sim.time() >= o.t_step && sim.steps() % 10 == 0 {
+            if sim.time() >= o.t_step && sim.steps().is_multiple_of(10) {
                 let (s, _) = sample(&sim);
                 n.push(s.n_red);
                 mu.push(s.mu_red);
