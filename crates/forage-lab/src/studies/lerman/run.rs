@@ -270,9 +270,8 @@ pub fn read_options(dir: &Path) -> Result<Options, LabError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::studies::lerman::model::{steady_state, Model};
+    use crate::studies::lerman::analyse::n_star;
     use crate::studies::lerman::scenario_text;
-    use forage_core::scenario::LermanParams;
 
     /// A constant mix (24 red, 6 green pucks, 10 robots, h = 10) with the
     /// whole arena in view (45 m), run for 300 s under `set` (scenario
@@ -327,17 +326,7 @@ mod tests {
     #[test]
     fn the_team_does_not_flip_in_lock_step() {
         let (most, n, mu) = constant_mix(&[]);
-        let star = steady_state(
-            &Model {
-                history: 10.0,
-                rate_pucks: 1.0,
-                rate_robots: 1.0,
-                n0: 0.5,
-                f: LermanParams::default(),
-                noise: true,
-            },
-            mu,
-        );
+        let star = n_star(mu, 10);
         eprintln!("defaults: most {most}, n {n}, mu {mu}, n* {star}");
         assert!(most <= 0.2, "{most} of the team switched in one step");
         assert!((n - star).abs() < 0.1, "n = {n}, n* = {star} at mu = {mu}");
